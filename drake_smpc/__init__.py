@@ -1,0 +1,1 @@
+"""drake_smpc: sliding mode-based adaptive tube MPC as Drake systems."""

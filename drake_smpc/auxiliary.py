@@ -1,0 +1,375 @@
+"""Node-adaptive RBF auxiliary (tube) controller (method.md §4–§5).
+
+The deviation x_e = x − x̄ between the arm and the nominal model is kept
+inside the tube |x_e| < γ(t) by an artanh transform (28), backstepping
+(33)–(41) and two adaptive RBF networks, F̂(X) for the unknown dynamics and
+B̂(q) for the inertia, whose weights are continuous state (50)–(51).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    Context,
+    DiscreteValues,
+    LeafSystem,
+    ValueProducer,
+)
+
+from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
+from drake_smpc.rbf import (
+    f_network_input_size,
+    gaussian_activations,
+    new_center,
+    paper_b_network_centers,
+    paper_f_network_centers,
+)
+
+
+@dataclass
+class TubeShape:
+    """γ(t) = amplitude e^{−rate t} + floor (method.md §4.2, PAPER)."""
+
+    amplitude: float
+    rate: float
+    floor: float
+
+    def radius(self, time: float) -> float:
+        return self.amplitude * np.exp(-self.rate * time) + self.floor
+
+    def rate_of_change(self, time: float) -> float:
+        return -self.rate * self.amplitude * np.exp(-self.rate * time)
+
+
+@dataclass
+class AuxiliaryTerms:
+    """Everything one evaluation of the control law produces."""
+
+    torque: np.ndarray
+    weight_derivatives: np.ndarray
+    deviation: np.ndarray
+    tube_radius: float
+    tube_clipped: bool
+
+
+class NodeAdaptiveAuxiliaryController(LeafSystem):
+    """Tube controller with node-adaptive RBF networks (method.md eq 48).
+
+    τ = F̂(X) + B̂(q) q̄̈ − K2 z − â1 χ1, saturated at the effort limits, with
+    χ_j = artanh(x_ej / γ) (28), α1 = −K1 χ1 + (γ̇/γ) tanh χ1 (37),
+    z = χ2 − α1, â1 = a1 β2 (35), and the adaptive laws (50)–(51)
+    Ŵ̇_f = −Γ_f(φ_f e_aᵀ + σ_f Ŵ_f), Ŵ̇_B = −Γ_B((φ_B ⊗ q̄̈) e_aᵀ + σ_B Ŵ_B),
+    e_a = a2 z. If |x_e| reaches γ the ratio is clipped to 1 − tube_clip
+    (reported as tube_clipped, never inf or NaN).
+
+    Inputs:
+        estimated_state: measured x = [q; q̇], size 2n [rad, rad/s].
+        nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
+        nominal_input: τ̄ from the MPC, size n [rad/s²].
+    Outputs:
+        actuation: τ, size n [N·m].
+        diagnostics: [x_e (2n), γ, F̂ nodes, B̂ nodes, tube clipped (0/1)],
+            size 2n + 4.
+    State:
+        continuous: Ŵ_f (capacity_f × n) and Ŵ_B (capacity_B·n × n),
+            row-major; rows of inactive nodes stay 0.
+        discrete: F̂ centers (capacity_f × (4n+1)), B̂ centers
+            (capacity_B × n), active node counts [l_f, l_B]. The growth rule
+            (44)–(46) runs every ``node_growth_period_s``.
+    """
+
+    def __init__(
+        self,
+        params: AuxiliaryParams,
+        a0: np.ndarray,
+        a1: np.ndarray,
+        effort_limit_nm: np.ndarray,
+    ) -> None:
+        super().__init__()
+        n = len(effort_limit_nm)
+        self._num_joints = n
+        self._params = params
+        self._a0 = np.asarray(a0, dtype=float)
+        self._a1 = np.asarray(a1, dtype=float)
+        self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
+        self._k1 = np.asarray(params.k1, dtype=float)
+        self._k2 = np.asarray(params.k2, dtype=float)
+        self._tube = TubeShape(
+            params.tube_amplitude, params.tube_decay_rate, params.tube_floor
+        )
+        self._f = params.f_network
+        self._b = params.b_network
+        self._f_input_size = f_network_input_size(n)
+        f_centers = paper_f_network_centers(n)
+        b_centers = paper_b_network_centers(n)
+        for name, network, initial in (
+            ("f_network", self._f, f_centers),
+            ("b_network", self._b, b_centers),
+        ):
+            if network.capacity < len(initial):
+                raise ValueError(
+                    f"auxiliary.{name}.capacity ({network.capacity}) is below "
+                    f"its {len(initial)} initial nodes"
+                )
+        self._f_weight_size = self._f.capacity * n
+        self._b_weight_size = self._b.capacity * n * n
+
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", 2 * n
+        )
+        self._nominal_state_port = self.DeclareVectorInputPort(
+            "nominal_state", 2 * n
+        )
+        self._nominal_input_port = self.DeclareVectorInputPort(
+            "nominal_input", n
+        )
+        self.DeclareContinuousState(self._f_weight_size + self._b_weight_size)
+        self._f_centers_index = self.DeclareDiscreteState(
+            _padded(f_centers, self._f.capacity).reshape(-1)
+        )
+        self._b_centers_index = self.DeclareDiscreteState(
+            _padded(b_centers, self._b.capacity).reshape(-1)
+        )
+        self._node_counts_index = self.DeclareDiscreteState(
+            np.array([len(f_centers), len(b_centers)], dtype=float)
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=params.node_growth_period_s,
+            offset_sec=0.0,
+            update=self._grow_nodes,
+        )
+        self._terms_cache = self.DeclareCacheEntry(
+            description="auxiliary control terms",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(
+                    AuxiliaryTerms(
+                        np.zeros(n), np.zeros(0), np.zeros(2 * n), 0.0, False
+                    )
+                ).Clone,
+                calc=self._calc_terms,
+            ),
+            prerequisites_of_calc={
+                self.time_ticket(),
+                self.xc_ticket(),
+                self.xd_ticket(),
+                self._estimated_state_port.ticket(),
+                self._nominal_state_port.ticket(),
+                self._nominal_input_port.ticket(),
+            },
+        )
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            self._calc_actuation,
+            prerequisites_of_calc={self._terms_cache.ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "diagnostics",
+            2 * n + 4,
+            self._calc_diagnostics,
+            prerequisites_of_calc={
+                self._terms_cache.ticket(),
+                self.xd_ticket(),
+            },
+        )
+
+    # ------------------------------------------------------------ access
+    @property
+    def num_joints(self) -> int:
+        return self._num_joints
+
+    def node_counts(self, context: Context) -> tuple[int, int]:
+        """Active (l_f, l_B) in ``context``."""
+        counts = context.get_discrete_state(self._node_counts_index).value()
+        return int(counts[0]), int(counts[1])
+
+    def weights(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        """(Ŵ_f, Ŵ_B) of the active nodes in ``context``."""
+        f_weights, b_weights = self._split_weights(
+            context.get_continuous_state_vector().CopyToVector()
+        )
+        l_f, l_b = self.node_counts(context)
+        return f_weights[:l_f], b_weights[: l_b * self._num_joints]
+
+    def _split_weights(
+        self, weights: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        n = self._num_joints
+        f_weights = weights[: self._f_weight_size].reshape(-1, n)
+        b_weights = weights[self._f_weight_size :].reshape(-1, n)
+        return f_weights, b_weights
+
+    def _centers(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        l_f, l_b = self.node_counts(context)
+        f_centers = (
+            context.get_discrete_state(self._f_centers_index)
+            .value()
+            .reshape(self._f.capacity, -1)
+        )
+        b_centers = (
+            context.get_discrete_state(self._b_centers_index)
+            .value()
+            .reshape(self._b.capacity, -1)
+        )
+        return f_centers[:l_f], b_centers[:l_b]
+
+    # -------------------------------------------------------------- law
+    def _network_inputs(
+        self, context: Context
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """(X, q, x_e, γ) for the current context."""
+        n = self._num_joints
+        state = self._estimated_state_port.Eval(context)
+        nominal = self._nominal_state_port.Eval(context)
+        deviation = state - nominal
+        radius = self._tube.radius(context.get_time())
+        network_input = np.concatenate([state, deviation, [radius]])
+        return network_input, state[:n], deviation, radius
+
+    def _calc_terms(self, context: Context, value: AbstractValue) -> None:
+        n = self._num_joints
+        time = context.get_time()
+        network_input, positions, deviation, radius = self._network_inputs(
+            context
+        )
+        radius_rate = self._tube.rate_of_change(time)
+        limit = 1.0 - self._params.tube_clip
+        ratio = deviation / radius
+        clipped = bool(np.any(np.abs(ratio) > limit))
+        ratio = np.clip(ratio, -limit, limit)
+        chi = np.arctanh(ratio)  # (28)
+        chi1, chi2 = chi[:n], chi[n:]
+        gain = 1.0 / (radius * (1.0 - ratio**2))  # a_j (32)
+        gain1, gain2 = gain[:n], gain[n:]
+        # β2 = γ tanh(χ2)/χ2 = x_e2/χ2, and γ where χ2 = 0 (35).
+        beta2 = np.full(n, radius)
+        nonzero = np.abs(chi2) > 1e-12
+        beta2[nonzero] = radius * ratio[n:][nonzero] / chi2[nonzero]
+        gain1_hat = gain1 * beta2  # â1
+        alpha1 = -self._k1 * chi1 + (radius_rate / radius) * np.tanh(chi1)
+        z2 = chi2 - alpha1  # (33)
+
+        nominal = self._nominal_state_port.Eval(context)
+        nominal_acceleration = (
+            self._nominal_input_port.Eval(context)
+            - self._a1 * nominal[n:]
+            - self._a0 * nominal[:n]
+        )
+        f_centers, b_centers = self._centers(context)
+        f_weights, b_weights = self._split_weights(
+            context.get_continuous_state_vector().CopyToVector()
+        )
+        l_f, l_b = len(f_centers), len(b_centers)
+        phi_f = gaussian_activations(network_input, f_centers, self._f.variance)
+        phi_b = gaussian_activations(positions, b_centers, self._b.variance)
+        # φ_B ⊗ q̄̈ (outer product flattened: cheaper than np.kron).
+        b_features = np.outer(phi_b, nominal_acceleration).reshape(-1)
+        active_f = f_weights[:l_f]
+        active_b = b_weights[: l_b * n]
+        torque = (
+            active_f.T @ phi_f
+            + active_b.T @ b_features
+            - self._k2 * z2
+            - gain1_hat * chi1
+        )  # (48)
+        torque = np.clip(torque, -self._effort_limit, self._effort_limit)
+
+        error_signal = gain2 * z2  # e_a
+        f_rate = np.zeros_like(f_weights)
+        b_rate = np.zeros_like(b_weights)
+        f_rate[:l_f] = -self._f.learning_rate * (
+            np.outer(phi_f, error_signal)
+            + self._f.sigma_modification * active_f
+        )  # (50)
+        b_rate[: l_b * n] = -self._b.learning_rate * (
+            np.outer(b_features, error_signal)
+            + self._b.sigma_modification * active_b
+        )  # (51)
+        value.set_value(
+            AuxiliaryTerms(
+                torque=torque,
+                weight_derivatives=np.concatenate(
+                    [f_rate.reshape(-1), b_rate.reshape(-1)]
+                ),
+                deviation=deviation,
+                tube_radius=radius,
+                tube_clipped=clipped,
+            )
+        )
+
+    def _terms(self, context: Context) -> AuxiliaryTerms:
+        return self._terms_cache.Eval(context)
+
+    def _calc_actuation(self, context: Context, output) -> None:
+        output.SetFromVector(self._terms(context).torque)
+
+    def _calc_diagnostics(self, context: Context, output) -> None:
+        terms = self._terms(context)
+        l_f, l_b = self.node_counts(context)
+        output.SetFromVector(
+            np.concatenate(
+                [
+                    terms.deviation,
+                    [terms.tube_radius, l_f, l_b, float(terms.tube_clipped)],
+                ]
+            )
+        )
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        derivatives.get_mutable_vector().SetFromVector(
+            self._terms(context).weight_derivatives
+        )
+
+    # ----------------------------------------------------------- growth
+    def _grow_nodes(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """Adds at most one node per network (44)–(46); new weights are 0."""
+        network_input, positions, _, _ = self._network_inputs(context)
+        f_centers, b_centers = self._centers(context)
+        counts = [len(f_centers), len(b_centers)]
+        for slot, (network, centers, point, index) in enumerate(
+            (
+                (self._f, f_centers, network_input, self._f_centers_index),
+                (self._b, b_centers, positions, self._b_centers_index),
+            )
+        ):
+            grown = _grown_center(network, centers, point)
+            if grown is None:
+                continue
+            row = counts[slot]
+            stored = discrete_state.get_mutable_vector(index)
+            width = len(point)
+            for column in range(width):
+                stored.SetAtIndex(row * width + column, grown[column])
+            counts[slot] += 1
+        discrete_state.get_mutable_vector(
+            self._node_counts_index
+        ).SetFromVector(np.array(counts, dtype=float))
+
+
+def _grown_center(
+    network: RbfNetworkParams, centers: np.ndarray, point: np.ndarray
+) -> np.ndarray | None:
+    """The new center if the growth test max φ < Φ fires and room is left."""
+    if len(centers) >= network.capacity:
+        return None
+    activations = gaussian_activations(point, centers, network.variance)
+    if activations.max() >= network.growth_threshold:
+        return None
+    return new_center(
+        point,
+        centers,
+        activations,
+        network.growth_neighbours,
+        network.center_memory,
+    )
+
+
+def _padded(centers: np.ndarray, capacity: int) -> np.ndarray:
+    padded = np.zeros((capacity, centers.shape[1]))
+    padded[: len(centers)] = centers
+    return padded

@@ -1,0 +1,412 @@
+"""Typed configuration: scenarios, controller parameters, simulator options.
+
+Everything is a dataclass loaded with ``pydrake.common.yaml.yaml_load_typed``
+(the way ``manipulation/station.py`` loads scenarios). Unknown YAML keys are
+rejected by the loader; sizes and signs are checked by ``validate_*``.
+
+The paper's parameter table (method.md §10) lives in
+``drake_smpc/params/sm_atmpc.yaml``; the named scenarios in
+``drake_smpc/scenarios/*.yaml``.
+"""
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_load_typed
+
+PACKAGE_DIRECTORY = Path(__file__).resolve().parent
+SCENARIO_DIRECTORY = PACKAGE_DIRECTORY / "scenarios"
+PARAMS_DIRECTORY = PACKAGE_DIRECTORY / "params"
+ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
+
+
+# ----------------------------------------------------------------- scenario
+@dataclass
+class SinusoidReference:
+    """q_d,i(t) = offset_i + amplitude_i sin(2π frequency_hz t + phase_i).
+
+    Units: rad, rad, Hz, rad.
+    """
+
+    offset: list[float] = field(default_factory=lambda: [0.5, 0.3, -0.2])
+    amplitude: list[float] = field(default_factory=lambda: [0.4, 0.5, 0.4])
+    frequency_hz: float = 0.2
+    phase: list[float] = field(default_factory=lambda: [0.0, 0.785, 1.571])
+
+
+@dataclass
+class JointConstraints:
+    """Symmetric box |q_i| ≤ position_rad_i, |q̇_i| ≤ velocity_rad_s_i (eq 5)."""
+
+    position_rad: list[float] = field(default_factory=lambda: [1.5, 2.0, 2.0])
+    velocity_rad_s: list[float] = field(default_factory=lambda: [1.5, 1.5, 1.5])
+
+
+@dataclass
+class PlantOptions:
+    """The simulated ("true") arm.
+
+    Args:
+        model: URDF stem in ``models/`` (``xmate7pro_like_3dof`` drives
+            joints 2, 4, 6; ``xmate7pro_like`` all seven).
+        payload_kg: unmodelled point mass at the flange.
+        gravity_compensation: fraction of the arm's own gravity torque that
+            the robot's firmware feeds forward (method.md §8); 0 turns it off.
+        mass_scale: every link mass of the true arm is multiplied by this
+            (the firmware's gravity model keeps the nominal masses).
+    """
+
+    model: str = "xmate7pro_like_3dof"
+    payload_kg: float = 0.0
+    gravity_compensation: float = 0.9
+    mass_scale: float = 1.0
+
+
+@dataclass
+class Disturbance:
+    """Uniform random joint torque in ±amplitude_nm, redrawn every period_s."""
+
+    amplitude_nm: float = 0.0
+    period_s: float = 0.001
+
+
+@dataclass
+class ObservationNoise:
+    """q_meas = q (1 + relative ξ), ξ ~ U(−1, 1) redrawn every period_s."""
+
+    relative: float = 0.0
+    period_s: float = 0.001
+
+
+@dataclass
+class Scenario:
+    """One closed-loop experiment: the reference, the arm and its troubles.
+
+    ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
+    """
+
+    name: str = "nominal"
+    description: str = ""
+    duration_s: float = 10.0
+    seed: int = 0
+    reference: SinusoidReference = field(default_factory=SinusoidReference)
+    initial_offset: list[float] = field(
+        default_factory=lambda: [0.15, -0.15, 0.15]
+    )
+    constraints: JointConstraints = field(default_factory=JointConstraints)
+    plant: PlantOptions = field(default_factory=PlantOptions)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    observation_noise: ObservationNoise = field(
+        default_factory=ObservationNoise
+    )
+
+
+# --------------------------------------------------------------- controller
+@dataclass
+class OsqpOptions:
+    """Options passed to Drake's OsqpSolver (OSQP 1.x names)."""
+
+    eps_abs: float = 1e-7
+    eps_rel: float = 1e-7
+    max_iter: int = 4000
+    polishing: bool = False
+
+
+@dataclass
+class HofaParams:
+    """Nominal model q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (eq 6), A0 = diag(a0), A1 = diag(a1).
+
+    Empty lists mean zeros of the arm's size (a double integrator).
+    """
+
+    a0: list[float] = field(default_factory=list)
+    a1: list[float] = field(default_factory=list)
+
+
+@dataclass
+class SlidingModeMpcParams:
+    """Sliding-mode nominal MPC, method.md §3 (see §10 for the values).
+
+    Args:
+        period_s: Δt, the MPC solving interval [s].
+        horizon_s: T; N = T / Δt must be a whole number.
+        sliding_gain: c in s = c ě1 + ě2 (eq RECON §3.2), per joint [1/s];
+            empty means ``default_sliding_gain`` for every joint.
+        default_sliding_gain: c used when ``sliding_gain`` is empty.
+        reaching_gain: k_s of the terminal controller (19) [1/s].
+        stage_weight: Q_s = stage_weight · I (eq 16).
+        terminal_weight_margin: ε in P = (1+ε) Δt Q_s / (1 − e^{−2 k_s Δt}).
+        input_regularization: ρ, weight of ‖U − U_ref‖² (×Δt).
+        position_margin_rad / velocity_margin_rad_s: δ_q, δ_v tightening.
+        max_nominal_input: ū, bound on |τ̄| [rad/s²].
+        soft_constraints: add slacks to the state rows (§3.4).
+        slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
+    """
+
+    period_s: float = 0.01
+    horizon_s: float = 0.05
+    sliding_gain: list[float] = field(default_factory=list)
+    default_sliding_gain: float = 8.0
+    reaching_gain: float = 20.0
+    stage_weight: float = 1e3
+    terminal_weight_margin: float = 0.05
+    input_regularization: float = 1e-2
+    position_margin_rad: float = 0.05
+    velocity_margin_rad_s: float = 0.05
+    max_nominal_input: float = 30.0
+    soft_constraints: bool = False
+    slack_quadratic_weight: float = 1e6
+    slack_linear_weight: float = 1e4
+    osqp: OsqpOptions = field(default_factory=OsqpOptions)
+
+    def num_steps(self) -> int:
+        """N = T / Δt (checked to be whole by ``validate_controller``)."""
+        return int(round(self.horizon_s / self.period_s))
+
+
+@dataclass
+class RbfNetworkParams:
+    """One node-adaptive Gaussian RBF network (method.md §5).
+
+    Args:
+        capacity: preallocated number of nodes (l_max).
+        variance: σ² in φ = exp(−‖ξ − c‖² / (2σ²)).
+        growth_threshold: Φ, a node is added when max φ < Φ (§5.2).
+        growth_neighbours: m_0, how many strongest nodes give c̄ (44).
+        center_memory: o, c_new = (1 − o) ξ + o c̄ (45).
+        learning_rate: Γ of the adaptive law (50)/(51).
+        sigma_modification: σ of the adaptive law.
+    """
+
+    capacity: int = 40
+    variance: float = 25.0
+    growth_threshold: float = 0.8
+    growth_neighbours: int = 6
+    center_memory: float = 0.4
+    learning_rate: float = 500.0
+    sigma_modification: float = 1e-3
+
+
+@dataclass
+class AuxiliaryParams:
+    """Node-adaptive RBF auxiliary controller, method.md §4–§5.
+
+    Tube γ(t) = tube_amplitude e^{−tube_decay_rate t} + tube_floor (PAPER).
+    Gains K1, K2 are diagonals (PAPER values for 3 joints; empty lists take
+    the paper's values for 3 joints). ``node_growth_period_s`` is how often
+    the growth rule (§5.2) is checked.
+    """
+
+    tube_amplitude: float = 3.0
+    tube_decay_rate: float = 0.4
+    tube_floor: float = 0.5
+    k1: list[float] = field(default_factory=lambda: [1.5, 1.0, 1.0])
+    k2: list[float] = field(default_factory=lambda: [25.0, 6.0, 10.0])
+    tube_clip: float = 1e-6
+    node_growth_period_s: float = 0.01
+    f_network: RbfNetworkParams = field(default_factory=RbfNetworkParams)
+    b_network: RbfNetworkParams = field(
+        default_factory=lambda: RbfNetworkParams(
+            capacity=10,
+            growth_threshold=0.7,
+            growth_neighbours=3,
+            center_memory=0.2,
+            learning_rate=2.0,
+            sigma_modification=1e-2,
+        )
+    )
+
+
+@dataclass
+class ControllerParams:
+    """Every SM-ATMPC parameter in one place (method.md §10)."""
+
+    hofa: HofaParams = field(default_factory=HofaParams)
+    mpc: SlidingModeMpcParams = field(default_factory=SlidingModeMpcParams)
+    auxiliary: AuxiliaryParams = field(default_factory=AuxiliaryParams)
+
+
+@dataclass
+class SimulatorOptions:
+    """How Drake's Simulator integrates the continuous diagram.
+
+    ``log_period_s`` is the sampling period of every logger.
+    """
+
+    integration_scheme: str = "runge_kutta3"
+    accuracy: float = 1e-4
+    max_step_size_s: float = 0.01
+    log_period_s: float = 0.01
+
+
+# ------------------------------------------------------------------ loading
+def scenario_names() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    return sorted(path.stem for path in SCENARIO_DIRECTORY.glob("*.yaml"))
+
+
+def load_scenario(name: str) -> Scenario:
+    """Loads a named scenario shipped in ``drake_smpc/scenarios``."""
+    names = scenario_names()
+    if name not in names:
+        raise ValueError(
+            f"unknown scenario '{name}'; choose one of: {', '.join(names)}"
+        )
+    return load_scenario_file(SCENARIO_DIRECTORY / f"{name}.yaml")
+
+
+def load_scenario_file(path: str | Path) -> "Scenario":
+    """Loads a scenario YAML file; unknown keys are an error."""
+    return _load(Scenario, Path(path))
+
+
+def load_controller_params(path: str | Path | None = None) -> ControllerParams:
+    """Loads controller parameters (default: the paper's table)."""
+    return _load(
+        ControllerParams, Path(path or PARAMS_DIRECTORY / "sm_atmpc.yaml")
+    )
+
+
+def _load(schema: type, path: Path):
+    if not path.is_file():
+        raise ValueError(f"configuration file not found: {path}")
+    try:
+        return yaml_load_typed(schema=schema, filename=str(path))
+    except RuntimeError as error:
+        raise ValueError(f"{path}: {error}") from None
+
+
+# --------------------------------------------------------------- validation
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise ValueError(message)
+
+
+def _require_length(values: list[float], size: int, name: str) -> None:
+    _require(
+        len(values) == size,
+        f"{name} has {len(values)} entries; the arm has {size} joints",
+    )
+
+
+def _require_positive(values: list[float] | float, name: str) -> None:
+    items = values if isinstance(values, list) else [values]
+    _require(
+        all(math.isfinite(v) and v > 0 for v in items),
+        f"{name} must be positive, got {values}",
+    )
+
+
+def validate_plant_options(options: PlantOptions) -> None:
+    """Checks the plant options (before the plant is built)."""
+    _require(
+        options.model in ARM_MODELS,
+        f"plant.model '{options.model}' is not one of: {', '.join(ARM_MODELS)}",
+    )
+    _require(options.payload_kg >= 0, "plant.payload_kg must be ≥ 0")
+    _require(
+        0.0 <= options.gravity_compensation <= 1.0,
+        "plant.gravity_compensation must be in [0, 1]",
+    )
+    _require_positive(options.mass_scale, "plant.mass_scale")
+
+
+def validate_scenario(scenario: Scenario, num_joints: int) -> None:
+    """Checks sizes and signs of a scenario for an arm of ``num_joints``."""
+    reference = scenario.reference
+    for name in ("offset", "amplitude", "phase"):
+        _require_length(
+            getattr(reference, name), num_joints, f"reference.{name}"
+        )
+    _require_length(scenario.initial_offset, num_joints, "initial_offset")
+    _require_length(
+        scenario.constraints.position_rad,
+        num_joints,
+        "constraints.position_rad",
+    )
+    _require_length(
+        scenario.constraints.velocity_rad_s,
+        num_joints,
+        "constraints.velocity_rad_s",
+    )
+    _require_positive(scenario.duration_s, "duration_s")
+    _require_positive(reference.frequency_hz, "reference.frequency_hz")
+    _require_positive(
+        scenario.constraints.position_rad, "constraints.position_rad"
+    )
+    _require_positive(
+        scenario.constraints.velocity_rad_s, "constraints.velocity_rad_s"
+    )
+    validate_plant_options(scenario.plant)
+    _require(
+        scenario.disturbance.amplitude_nm >= 0,
+        "disturbance.amplitude_nm must be ≥ 0",
+    )
+    _require_positive(scenario.disturbance.period_s, "disturbance.period_s")
+    _require(
+        scenario.observation_noise.relative >= 0,
+        "observation_noise.relative must be ≥ 0",
+    )
+    _require_positive(
+        scenario.observation_noise.period_s, "observation_noise.period_s"
+    )
+
+
+def validate_controller(params: ControllerParams, num_joints: int) -> None:
+    """Checks sizes and signs of the controller parameters."""
+    for name in ("a0", "a1"):
+        values = getattr(params.hofa, name)
+        if values:
+            _require_length(values, num_joints, f"hofa.{name}")
+    mpc = params.mpc
+    _require_positive(mpc.period_s, "mpc.period_s")
+    _require_positive(mpc.horizon_s, "mpc.horizon_s")
+    steps = mpc.horizon_s / mpc.period_s
+    _require(
+        abs(steps - round(steps)) < 1e-9 and round(steps) >= 1,
+        f"mpc.horizon_s ({mpc.horizon_s}) must be a whole number of "
+        f"mpc.period_s ({mpc.period_s})",
+    )
+    if mpc.sliding_gain:
+        _require_length(mpc.sliding_gain, num_joints, "mpc.sliding_gain")
+        _require_positive(mpc.sliding_gain, "mpc.sliding_gain")
+    for name in (
+        "default_sliding_gain",
+        "reaching_gain",
+        "stage_weight",
+        "input_regularization",
+        "max_nominal_input",
+    ):
+        _require_positive(getattr(mpc, name), f"mpc.{name}")
+    _require(mpc.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
+    _require(mpc.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0")
+    aux = params.auxiliary
+    _require_length(aux.k1, num_joints, "auxiliary.k1")
+    _require_length(aux.k2, num_joints, "auxiliary.k2")
+    _require_positive(aux.k1, "auxiliary.k1")
+    _require_positive(aux.k2, "auxiliary.k2")
+    _require_positive(aux.tube_floor, "auxiliary.tube_floor")
+    _require(aux.tube_amplitude >= 0, "auxiliary.tube_amplitude must be ≥ 0")
+    _require_positive(
+        aux.node_growth_period_s, "auxiliary.node_growth_period_s"
+    )
+    for name in ("f_network", "b_network"):
+        network: RbfNetworkParams = getattr(aux, name)
+        _require_positive(network.variance, f"auxiliary.{name}.variance")
+        _require(
+            0.0 < network.growth_threshold < 1.0,
+            f"auxiliary.{name}.growth_threshold must be in (0, 1)",
+        )
+        _require(
+            0.0 < network.center_memory < 1.0,
+            f"auxiliary.{name}.center_memory must be in (0, 1)",
+        )
+        _require(
+            network.growth_neighbours >= 1,
+            f"auxiliary.{name}.growth_neighbours must be ≥ 1",
+        )
+        _require(
+            network.learning_rate >= 0 and network.sigma_modification >= 0,
+            f"auxiliary.{name} learning_rate and sigma_modification ≥ 0",
+        )

@@ -1,0 +1,106 @@
+"""Closed-loop performance metrics, computed from the logged signals.
+
+Definitions (all from the samples every ``log_period_s``; e = q − q_d with
+the true joint positions, not the measured ones):
+
+* ``settling_time_s``: per joint, the last time |e_i| > 0.01 rad (0 if it
+  never exceeds it, the duration if it still does at the end).
+* ``rmse_rad``: root mean square of e_i over the whole run;
+  ``rmse_steady_rad`` and ``max_abs_error_steady_rad`` over t ≥ 2 s.
+* ``iae_rad_s``: ∫|e_i| dt (trapezoid).
+* ``max_abs_torque_nm``, ``torque_total_variation_nm``: max |τ_i| and
+  Σ_k |τ_i(t_{k+1}) − τ_i(t_k)| of the controller's torque (without the
+  firmware's gravity feed-forward).
+* ``max_position_violation_rad`` / ``max_velocity_violation_rad_s``: the
+  largest amount by which any |q_i| / |q̇_i| exceeded its constraint (0
+  when the limits hold).
+* ``tube_violation_fraction``: share of samples with some |x_e| ≥ γ (or
+  with the artanh ratio clipped).
+* ``mpc_failures``: solves that fell back to the terminal controller.
+* ``mpc_solve_time_s``: median / p99 / max wall time of one OSQP solve.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+SETTLING_TOLERANCE_RAD = 0.01
+STEADY_STATE_START_S = 2.0
+
+
+def settling_times(
+    time: np.ndarray,
+    error: np.ndarray,
+    duration: float,
+    tolerance: float = SETTLING_TOLERANCE_RAD,
+) -> list[float]:
+    """Last time each |error_i| > tolerance (rows are joints)."""
+    result = []
+    for joint_error in np.abs(error):
+        outside = np.flatnonzero(joint_error > tolerance)
+        if outside.size == 0:
+            result.append(0.0)
+        elif outside[-1] == len(time) - 1:
+            result.append(float(duration))
+        else:
+            result.append(float(time[outside[-1]]))
+    return result
+
+
+def _violation(values: np.ndarray, limits: np.ndarray) -> float:
+    excess = np.abs(values) - np.asarray(limits)[:, None]
+    return float(max(0.0, excess.max()))
+
+
+def _rounded(values: np.ndarray) -> list[float]:
+    return [float(v) for v in values]
+
+
+def compute_metrics(
+    logs: dict[str, np.ndarray],
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+    duration: float,
+) -> dict[str, Any]:
+    """The metrics.json fields that depend on the signals."""
+    time = logs["time"]
+    error = logs["q"] - logs["q_d"]
+    steady = time >= STEADY_STATE_START_S
+    if not np.any(steady):
+        steady = np.ones_like(time, dtype=bool)
+    torque = logs["tau"]
+    deviation = logs["xe"]
+    gamma = logs["gamma"]
+    outside_tube = np.any(np.abs(deviation) >= gamma[None, :], axis=0)
+    outside_tube |= logs["tube_clipped"] > 0.5
+    return {
+        "settling_time_s": settling_times(time, error, duration),
+        "rmse_rad": _rounded(np.sqrt(np.mean(error**2, axis=1))),
+        "rmse_steady_rad": _rounded(
+            np.sqrt(np.mean(error[:, steady] ** 2, axis=1))
+        ),
+        "max_abs_error_steady_rad": _rounded(
+            np.max(np.abs(error[:, steady]), axis=1)
+        ),
+        "iae_rad_s": _rounded(np.trapezoid(np.abs(error), time, axis=1)),
+        "max_abs_torque_nm": _rounded(np.max(np.abs(torque), axis=1)),
+        "torque_total_variation_nm": _rounded(
+            np.sum(np.abs(np.diff(torque, axis=1)), axis=1)
+        ),
+        "max_position_violation_rad": _violation(logs["q"], position_limit),
+        "max_velocity_violation_rad_s": _violation(logs["v"], velocity_limit),
+        "tube_violation_fraction": float(np.mean(outside_tube)),
+    }
+
+
+def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
+    """median / p99 / max of the MPC solve wall times (None if no MPC)."""
+    if solve_times.size == 0:
+        return None
+    return {
+        "median": float(np.median(solve_times)),
+        "p99": float(np.percentile(solve_times, 99)),
+        "max": float(np.max(solve_times)),
+    }

@@ -1,0 +1,508 @@
+"""Sliding-mode nominal MPC (method.md §3, eqs 9–19).
+
+``SlidingModeQp`` is the quadratic program of §3.4, written once as a Drake
+``MathematicalProgram`` and updated in place every step; ``SlidingModeMpc``
+is the LeafSystem that solves it every Δt with ``OsqpSolver`` and holds the
+result (zero-order hold) for the HOFA model and the auxiliary controller.
+"""
+
+from __future__ import annotations
+
+import time as wall_clock
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.solvers import (
+    MathematicalProgram,
+    OsqpSolver,
+    SolverOptions,
+)
+from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
+from pydrake.trajectories import Trajectory
+
+from drake_smpc.config import SlidingModeMpcParams
+from drake_smpc.hofa_model import zero_order_hold
+
+# Layout of the solver_statistics output port.
+STATISTICS_FIELDS = (
+    "success",
+    "iterations",
+    "solve_time_s",
+    "osqp_solve_time_s",
+    "failures_total",
+)
+
+
+@dataclass(frozen=True)
+class QpSolution:
+    """What one solve returned (``inputs`` is U, size nN, for any outcome)."""
+
+    inputs: np.ndarray
+    success: bool
+    iterations: int
+    solve_time_s: float
+    osqp_solve_time_s: float
+
+
+@dataclass(frozen=True)
+class ReferencePreview:
+    """x_d(t_k + jΔt), j = 1..N (2n × N) and τ_r(t_k + jΔt), j = 0..N−1."""
+
+    states: np.ndarray
+    feedforward: np.ndarray
+    current_state: np.ndarray
+
+
+def preview_reference(
+    trajectory: Trajectory,
+    time: float,
+    period_s: float,
+    num_steps: int,
+    a0: np.ndarray,
+    a1: np.ndarray,
+) -> ReferencePreview:
+    """Samples q_d and its derivatives over the horizon (method.md §3.4).
+
+    τ_r = q̈_d + A1 q̇_d + A0 q_d is the reference feed-forward of eq (8).
+    """
+    times = time + period_s * np.arange(num_steps + 1)
+    q = np.column_stack([trajectory.value(t)[:, 0] for t in times])
+    qd = np.column_stack([trajectory.EvalDerivative(t, 1)[:, 0] for t in times])
+    qdd = np.column_stack(
+        [trajectory.EvalDerivative(t, 2)[:, 0] for t in times]
+    )
+    feedforward = qdd + a1[:, None] * qd + a0[:, None] * q
+    states = np.vstack([q, qd])
+    return ReferencePreview(
+        states=states[:, 1:],
+        feedforward=feedforward[:, :-1],
+        current_state=states[:, 0],
+    )
+
+
+class SlidingModeQp:
+    """The QP of method.md §3.4 for the nominal model x̄⁺ = Φ x̄ + Γ u.
+
+    Decision variables U = [u_0; …; u_{N−1}] (and, with soft constraints,
+    slacks ε ≥ 0 on the 2nN state rows). Sliding variable s = C_s (x̄ − x_d
+    − ϑ), C_s = [c I]; cost ½ Σ_j sⱼᵀ W_j sⱼ + ½ ρΔt ‖U − U_ref‖² with
+    W_j = Δt Q_s (j < N) and P (j = N, condition (17)); state rows (11)
+    tightened by δ_q, δ_v; |u| ≤ ū.
+
+    Only the linear cost and the row bounds change from step to step; they
+    are updated in place (``UpdateCoefficients``, ``set_bounds``).
+    """
+
+    def __init__(
+        self,
+        a_bar: np.ndarray,
+        b_bar: np.ndarray,
+        params: SlidingModeMpcParams,
+        sliding_gain: np.ndarray,
+        position_limit_rad: np.ndarray,
+        velocity_limit_rad_s: np.ndarray,
+    ) -> None:
+        self.params = params
+        self.num_joints = b_bar.shape[1]
+        self.num_steps = params.num_steps()
+        self.period_s = params.period_s
+        self.a_bar = a_bar
+        n, steps = self.num_joints, self.num_steps
+        self.phi, self.gamma = zero_order_hold(a_bar, b_bar, params.period_s)
+        self.prediction_free, self.prediction_forced = self._prediction()
+        self.sliding_matrix = np.hstack([np.diag(sliding_gain), np.eye(n)])
+        stage_weight = params.stage_weight * np.eye(n)
+        decay = np.exp(-params.reaching_gain * params.period_s)
+        # Terminal weight from the discrete form of condition (17).
+        self.terminal_weight = (
+            (1.0 + params.terminal_weight_margin)
+            * params.period_s
+            * stage_weight
+            / (1.0 - decay**2)
+        )
+        weights = [params.period_s * stage_weight] * (steps - 1)
+        weights.append(self.terminal_weight)
+        self._stacked_weights = _block_diagonal(weights)
+        self._stacked_sliding = _block_diagonal([self.sliding_matrix] * steps)
+        sliding_forced = self._stacked_sliding @ self.prediction_forced
+        self._sliding_forced = sliding_forced
+        self.hessian = (
+            sliding_forced.T @ self._stacked_weights @ sliding_forced
+            + params.input_regularization * params.period_s * np.eye(n * steps)
+        )
+        tightened = np.concatenate(
+            [
+                np.asarray(position_limit_rad) - params.position_margin_rad,
+                np.asarray(velocity_limit_rad_s) - params.velocity_margin_rad_s,
+            ]
+        )
+        if np.any(tightened <= 0):
+            raise ValueError(
+                "mpc position/velocity margins leave no room inside the "
+                f"joint limits (tightened limits {tightened})"
+            )
+        self.tightened_state_limit = tightened
+        self._stacked_limit = np.tile(tightened, steps)
+        self._solver = OsqpSolver()
+        self._solver_options = self._make_solver_options()
+        self._build_program()
+
+    # ------------------------------------------------------------ set-up
+    def _prediction(self) -> tuple[np.ndarray, np.ndarray]:
+        """F, S of eq (10): stacked x̄_j = F_j x̄_k + S_j U, j = 1..N."""
+        n, steps = self.num_joints, self.num_steps
+        states = 2 * n
+        free = np.zeros((states * steps, states))
+        forced = np.zeros((states * steps, n * steps))
+        power = np.eye(states)
+        for j in range(steps):
+            power = self.phi @ power
+            free[j * states : (j + 1) * states] = power
+            for move in range(j + 1):
+                block = np.linalg.matrix_power(self.phi, j - move) @ self.gamma
+                rows = slice(j * states, (j + 1) * states)
+                forced[rows, move * n : (move + 1) * n] = block
+        return free, forced
+
+    def _make_solver_options(self) -> SolverOptions:
+        options = SolverOptions()
+        osqp = self.params.osqp
+        solver_id = OsqpSolver.id()
+        options.SetOption(solver_id, "eps_abs", osqp.eps_abs)
+        options.SetOption(solver_id, "eps_rel", osqp.eps_rel)
+        options.SetOption(solver_id, "max_iter", int(osqp.max_iter))
+        options.SetOption(solver_id, "polishing", int(osqp.polishing))
+        options.SetOption(solver_id, "verbose", 0)
+        return options
+
+    @property
+    def num_inputs(self) -> int:
+        return self.num_joints * self.num_steps
+
+    @property
+    def num_slacks(self) -> int:
+        """One slack per state row (2n per step), if soft constraints."""
+        return 2 * self.num_inputs if self.params.soft_constraints else 0
+
+    def _build_program(self) -> None:
+        """Writes the program once; data are updated by ``update``."""
+        params = self.params
+        prog = MathematicalProgram()
+        inputs = prog.NewContinuousVariables(self.num_inputs, "U")
+        rows = self.prediction_forced
+        zeros = np.zeros(rows.shape[0])
+        limit = params.max_nominal_input * np.ones(self.num_inputs)
+        prog.AddBoundingBoxConstraint(-limit, limit, inputs)
+        prog.AddQuadraticCost(
+            self.hessian, np.zeros(self.num_inputs), inputs, is_convex=True
+        )
+        if params.soft_constraints:
+            slacks = prog.NewContinuousVariables(self.num_slacks, "slack")
+            prog.AddBoundingBoxConstraint(0.0, np.inf, slacks)
+            prog.AddQuadraticCost(
+                2.0 * params.slack_quadratic_weight * np.eye(self.num_slacks),
+                params.slack_linear_weight * np.ones(self.num_slacks),
+                slacks,
+                is_convex=True,
+            )
+            eye = np.eye(rows.shape[0])
+            upper_rows = prog.AddLinearConstraint(
+                np.hstack([rows, -eye]),
+                np.full_like(zeros, -np.inf),
+                zeros,
+                np.concatenate([inputs, slacks]),
+            )
+            lower_rows = prog.AddLinearConstraint(
+                np.hstack([rows, eye]),
+                zeros,
+                np.full_like(zeros, np.inf),
+                np.concatenate([inputs, slacks]),
+            )
+            self._state_rows = (upper_rows, lower_rows)
+        else:
+            self._state_rows = (
+                prog.AddLinearConstraint(rows, zeros, zeros, inputs),
+            )
+        self._linear_cost = prog.AddLinearCost(
+            np.zeros(self.num_inputs), 0.0, inputs
+        )
+        self.program = prog
+        self.input_variables = inputs
+
+    # ------------------------------------------------------------- data
+    def problem_data(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f, lower, upper): linear cost on U and state-row bounds."""
+        states = 2 * self.num_joints
+        free_response = self.prediction_free @ nominal_state
+        virtual_response = np.concatenate(
+            [
+                np.linalg.matrix_power(self.phi, j + 1) @ virtual_state
+                for j in range(self.num_steps)
+            ]
+        ).reshape(self.num_steps * states)
+        desired = reference.states.T.reshape(-1)
+        residual = self._stacked_sliding @ (
+            free_response - desired - virtual_response
+        )
+        input_reference = reference.feedforward.T.reshape(-1)
+        linear = (
+            self._sliding_forced.T @ self._stacked_weights @ residual
+            - self.params.input_regularization
+            * self.params.period_s
+            * input_reference
+        )
+        lower = -self._stacked_limit - free_response
+        upper = self._stacked_limit - free_response
+        return linear, lower, upper
+
+    def update(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> None:
+        """Writes this step's data into the program (in place)."""
+        linear, lower, upper = self.problem_data(
+            nominal_state, virtual_state, reference
+        )
+        self._linear_cost.evaluator().UpdateCoefficients(linear, 0.0)
+        if self.params.soft_constraints:
+            upper_rows, lower_rows = self._state_rows
+            upper_rows.evaluator().set_bounds(
+                np.full_like(upper, -np.inf), upper
+            )
+            lower_rows.evaluator().set_bounds(
+                lower, np.full_like(lower, np.inf)
+            )
+        else:
+            (rows,) = self._state_rows
+            rows.evaluator().set_bounds(lower, upper)
+
+    def solve(self, initial_inputs: np.ndarray | None = None) -> QpSolution:
+        """Solves the program as last updated, warm-started from U."""
+        guess = None
+        if initial_inputs is not None:
+            guess = np.concatenate([initial_inputs, np.zeros(self.num_slacks)])
+        start = wall_clock.perf_counter()
+        result = self._solver.Solve(self.program, guess, self._solver_options)
+        elapsed = wall_clock.perf_counter() - start
+        details = result.get_solver_details()
+        inputs = result.GetSolution(self.input_variables)
+        success = bool(result.is_success()) and bool(
+            np.all(np.isfinite(inputs))
+        )
+        return QpSolution(
+            inputs=inputs,
+            success=success,
+            iterations=int(details.iter),
+            solve_time_s=elapsed,
+            osqp_solve_time_s=float(details.solve_time),
+        )
+
+    def solve_fresh(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+        initial_inputs: np.ndarray | None = None,
+    ) -> QpSolution:
+        """Builds a new program for this data and solves it (for checks)."""
+        self._build_program()
+        self.update(nominal_state, virtual_state, reference)
+        return self.solve(initial_inputs)
+
+    # --------------------------------------------------------- analysis
+    def predicted_states(
+        self, nominal_state: np.ndarray, inputs: np.ndarray
+    ) -> np.ndarray:
+        """x̄_1..x̄_N of eq (10) as a (2n × N) array."""
+        stacked = (
+            self.prediction_free @ nominal_state
+            + self.prediction_forced @ inputs
+        )
+        return stacked.reshape(self.num_steps, -1).T
+
+    def constant_input_bounds(
+        self, nominal_state: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The box U_k of eqs (12)–(14): constant inputs that keep x̄_j, j =
+        1..N, inside the tightened limits, intersected with |u| ≤ ū."""
+        n = self.num_joints
+        hold = self.prediction_forced @ np.kron(
+            np.ones((self.num_steps, 1)), np.eye(n)
+        )
+        free = self.prediction_free @ nominal_state
+        lower = np.full(n, -self.params.max_nominal_input)
+        upper = np.full(n, self.params.max_nominal_input)
+        for row in range(hold.shape[0]):
+            joint = int(np.argmax(np.abs(hold[row])))
+            coefficient = hold[row, joint]
+            if abs(coefficient) < 1e-12:
+                continue
+            bounds = (
+                np.array(
+                    [
+                        -self._stacked_limit[row] - free[row],
+                        self._stacked_limit[row] - free[row],
+                    ]
+                )
+                / coefficient
+            )
+            lower[joint] = max(lower[joint], bounds.min())
+            upper[joint] = min(upper[joint], bounds.max())
+        return lower, upper
+
+    def terminal_control(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Projected terminal controller (19) and Δτ = τ_fmpc − τ̄_u.
+
+        τ̄_u = τ_r − C_s Ā ě − k_s s with ě = x̄ − x_d − ϑ, s = C_s ě; the
+        projection is onto U_k. Where U_k is empty (the tightened limits
+        cannot all be met by a constant input) its midpoint is used.
+        """
+        deviation = nominal_state - reference.current_state - virtual_state
+        sliding = self.sliding_matrix @ deviation
+        unsaturated = (
+            reference.feedforward[:, 0]
+            - self.sliding_matrix @ self.a_bar @ deviation
+            - self.params.reaching_gain * sliding
+        )
+        lower, upper = self.constant_input_bounds(nominal_state)
+        projected = np.clip(unsaturated, lower, upper)
+        empty = lower > upper
+        projected[empty] = 0.5 * (lower[empty] + upper[empty])
+        return projected, projected - unsaturated
+
+
+def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
+    rows = sum(b.shape[0] for b in blocks)
+    cols = sum(b.shape[1] for b in blocks)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for block in blocks:
+        out[r : r + block.shape[0], c : c + block.shape[1]] = block
+        r += block.shape[0]
+        c += block.shape[1]
+    return out
+
+
+class SlidingModeMpc(LeafSystem):
+    """Sliding-mode nominal MPC, solved every Δt (method.md §3).
+
+    At t_k = kΔt it reads the nominal state, previews the reference over
+    T = NΔt, updates the QP in place and solves it with OSQP (warm-started
+    from the shifted previous solution). It applies u_0 until t_{k+1}. If
+    the solve fails it applies the projected terminal controller (19) and
+    updates the virtual state ϑ ← Φϑ + ΓΔτ (recursive-feasibility fallback,
+    §3.3–3.5); after a successful solve ϑ = 0 (Remark 1).
+
+    Inputs:
+        nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
+    Outputs:
+        nominal_input: τ̄ held since the last solve, size n [rad/s²].
+        solver_statistics: [success (0/1), OSQP iterations, solve wall time
+            [s], OSQP solve_time [s], failures so far], size 5.
+    State (discrete, updated every Δt):
+        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (5).
+    """
+
+    def __init__(
+        self,
+        qp: SlidingModeQp,
+        reference: Trajectory,
+        a0: np.ndarray,
+        a1: np.ndarray,
+    ) -> None:
+        super().__init__()
+        self._qp = qp
+        self._reference = reference.Clone()
+        self._a0 = np.asarray(a0, dtype=float)
+        self._a1 = np.asarray(a1, dtype=float)
+        n = qp.num_joints
+        self._nominal_state_port = self.DeclareVectorInputPort(
+            "nominal_state", 2 * n
+        )
+        self._input_index = self.DeclareDiscreteState(n)
+        self._warm_start_index = self.DeclareDiscreteState(qp.num_inputs)
+        self._virtual_state_index = self.DeclareDiscreteState(2 * n)
+        self._statistics_index = self.DeclareDiscreteState(
+            len(STATISTICS_FIELDS)
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=qp.period_s, offset_sec=0.0, update=self._solve_step
+        )
+        self.DeclareStateOutputPort("nominal_input", self._input_index)
+        self.DeclareStateOutputPort("solver_statistics", self._statistics_index)
+
+    @property
+    def qp(self) -> SlidingModeQp:
+        return self._qp
+
+    def preview(self, time: float) -> ReferencePreview:
+        """The reference over the horizon starting at ``time``."""
+        return preview_reference(
+            self._reference,
+            time,
+            self._qp.period_s,
+            self._qp.num_steps,
+            self._a0,
+            self._a1,
+        )
+
+    def _solve_step(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        nominal_state = self._nominal_state_port.Eval(context)
+        virtual_state = context.get_discrete_state(
+            self._virtual_state_index
+        ).value()
+        warm_start = context.get_discrete_state(self._warm_start_index).value()
+        failures = context.get_discrete_state(self._statistics_index).value()[
+            -1
+        ]
+        reference = self.preview(context.get_time())
+        self._qp.update(nominal_state, virtual_state, reference)
+        solution = self._qp.solve(warm_start)
+        n = self._qp.num_joints
+        if solution.success:
+            applied = solution.inputs[:n]
+            next_virtual_state = np.zeros_like(virtual_state)
+            next_warm_start = np.concatenate(
+                [solution.inputs[n:], solution.inputs[-n:]]
+            )
+        else:
+            applied, correction = self._qp.terminal_control(
+                nominal_state, virtual_state, reference
+            )
+            next_virtual_state = (
+                self._qp.phi @ virtual_state + self._qp.gamma @ correction
+            )
+            next_warm_start = np.tile(applied, self._qp.num_steps)
+            failures += 1
+        discrete_state.get_mutable_vector(self._input_index).SetFromVector(
+            applied
+        )
+        discrete_state.get_mutable_vector(self._warm_start_index).SetFromVector(
+            next_warm_start
+        )
+        discrete_state.get_mutable_vector(
+            self._virtual_state_index
+        ).SetFromVector(next_virtual_state)
+        discrete_state.get_mutable_vector(self._statistics_index).SetFromVector(
+            [
+                float(solution.success),
+                float(solution.iterations),
+                solution.solve_time_s,
+                solution.osqp_solve_time_s,
+                failures,
+            ]
+        )

@@ -1,0 +1,175 @@
+"""The simulated arm: a continuous MultibodyPlant loaded from ``models/``.
+
+``add_arm`` puts the "true" arm (optionally with an unmodelled payload and
+scaled link masses) into a builder; ``make_arm_plant`` builds a stand-alone
+finalized plant (used by the firmware gravity compensation and by tests);
+``add_firmware_gravity_compensation`` adds the robot's own gravity
+feed-forward, computed on a separate copy of the nominal arm (method.md §8).
+
+The controllers never read the true plant's M, C or G: only its state.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import DiagramBuilder, OutputPort
+from pydrake.systems.primitives import Gain, SharedPointerSystem
+
+from drake_smpc.arm_description import (
+    BASE_LINK_NAME,
+    FLANGE_LINK_NAME,
+    MODELS_DIRECTORY,
+)
+from drake_smpc.config import ARM_MODELS, PlantOptions
+
+PAYLOAD_BODY_NAME = "payload"
+# The payload is a small solid sphere centred on the flange.
+PAYLOAD_RADIUS_M = 0.03
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-actuated-joint limits read from the URDF (rad, rad/s, N·m)."""
+
+    position_rad: np.ndarray
+    velocity_rad_s: np.ndarray
+    effort_nm: np.ndarray
+
+
+def urdf_path(model: str) -> Path:
+    """Path of a shipped URDF, with a clear error for a missing one."""
+    if model not in ARM_MODELS:
+        choices = ", ".join(ARM_MODELS)
+        raise ValueError(
+            f"unknown arm model '{model}'; choose one of: {choices}"
+        )
+    path = MODELS_DIRECTORY / f"{model}.urdf"
+    if not path.is_file():
+        raise ValueError(f"URDF not found: {path}")
+    return path
+
+
+def scaled_mass_urdf(text: str, scale: float) -> str:
+    """The URDF with every link's mass and inertia multiplied by ``scale``."""
+    root = ElementTree.fromstring(text)
+    for inertial in root.iter("inertial"):
+        mass = inertial.find("mass")
+        mass.set("value", repr(float(mass.get("value")) * scale))
+        inertia = inertial.find("inertia")
+        for key, value in inertia.attrib.items():
+            inertia.set(key, repr(float(value) * scale))
+    return ElementTree.tostring(root, encoding="unicode")
+
+
+def _populate(
+    plant: MultibodyPlant, model: str, payload_kg: float, mass_scale: float
+) -> None:
+    """Parses the URDF, welds the base, adds the payload and finalizes."""
+    path = urdf_path(model)
+    if mass_scale == 1.0:
+        (instance,) = Parser(plant).AddModels(str(path))
+    else:
+        (instance,) = Parser(plant).AddModelsFromString(
+            scaled_mass_urdf(path.read_text(), mass_scale), "urdf"
+        )
+    plant.WeldFrames(
+        plant.world_frame(), plant.GetFrameByName(BASE_LINK_NAME, instance)
+    )
+    if payload_kg > 0.0:
+        payload = plant.AddRigidBody(
+            PAYLOAD_BODY_NAME,
+            instance,
+            SpatialInertia.SolidSphereWithMass(payload_kg, PAYLOAD_RADIUS_M),
+        )
+        plant.WeldFrames(
+            plant.GetFrameByName(FLANGE_LINK_NAME, instance),
+            payload.body_frame(),
+        )
+    plant.Finalize()
+    if plant.num_actuators() != plant.num_velocities():
+        raise ValueError(
+            f"{model}: {plant.num_actuators()} actuators for "
+            f"{plant.num_velocities()} joints (every joint needs a "
+            "<transmission>)"
+        )
+
+
+def make_arm_plant(
+    model: str, payload_kg: float = 0.0, mass_scale: float = 1.0
+) -> MultibodyPlant:
+    """A finalized continuous plant, not part of any diagram."""
+    plant = MultibodyPlant(time_step=0.0)
+    _populate(plant, model, payload_kg, mass_scale)
+    return plant
+
+
+def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
+    """Adds the true arm (continuous, with a SceneGraph) named ``plant``."""
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    plant.set_name("plant")
+    scene_graph.set_name("scene_graph")
+    _populate(plant, options.model, options.payload_kg, options.mass_scale)
+    return plant
+
+
+def joint_limits(plant: MultibodyPlant) -> JointLimits:
+    """Position, velocity and effort limits of the actuated joints."""
+    effort = np.array(
+        [
+            plant.get_joint_actuator(index).effort_limit()
+            for index in plant.GetJointActuatorIndices()
+        ]
+    )
+    return JointLimits(
+        position_rad=np.minimum(
+            -plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+        ),
+        velocity_rad_s=np.minimum(
+            -plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits()
+        ),
+        effort_nm=effort,
+    )
+
+
+def add_firmware_gravity_compensation(
+    builder: DiagramBuilder,
+    model: str,
+    fraction: float,
+    arm_state: OutputPort,
+) -> OutputPort:
+    """The robot's own gravity feed-forward: fraction · G(q) [N·m].
+
+    Computed by Drake's InverseDynamics (gravity-compensation mode) on a
+    separate copy of the nominal arm (no payload, nominal masses): the
+    firmware knows the arm, not what it carries. That plant is kept alive
+    by a ``SharedPointerSystem`` (InverseDynamics does not own it).
+    """
+    firmware_plant = make_arm_plant(model)
+    SharedPointerSystem.AddToBuilder(builder, firmware_plant)
+    gravity = builder.AddNamedSystem(
+        "firmware_gravity_model",
+        InverseDynamics(
+            firmware_plant,
+            InverseDynamics.InverseDynamicsMode.kGravityCompensation,
+        ),
+    )
+    builder.Connect(arm_state, gravity.get_input_port_estimated_state())
+    scale = builder.AddNamedSystem(
+        "firmware_gravity_compensation",
+        Gain(fraction, firmware_plant.num_actuators()),
+    )
+    builder.Connect(
+        gravity.get_output_port_generalized_force(), scale.get_input_port()
+    )
+    return scale.get_output_port()

@@ -1,0 +1,110 @@
+"""Desired joint trajectories q_d(t) as Drake ``Trajectory`` objects.
+
+The MPC previews the reference over its horizon, so it holds the trajectory
+itself; the rest of the diagram reads it through Drake's
+``TrajectorySource`` (output_derivative_order=2 gives [q_d; q̇_d; q̈_d]).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.trajectories import Trajectory
+
+from drake_smpc.config import SinusoidReference
+
+
+class SinusoidTrajectory(Trajectory):
+    """q_d,i(t) = offset_i + amplitude_i sin(ω t + phase_i), ω = 2π f.
+
+    ``derivative_order`` k > 0 gives the exact k-th time derivative (the
+    offset drops out). Defined for all t ≥ 0.
+    """
+
+    def __init__(
+        self,
+        offset: np.ndarray,
+        amplitude: np.ndarray,
+        frequency_hz: float,
+        phase: np.ndarray,
+        derivative_order: int = 0,
+    ) -> None:
+        super().__init__()
+        self._offset = np.asarray(offset, dtype=float)
+        self._amplitude = np.asarray(amplitude, dtype=float)
+        self._frequency_hz = float(frequency_hz)
+        self._phase = np.asarray(phase, dtype=float)
+        self._derivative_order = int(derivative_order)
+
+    @classmethod
+    def from_config(cls, config: SinusoidReference) -> SinusoidTrajectory:
+        return cls(
+            config.offset, config.amplitude, config.frequency_hz, config.phase
+        )
+
+    def _evaluate(self, time: float, order: int) -> np.ndarray:
+        omega = 2.0 * np.pi * self._frequency_hz
+        value = (
+            self._amplitude
+            * omega**order
+            * np.sin(omega * time + self._phase + order * np.pi / 2.0)
+        )
+        if order == 0:
+            value = value + self._offset
+        return value.reshape(-1, 1)
+
+    def _derivative(self, order: int) -> SinusoidTrajectory:
+        return SinusoidTrajectory(
+            self._offset,
+            self._amplitude,
+            self._frequency_hz,
+            self._phase,
+            self._derivative_order + order,
+        )
+
+    # Trajectory overrides (names are those of Drake's C++ virtuals).
+    def do_value(self, time: float) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order)
+
+    def do_has_derivative(self) -> bool:
+        return True
+
+    def DoEvalDerivative(self, time: float, order: int) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order + order)
+
+    def DoMakeDerivative(self, order: int) -> SinusoidTrajectory:
+        return self._derivative(order)
+
+    def do_rows(self) -> int:
+        return len(self._offset)
+
+    def do_cols(self) -> int:
+        return 1
+
+    def do_start_time(self) -> float:
+        return 0.0
+
+    def do_end_time(self) -> float:
+        return np.inf
+
+    def DoClone(self) -> SinusoidTrajectory:
+        return self._derivative(0)
+
+    def __copy__(self) -> SinusoidTrajectory:
+        return self._derivative(0)
+
+    def __deepcopy__(self, memo: dict) -> SinusoidTrajectory:
+        return self._derivative(0)
+
+
+def make_reference(config: SinusoidReference) -> Trajectory:
+    """The reference trajectory a scenario asks for."""
+    return SinusoidTrajectory.from_config(config)
+
+
+def sample_reference(
+    trajectory: Trajectory, times: np.ndarray, derivative_order: int = 0
+) -> np.ndarray:
+    """Samples the k-th derivative at ``times``: shape (rows, len(times))."""
+    return np.column_stack(
+        [trajectory.EvalDerivative(t, derivative_order)[:, 0] for t in times]
+    )

@@ -1,0 +1,15 @@
+# Scenario 'disturbance' (method.md §8): the nominal experiment with one change.
+name: disturbance
+description: random joint torques in ±2 N·m, redrawn every 1 ms
+duration_s: 10.0
+seed: 0
+reference:          # q_d,i(t) = offset_i + amplitude_i * sin(2π frequency_hz t + phase_i)
+  offset: [0.5, 0.3, -0.2]
+  amplitude: [0.4, 0.5, 0.4]
+  frequency_hz: 0.2
+  phase: [0.0, 0.785, 1.571]
+initial_offset: [0.15, -0.15, 0.15]     # q(0) - q_d(0), q̇(0) = 0
+constraints: {position_rad: [1.5, 2.0, 2.0], velocity_rad_s: [1.5, 1.5, 1.5]}
+plant: {model: xmate7pro_like_3dof, payload_kg: 0.0, gravity_compensation: 0.9}
+disturbance: {amplitude_nm: 2.0}        # uniform random torque, redrawn every 1 ms
+observation_noise: {relative: 0.0}      # q_meas = q (1 + relative ξ), ξ ~ U(-1, 1) every 1 ms

@@ -1,0 +1,116 @@
+"""The node-adaptive auxiliary controller, evaluated in isolation."""
+
+import numpy as np
+import pytest
+
+from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
+from drake_smpc.config import load_controller_params
+from drake_smpc.rbf import gaussian_activations, new_center
+
+EFFORT = np.array([150.0, 80.0, 40.0])
+
+
+def _controller(**changes):
+    params = load_controller_params().auxiliary
+    for key, value in changes.items():
+        setattr(params, key, value)
+    controller = NodeAdaptiveAuxiliaryController(
+        params, np.zeros(3), np.zeros(3), EFFORT
+    )
+    context = controller.CreateDefaultContext()
+    return controller, context, params
+
+
+def _fix_inputs(controller, context, state, nominal, nominal_input):
+    controller.GetInputPort("estimated_state").FixValue(context, state)
+    controller.GetInputPort("nominal_state").FixValue(context, nominal)
+    controller.GetInputPort("nominal_input").FixValue(context, nominal_input)
+
+
+def test_zero_weights_give_the_backstepping_feedback_of_eq_48():
+    controller, context, params = _controller()
+    context.SetTime(1.0)
+    nominal = np.array([0.2, -0.1, 0.3, 0.1, 0.0, -0.2])
+    deviation = np.array([0.05, -0.02, 0.01, 0.1, 0.03, -0.04])
+    _fix_inputs(
+        controller,
+        context,
+        nominal + deviation,
+        nominal,
+        np.array([1.0, 2.0, -1.0]),
+    )
+    torque = controller.GetOutputPort("actuation").Eval(context)
+
+    # Independent evaluation of τ = −K2 z − â1 χ1 (weights are zero).
+    gamma = 3.0 * np.exp(-0.4) + 0.5
+    gamma_rate = -1.2 * np.exp(-0.4)
+    chi = 0.5 * np.log((gamma + deviation) / (gamma - deviation))
+    chi1, chi2 = chi[:3], chi[3:]
+    a1 = gamma / (gamma**2 - deviation[:3] ** 2)
+    beta2 = deviation[3:] / chi2
+    alpha1 = -np.array(params.k1) * chi1 + gamma_rate / gamma * np.tanh(chi1)
+    z = chi2 - alpha1
+    expected = -np.array(params.k2) * z - a1 * beta2 * chi1
+    np.testing.assert_allclose(torque, expected, rtol=1e-12)
+
+
+def test_weight_derivatives_follow_the_adaptive_laws():
+    controller, context, params = _controller()
+    nominal = np.zeros(6)
+    state = np.array([0.1, 0.0, 0.0, 0.2, 0.0, 0.0])
+    _fix_inputs(controller, context, state, nominal, np.array([3.0, 0, 0]))
+    derivatives = controller.EvalTimeDerivatives(context).CopyToVector()
+    f_rates = derivatives[: params.f_network.capacity * 3].reshape(-1, 3)
+    # Only the 8 active F̂ nodes learn; the others stay at zero.
+    assert np.all(f_rates[8:] == 0.0)
+    assert np.any(f_rates[:8] != 0.0)
+    # The arm is ahead of the nominal (x_e > 0): F̂ on joint 1 decreases.
+    assert np.all(f_rates[:8, 0] < 0.0)
+
+
+def test_growth_adds_a_node_where_the_input_is_not_covered():
+    controller, context, params = _controller()
+    far = np.array([1.4, 1.8, -1.8, 1.5, -1.5, 1.4])
+    _fix_inputs(controller, context, far, far, np.zeros(3))
+    assert controller.node_counts(context) == (8, 2)
+    update = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    context.SetDiscreteState(update)
+    l_f, l_b = controller.node_counts(context)
+    assert l_f == 9
+    # The new F̂ center is (1 − o) X + o c̄, eq (45).
+    network_input = np.concatenate([far, np.zeros(6), [3.5]])
+    centers = np.asarray(context.get_discrete_state(0).value()).reshape(
+        params.f_network.capacity, -1
+    )
+    initial = centers[:8]
+    activations = gaussian_activations(network_input, initial, 25.0)
+    assert activations.max() < params.f_network.growth_threshold
+    np.testing.assert_allclose(
+        centers[8],
+        new_center(network_input, initial, activations, 6, 0.4),
+    )
+    # The new node's weights start at zero: the torque is continuous.
+    f_weights, _ = controller.weights(context)
+    np.testing.assert_array_equal(f_weights[8], 0.0)
+
+
+def test_tube_exit_is_clipped_not_nan():
+    controller, context, _ = _controller()
+    context.SetTime(20.0)  # γ ≈ 0.5
+    nominal = np.zeros(6)
+    state = np.array([0.9, 0.0, 0.0, 0.0, 0.0, 0.0])  # x_e1 > γ
+    _fix_inputs(controller, context, state, nominal, np.zeros(3))
+    torque = controller.GetOutputPort("actuation").Eval(context)
+    diagnostics = controller.GetOutputPort("diagnostics").Eval(context)
+    assert np.all(np.isfinite(torque))
+    assert np.all(np.abs(torque) <= EFFORT)
+    assert diagnostics[-1] == 1.0  # tube clipped flag
+
+
+def test_capacity_below_initial_nodes_is_rejected():
+    params = load_controller_params().auxiliary
+    params.f_network.capacity = 4
+    with pytest.raises(ValueError, match="capacity"):
+        NodeAdaptiveAuxiliaryController(
+            params, np.zeros(3), np.zeros(3), EFFORT
+        )

@@ -1,0 +1,99 @@
+"""Building the diagram the way a Drake user would."""
+
+import gc
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_smpc.config import load_controller_params, load_scenario
+from drake_smpc.diagram import build_closed_loop
+
+EXPECTED_SYSTEMS = {
+    "plant",
+    "scene_graph",
+    "hofa_nominal_model",
+    "sliding_mode_mpc",
+    "auxiliary_controller",
+    "desired_trajectory",
+    "actuation_sum",
+    "firmware_gravity_model",
+    "firmware_gravity_compensation",
+    "state_logger",
+    "torque_logger",
+    "diagnostics_logger",
+}
+
+
+def test_user_can_build_simulate_and_draw_the_diagram():
+    closed_loop = build_closed_loop(
+        load_scenario("nominal"), load_controller_params()
+    )
+    gc.collect()  # the trajectory clones must outlive Python's references
+    simulator = Simulator(closed_loop.diagram, closed_loop.create_context())
+    simulator.AdvanceTo(0.2)
+    context = simulator.get_context()
+    plant_context = closed_loop.plant.GetMyContextFromRoot(context)
+    state = closed_loop.plant.GetPositionsAndVelocities(plant_context)
+    assert np.all(np.isfinite(state))
+    names = {system.get_name() for system in closed_loop.diagram.GetSystems()}
+    assert EXPECTED_SYSTEMS <= names
+    dot = closed_loop.diagram.GetGraphvizString(max_depth=1)
+    for name in (
+        "hofa_nominal_model",
+        "sliding_mode_mpc",
+        "auxiliary_controller",
+    ):
+        assert name in dot
+
+
+def test_fresh_context_means_a_fresh_run():
+    closed_loop = build_closed_loop(
+        load_scenario("noise"), load_controller_params()
+    )
+    finals = []
+    for _ in range(2):
+        simulator = Simulator(closed_loop.diagram, closed_loop.create_context())
+        simulator.AdvanceTo(0.3)
+        finals.append(
+            simulator.get_context().get_continuous_state_vector().CopyToVector()
+        )
+    np.testing.assert_array_equal(finals[0], finals[1])
+
+
+def test_controllers_break_the_loop_where_drake_needs_it():
+    closed_loop = build_closed_loop(
+        load_scenario("nominal"), load_controller_params()
+    )
+    mpc, hofa = closed_loop.mpc, closed_loop.hofa_model
+    assert not mpc.HasDirectFeedthrough(0, 0)
+    assert not mpc.HasDirectFeedthrough(0, 1)
+    assert not hofa.HasDirectFeedthrough(0, 0)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (
+            lambda s: setattr(s.reference, "amplitude", [1.4, 0.5, 0.4]),
+            "the reference leaves the position constraints",
+        ),
+        (
+            lambda s: setattr(s.constraints, "position_rad", [2.5, 2.0, 2.0]),
+            "exceed the URDF joint limits",
+        ),
+        (lambda s: setattr(s.plant, "model", "kuka"), "plant.model 'kuka'"),
+    ],
+)
+def test_inconsistent_scenarios_are_rejected_at_build_time(change, message):
+    scenario = load_scenario("nominal")
+    change(scenario)
+    with pytest.raises(ValueError, match=message):
+        build_closed_loop(scenario, load_controller_params())
+
+
+def test_horizon_must_be_whole_number_of_periods():
+    params = load_controller_params()
+    params.mpc.horizon_s = 0.055
+    with pytest.raises(ValueError, match="whole number"):
+        build_closed_loop(load_scenario("nominal"), params)

@@ -1,0 +1,297 @@
+"""The sliding-mode MPC's QP against an independent formulation."""
+
+import copy
+
+import numpy as np
+import pytest
+from pydrake.solvers import ClarabelSolver, MathematicalProgram
+from pydrake.systems.analysis import Simulator
+from scipy.signal import cont2discrete
+
+from drake_smpc.config import SinusoidReference, load_controller_params
+from drake_smpc.hofa_model import hofa_state_space
+from drake_smpc.mpc import (
+    STATISTICS_FIELDS,
+    ReferencePreview,
+    SlidingModeMpc,
+    SlidingModeQp,
+)
+from drake_smpc.reference import make_reference
+
+POSITION_LIMIT = np.array([1.5, 2.0, 2.0])
+VELOCITY_LIMIT = np.array([1.5, 1.5, 1.5])
+SLIDING_GAIN = np.array([8.0, 6.0, 10.0])
+
+
+def _qp(a0=None, a1=None, **overrides):
+    a0 = np.zeros(3) if a0 is None else a0
+    a1 = np.zeros(3) if a1 is None else a1
+    params = copy.deepcopy(load_controller_params().mpc)
+    for key, value in overrides.items():
+        setattr(params, key, value)
+    a_bar, b_bar = hofa_state_space(a0, a1)
+    return SlidingModeQp(
+        a_bar, b_bar, params, SLIDING_GAIN, POSITION_LIMIT, VELOCITY_LIMIT
+    )
+
+
+def _independent_solution(qp, a0, a1, state, virtual, reference):
+    """Same problem, written with states as variables (multiple shooting),
+    discretised by scipy and solved by Clarabel."""
+    params = qp.params
+    n, steps, dt = 3, qp.num_steps, params.period_s
+    a_bar = np.block(
+        [[np.zeros((n, n)), np.eye(n)], [-np.diag(a0), -np.diag(a1)]]
+    )
+    b_bar = np.vstack([np.zeros((n, n)), np.eye(n)])
+    phi, gamma, *_ = cont2discrete(
+        (a_bar, b_bar, np.eye(2 * n), np.zeros((2 * n, n))),
+        dt,
+        method="zoh",
+    )
+    sliding = np.hstack([np.diag(SLIDING_GAIN), np.eye(n)])
+    stage = params.stage_weight * dt * np.eye(n)
+    decay = np.exp(-2.0 * params.reaching_gain * dt)
+    terminal = (
+        (1 + params.terminal_weight_margin)
+        * dt
+        * params.stage_weight
+        / (1 - decay)
+        * np.eye(n)
+    )
+    tightened = np.concatenate(
+        [
+            POSITION_LIMIT - params.position_margin_rad,
+            VELOCITY_LIMIT - params.velocity_margin_rad_s,
+        ]
+    )
+    prog = MathematicalProgram()
+    inputs = prog.NewContinuousVariables(n, steps, "u")
+    states = prog.NewContinuousVariables(2 * n, steps + 1, "x")
+    surfaces = prog.NewContinuousVariables(n, steps, "s")
+    prog.AddLinearEqualityConstraint(np.eye(2 * n), state, states[:, 0])
+    virtual_j = virtual.copy()
+    for j in range(steps):
+        prog.AddLinearEqualityConstraint(
+            np.hstack([phi, gamma, -np.eye(2 * n)]),
+            np.zeros(2 * n),
+            np.concatenate([states[:, j], inputs[:, j], states[:, j + 1]]),
+        )
+        virtual_j = phi @ virtual_j
+        # s_j = C_s (x_j − x_d,j − ϑ_j)
+        prog.AddLinearEqualityConstraint(
+            np.hstack([sliding, -np.eye(n)]),
+            sliding @ (reference.states[:, j] + virtual_j),
+            np.concatenate([states[:, j + 1], surfaces[:, j]]),
+        )
+        weight = terminal if j == steps - 1 else stage
+        prog.AddQuadraticCost(weight, np.zeros(n), surfaces[:, j])
+        rho = params.input_regularization * dt
+        prog.AddQuadraticCost(
+            rho * np.eye(n),
+            -rho * reference.feedforward[:, j],
+            inputs[:, j],
+        )
+        prog.AddBoundingBoxConstraint(-tightened, tightened, states[:, j + 1])
+        prog.AddBoundingBoxConstraint(
+            -params.max_nominal_input, params.max_nominal_input, inputs[:, j]
+        )
+    result = ClarabelSolver().Solve(prog)
+    assert result.is_success()
+    return result.GetSolution(inputs).T.reshape(-1)
+
+
+def _assert_same_minimizer(qp, state, virtual, reference, solution, expected):
+    """Same applied input and objective; the whole sequence to OSQP's
+    tolerance (the last moves barely change the cost)."""
+    linear, _, _ = qp.problem_data(state, virtual, reference)
+
+    def objective(inputs):
+        return 0.5 * inputs @ qp.hessian @ inputs + linear @ inputs
+
+    n = qp.num_joints
+    np.testing.assert_allclose(solution.inputs[:n], expected[:n], atol=2e-4)
+    np.testing.assert_allclose(solution.inputs, expected, atol=1e-3)
+    assert objective(solution.inputs) == pytest.approx(
+        objective(expected), rel=1e-6, abs=1e-9
+    )
+
+
+def _random_case(generator, qp, near_limits):
+    n, steps, dt = 3, qp.num_steps, qp.period_s
+    if near_limits:
+        # Just inside the tightened position limit and moving towards it
+        # (slowly enough to stop in time): the limits bind.
+        sign = generator.choice([-1.0, 1.0], n)
+        tightened = POSITION_LIMIT - qp.params.position_margin_rad
+        q = sign * (tightened - generator.uniform(0.03, 0.08, n))
+        v = sign * generator.uniform(0.3, 1.0, n)
+    else:
+        q = generator.uniform(-1.0, 1.0, n)
+        v = generator.uniform(-1.0, 1.0, n)
+    times = dt * np.arange(steps + 1)
+    frequency = generator.uniform(0.1, 0.5)
+    amplitude = generator.uniform(0.1, 0.6, n)
+    offset = generator.uniform(-0.6, 0.6, n)
+    omega = 2 * np.pi * frequency
+    qd = offset[:, None] + amplitude[:, None] * np.sin(omega * times)
+    vd = amplitude[:, None] * omega * np.cos(omega * times)
+    ad = -amplitude[:, None] * omega**2 * np.sin(omega * times)
+    reference = ReferencePreview(
+        states=np.vstack([qd, vd])[:, 1:],
+        feedforward=ad[:, :-1],
+        current_state=np.concatenate([qd[:, 0], vd[:, 0]]),
+    )
+    return np.concatenate([q, v]), reference
+
+
+@pytest.mark.parametrize("near_limits", [False, True])
+def test_qp_solution_matches_an_independent_solve(near_limits):
+    qp = _qp()
+    generator = np.random.default_rng(11 + near_limits)
+    active_cases = 0
+    for _ in range(15):
+        state, reference = _random_case(generator, qp, near_limits)
+        virtual = np.zeros(6)
+        qp.update(state, virtual, reference)
+        solution = qp.solve()
+        assert solution.success
+        expected = _independent_solution(
+            qp, np.zeros(3), np.zeros(3), state, virtual, reference
+        )
+        _assert_same_minimizer(
+            qp, state, virtual, reference, solution, expected
+        )
+        predicted = qp.predicted_states(state, solution.inputs)
+        limit = qp.tightened_state_limit[:, None]
+        assert np.all(np.abs(predicted) <= limit + 1e-6)
+        at_limit = np.isclose(np.abs(predicted), limit, atol=1e-4).any()
+        at_input_bound = np.isclose(
+            np.abs(solution.inputs), qp.params.max_nominal_input, atol=1e-4
+        ).any()
+        active_cases += bool(at_limit or at_input_bound)
+    if near_limits:
+        assert active_cases >= 10, "the near-limit cases must bind"
+
+
+def test_hurwitz_nominal_model_and_virtual_state_match_independent_solve():
+    a0, a1 = np.array([2.0, 4.0, 1.0]), np.array([3.0, 4.0, 0.5])
+    qp = _qp(a0, a1)
+    generator = np.random.default_rng(5)
+    for _ in range(8):
+        state, reference = _random_case(generator, qp, near_limits=False)
+        virtual = generator.uniform(-0.05, 0.05, 6)
+        qp.update(state, virtual, reference)
+        solution = qp.solve()
+        assert solution.success
+        expected = _independent_solution(qp, a0, a1, state, virtual, reference)
+        _assert_same_minimizer(
+            qp, state, virtual, reference, solution, expected
+        )
+
+
+def test_in_place_updates_equal_a_freshly_built_program():
+    updated = _qp()
+    fresh = _qp()
+    generator = np.random.default_rng(3)
+    for case in range(12):
+        state, reference = _random_case(generator, updated, case % 2 == 0)
+        updated.update(state, np.zeros(6), reference)
+        in_place = updated.solve()
+        rebuilt = fresh.solve_fresh(state, np.zeros(6), reference)
+        np.testing.assert_allclose(in_place.inputs, rebuilt.inputs, atol=1e-9)
+
+
+def test_soft_constraints_agree_with_hard_ones_when_feasible():
+    hard, soft = _qp(), _qp(soft_constraints=True)
+    generator = np.random.default_rng(8)
+    for _ in range(6):
+        state, reference = _random_case(generator, hard, near_limits=True)
+        hard.update(state, np.zeros(6), reference)
+        soft.update(state, np.zeros(6), reference)
+        hard_solution = hard.solve()
+        assert hard_solution.success
+        np.testing.assert_allclose(
+            soft.solve().inputs, hard_solution.inputs, atol=1e-3
+        )
+
+
+def test_terminal_controller_respects_the_constant_input_box():
+    qp = _qp()
+    generator = np.random.default_rng(4)
+    for _ in range(20):
+        state, reference = _random_case(generator, qp, near_limits=True)
+        applied, correction = qp.terminal_control(state, np.zeros(6), reference)
+        lower, upper = qp.constant_input_bounds(state)
+        assert np.all(np.isfinite(applied))
+        feasible = lower <= upper
+        assert np.all(applied[feasible] >= lower[feasible] - 1e-12)
+        assert np.all(applied[feasible] <= upper[feasible] + 1e-12)
+        # Holding the projected input keeps the prediction in the box.
+        held = qp.predicted_states(state, np.tile(applied, qp.num_steps))
+        if feasible.all():
+            assert np.all(
+                np.abs(held) <= qp.tightened_state_limit[:, None] + 1e-9
+            )
+        np.testing.assert_allclose(
+            applied - correction,
+            _unsaturated_terminal_law(qp, state, reference),
+        )
+
+
+def _unsaturated_terminal_law(qp, state, reference):
+    """τ̄_u = τ_r + A0 ě1 − (c − A1) ě2 − k_s s with A = 0 (eq 19)."""
+    deviation = state - reference.current_state
+    surface = SLIDING_GAIN * deviation[:3] + deviation[3:]
+    return (
+        reference.feedforward[:, 0]
+        - SLIDING_GAIN * deviation[3:]
+        - qp.params.reaching_gain * surface
+    )
+
+
+def _lone_mpc(qp):
+    reference = make_reference(SinusoidReference())
+    mpc = SlidingModeMpc(qp, reference, np.zeros(3), np.zeros(3))
+    context = mpc.CreateDefaultContext()
+    state = np.concatenate([reference.value(0.0)[:, 0] + 0.1, np.zeros(3)])
+    mpc.GetInputPort("nominal_state").FixValue(context, state)
+    return mpc, context, state, reference
+
+
+def test_forced_solver_failure_applies_the_finite_fallback():
+    params = copy.deepcopy(load_controller_params().mpc)
+    params.osqp.max_iter = 1
+    a_bar, b_bar = hofa_state_space(np.zeros(3), np.zeros(3))
+    qp = SlidingModeQp(
+        a_bar, b_bar, params, SLIDING_GAIN, POSITION_LIMIT, VELOCITY_LIMIT
+    )
+    mpc, context, state, _ = _lone_mpc(qp)
+    simulator = Simulator(mpc, context)
+    simulator.AdvanceTo(0.005)  # runs the update at t = 0
+    applied = mpc.GetOutputPort("nominal_input").Eval(context)
+    statistics = dict(
+        zip(
+            STATISTICS_FIELDS,
+            mpc.GetOutputPort("solver_statistics").Eval(context),
+            strict=True,
+        )
+    )
+    assert statistics["success"] == 0.0
+    assert statistics["failures_total"] == 1.0
+    assert np.all(np.isfinite(applied))
+    expected, _ = qp.terminal_control(state, np.zeros(6), mpc.preview(0.0))
+    np.testing.assert_allclose(applied, expected)
+
+
+def test_mpc_output_is_a_zero_order_hold_of_the_solution():
+    qp = _qp()
+    mpc, context, state, _ = _lone_mpc(qp)
+    assert not mpc.HasDirectFeedthrough(0, 0)
+    simulator = Simulator(mpc, context)
+    simulator.AdvanceTo(0.005)
+    qp.update(state, np.zeros(6), mpc.preview(0.0))
+    expected = qp.solve().inputs[:3]
+    np.testing.assert_allclose(
+        mpc.GetOutputPort("nominal_input").Eval(context), expected, atol=1e-9
+    )
