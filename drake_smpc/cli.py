@@ -51,6 +51,20 @@ def write_log(path: Path, logs: dict[str, np.ndarray]) -> None:
     _write_atomically(path, save)
 
 
+def _or_na(value: Any) -> str:
+    return "n/a" if value is None else str(value)
+
+
+def _fraction(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.1%}"
+
+
+def _nodes(nodes: dict[str, int | None] | None) -> str:
+    if nodes is None:
+        return "n/a"
+    return f"{_or_na(nodes['f'])} / {_or_na(nodes['b'])}"
+
+
 def _summary_lines(metrics: dict[str, Any]) -> list[str]:
     def joints(values: list[float], digits: str) -> str:
         return "  ".join(format(v, digits) for v in values)
@@ -95,7 +109,7 @@ def _summary_lines(metrics: dict[str, Any]) -> list[str]:
 
 def run_simulate(arguments: argparse.Namespace) -> int:
     from drake_smpc.plotting import plot_run
-    from drake_smpc.simulation import simulate
+    from drake_smpc.simulation import joint_labels, simulate
 
     if arguments.config:
         scenario = load_scenario_file(arguments.config)
@@ -104,17 +118,22 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     if arguments.seed is not None:
         scenario.seed = arguments.seed
     params = load_controller_params(arguments.params)
-    result = simulate(scenario, params, duration_s=arguments.duration)
+    result = simulate(
+        scenario,
+        params,
+        duration_s=arguments.duration,
+        controller=arguments.controller,
+    )
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "metrics.json", result.metrics)
     write_log(out / "log.npz", result.logs)
-    labels = [f"joint {name}" for name in _actuated_joint_names(result)]
+    labels = joint_labels(result.closed_loop)
     plot_run(
         result.logs,
         np.asarray(scenario.constraints.position_rad),
         np.asarray(scenario.constraints.velocity_rad_s),
-        f"SM-ATMPC, scenario '{scenario.name}'",
+        f"{arguments.controller}, scenario '{scenario.name}'",
         labels,
         out / "tracking",
     )
@@ -123,12 +142,62 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     return 0
 
 
-def _actuated_joint_names(result) -> list[str]:
-    plant = result.closed_loop.plant
-    return [
-        plant.get_joint_actuator(index).joint().name().removeprefix("joint")
-        for index in plant.GetJointActuatorIndices()
-    ]
+def _parse_controllers(text: str | None, params) -> list[str]:
+    from drake_smpc.controllers import controller_names
+
+    known = controller_names(params)
+    if not text:
+        return known
+    chosen = [name.strip() for name in text.split(",") if name.strip()]
+    unknown = [name for name in chosen if name not in known]
+    if unknown:
+        raise ValueError(
+            f"unknown controller '{unknown[0]}'; choose from: "
+            f"{', '.join(known)}"
+        )
+    return chosen
+
+
+def run_compare(arguments: argparse.Namespace) -> int:
+    from drake_smpc.comparison import (
+        Comparison,
+        markdown_report,
+        table_rows,
+        write_figures,
+    )
+
+    params = load_controller_params(arguments.params)
+    controllers = _parse_controllers(arguments.controllers, params)
+    if arguments.scenario == "all":
+        scenarios = scenario_names()
+    else:
+        load_scenario(arguments.scenario)  # a clear error for a bad name
+        scenarios = [arguments.scenario]
+    out = Path(arguments.out)
+    out.mkdir(parents=True, exist_ok=True)
+    comparison = Comparison(params, arguments.duration)
+    for scenario in scenarios:
+        for controller in controllers:
+            print(
+                f"simulating {controller} on '{scenario}' ...",
+                file=sys.stderr,
+                flush=True,
+            )
+            comparison.run(scenario, controller)
+    figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
+    write_figures(comparison, figure_scenario, controllers, out)
+    metrics = comparison.metrics(scenarios)
+    write_json(out / "comparison.json", metrics)
+    command = "drake-smpc " + " ".join(
+        sys.argv[1:] if arguments.argv is None else arguments.argv
+    )
+    report = markdown_report(metrics, command)
+    _write_atomically(out / "comparison.md", lambda p: p.write_text(report))
+    for scenario in scenarios:
+        print(f"\nscenario '{scenario}'")
+        print("\n".join(table_rows(metrics[scenario])))
+    print(f"\nwrote {out}/comparison.json, comparison.md and fig5–fig9")
+    return 0
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -150,15 +219,44 @@ def make_parser() -> argparse.ArgumentParser:
     simulate.add_argument(
         "--params", help="controller parameter YAML (default: the paper's)"
     )
+    simulate.add_argument(
+        "--controller",
+        default="sm-atmpc",
+        help="sm-atmpc (default), pd, annc, cmpc, cmpc-2, cmpc-3, "
+        "computed-torque",
+    )
     simulate.add_argument("--duration", type=float, help="seconds to simulate")
     simulate.add_argument("--seed", type=int, help="random seed")
     simulate.add_argument("--out", required=True, help="output folder")
     simulate.set_defaults(run=run_simulate)
+
+    compare = commands.add_parser(
+        "compare",
+        help="run every controller on a scenario; write the Table-1 "
+        "analogue and Fig. 5-9",
+    )
+    compare.add_argument(
+        "--scenario",
+        default="nominal",
+        help=f"named scenario or 'all': {', '.join(scenario_names())}",
+    )
+    compare.add_argument(
+        "--controllers", help="comma-separated names (default: all)"
+    )
+    compare.add_argument(
+        "--params", help="controller parameter YAML (default: the paper's)"
+    )
+    compare.add_argument(
+        "--duration", type=float, help="seconds to simulate each run"
+    )
+    compare.add_argument("--out", required=True, help="output folder")
+    compare.set_defaults(run=run_compare)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     arguments = make_parser().parse_args(argv)
+    arguments.argv = argv
     try:
         return arguments.run(arguments)
     except ValueError as error:

@@ -5,7 +5,7 @@ Everything is a dataclass loaded with ``pydrake.common.yaml.yaml_load_typed``
 rejected by the loader; sizes and signs are checked by ``validate_*``.
 
 The paper's parameter table (method.md §10) lives in
-``drake_smpc/params/sm_atmpc.yaml``; the named scenarios in
+``drake_smpc/params/controllers.yaml``; the named scenarios in
 ``drake_smpc/scenarios/*.yaml``.
 """
 
@@ -23,16 +23,23 @@ ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
 
 # ----------------------------------------------------------------- scenario
 @dataclass
-class SinusoidReference:
-    """q_d,i(t) = offset_i + amplitude_i sin(2π frequency_hz t + phase_i).
+class ReferenceConfig:
+    """The desired joint trajectory q_d(t).
 
-    Units: rad, rad, Hz, rad.
+    By default a sinusoid, q_d,i(t) = offset_i + amplitude_i
+    sin(2π frequency_hz t + phase_i) (units rad, rad, Hz, rad). If
+    ``waypoints`` (joint vectors, rad) is not empty, q_d instead moves from
+    one waypoint to the next by rest-to-rest quintic segments of
+    ``segment_duration_s`` each, and holds the last one: a reference that
+    changes (the paper's Fig. 6).
     """
 
     offset: list[float] = field(default_factory=lambda: [0.5, 0.3, -0.2])
     amplitude: list[float] = field(default_factory=lambda: [0.4, 0.5, 0.4])
     frequency_hz: float = 0.2
     phase: list[float] = field(default_factory=lambda: [0.0, 0.785, 1.571])
+    waypoints: list[list[float]] = field(default_factory=list)
+    segment_duration_s: float = 2.0
 
 
 @dataclass
@@ -90,7 +97,7 @@ class Scenario:
     description: str = ""
     duration_s: float = 10.0
     seed: int = 0
-    reference: SinusoidReference = field(default_factory=SinusoidReference)
+    reference: ReferenceConfig = field(default_factory=ReferenceConfig)
     initial_offset: list[float] = field(
         default_factory=lambda: [0.15, -0.15, 0.15]
     )
@@ -219,12 +226,95 @@ class AuxiliaryParams:
 
 
 @dataclass
+class PdParams:
+    """Backstepping-style PD baseline, method.md §7.1 (PAPER).
+
+    z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇,
+    K1 = (1 + k1_boost e^{−k1_boost_rate ‖z1‖}) k1_base I,
+    τ = Kp z2 + position_error_sign · z1 + Kq q̇ (the paper prints −z1).
+    """
+
+    k1_base: float = 2.0
+    k1_boost: float = 3.0
+    k1_boost_rate: float = 5.0
+    kp: list[float] = field(default_factory=lambda: [25.0, 10.0, 18.0])
+    kq: list[float] = field(default_factory=lambda: [18.0, 8.0, 10.0])
+    position_error_sign: float = -1.0
+
+
+@dataclass
+class AnncParams:
+    """Adaptive NN control baseline, method.md §7.2.
+
+    τ = position_error_sign · z1 + Kp z2 + Ŵᵀφ(Z), Z = [q; q̇; α1; α̇1],
+    64 fixed Gaussian nodes on {±1}³ × 0 × {±1}³ × 0, Ŵ̇ = Γ_w(φ z2ᵀ − σ_w Ŵ).
+    """
+
+    k1: list[float] = field(default_factory=lambda: [1.5, 1.0, 1.0])
+    kp: list[float] = field(default_factory=lambda: [18.0, 10.0, 8.0])
+    variance: float = 25.0
+    learning_rate: float = 50.0
+    sigma_modification: float = 1e-3
+    position_error_sign: float = -1.0
+
+
+@dataclass
+class ConstrainedMpcParams:
+    """The CMPC baseline's standard cost (method.md §3.6).
+
+    Q = diag(position_weight I, velocity_weight I), R = input_weight I,
+    Q_N from the CARE; horizon T = horizon_s (a whole number of mpc.period_s).
+    Everything else (nominal model, limits, solver) is the SM-MPC's.
+    """
+
+    position_weight: float = 100.0
+    velocity_weight: float = 1.0
+    input_weight: float = 0.01
+    horizon_s: float = 0.05
+
+    def num_steps(self, period_s: float) -> int:
+        return int(round(self.horizon_s / period_s))
+
+
+def _default_cmpc_variants() -> dict[str, ConstrainedMpcParams]:
+    return {
+        "cmpc": ConstrainedMpcParams(),
+        "cmpc-2": ConstrainedMpcParams(input_weight=0.05),
+        "cmpc-3": ConstrainedMpcParams(horizon_s=0.08),
+    }
+
+
+@dataclass
+class ComputedTorqueParams:
+    """Drake's ``InverseDynamicsController`` baseline.
+
+    τ = M̂(q)(q̈_d + kp e + kd ė + ki ∫e) + Ĉ(q, q̇)q̇ + Ĝ(q), e = q_d − q,
+    with M̂, Ĉ, Ĝ from a controller plant whose link masses are scaled by
+    (1 + model_mass_error). It models gravity itself, so the firmware's
+    gravity feed-forward is off for it.
+    """
+
+    kp: float = 300.0
+    kd: float = 30.0
+    ki: float = 1000.0
+    model_mass_error: float = -0.2
+
+
+@dataclass
 class ControllerParams:
-    """Every SM-ATMPC parameter in one place (method.md §10)."""
+    """Every controller parameter in one place (method.md §10)."""
 
     hofa: HofaParams = field(default_factory=HofaParams)
     mpc: SlidingModeMpcParams = field(default_factory=SlidingModeMpcParams)
     auxiliary: AuxiliaryParams = field(default_factory=AuxiliaryParams)
+    pd: PdParams = field(default_factory=PdParams)
+    annc: AnncParams = field(default_factory=AnncParams)
+    cmpc: dict[str, ConstrainedMpcParams] = field(
+        default_factory=_default_cmpc_variants
+    )
+    computed_torque: ComputedTorqueParams = field(
+        default_factory=ComputedTorqueParams
+    )
 
 
 @dataclass
@@ -264,7 +354,7 @@ def load_scenario_file(path: str | Path) -> "Scenario":
 def load_controller_params(path: str | Path | None = None) -> ControllerParams:
     """Loads controller parameters (default: the paper's table)."""
     return _load(
-        ControllerParams, Path(path or PARAMS_DIRECTORY / "sm_atmpc.yaml")
+        ControllerParams, Path(path or PARAMS_DIRECTORY / "controllers.yaml")
     )
 
 
@@ -319,6 +409,11 @@ def validate_scenario(scenario: Scenario, num_joints: int) -> None:
         _require_length(
             getattr(reference, name), num_joints, f"reference.{name}"
         )
+    for index, waypoint in enumerate(reference.waypoints):
+        _require_length(waypoint, num_joints, f"reference.waypoints[{index}]")
+    _require_positive(
+        reference.segment_duration_s, "reference.segment_duration_s"
+    )
     _require_length(scenario.initial_offset, num_joints, "initial_offset")
     _require_length(
         scenario.constraints.position_rad,
@@ -353,6 +448,15 @@ def validate_scenario(scenario: Scenario, num_joints: int) -> None:
     )
 
 
+def _require_whole_horizon(horizon: float, period: float, name: str) -> None:
+    _require_positive(horizon, name)
+    steps = horizon / period
+    _require(
+        abs(steps - round(steps)) < 1e-9 and round(steps) >= 1,
+        f"{name} ({horizon}) must be a whole number of mpc.period_s ({period})",
+    )
+
+
 def validate_controller(params: ControllerParams, num_joints: int) -> None:
     """Checks sizes and signs of the controller parameters."""
     for name in ("a0", "a1"):
@@ -361,12 +465,32 @@ def validate_controller(params: ControllerParams, num_joints: int) -> None:
             _require_length(values, num_joints, f"hofa.{name}")
     mpc = params.mpc
     _require_positive(mpc.period_s, "mpc.period_s")
-    _require_positive(mpc.horizon_s, "mpc.horizon_s")
-    steps = mpc.horizon_s / mpc.period_s
+    _require_whole_horizon(mpc.horizon_s, mpc.period_s, "mpc.horizon_s")
+    for name, variant in params.cmpc.items():
+        _require_whole_horizon(
+            variant.horizon_s, mpc.period_s, f"cmpc.{name}.horizon_s"
+        )
+        for field_name in (
+            "position_weight",
+            "velocity_weight",
+            "input_weight",
+        ):
+            _require_positive(
+                getattr(variant, field_name), f"cmpc.{name}.{field_name}"
+            )
+    for name in ("kp", "kq"):
+        _require_length(getattr(params.pd, name), num_joints, f"pd.{name}")
+    _require_positive(params.pd.kp, "pd.kp")
+    for name in ("k1", "kp"):
+        _require_length(getattr(params.annc, name), num_joints, f"annc.{name}")
+        _require_positive(getattr(params.annc, name), f"annc.{name}")
+    _require_positive(params.annc.variance, "annc.variance")
+    torque = params.computed_torque
+    _require_positive([torque.kp, torque.kd], "computed_torque kp, kd")
+    _require(torque.ki >= 0, "computed_torque.ki must be ≥ 0")
     _require(
-        abs(steps - round(steps)) < 1e-9 and round(steps) >= 1,
-        f"mpc.horizon_s ({mpc.horizon_s}) must be a whole number of "
-        f"mpc.period_s ({mpc.period_s})",
+        torque.model_mass_error > -1.0,
+        "computed_torque.model_mass_error must be > -1",
     )
     if mpc.sliding_gain:
         _require_length(mpc.sliding_gain, num_joints, "mpc.sliding_gain")

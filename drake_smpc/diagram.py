@@ -1,4 +1,7 @@
-"""One function that wires the SM-ATMPC closed loop (the paper's Fig. 1/2).
+"""One function that wires a closed loop (the paper's Fig. 1/2).
+
+With SM-ATMPC (the default controller; baselines swap in by name, see
+``controllers.py``):
 
     reference ─► sliding_mode_mpc ─► hofa_nominal_model ─┐
                         │ nominal_input                  │ nominal_state
@@ -38,8 +41,14 @@ from drake_smpc.config import (
     validate_plant_options,
     validate_scenario,
 )
+from drake_smpc.controllers import (
+    SM_ATMPC,
+    ControllerPorts,
+    ControllerSetting,
+    controller_adders,
+)
 from drake_smpc.hofa_model import HofaNominalModel
-from drake_smpc.mpc import SlidingModeMpc, SlidingModeQp
+from drake_smpc.mpc import NominalMpc
 from drake_smpc.plant import (
     JointLimits,
     add_arm,
@@ -56,14 +65,25 @@ class ClosedLoop:
 
     diagram: Diagram
     plant: MultibodyPlant
-    hofa_model: HofaNominalModel
-    mpc: SlidingModeMpc
-    auxiliary: NodeAdaptiveAuxiliaryController
+    controller: str
+    ports: ControllerPorts
     reference: Trajectory
     limits: JointLimits
     initial_state: np.ndarray
     seed: int
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+
+    @property
+    def hofa_model(self) -> HofaNominalModel | None:
+        return self.ports.systems.get("hofa_model")
+
+    @property
+    def mpc(self) -> NominalMpc | None:
+        return self.ports.systems.get("mpc")
+
+    @property
+    def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
+        return self.ports.systems.get("auxiliary")
 
     def create_context(self) -> Context:
         """A fresh root context with the scenario's initial conditions."""
@@ -78,14 +98,11 @@ class ClosedLoop:
             self.plant.GetMyMutableContextFromRoot(context),
             self.initial_state,
         )
-        self.hofa_model.set_initial_state(
-            self.hofa_model.GetMyMutableContextFromRoot(context),
-            self.initial_state,
-        )
-
-
-def _diagonal(values: list[float], size: int) -> np.ndarray:
-    return np.asarray(values, dtype=float) if values else np.zeros(size)
+        if self.hofa_model is not None:
+            self.hofa_model.set_initial_state(
+                self.hofa_model.GetMyMutableContextFromRoot(context),
+                self.initial_state,
+            )
 
 
 def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
@@ -114,13 +131,21 @@ def build_closed_loop(
     scenario: Scenario,
     params: ControllerParams,
     simulator_options: SimulatorOptions | None = None,
+    controller: str = SM_ATMPC,
 ) -> ClosedLoop:
-    """Builds the SM-ATMPC diagram for ``scenario``.
+    """Builds the closed loop of ``controller`` (default SM-ATMPC).
 
-    Raises ValueError, before anything is simulated, for inconsistent
-    configurations (sizes, signs, limits beyond the URDF's).
+    Raises ValueError, before anything is simulated, for an unknown
+    controller or inconsistent configurations (sizes, signs, limits beyond
+    the URDF's, a reference outside the constraints).
     """
     options = simulator_options or SimulatorOptions()
+    adders = controller_adders(params)
+    if controller not in adders:
+        raise ValueError(
+            f"unknown controller '{controller}'; choose one of: "
+            f"{', '.join(adders)}"
+        )
     validate_plant_options(scenario.plant)
     builder = DiagramBuilder()
     plant = add_arm(builder, scenario.plant)
@@ -129,7 +154,6 @@ def build_closed_loop(
     validate_controller(params, n)
     limits = joint_limits(plant)
     position_limit = np.asarray(scenario.constraints.position_rad)
-    velocity_limit = np.asarray(scenario.constraints.velocity_rad_s)
     if np.any(position_limit > limits.position_rad):
         raise ValueError(
             f"constraints.position_rad {list(position_limit)} exceed the URDF "
@@ -137,77 +161,51 @@ def build_closed_loop(
         )
     reference = make_reference(scenario.reference)
     _check_reference_inside_limits(reference, position_limit, scenario)
-    a0 = _diagonal(params.hofa.a0, n)
-    a1 = _diagonal(params.hofa.a1, n)
+    setting = ControllerSetting(scenario, params, reference, limits, n)
+    ports = adders[controller](builder, setting)
 
-    hofa_model = builder.AddNamedSystem(
-        "hofa_nominal_model", HofaNominalModel(a0, a1)
-    )
-    a_bar, b_bar = hofa_model.state_space()
-    sliding_gain = (
-        np.asarray(params.mpc.sliding_gain, dtype=float)
-        if params.mpc.sliding_gain
-        else np.full(n, params.mpc.default_sliding_gain)
-    )
-    qp = SlidingModeQp(
-        a_bar, b_bar, params.mpc, sliding_gain, position_limit, velocity_limit
-    )
-    mpc = builder.AddNamedSystem(
-        "sliding_mode_mpc", SlidingModeMpc(qp, reference, a0, a1)
-    )
-    auxiliary = builder.AddNamedSystem(
-        "auxiliary_controller",
-        NodeAdaptiveAuxiliaryController(
-            params.auxiliary, a0, a1, limits.effort_nm
-        ),
-    )
     desired = builder.AddNamedSystem(
         "desired_trajectory",
         TrajectorySource(reference, output_derivative_order=1),
     )
-    builder.Connect(
-        hofa_model.GetOutputPort("nominal_state"),
-        mpc.GetInputPort("nominal_state"),
-    )
-    builder.Connect(
-        mpc.GetOutputPort("nominal_input"),
-        hofa_model.GetInputPort("nominal_input"),
-    )
-    builder.Connect(
-        mpc.GetOutputPort("nominal_input"),
-        auxiliary.GetInputPort("nominal_input"),
-    )
-    builder.Connect(
-        hofa_model.GetOutputPort("nominal_state"),
-        auxiliary.GetInputPort("nominal_state"),
-    )
+    for port in ports.desired_state:
+        builder.Connect(desired.get_output_port(), port)
+    if ports.desired_acceleration:
+        acceleration = builder.AddNamedSystem(
+            "desired_acceleration",
+            TrajectorySource(reference.MakeDerivative(2)),
+        )
+        for port in ports.desired_acceleration:
+            builder.Connect(acceleration.get_output_port(), port)
     measured_state = _add_position_sensor(builder, plant, scenario)
-    builder.Connect(measured_state, auxiliary.GetInputPort("estimated_state"))
-    _add_actuation(builder, plant, scenario, auxiliary)
+    for port in ports.estimated_state:
+        builder.Connect(measured_state, port)
+    _add_actuation(builder, plant, scenario, ports)
     _add_disturbance(builder, plant, scenario)
 
     loggers = {
         "state": plant.get_state_output_port(),
         "desired_state": desired.get_output_port(),
-        "nominal_state": hofa_model.GetOutputPort("nominal_state"),
-        "nominal_input": mpc.GetOutputPort("nominal_input"),
-        "mpc_statistics": mpc.GetOutputPort("solver_statistics"),
-        "torque": auxiliary.GetOutputPort("actuation"),
-        "diagnostics": auxiliary.GetOutputPort("diagnostics"),
+        "torque": ports.actuation,
+        "nominal_state": ports.nominal_state,
+        "nominal_input": ports.nominal_input,
+        "mpc_statistics": ports.solver_statistics,
+        "diagnostics": ports.tube_diagnostics,
     }
     sinks = {}
     for name, port in loggers.items():
+        if port is None:
+            continue
         sink = LogVectorOutput(port, builder, options.log_period_s)
         sink.set_name(f"{name}_logger")
         sinks[name] = sink
     diagram = builder.Build()
-    diagram.set_name("sm_atmpc")
+    diagram.set_name(controller.replace("-", "_"))
     return ClosedLoop(
         diagram=diagram,
         plant=plant,
-        hofa_model=hofa_model,
-        mpc=mpc,
-        auxiliary=auxiliary,
+        controller=controller,
+        ports=ports,
         reference=reference,
         limits=limits,
         initial_state=initial_state(scenario, reference),
@@ -242,15 +240,16 @@ def _add_actuation(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
     scenario: Scenario,
-    controller,
+    ports: ControllerPorts,
 ) -> None:
-    """Controller torque (+ the firmware's gravity feed-forward) → plant."""
+    """Controller torque (+ the firmware's gravity feed-forward) → plant.
+
+    A controller that models gravity itself (computed torque) runs with the
+    firmware's feed-forward off.
+    """
     fraction = scenario.plant.gravity_compensation
-    if fraction == 0.0:
-        builder.Connect(
-            controller.GetOutputPort("actuation"),
-            plant.get_actuation_input_port(),
-        )
+    if fraction == 0.0 or ports.models_gravity:
+        builder.Connect(ports.actuation, plant.get_actuation_input_port())
         return
     gravity = add_firmware_gravity_compensation(
         builder, scenario.plant.model, fraction, plant.get_state_output_port()
@@ -258,9 +257,7 @@ def _add_actuation(
     total = builder.AddNamedSystem(
         "actuation_sum", Adder(2, plant.num_actuators())
     )
-    builder.Connect(
-        controller.GetOutputPort("actuation"), total.get_input_port(0)
-    )
+    builder.Connect(ports.actuation, total.get_input_port(0))
     builder.Connect(gravity, total.get_input_port(1))
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
 

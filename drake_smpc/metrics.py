@@ -15,7 +15,7 @@ the true joint positions, not the measured ones):
   largest amount by which any |q_i| / |q̇_i| exceeded its constraint (0
   when the limits hold).
 * ``tube_violation_fraction``: share of samples with some |x_e| ≥ γ (or
-  with the artanh ratio clipped).
+  with the artanh ratio clipped); None for controllers without a tube.
 * ``mpc_failures``: solves that fell back to the terminal controller.
 * ``mpc_solve_time_s``: median / p99 / max wall time of one OSQP solve.
 """
@@ -71,10 +71,13 @@ def compute_metrics(
     if not np.any(steady):
         steady = np.ones_like(time, dtype=bool)
     torque = logs["tau"]
-    deviation = logs["xe"]
-    gamma = logs["gamma"]
-    outside_tube = np.any(np.abs(deviation) >= gamma[None, :], axis=0)
-    outside_tube |= logs["tube_clipped"] > 0.5
+    tube_violation = None
+    if "xe" in logs:
+        outside_tube = np.any(
+            np.abs(logs["xe"]) >= logs["gamma"][None, :], axis=0
+        )
+        outside_tube |= logs["tube_clipped"] > 0.5
+        tube_violation = float(np.mean(outside_tube))
     return {
         "settling_time_s": settling_times(time, error, duration),
         "rmse_rad": _rounded(np.sqrt(np.mean(error**2, axis=1))),
@@ -91,7 +94,7 @@ def compute_metrics(
         ),
         "max_position_violation_rad": _violation(logs["q"], position_limit),
         "max_velocity_violation_rad_s": _violation(logs["v"], velocity_limit),
-        "tube_violation_fraction": float(np.mean(outside_tube)),
+        "tube_violation_fraction": tube_violation,
     }
 
 

@@ -1,7 +1,7 @@
 """Sliding-mode nominal MPC (method.md §3, eqs 9–19).
 
 ``SlidingModeQp`` is the quadratic program of §3.4, written once as a Drake
-``MathematicalProgram`` and updated in place every step; ``SlidingModeMpc``
+``MathematicalProgram`` and updated in place every step; ``NominalMpc``
 is the LeafSystem that solves it every Δt with ``OsqpSolver`` and holds the
 result (zero-order hold) for the HOFA model and the auxiliary controller.
 """
@@ -19,8 +19,9 @@ from pydrake.solvers import (
 )
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 from pydrake.trajectories import Trajectory
+from scipy.linalg import solve_continuous_are
 
-from drake_smpc.config import SlidingModeMpcParams
+from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
 from drake_smpc.hofa_model import zero_order_hold
 
 # Layout of the solver_statistics output port.
@@ -80,17 +81,18 @@ def preview_reference(
     )
 
 
-class SlidingModeQp:
-    """The QP of method.md §3.4 for the nominal model x̄⁺ = Φ x̄ + Γ u.
+class NominalMpcQp:
+    """The MPC quadratic program on the nominal model x̄⁺ = Φ x̄ + Γ u.
 
     Decision variables U = [u_0; …; u_{N−1}] (and, with soft constraints,
-    slacks ε ≥ 0 on the 2nN state rows). Sliding variable s = C_s (x̄ − x_d
-    − ϑ), C_s = [c I]; cost ½ Σ_j sⱼᵀ W_j sⱼ + ½ ρΔt ‖U − U_ref‖² with
-    W_j = Δt Q_s (j < N) and P (j = N, condition (17)); state rows (11)
-    tightened by δ_q, δ_v; |u| ≤ ū.
+    slacks ε ≥ 0 on the 2nN state rows). State rows (11): the predicted
+    x̄_j, j = 1..N, stay inside the limits tightened by δ_q, δ_v; |u| ≤ ū.
+    The cost ½ UᵀHU + fᵀU is the subclass's: ``SlidingModeQp`` (§3.4) or
+    ``ConstrainedMpcQp`` (the CMPC baseline, §3.6).
 
-    Only the linear cost and the row bounds change from step to step; they
-    are updated in place (``UpdateCoefficients``, ``set_bounds``).
+    The program is written once; only the linear cost and the row bounds
+    change from step to step, and they are updated in place
+    (``UpdateCoefficients``, ``set_bounds``).
     """
 
     def __init__(
@@ -98,38 +100,17 @@ class SlidingModeQp:
         a_bar: np.ndarray,
         b_bar: np.ndarray,
         params: SlidingModeMpcParams,
-        sliding_gain: np.ndarray,
+        num_steps: int,
         position_limit_rad: np.ndarray,
         velocity_limit_rad_s: np.ndarray,
     ) -> None:
         self.params = params
         self.num_joints = b_bar.shape[1]
-        self.num_steps = params.num_steps()
+        self.num_steps = int(num_steps)
         self.period_s = params.period_s
         self.a_bar = a_bar
-        n, steps = self.num_joints, self.num_steps
         self.phi, self.gamma = zero_order_hold(a_bar, b_bar, params.period_s)
         self.prediction_free, self.prediction_forced = self._prediction()
-        self.sliding_matrix = np.hstack([np.diag(sliding_gain), np.eye(n)])
-        stage_weight = params.stage_weight * np.eye(n)
-        decay = np.exp(-params.reaching_gain * params.period_s)
-        # Terminal weight from the discrete form of condition (17).
-        self.terminal_weight = (
-            (1.0 + params.terminal_weight_margin)
-            * params.period_s
-            * stage_weight
-            / (1.0 - decay**2)
-        )
-        weights = [params.period_s * stage_weight] * (steps - 1)
-        weights.append(self.terminal_weight)
-        self._stacked_weights = _block_diagonal(weights)
-        self._stacked_sliding = _block_diagonal([self.sliding_matrix] * steps)
-        sliding_forced = self._stacked_sliding @ self.prediction_forced
-        self._sliding_forced = sliding_forced
-        self.hessian = (
-            sliding_forced.T @ self._stacked_weights @ sliding_forced
-            + params.input_regularization * params.period_s * np.eye(n * steps)
-        )
         tightened = np.concatenate(
             [
                 np.asarray(position_limit_rad) - params.position_margin_rad,
@@ -142,10 +123,33 @@ class SlidingModeQp:
                 f"joint limits (tightened limits {tightened})"
             )
         self.tightened_state_limit = tightened
-        self._stacked_limit = np.tile(tightened, steps)
+        self._stacked_limit = np.tile(tightened, self.num_steps)
+        self.hessian = self._hessian()
         self._solver = OsqpSolver()
         self._solver_options = self._make_solver_options()
         self._build_program()
+
+    # ---------------------------------------------------- cost (override)
+    def _hessian(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _linear_term(
+        self,
+        free_response: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> np.ndarray:
+        """f for this step, given F x̄_k (stacked free response)."""
+        raise NotImplementedError
+
+    def terminal_control(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Fallback input when the solve fails, and its Δτ correction."""
+        raise NotImplementedError
 
     # ------------------------------------------------------------ set-up
     def _prediction(self) -> tuple[np.ndarray, np.ndarray]:
@@ -237,25 +241,8 @@ class SlidingModeQp:
         reference: ReferencePreview,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(f, lower, upper): linear cost on U and state-row bounds."""
-        states = 2 * self.num_joints
         free_response = self.prediction_free @ nominal_state
-        virtual_response = np.concatenate(
-            [
-                np.linalg.matrix_power(self.phi, j + 1) @ virtual_state
-                for j in range(self.num_steps)
-            ]
-        ).reshape(self.num_steps * states)
-        desired = reference.states.T.reshape(-1)
-        residual = self._stacked_sliding @ (
-            free_response - desired - virtual_response
-        )
-        input_reference = reference.feedforward.T.reshape(-1)
-        linear = (
-            self._sliding_forced.T @ self._stacked_weights @ residual
-            - self.params.input_regularization
-            * self.params.period_s
-            * input_reference
-        )
+        linear = self._linear_term(free_response, virtual_state, reference)
         lower = -self._stacked_limit - free_response
         upper = self._stacked_limit - free_response
         return linear, lower, upper
@@ -357,6 +344,93 @@ class SlidingModeQp:
             upper[joint] = min(upper[joint], bounds.max())
         return lower, upper
 
+    def _project(self, nominal_state, unsaturated) -> np.ndarray:
+        """Projection onto U_k; the midpoint where U_k is empty."""
+        lower, upper = self.constant_input_bounds(nominal_state)
+        projected = np.clip(unsaturated, lower, upper)
+        empty = lower > upper
+        projected[empty] = 0.5 * (lower[empty] + upper[empty])
+        return projected
+
+
+class SlidingModeQp(NominalMpcQp):
+    """The sliding-mode MPC of method.md §3.4.
+
+    Sliding variable s = C_s (x̄ − x_d − ϑ), C_s = [c I]; cost
+    ½ Σ_j sⱼᵀ W_j sⱼ + ½ ρΔt ‖U − U_ref‖² with W_j = Δt Q_s (j < N) and
+    P = (1+ε) Δt Q_s / (1 − e^{−2 k_s Δt}) (j = N, condition (17)); no
+    terminal set.
+    """
+
+    def __init__(
+        self,
+        a_bar: np.ndarray,
+        b_bar: np.ndarray,
+        params: SlidingModeMpcParams,
+        sliding_gain: np.ndarray,
+        position_limit_rad: np.ndarray,
+        velocity_limit_rad_s: np.ndarray,
+    ) -> None:
+        n = b_bar.shape[1]
+        steps = params.num_steps()
+        self.sliding_matrix = np.hstack([np.diag(sliding_gain), np.eye(n)])
+        stage_weight = params.stage_weight * np.eye(n)
+        decay = np.exp(-params.reaching_gain * params.period_s)
+        # Terminal weight from the discrete form of condition (17).
+        self.terminal_weight = (
+            (1.0 + params.terminal_weight_margin)
+            * params.period_s
+            * stage_weight
+            / (1.0 - decay**2)
+        )
+        weights = [params.period_s * stage_weight] * (steps - 1)
+        weights.append(self.terminal_weight)
+        self._stacked_weights = _block_diagonal(weights)
+        self._stacked_sliding = _block_diagonal([self.sliding_matrix] * steps)
+        super().__init__(
+            a_bar,
+            b_bar,
+            params,
+            steps,
+            position_limit_rad,
+            velocity_limit_rad_s,
+        )
+
+    def _hessian(self) -> np.ndarray:
+        self._sliding_forced = self._stacked_sliding @ self.prediction_forced
+        return (
+            self._sliding_forced.T
+            @ self._stacked_weights
+            @ self._sliding_forced
+            + self.params.input_regularization
+            * self.params.period_s
+            * np.eye(self.num_inputs)
+        )
+
+    def _linear_term(
+        self,
+        free_response: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> np.ndarray:
+        virtual_response = np.concatenate(
+            [
+                np.linalg.matrix_power(self.phi, j + 1) @ virtual_state
+                for j in range(self.num_steps)
+            ]
+        )
+        desired = reference.states.T.reshape(-1)
+        residual = self._stacked_sliding @ (
+            free_response - desired - virtual_response
+        )
+        input_reference = reference.feedforward.T.reshape(-1)
+        return (
+            self._sliding_forced.T @ self._stacked_weights @ residual
+            - self.params.input_regularization
+            * self.params.period_s
+            * input_reference
+        )
+
     def terminal_control(
         self,
         nominal_state: np.ndarray,
@@ -376,11 +450,83 @@ class SlidingModeQp:
             - self.sliding_matrix @ self.a_bar @ deviation
             - self.params.reaching_gain * sliding
         )
-        lower, upper = self.constant_input_bounds(nominal_state)
-        projected = np.clip(unsaturated, lower, upper)
-        empty = lower > upper
-        projected[empty] = 0.5 * (lower[empty] + upper[empty])
+        projected = self._project(nominal_state, unsaturated)
         return projected, projected - unsaturated
+
+
+class ConstrainedMpcQp(NominalMpcQp):
+    """The CMPC baseline (method.md §3.6): the standard quadratic cost.
+
+    J = Σ_{j<N} Δt ēⱼᵀ Q ēⱼ + Σ_j Δt uⱼᵀ R uⱼ + ē_Nᵀ Q_N ē_N with ē = x̄ − x_d
+    and Q_N from the continuous-time algebraic Riccati equation; the same
+    nominal model and state rows as the sliding-mode MPC. Its fallback is
+    the projected LQR law u = τ_r − K ē, K = R⁻¹ B̄ᵀ Q_N.
+    """
+
+    def __init__(
+        self,
+        a_bar: np.ndarray,
+        b_bar: np.ndarray,
+        params: SlidingModeMpcParams,
+        cost: ConstrainedMpcParams,
+        position_limit_rad: np.ndarray,
+        velocity_limit_rad_s: np.ndarray,
+    ) -> None:
+        n = b_bar.shape[1]
+        steps = cost.num_steps(params.period_s)
+        self.state_weight = np.diag(
+            [cost.position_weight] * n + [cost.velocity_weight] * n
+        )
+        self.input_weight = cost.input_weight * np.eye(n)
+        self.terminal_weight = solve_continuous_are(
+            a_bar, b_bar, self.state_weight, self.input_weight
+        )
+        self.feedback_gain = np.linalg.solve(
+            self.input_weight, b_bar.T @ self.terminal_weight
+        )
+        weights = [params.period_s * self.state_weight] * (steps - 1)
+        weights.append(self.terminal_weight)
+        self._stacked_weights = _block_diagonal(weights)
+        super().__init__(
+            a_bar,
+            b_bar,
+            params,
+            steps,
+            position_limit_rad,
+            velocity_limit_rad_s,
+        )
+
+    def _hessian(self) -> np.ndarray:
+        forced = self.prediction_forced
+        input_weights = _block_diagonal(
+            [self.params.period_s * self.input_weight] * self.num_steps
+        )
+        return forced.T @ self._stacked_weights @ forced + input_weights
+
+    def _linear_term(
+        self,
+        free_response: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> np.ndarray:
+        desired = reference.states.T.reshape(-1)
+        return (
+            self.prediction_forced.T
+            @ self._stacked_weights
+            @ (free_response - desired)
+        )
+
+    def terminal_control(
+        self,
+        nominal_state: np.ndarray,
+        virtual_state: np.ndarray,
+        reference: ReferencePreview,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Projected LQR law; no virtual state (Δτ reported as 0)."""
+        error = nominal_state - reference.current_state
+        unsaturated = reference.feedforward[:, 0] - self.feedback_gain @ error
+        projected = self._project(nominal_state, unsaturated)
+        return projected, np.zeros_like(projected)
 
 
 def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
@@ -395,15 +541,16 @@ def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-class SlidingModeMpc(LeafSystem):
-    """Sliding-mode nominal MPC, solved every Δt (method.md §3).
+class NominalMpc(LeafSystem):
+    """Nominal MPC solved every Δt (method.md §3): the sliding-mode MPC
+    with a ``SlidingModeQp``, the CMPC baselines with a ``ConstrainedMpcQp``.
 
     At t_k = kΔt it reads the nominal state, previews the reference over
     T = NΔt, updates the QP in place and solves it with OSQP (warm-started
     from the shifted previous solution). It applies u_0 until t_{k+1}. If
-    the solve fails it applies the projected terminal controller (19) and
-    updates the virtual state ϑ ← Φϑ + ΓΔτ (recursive-feasibility fallback,
-    §3.3–3.5); after a successful solve ϑ = 0 (Remark 1).
+    the solve fails it applies the QP's projected terminal controller (19)
+    and updates the virtual state ϑ ← Φϑ + ΓΔτ (recursive-feasibility
+    fallback, §3.3–3.5); after a successful solve ϑ = 0 (Remark 1).
 
     Inputs:
         nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
@@ -417,7 +564,7 @@ class SlidingModeMpc(LeafSystem):
 
     def __init__(
         self,
-        qp: SlidingModeQp,
+        qp: NominalMpcQp,
         reference: Trajectory,
         a0: np.ndarray,
         a1: np.ndarray,
@@ -444,7 +591,7 @@ class SlidingModeMpc(LeafSystem):
         self.DeclareStateOutputPort("solver_statistics", self._statistics_index)
 
     @property
-    def qp(self) -> SlidingModeQp:
+    def qp(self) -> NominalMpcQp:
         return self._qp
 
     def preview(self, time: float) -> ReferencePreview:

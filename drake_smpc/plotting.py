@@ -1,9 +1,7 @@
-"""Figures of a run, in the style of the paper's Fig. 3.
+"""Figures of a run (the paper's Fig. 3) and of a comparison (Fig. 5–9).
 
-Rows: joint position (actual, nominal, desired, limits), joint velocity
-(with limits), tracking error e = q − q_d (with the ±0.01 rad band), and the
-deviations |x_e1|, |x_e2| under the tube radius γ(t) (log scale).
-One column per joint.
+Every figure is written as PNG and SVG. Each controller keeps one colour in
+every figure (``CONTROLLER_COLORS``).
 """
 
 from __future__ import annotations
@@ -24,11 +22,118 @@ DESIRED_COLOR = "#333333"
 LIMIT_COLOR = "#c0392b"
 TUBE_COLOR = "#9ecae1"
 DEVIATION_FLOOR = 1e-5
+ERROR_FLOOR = 1e-5
+CONTROLLER_COLORS = {
+    "sm-atmpc": "#1f5fa8",
+    "pd": "#7f7f7f",
+    "annc": "#2ca02c",
+    "cmpc": "#d62728",
+    "cmpc-2": "#ff7f0e",
+    "cmpc-3": "#9467bd",
+    "computed-torque": "#8c564b",
+}
+
+
+def controller_color(name: str) -> str:
+    return CONTROLLER_COLORS.get(name, "#17becf")
+
+
+def _save(figure, path_stem: Path) -> list[Path]:
+    paths = []
+    for suffix in (".png", ".svg"):
+        path = path_stem.with_suffix(suffix)
+        figure.savefig(path, dpi=110)
+        paths.append(path)
+    plt.close(figure)
+    return paths
 
 
 def _limit_lines(axis, limit: float) -> None:
     for sign in (-1.0, 1.0):
         axis.axhline(sign * limit, color=LIMIT_COLOR, lw=0.8, ls="--")
+
+
+def _plot_position(axis, logs, j, limit, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(
+        time,
+        logs["q_d"][j],
+        color=DESIRED_COLOR,
+        lw=1.0,
+        ls=":",
+        label="desired $q_d$",
+    )
+    if has_nominal:
+        axis.plot(
+            time,
+            logs["q_nominal"][j],
+            color=NOMINAL_COLOR,
+            lw=1.2,
+            label=r"nominal $\bar q$",
+        )
+    axis.plot(
+        time, logs["q"][j], color=ACTUAL_COLOR, lw=1.2, label="actual $q$"
+    )
+    _limit_lines(axis, limit)
+    axis.set_ylabel("position [rad]")
+
+
+def _plot_velocity(axis, logs, j, limit, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(time, logs["v_d"][j], color=DESIRED_COLOR, lw=1.0, ls=":")
+    if has_nominal:
+        axis.plot(time, logs["v_nominal"][j], color=NOMINAL_COLOR, lw=1.2)
+    axis.plot(time, logs["v"][j], color=ACTUAL_COLOR, lw=1.2)
+    _limit_lines(axis, limit)
+    axis.set_ylabel("velocity [rad/s]")
+
+
+def _plot_error(axis, logs, j, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(
+        time,
+        logs["q"][j] - logs["q_d"][j],
+        color=ACTUAL_COLOR,
+        lw=1.0,
+        label="actual $q - q_d$",
+    )
+    if has_nominal:
+        axis.plot(
+            time,
+            logs["q_nominal"][j] - logs["q_d"][j],
+            color=NOMINAL_COLOR,
+            lw=1.0,
+            label=r"nominal $\bar q - q_d$",
+        )
+    axis.axhspan(
+        -SETTLING_TOLERANCE_RAD,
+        SETTLING_TOLERANCE_RAD,
+        color="#cccccc",
+        alpha=0.5,
+        lw=0,
+    )
+    axis.set_ylim(-0.05, 0.05)
+    axis.set_ylabel("tracking error [rad]")
+
+
+def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
+    """|x_e| against γ on a log scale: the tube and the margin inside it."""
+    time, gamma = logs["time"], logs["gamma"]
+    axis.fill_between(
+        time,
+        DEVIATION_FLOOR,
+        gamma,
+        color=TUBE_COLOR,
+        alpha=0.35,
+        lw=0,
+        label=r"tube $\gamma(t)$",
+    )
+    axis.plot(time, gamma, color=TUBE_COLOR, lw=1.0)
+    name = r"$|x_{e1}|$" if row == 0 else r"$|x_{e2}|$"
+    magnitude = np.maximum(np.abs(logs["xe"][index]), DEVIATION_FLOOR)
+    axis.semilogy(time, magnitude, color=ACTUAL_COLOR, lw=0.9, label=name)
+    axis.set_ylim(DEVIATION_FLOOR, 10.0)
+    axis.set_ylabel(f"deviation {name} [{unit}]")
 
 
 def plot_run(
@@ -39,105 +144,135 @@ def plot_run(
     joint_labels: list[str],
     path_stem: Path,
 ) -> list[Path]:
-    """Writes ``<path_stem>.png`` and ``.svg``; returns the paths."""
-    time = logs["time"]
+    """Fig. 3 style: positions, velocities, tracking errors and (for tube
+    controllers) |x_e1|, |x_e2| under γ(t); one column per joint."""
     n = logs["q"].shape[0]
+    has_nominal = "q_nominal" in logs
+    has_tube = "xe" in logs
+    rows = 5 if has_tube else 3
     figure, axes = plt.subplots(
-        5, n, figsize=(4.2 * n, 11.5), sharex=True, squeeze=False
+        rows, n, figsize=(4.2 * n, 2.3 * rows), sharex=True, squeeze=False
     )
     for j in range(n):
         column = axes[:, j]
-        axis = column[0]
-        axis.plot(
-            time,
-            logs["q_d"][j],
-            color=DESIRED_COLOR,
-            lw=1.0,
-            ls=":",
-            label="desired $q_d$",
-        )
-        axis.plot(
-            time,
-            logs["q_nominal"][j],
-            color=NOMINAL_COLOR,
-            lw=1.2,
-            label=r"nominal $\bar q$",
-        )
-        axis.plot(
-            time, logs["q"][j], color=ACTUAL_COLOR, lw=1.2, label="actual $q$"
-        )
-        _limit_lines(axis, position_limit[j])
-        axis.set_title(joint_labels[j])
-        axis.set_ylabel("position [rad]")
-
-        axis = column[1]
-        axis.plot(time, logs["v_d"][j], color=DESIRED_COLOR, lw=1.0, ls=":")
-        axis.plot(time, logs["v_nominal"][j], color=NOMINAL_COLOR, lw=1.2)
-        axis.plot(time, logs["v"][j], color=ACTUAL_COLOR, lw=1.2)
-        _limit_lines(axis, velocity_limit[j])
-        axis.set_ylabel("velocity [rad/s]")
-
-        axis = column[2]
-        axis.plot(
-            time,
-            logs["q"][j] - logs["q_d"][j],
-            color=ACTUAL_COLOR,
-            lw=1.0,
-            label="actual $q - q_d$",
-        )
-        axis.plot(
-            time,
-            logs["q_nominal"][j] - logs["q_d"][j],
-            color=NOMINAL_COLOR,
-            lw=1.0,
-            label=r"nominal $\bar q - q_d$",
-        )
-        axis.axhspan(
-            -SETTLING_TOLERANCE_RAD,
-            SETTLING_TOLERANCE_RAD,
-            color="#cccccc",
-            alpha=0.5,
-            lw=0,
-        )
-        axis.set_ylim(-0.05, 0.05)
-        axis.set_ylabel("tracking error [rad]")
-
-        for row, (offset, unit) in enumerate(((0, "rad"), (n, "rad/s"))):
-            axis = column[3 + row]
-            gamma = logs["gamma"]
-            # |x_e| against γ on a log scale shows both the tube and how far
-            # inside it the deviation stays.
-            axis.fill_between(
-                time,
-                DEVIATION_FLOOR,
-                gamma,
-                color=TUBE_COLOR,
-                alpha=0.35,
-                lw=0,
-                label=r"tube $\gamma(t)$",
-            )
-            axis.plot(time, gamma, color=TUBE_COLOR, lw=1.0)
-            magnitude = np.maximum(
-                np.abs(logs["xe"][offset + j]), DEVIATION_FLOOR
-            )
-            name = r"$|x_{e1}|$" if row == 0 else r"$|x_{e2}|$"
-            axis.semilogy(
-                time, magnitude, color=ACTUAL_COLOR, lw=0.9, label=name
-            )
-            axis.set_ylim(DEVIATION_FLOOR, 10.0)
-            axis.set_ylabel(f"deviation {name} [{unit}]")
+        _plot_position(column[0], logs, j, position_limit[j], has_nominal)
+        column[0].set_title(joint_labels[j])
+        _plot_velocity(column[1], logs, j, velocity_limit[j], has_nominal)
+        _plot_error(column[2], logs, j, has_nominal)
+        if has_tube:
+            _plot_deviation(column[3], logs, 0, j, "rad")
+            _plot_deviation(column[4], logs, 1, n + j, "rad/s")
         column[-1].set_xlabel("time [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[2, 0].legend(loc="best", fontsize=8)
-    axes[3, 0].legend(loc="lower left", fontsize=8)
+    if has_tube:
+        axes[3, 0].legend(loc="lower left", fontsize=8)
     for axis in axes.ravel():
         axis.grid(True, lw=0.3, alpha=0.6)
     figure.suptitle(title)
     figure.tight_layout()
-    paths = []
-    for suffix in (".png", ".svg"):
-        path = path_stem.with_suffix(suffix)
-        figure.savefig(path, dpi=110)
-        paths.append(path)
-    plt.close(figure)
-    return paths
+    return _save(figure, path_stem)
+
+
+def plot_errors(
+    runs: dict[str, dict[str, np.ndarray]],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """|q − q_d| of several controllers, per joint, on a log scale."""
+    n = len(joint_labels)
+    figure, axes = plt.subplots(
+        1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
+    )
+    for j, axis in enumerate(axes[0]):
+        for name, logs in runs.items():
+            error = np.abs(logs["q"][j] - logs["q_d"][j])
+            axis.semilogy(
+                logs["time"],
+                np.maximum(error, ERROR_FLOOR),
+                color=controller_color(name),
+                lw=1.0,
+                label=name,
+            )
+        axis.axhline(SETTLING_TOLERANCE_RAD, color="#555555", lw=0.8, ls="--")
+        axis.set_title(joint_labels[j])
+        axis.set_xlabel("time [s]")
+        axis.set_ylim(ERROR_FLOOR, 1.0)
+        axis.grid(True, lw=0.3, alpha=0.6)
+    axes[0, 0].set_ylabel(r"tracking error $|q - q_d|$ [rad]")
+    axes[0, -1].legend(loc="upper right", fontsize=8)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)
+
+
+def plot_torques(
+    runs: dict[str, dict[str, np.ndarray]],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """Controller torques of several controllers, per joint, with the
+    reference above them (to show where it changes)."""
+    n = len(joint_labels)
+    figure, axes = plt.subplots(
+        2,
+        n,
+        figsize=(4.6 * n, 5.6),
+        sharex=True,
+        squeeze=False,
+        gridspec_kw={"height_ratios": [1, 2]},
+    )
+    first = next(iter(runs.values()))
+    for j in range(n):
+        axes[0, j].plot(
+            first["time"], first["q_d"][j], color=DESIRED_COLOR, lw=1.0
+        )
+        axes[0, j].set_title(joint_labels[j])
+        for name, logs in runs.items():
+            axes[1, j].plot(
+                logs["time"],
+                logs["tau"][j],
+                color=controller_color(name),
+                lw=0.9,
+                label=name,
+            )
+        axes[1, j].set_xlabel("time [s]")
+    axes[0, 0].set_ylabel("reference $q_d$ [rad]")
+    axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")
+    axes[1, -1].legend(loc="upper right", fontsize=8)
+    for axis in axes.ravel():
+        axis.grid(True, lw=0.3, alpha=0.6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)
+
+
+def plot_robustness(
+    logs: dict[str, np.ndarray],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """One run under a disturbance: tracking error, |x_e1| under γ, torque."""
+    n = len(joint_labels)
+    figure, axes = plt.subplots(
+        3, n, figsize=(4.6 * n, 7.5), sharex=True, squeeze=False
+    )
+    for j in range(n):
+        _plot_error(axes[0, j], logs, j, has_nominal="q_nominal" in logs)
+        axes[0, j].set_title(joint_labels[j])
+        _plot_deviation(axes[1, j], logs, 0, j, "rad")
+        axes[2, j].plot(
+            logs["time"], logs["tau"][j], color=ACTUAL_COLOR, lw=0.7
+        )
+        axes[2, j].set_ylabel(r"torque $\tau$ [N·m]")
+        axes[2, j].set_xlabel("time [s]")
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[1, 0].legend(loc="lower left", fontsize=8)
+    for axis in axes.ravel():
+        axis.grid(True, lw=0.3, alpha=0.6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.trajectories import Trajectory
 
-from drake_smpc.config import SinusoidReference
+from drake_smpc.config import ReferenceConfig
 
 
 class SinusoidTrajectory(Trajectory):
@@ -36,7 +36,7 @@ class SinusoidTrajectory(Trajectory):
         self._derivative_order = int(derivative_order)
 
     @classmethod
-    def from_config(cls, config: SinusoidReference) -> SinusoidTrajectory:
+    def from_config(cls, config: ReferenceConfig) -> SinusoidTrajectory:
         return cls(
             config.offset, config.amplitude, config.frequency_hz, config.phase
         )
@@ -96,8 +96,97 @@ class SinusoidTrajectory(Trajectory):
         return self._derivative(0)
 
 
-def make_reference(config: SinusoidReference) -> Trajectory:
+class QuinticWaypointTrajectory(Trajectory):
+    """Rest-to-rest quintic segments through ``waypoints`` (rows, rad).
+
+    Segment k moves from waypoint k to k+1 during [k T, (k+1) T] along
+    p(τ) = 10τ³ − 15τ⁴ + 6τ⁵, τ = (t − kT)/T, so velocity and acceleration
+    are zero at every waypoint (the reference is C²); after the last
+    waypoint it holds still. ``derivative_order`` k gives d^k q_d/dt^k.
+    """
+
+    def __init__(
+        self,
+        waypoints: np.ndarray,
+        segment_duration_s: float,
+        derivative_order: int = 0,
+    ) -> None:
+        super().__init__()
+        self._waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
+        if len(self._waypoints) < 1:
+            raise ValueError("a waypoint reference needs a waypoint")
+        self._segment = float(segment_duration_s)
+        self._derivative_order = int(derivative_order)
+
+    def _evaluate(self, time: float, order: int) -> np.ndarray:
+        segments = len(self._waypoints) - 1
+        index = int(np.clip(np.floor(time / self._segment), 0, segments))
+        if index >= segments:
+            value = (
+                self._waypoints[-1]
+                if order == 0
+                else np.zeros(self._waypoints.shape[1])
+            )
+            return value.reshape(-1, 1)
+        tau = np.clip(time / self._segment - index, 0.0, 1.0)
+        start, end = self._waypoints[index], self._waypoints[index + 1]
+        profile = _quintic_profile(tau, order) / self._segment**order
+        value = (start if order == 0 else 0.0) + (end - start) * profile
+        return np.asarray(value, dtype=float).reshape(-1, 1)
+
+    def _derivative(self, order: int) -> QuinticWaypointTrajectory:
+        return QuinticWaypointTrajectory(
+            self._waypoints, self._segment, self._derivative_order + order
+        )
+
+    def do_value(self, time: float) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order)
+
+    def do_has_derivative(self) -> bool:
+        return True
+
+    def DoEvalDerivative(self, time: float, order: int) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order + order)
+
+    def DoMakeDerivative(self, order: int) -> QuinticWaypointTrajectory:
+        return self._derivative(order)
+
+    def do_rows(self) -> int:
+        return self._waypoints.shape[1]
+
+    def do_cols(self) -> int:
+        return 1
+
+    def do_start_time(self) -> float:
+        return 0.0
+
+    def do_end_time(self) -> float:
+        return np.inf
+
+    def DoClone(self) -> QuinticWaypointTrajectory:
+        return self._derivative(0)
+
+    def __copy__(self) -> QuinticWaypointTrajectory:
+        return self._derivative(0)
+
+    def __deepcopy__(self, memo: dict) -> QuinticWaypointTrajectory:
+        return self._derivative(0)
+
+
+# Coefficients of p(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (index = power of τ).
+_QUINTIC = np.polynomial.Polynomial([0.0, 0.0, 0.0, 10.0, -15.0, 6.0])
+
+
+def _quintic_profile(tau: float, order: int) -> float:
+    return float(_QUINTIC.deriv(order)(tau)) if order else float(_QUINTIC(tau))
+
+
+def make_reference(config: ReferenceConfig) -> Trajectory:
     """The reference trajectory a scenario asks for."""
+    if config.waypoints:
+        return QuinticWaypointTrajectory(
+            np.asarray(config.waypoints), config.segment_duration_s
+        )
     return SinusoidTrajectory.from_config(config)
 
 

@@ -19,11 +19,10 @@ from drake_smpc.config import (
     SimulatorOptions,
     load_controller_params,
 )
+from drake_smpc.controllers import SM_ATMPC
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
 from drake_smpc.metrics import compute_metrics, solve_time_summary
 from drake_smpc.mpc import STATISTICS_FIELDS
-
-CONTROLLER_NAME = "sm-atmpc"
 
 
 @dataclass
@@ -53,37 +52,84 @@ def make_simulator(
     return simulator
 
 
+def joint_labels(closed_loop: ClosedLoop) -> list[str]:
+    """'joint 2', 'joint 4', … for the actuated joints of the arm."""
+    plant = closed_loop.plant
+    return [
+        "joint "
+        + plant.get_joint_actuator(index).joint().name().removeprefix("joint")
+        for index in plant.GetJointActuatorIndices()
+    ]
+
+
 def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
-    """Named arrays from every logger (see ``log.npz`` in the README)."""
+    """Named arrays from every logger (see ``log.npz`` in the README).
+
+    Signals a controller does not have (nominal state, tube, MPC
+    statistics) are absent.
+    """
     n = closed_loop.plant.num_actuators()
+    loggers = closed_loop.loggers
 
     def data(name: str) -> np.ndarray:
-        return closed_loop.loggers[name].FindLog(context).data()
+        return loggers[name].FindLog(context).data()
 
     state = data("state")
     desired = data("desired_state")
-    nominal = data("nominal_state")
-    diagnostics = data("diagnostics")
-    statistics = data("mpc_statistics")
     logs = {
-        "time": closed_loop.loggers["state"].FindLog(context).sample_times(),
+        "time": loggers["state"].FindLog(context).sample_times(),
         "q": state[:n],
         "v": state[n:],
         "q_d": desired[:n],
         "v_d": desired[n:],
-        "q_nominal": nominal[:n],
-        "v_nominal": nominal[n:],
-        "nominal_input": data("nominal_input"),
         "tau": data("torque"),
-        "xe": diagnostics[: 2 * n],
-        "gamma": diagnostics[2 * n],
-        "nodes_f": diagnostics[2 * n + 1],
-        "nodes_b": diagnostics[2 * n + 2],
-        "tube_clipped": diagnostics[2 * n + 3],
     }
-    for index, name in enumerate(STATISTICS_FIELDS):
-        logs[f"mpc_{name}"] = statistics[index]
+    if "nominal_state" in loggers:
+        nominal = data("nominal_state")
+        logs["q_nominal"] = nominal[:n]
+        logs["v_nominal"] = nominal[n:]
+        logs["nominal_input"] = data("nominal_input")
+    if "diagnostics" in loggers:
+        diagnostics = data("diagnostics")
+        logs["xe"] = diagnostics[: 2 * n]
+        logs["gamma"] = diagnostics[2 * n]
+        logs["nodes_f"] = diagnostics[2 * n + 1]
+        logs["nodes_b"] = diagnostics[2 * n + 2]
+        logs["tube_clipped"] = diagnostics[2 * n + 3]
+    if "mpc_statistics" in loggers:
+        statistics = data("mpc_statistics")
+        for index, name in enumerate(STATISTICS_FIELDS):
+            logs[f"mpc_{name}"] = statistics[index]
     return logs
+
+
+def controller_metrics(
+    logs: dict[str, np.ndarray], closed_loop: ClosedLoop
+) -> dict[str, Any]:
+    """MPC and network fields of metrics.json (None where they do not
+    apply to the controller)."""
+    metrics: dict[str, Any] = {
+        "mpc_failures": None,
+        "mpc_solve_time_s": None,
+        "nn_nodes": None,
+    }
+    if "mpc_solve_time_s" in logs:
+        # Sample k ≥ 1 holds the statistics of the solve at t_{k−1}.
+        metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
+        metrics["mpc_solve_time_s"] = solve_time_summary(
+            logs["mpc_solve_time_s"][1:]
+        )
+    if "nodes_f" in logs:
+        metrics["nn_nodes"] = {
+            "f": int(logs["nodes_f"][-1]),
+            "b": int(logs["nodes_b"][-1]),
+        }
+    elif closed_loop.ports.fixed_network_nodes is not None:
+        metrics["nn_nodes"] = {
+            "f": closed_loop.ports.fixed_network_nodes,
+            "b": None,
+        }
+    return metrics
 
 
 def simulate(
@@ -91,8 +137,9 @@ def simulate(
     params: ControllerParams | None = None,
     simulator_options: SimulatorOptions | None = None,
     duration_s: float | None = None,
+    controller: str = SM_ATMPC,
 ) -> SimulationResult:
-    """Simulates ``scenario`` with SM-ATMPC and returns logs and metrics."""
+    """Simulates ``scenario`` with ``controller``; returns logs and metrics."""
     params = params or load_controller_params()
     options = simulator_options or SimulatorOptions()
     duration = float(
@@ -100,7 +147,7 @@ def simulate(
     )
     if not duration > 0:
         raise ValueError(f"duration must be positive, got {duration}")
-    closed_loop = build_closed_loop(scenario, params, options)
+    closed_loop = build_closed_loop(scenario, params, options, controller)
     simulator = make_simulator(closed_loop, options)
     start = wall_clock.perf_counter()
     simulator.AdvanceTo(duration)
@@ -108,7 +155,7 @@ def simulate(
     context = simulator.get_context()
     logs = collect_logs(closed_loop, context)
     metrics: dict[str, Any] = {
-        "controller": CONTROLLER_NAME,
+        "controller": controller,
         "scenario": scenario.name,
         "status": "ok",
         "duration_s": duration,
@@ -122,14 +169,7 @@ def simulate(
             duration,
         )
     )
-    # Sample k ≥ 1 holds the statistics of the solve at t_{k−1}.
-    solve_times = logs["mpc_solve_time_s"][1:]
-    metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
-    metrics["mpc_solve_time_s"] = solve_time_summary(solve_times)
-    metrics["nn_nodes"] = {
-        "f": int(logs["nodes_f"][-1]),
-        "b": int(logs["nodes_b"][-1]),
-    }
+    metrics.update(controller_metrics(logs, closed_loop))
     steps = simulator.get_integrator().get_num_steps_taken()
     metrics["integrator_steps"] = int(steps)
     metrics["wall_time_s"] = wall_time

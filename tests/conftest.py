@@ -1,4 +1,4 @@
-"""Shared fixtures: each closed-loop scenario is simulated once per session."""
+"""Shared fixtures: each closed-loop run is simulated once per session."""
 
 import functools
 
@@ -9,11 +9,12 @@ from drake_smpc.simulation import simulate
 
 
 @functools.cache
-def _run(name: str):
-    return simulate(load_scenario(name))
+def _run(name: str, controller: str = "sm-atmpc"):
+    return simulate(load_scenario(name), controller=controller)
 
 
 @pytest.fixture(scope="session")
 def scenario_run():
-    """scenario_run(name) -> SimulationResult of the full 10 s scenario."""
+    """scenario_run(name, controller="sm-atmpc") -> SimulationResult of the
+    full 10 s scenario."""
     return _run

@@ -8,12 +8,12 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram
 from pydrake.systems.analysis import Simulator
 from scipy.signal import cont2discrete
 
-from drake_smpc.config import SinusoidReference, load_controller_params
+from drake_smpc.config import ReferenceConfig, load_controller_params
 from drake_smpc.hofa_model import hofa_state_space
 from drake_smpc.mpc import (
     STATISTICS_FIELDS,
+    NominalMpc,
     ReferencePreview,
-    SlidingModeMpc,
     SlidingModeQp,
 )
 from drake_smpc.reference import make_reference
@@ -251,8 +251,8 @@ def _unsaturated_terminal_law(qp, state, reference):
 
 
 def _lone_mpc(qp):
-    reference = make_reference(SinusoidReference())
-    mpc = SlidingModeMpc(qp, reference, np.zeros(3), np.zeros(3))
+    reference = make_reference(ReferenceConfig())
+    mpc = NominalMpc(qp, reference, np.zeros(3), np.zeros(3))
     context = mpc.CreateDefaultContext()
     state = np.concatenate([reference.value(0.0)[:, 0] + 0.1, np.zeros(3)])
     mpc.GetInputPort("nominal_state").FixValue(context, state)

@@ -12,4 +12,4 @@ initial_offset: [0.15, -0.15, 0.15]     # q(0) - q_d(0), q̇(0) = 0
 constraints: {position_rad: [1.5, 2.0, 2.0], velocity_rad_s: [1.5, 1.5, 1.5]}
 plant: {model: xmate7pro_like_3dof, payload_kg: 0.0, gravity_compensation: 0.9}
 disturbance: {amplitude_nm: 0.0}        # uniform random torque, redrawn every 1 ms
-observation_noise: {relative: 0.02}      # q_meas = q (1 + relative ξ), ξ ~ U(-1, 1) every 1 ms
+observation_noise: {relative: 0.02}     # q_meas = q (1 + relative ξ), ξ ~ U(-1, 1) every 1 ms

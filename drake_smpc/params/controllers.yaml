@@ -1,4 +1,4 @@
-# SM-ATMPC parameters: the paper's table (method.md §10).
+# Every controller parameter: the paper's table (method.md §10).
 # PAPER = printed in the paper; RECON/PROPOSED = method.md's reconstruction.
 hofa:
   a0: []          # PROPOSED: A0 = A1 = 0 (double integrator)
@@ -43,3 +43,27 @@ auxiliary:
     center_memory: 0.2      # PAPER: o_B
     learning_rate: 2.0      # PROPOSED: Γ_B
     sigma_modification: 0.01    # PROPOSED: σ_B
+# ---------------------------------------------------------------- baselines
+pd:                         # PAPER §4 / method.md §7.1
+  k1_base: 2.0              # K_1f
+  k1_boost: 3.0             # k1 = 1 + 3 e^{-5 ||z1||}
+  k1_boost_rate: 5.0
+  kp: [25.0, 10.0, 18.0]
+  kq: [18.0, 8.0, 10.0]     # +K_q q̇ as printed
+  position_error_sign: -1.0 # "−z1" as printed
+annc:                       # PAPER §4 / method.md §7.2
+  k1: [1.5, 1.0, 1.0]
+  kp: [18.0, 10.0, 8.0]
+  variance: 25.0            # 64 fixed nodes
+  learning_rate: 50.0       # PROPOSED: Γ_w
+  sigma_modification: 0.001 # PROPOSED: σ_w
+  position_error_sign: -1.0
+cmpc:                       # method.md §3.6: same nominal model, limits, aux
+  cmpc:   {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.05}
+  cmpc-2: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.05, horizon_s: 0.05}  # PAPER: R2
+  cmpc-3: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.08}  # PAPER: T2
+computed_torque:            # Drake's InverseDynamicsController, PROPOSED gains:
+  kp: 300.0                 # PID poles all at -10 rad/s with a perfect model:
+  kd: 30.0                  # (s + 10)^3 = s^3 + kd s^2 + kp s + ki
+  ki: 1000.0
+  model_mass_error: -0.2    # controller plant masses 20 % low

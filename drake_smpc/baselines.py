@@ -1,0 +1,192 @@
+"""Baseline controllers of the paper's comparison (method.md §7).
+
+``PdController`` and ``AdaptiveNnController`` take the same measured state
+as the SM-ATMPC auxiliary controller and produce the same ``actuation``
+port, so the diagram builder swaps them by name. The CMPC variants are the
+SM-ATMPC loop with ``ConstrainedMpcQp`` (``mpc.py``); the computed-torque
+baseline is Drake's ``InverseDynamicsController`` (``controllers.py``).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+from pydrake.systems.framework import Context, LeafSystem
+
+from drake_smpc.config import AnncParams, PdParams
+from drake_smpc.rbf import gaussian_activations
+
+
+class PdController(LeafSystem):
+    """Backstepping-style PD (method.md §7.1, gains as printed).
+
+    z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇, K1 = k1 K1f I with
+    k1 = 1 + 3 e^{−5‖z1‖}; τ = Kp z2 − z1 + Kq q̇, saturated at the effort
+    limits.
+
+    Inputs:
+        estimated_state: measured [q; q̇], size 2n [rad, rad/s].
+        desired_state: [q_d; q̇_d], size 2n.
+    Outputs:
+        actuation: τ, size n [N·m].
+    """
+
+    def __init__(self, params: PdParams, effort_limit_nm: np.ndarray) -> None:
+        super().__init__()
+        n = len(effort_limit_nm)
+        self._num_joints = n
+        self._params = params
+        self._kp = np.asarray(params.kp, dtype=float)
+        self._kq = np.asarray(params.kq, dtype=float)
+        self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", 2 * n
+        )
+        self._desired_state_port = self.DeclareVectorInputPort(
+            "desired_state", 2 * n
+        )
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            self._calc_actuation,
+            prerequisites_of_calc={
+                self._estimated_state_port.ticket(),
+                self._desired_state_port.ticket(),
+            },
+        )
+
+    def _calc_actuation(self, context: Context, output) -> None:
+        n, params = self._num_joints, self._params
+        state = self._estimated_state_port.Eval(context)
+        desired = self._desired_state_port.Eval(context)
+        z1 = desired[:n] - state[:n]
+        gain = params.k1_base * (
+            1.0
+            + params.k1_boost
+            * np.exp(-params.k1_boost_rate * np.linalg.norm(z1))
+        )
+        alpha1 = desired[n:] + gain * z1
+        z2 = alpha1 - state[n:]
+        torque = (
+            self._kp * z2
+            + params.position_error_sign * z1
+            + self._kq * state[n:]
+        )
+        output.SetFromVector(
+            np.clip(torque, -self._effort_limit, self._effort_limit)
+        )
+
+
+def annc_centers(num_joints: int) -> np.ndarray:
+    """The 64 fixed centers of method.md §7.2 for Z = [q; q̇; α1; α̇1]:
+    q ∈ {±1}³, q̇ = 0, α1 ∈ {±1}³, α̇1 = 0 (first three joints; others 0)."""
+    joints = min(3, num_joints)
+    corners = np.array(list(itertools.product((-1.0, 1.0), repeat=joints)))
+    centers = []
+    for position_corner in corners:
+        for alpha_corner in corners:
+            center = np.zeros(4 * num_joints)
+            center[:joints] = position_corner
+            center[2 * num_joints : 2 * num_joints + joints] = alpha_corner
+            centers.append(center)
+    return np.array(centers)
+
+
+class AdaptiveNnController(LeafSystem):
+    """Adaptive neural-network control, ANNC (method.md §7.2).
+
+    z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇;
+    τ = −z1 + Kp z2 + Ŵᵀφ(Z), Z = [q; q̇; α1; α̇1], α̇1 = q̈_d + K1(q̇_d − q̇),
+    with 64 fixed Gaussian nodes and Ŵ̇ = Γ_w(φ z2ᵀ − σ_w Ŵ); saturated at
+    the effort limits.
+
+    Inputs:
+        estimated_state: measured [q; q̇], size 2n [rad, rad/s].
+        desired_state: [q_d; q̇_d], size 2n.
+        desired_acceleration: q̈_d, size n [rad/s²].
+    Outputs:
+        actuation: τ, size n [N·m].
+    State:
+        continuous Ŵ (64 × n), row-major, starting at 0.
+    """
+
+    def __init__(self, params: AnncParams, effort_limit_nm: np.ndarray) -> None:
+        super().__init__()
+        n = len(effort_limit_nm)
+        self._num_joints = n
+        self._params = params
+        self._k1 = np.asarray(params.k1, dtype=float)
+        self._kp = np.asarray(params.kp, dtype=float)
+        self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
+        self._centers = annc_centers(n)
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", 2 * n
+        )
+        self._desired_state_port = self.DeclareVectorInputPort(
+            "desired_state", 2 * n
+        )
+        self._desired_acceleration_port = self.DeclareVectorInputPort(
+            "desired_acceleration", n
+        )
+        self.DeclareContinuousState(len(self._centers) * n)
+        inputs = {
+            self._estimated_state_port.ticket(),
+            self._desired_state_port.ticket(),
+            self._desired_acceleration_port.ticket(),
+        }
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            self._calc_actuation,
+            prerequisites_of_calc=inputs | {self.xc_ticket()},
+        )
+
+    @property
+    def num_nodes(self) -> int:
+        return len(self._centers)
+
+    def _features(
+        self, context: Context
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(φ(Z), z1, z2)."""
+        n = self._num_joints
+        state = self._estimated_state_port.Eval(context)
+        desired = self._desired_state_port.Eval(context)
+        acceleration = self._desired_acceleration_port.Eval(context)
+        z1 = desired[:n] - state[:n]
+        alpha1 = desired[n:] + self._k1 * z1
+        alpha1_rate = acceleration + self._k1 * (desired[n:] - state[n:])
+        z2 = alpha1 - state[n:]
+        network_input = np.concatenate([state, alpha1, alpha1_rate])
+        phi = gaussian_activations(
+            network_input, self._centers, self._params.variance
+        )
+        return phi, z1, z2
+
+    def _weights(self, context: Context) -> np.ndarray:
+        return (
+            context.get_continuous_state_vector()
+            .CopyToVector()
+            .reshape(-1, self._num_joints)
+        )
+
+    def _calc_actuation(self, context: Context, output) -> None:
+        phi, z1, z2 = self._features(context)
+        torque = (
+            self._params.position_error_sign * z1
+            + self._kp * z2
+            + self._weights(context).T @ phi
+        )
+        output.SetFromVector(
+            np.clip(torque, -self._effort_limit, self._effort_limit)
+        )
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        phi, _, z2 = self._features(context)
+        params = self._params
+        rate = params.learning_rate * (
+            np.outer(phi, z2)
+            - params.sigma_modification * self._weights(context)
+        )
+        derivatives.get_mutable_vector().SetFromVector(rate.reshape(-1))
