@@ -31,6 +31,9 @@ def _write_atomically(path: Path, write) -> None:
     os.close(handle)
     try:
         write(Path(temporary))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):
@@ -107,6 +110,39 @@ def _summary_lines(metrics: dict[str, Any]) -> list[str]:
     return [f"{label:<{width}}  {value}" for label, value in rows]
 
 
+def _progress_bar(arguments, duration: float, label: str):
+    from drake_smpc.progress import ProgressBar
+
+    enabled = not arguments.quiet and sys.stderr.isatty()
+    return ProgressBar(duration, label, enabled)
+
+
+def _start_meshcat(arguments: argparse.Namespace):
+    if not (arguments.meshcat or arguments.meshcat_html):
+        return None
+    from pydrake.geometry import Meshcat
+
+    meshcat = Meshcat()
+    if arguments.meshcat:
+        print(f"Meshcat is serving the arm at {meshcat.web_url()}", flush=True)
+    return meshcat
+
+
+def _finish_meshcat(arguments: argparse.Namespace, meshcat) -> None:
+    from drake_smpc.visualization import write_static_html
+
+    if arguments.meshcat_html:
+        path = Path(arguments.meshcat_html)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_static_html(meshcat, path)
+        print(f"wrote the 3-D replay {path}")
+    else:
+        meshcat.StopRecording()
+        meshcat.PublishRecording()
+    if arguments.meshcat and sys.stdin.isatty():
+        input(f"replay at {meshcat.web_url()}; press Enter to quit ")
+
+
 def run_simulate(arguments: argparse.Namespace) -> int:
     from drake_smpc.plotting import plot_run
     from drake_smpc.simulation import joint_labels, simulate
@@ -118,12 +154,21 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     if arguments.seed is not None:
         scenario.seed = arguments.seed
     params = load_controller_params(arguments.params)
+    duration = arguments.duration or scenario.duration_s
+    bar = _progress_bar(arguments, duration, arguments.controller)
+    meshcat = _start_meshcat(arguments)
     result = simulate(
         scenario,
         params,
         duration_s=arguments.duration,
         controller=arguments.controller,
+        progress=bar.callback,
+        meshcat=meshcat,
+        realtime_rate=1.0 if arguments.meshcat else 0.0,
     )
+    bar.close()
+    if meshcat is not None:
+        _finish_meshcat(arguments, meshcat)
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "metrics.json", result.metrics)
@@ -158,6 +203,33 @@ def _parse_controllers(text: str | None, params) -> list[str]:
     return chosen
 
 
+def run_diagram(arguments: argparse.Namespace) -> int:
+    from drake_smpc.controllers import controller_names
+    from drake_smpc.diagram import build_closed_loop
+    from drake_smpc.drawing import diagram_dot, render_svg
+
+    params = load_controller_params(arguments.params)
+    if arguments.controller == "all":
+        controllers = controller_names(params)
+    else:
+        controllers = _parse_controllers(arguments.controller, params)
+    scenario = load_scenario(arguments.scenario)
+    out = Path(arguments.out)
+    out.mkdir(parents=True, exist_ok=True)
+    for controller in controllers:
+        closed_loop = build_closed_loop(scenario, params, controller=controller)
+        dot = diagram_dot(closed_loop)
+        _write_atomically(
+            out / f"{controller}.dot", lambda p, text=dot: p.write_text(text)
+        )
+        _write_atomically(
+            out / f"{controller}.svg",
+            lambda p, text=dot: render_svg(text, p),
+        )
+        print(f"wrote {out}/{controller}.dot, {controller}.svg")
+    return 0
+
+
 def run_compare(arguments: argparse.Namespace) -> int:
     from drake_smpc.comparison import (
         Comparison,
@@ -175,14 +247,15 @@ def run_compare(arguments: argparse.Namespace) -> int:
         scenarios = [arguments.scenario]
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
-    comparison = Comparison(params, arguments.duration)
+    comparison = Comparison(
+        params,
+        arguments.duration,
+        progress=lambda scenario, controller, duration: _progress_bar(
+            arguments, duration, f"{controller:>15} on {scenario}"
+        ),
+    )
     for scenario in scenarios:
         for controller in controllers:
-            print(
-                f"simulating {controller} on '{scenario}' ...",
-                file=sys.stderr,
-                flush=True,
-            )
             comparison.run(scenario, controller)
     figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
     write_figures(comparison, figure_scenario, controllers, out)
@@ -228,6 +301,19 @@ def make_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--duration", type=float, help="seconds to simulate")
     simulate.add_argument("--seed", type=int, help="random seed")
     simulate.add_argument("--out", required=True, help="output folder")
+    simulate.add_argument(
+        "--quiet", action="store_true", help="no progress bar"
+    )
+    simulate.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="draw the run live in Meshcat on localhost (real time)",
+    )
+    simulate.add_argument(
+        "--meshcat-html",
+        metavar="FILE.html",
+        help="write a standalone 3-D replay of the run",
+    )
     simulate.set_defaults(run=run_simulate)
 
     compare = commands.add_parser(
@@ -250,7 +336,29 @@ def make_parser() -> argparse.ArgumentParser:
         "--duration", type=float, help="seconds to simulate each run"
     )
     compare.add_argument("--out", required=True, help="output folder")
+    compare.add_argument(
+        "--quiet", action="store_true", help="no progress bars"
+    )
     compare.set_defaults(run=run_compare)
+
+    diagram = commands.add_parser(
+        "diagram", help="write the block diagrams as DOT and SVG (graphviz)"
+    )
+    diagram.add_argument(
+        "--controller",
+        default="all",
+        help="controller name, comma-separated names, or 'all' (default)",
+    )
+    diagram.add_argument(
+        "--scenario",
+        default="nominal",
+        help="scenario whose loop is drawn (default: nominal)",
+    )
+    diagram.add_argument(
+        "--params", help="controller parameter YAML (default: the paper's)"
+    )
+    diagram.add_argument("--out", required=True, help="output folder")
+    diagram.set_defaults(run=run_diagram)
     return parser
 
 

@@ -8,6 +8,7 @@ Fig. 5–9.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ from drake_smpc.plotting import (
     plot_robustness,
     plot_torques,
 )
+from drake_smpc.progress import ProgressBar
 from drake_smpc.simulation import SimulationResult, joint_labels, simulate
 
 MPC_VARIANTS = (SM_ATMPC, "cmpc", "cmpc-2", "cmpc-3")
@@ -33,6 +35,7 @@ class Comparison:
 
     params: ControllerParams
     duration_s: float | None
+    progress: Callable[[str, str, float], ProgressBar] | None = None
     results: dict[str, dict[str, SimulationResult]] = field(
         default_factory=dict
     )
@@ -41,12 +44,22 @@ class Comparison:
         """Simulates (scenario, controller) once; later calls reuse it."""
         by_controller = self.results.setdefault(scenario, {})
         if controller not in by_controller:
+            config = load_scenario(scenario)
+            duration = self.duration_s or config.duration_s
+            bar = (
+                self.progress(scenario, controller, duration)
+                if self.progress
+                else None
+            )
             by_controller[controller] = simulate(
-                load_scenario(scenario),
+                config,
                 self.params,
                 duration_s=self.duration_s,
                 controller=controller,
+                progress=bar.callback if bar else None,
             )
+            if bar:
+                bar.close()
         return by_controller[controller]
 
     def metrics(self, scenarios: list[str]) -> dict[str, dict[str, Any]]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.geometry import Meshcat
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
@@ -57,6 +58,7 @@ from drake_smpc.plant import (
 )
 from drake_smpc.reference import make_reference
 from drake_smpc.sensors import NoisyPositionSensor
+from drake_smpc.visualization import add_meshcat_visualizers
 
 
 @dataclass
@@ -132,8 +134,12 @@ def build_closed_loop(
     params: ControllerParams,
     simulator_options: SimulatorOptions | None = None,
     controller: str = SM_ATMPC,
+    meshcat: Meshcat | None = None,
 ) -> ClosedLoop:
     """Builds the closed loop of ``controller`` (default SM-ATMPC).
+
+    With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
+    there; see ``visualization.py``.
 
     Raises ValueError, before anything is simulated, for an unknown
     controller or inconsistent configurations (sizes, signs, limits beyond
@@ -182,6 +188,11 @@ def build_closed_loop(
         builder.Connect(measured_state, port)
     _add_actuation(builder, plant, scenario, ports)
     _add_disturbance(builder, plant, scenario)
+
+    if meshcat is not None:
+        add_meshcat_visualizers(
+            builder, meshcat, scenario.plant.model, ports.nominal_state
+        )
 
     loggers = {
         "state": plant.get_state_output_port(),

@@ -21,7 +21,7 @@ NOMINAL_COLOR = "#e07b00"
 DESIRED_COLOR = "#333333"
 LIMIT_COLOR = "#c0392b"
 TUBE_COLOR = "#9ecae1"
-DEVIATION_FLOOR = 1e-5
+DEVIATION_LINEAR_RANGE = 1e-2
 ERROR_FLOOR = 1e-5
 CONTROLLER_COLORS = {
     "sm-atmpc": "#1f5fa8",
@@ -117,23 +117,26 @@ def _plot_error(axis, logs, j, has_nominal) -> None:
 
 
 def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
-    """|x_e| against γ on a log scale: the tube and the margin inside it."""
+    """x_e with the tube ±γ(t) shaded around it, on a symmetric-log scale
+    (linear within ±DEVIATION_LINEAR_RANGE), so that both the 3.5-wide tube
+    and millimetre deviations are visible."""
     time, gamma = logs["time"], logs["gamma"]
     axis.fill_between(
         time,
-        DEVIATION_FLOOR,
+        -gamma,
         gamma,
         color=TUBE_COLOR,
         alpha=0.35,
         lw=0,
-        label=r"tube $\gamma(t)$",
+        label=r"tube $\pm\gamma(t)$",
     )
-    axis.plot(time, gamma, color=TUBE_COLOR, lw=1.0)
-    name = r"$|x_{e1}|$" if row == 0 else r"$|x_{e2}|$"
-    magnitude = np.maximum(np.abs(logs["xe"][index]), DEVIATION_FLOOR)
-    axis.semilogy(time, magnitude, color=ACTUAL_COLOR, lw=0.9, label=name)
-    axis.set_ylim(DEVIATION_FLOOR, 10.0)
-    axis.set_ylabel(f"deviation {name} [{unit}]")
+    for sign in (-1.0, 1.0):
+        axis.plot(time, sign * gamma, color=TUBE_COLOR, lw=1.0)
+    name = r"$x_{e1}$" if row == 0 else r"$x_{e2}$"
+    axis.plot(time, logs["xe"][index], color=ACTUAL_COLOR, lw=0.9, label=name)
+    axis.set_yscale("symlog", linthresh=DEVIATION_LINEAR_RANGE)
+    axis.set_ylim(-5.0, 5.0)
+    axis.set_ylabel(f"deviation {name} [{unit}], symlog")
 
 
 def plot_run(
@@ -145,7 +148,7 @@ def plot_run(
     path_stem: Path,
 ) -> list[Path]:
     """Fig. 3 style: positions, velocities, tracking errors and (for tube
-    controllers) |x_e1|, |x_e2| under γ(t); one column per joint."""
+    controllers) x_e1, x_e2 inside ±γ(t); one column per joint."""
     n = logs["q"].shape[0]
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
@@ -166,7 +169,7 @@ def plot_run(
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[2, 0].legend(loc="best", fontsize=8)
     if has_tube:
-        axes[3, 0].legend(loc="lower left", fontsize=8)
+        axes[3, 0].legend(loc="lower right", fontsize=8)
     for axis in axes.ravel():
         axis.grid(True, lw=0.3, alpha=0.6)
     figure.suptitle(title)
@@ -255,7 +258,7 @@ def plot_robustness(
     joint_labels: list[str],
     path_stem: Path,
 ) -> list[Path]:
-    """One run under a disturbance: tracking error, |x_e1| under γ, torque."""
+    """One run under a disturbance: tracking error, x_e1 in ±γ, torque."""
     n = len(joint_labels)
     figure, axes = plt.subplots(
         3, n, figsize=(4.6 * n, 7.5), sharex=True, squeeze=False
@@ -270,7 +273,7 @@ def plot_robustness(
         axes[2, j].set_ylabel(r"torque $\tau$ [N·m]")
         axes[2, j].set_xlabel("time [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
-    axes[1, 0].legend(loc="lower left", fontsize=8)
+    axes[1, 0].legend(loc="lower right", fontsize=8)
     for axis in axes.ravel():
         axis.grid(True, lw=0.3, alpha=0.6)
     figure.suptitle(title)

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import time as wall_clock
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import (
     ApplySimulatorConfig,
     Simulator,
     SimulatorConfig,
 )
+from pydrake.systems.framework import EventStatus
 
 from drake_smpc.config import (
     ControllerParams,
@@ -23,6 +26,7 @@ from drake_smpc.controllers import SM_ATMPC
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
 from drake_smpc.metrics import compute_metrics, solve_time_summary
 from drake_smpc.mpc import STATISTICS_FIELDS
+from drake_smpc.visualization import RECORDING_FRAMES_PER_SECOND
 
 
 @dataclass
@@ -138,8 +142,18 @@ def simulate(
     simulator_options: SimulatorOptions | None = None,
     duration_s: float | None = None,
     controller: str = SM_ATMPC,
+    progress: Callable[[float], None] | None = None,
+    meshcat: Meshcat | None = None,
+    realtime_rate: float = 0.0,
 ) -> SimulationResult:
-    """Simulates ``scenario`` with ``controller``; returns logs and metrics."""
+    """Simulates ``scenario`` with ``controller``; returns logs and metrics.
+
+    ``progress(t)``, if given, is called with the simulated time after every
+    integrator step (a Simulator monitor: it does not change the steps).
+    With ``meshcat`` the run is drawn and recorded there (the visualizers'
+    publish events add step boundaries, so the numbers can differ in the
+    last digits from a run without); ``realtime_rate`` > 0 paces it.
+    """
     params = params or load_controller_params()
     options = simulator_options or SimulatorOptions()
     duration = float(
@@ -147,8 +161,22 @@ def simulate(
     )
     if not duration > 0:
         raise ValueError(f"duration must be positive, got {duration}")
-    closed_loop = build_closed_loop(scenario, params, options, controller)
+    closed_loop = build_closed_loop(
+        scenario, params, options, controller, meshcat=meshcat
+    )
     simulator = make_simulator(closed_loop, options)
+    simulator.set_target_realtime_rate(realtime_rate)
+    if meshcat is not None:
+        meshcat.StartRecording(
+            RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
+        )
+    if progress is not None:
+
+        def monitor(context) -> EventStatus:
+            progress(context.get_time())
+            return EventStatus.Succeeded()
+
+        simulator.set_monitor(monitor)
     start = wall_clock.perf_counter()
     simulator.AdvanceTo(duration)
     wall_time = wall_clock.perf_counter() - start

@@ -1,0 +1,34 @@
+"""Progress over simulated time."""
+
+import io
+
+import numpy as np
+
+from drake_smpc.config import load_scenario
+from drake_smpc.progress import ProgressBar
+from drake_smpc.simulation import simulate
+
+
+def test_progress_bar_draws_only_when_enabled():
+    stream = io.StringIO()
+    bar = ProgressBar(2.0, "sm-atmpc", enabled=True, stream=stream)
+    bar.update(2.0)
+    bar.close()
+    assert "[" + "#" * 30 + "]" in stream.getvalue()
+    assert " 2.00/2.00 s simulated" in stream.getvalue()
+    quiet = io.StringIO()
+    silent = ProgressBar(2.0, "x", enabled=False, stream=quiet)
+    silent.update(1.0)
+    silent.close()
+    assert quiet.getvalue() == "" and silent.callback is None
+
+
+def test_progress_callback_does_not_change_the_run():
+    times = []
+    watched = simulate(
+        load_scenario("nominal"), duration_s=0.5, progress=times.append
+    )
+    plain = simulate(load_scenario("nominal"), duration_s=0.5)
+    assert times == sorted(times) and times[-1] == 0.5
+    np.testing.assert_array_equal(watched.logs["q"], plain.logs["q"])
+    np.testing.assert_array_equal(watched.logs["tau"], plain.logs["tau"])

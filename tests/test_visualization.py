@@ -1,0 +1,109 @@
+"""The 3-D replay: a standalone HTML file that draws the arm."""
+
+import shutil
+import subprocess
+import tempfile
+
+import matplotlib.image
+import numpy as np
+import pytest
+from pydrake.geometry import Meshcat
+
+from drake_smpc.cli import main
+from drake_smpc.config import load_scenario
+from drake_smpc.simulation import simulate
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def test_meshcat_html_is_written(tmp_path):
+    html = tmp_path / "replay.html"
+    assert (
+        main(
+            [
+                "simulate",
+                "--duration",
+                "0.3",
+                "--quiet",
+                "--meshcat-html",
+                str(html),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    text = html.read_text()
+    assert text.startswith("<!DOCTYPE html>")
+    assert len(text) > 1_000_000  # the viewer is inlined: plays offline
+
+
+def test_the_nominal_arm_is_drawn_as_a_ghost():
+    meshcat = Meshcat()
+    simulate(load_scenario("nominal"), duration_s=0.1, meshcat=meshcat)
+    assert meshcat.HasPath("/drake/arm")
+    assert meshcat.HasPath("/drake/nominal_arm")
+    # Baselines without a nominal model have no ghost.
+    baseline = Meshcat()
+    simulate(
+        load_scenario("nominal"),
+        duration_s=0.1,
+        meshcat=baseline,
+        controller="pd",
+    )
+    assert baseline.HasPath("/drake/arm")
+    assert not baseline.HasPath("/drake/nominal_arm")
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="Debian's chromium is not installed (.ci/run installs it)",
+)
+def test_headless_chromium_draws_the_arm(tmp_path):
+    html = tmp_path / "replay.html"
+    assert (
+        main(
+            [
+                "simulate",
+                "--duration",
+                "0.3",
+                "--quiet",
+                "--meshcat-html",
+                str(html),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    screenshot = tmp_path / "replay.png"
+    subprocess.run(
+        [
+            CHROMIUM,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--use-angle=swiftshader",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tempfile.mkdtemp()}",
+            "--window-size=900,700",
+            "--virtual-time-budget=8000",
+            f"--screenshot={screenshot}",
+            html.as_uri(),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=120,
+    )
+    image = matplotlib.image.imread(screenshot)[..., :3]
+    red, blue = image[..., 0], image[..., 2]
+    # The arm's blue links (rgba 0.25 0.45 0.75) stand out from the grey
+    # scene: a blank or failed page has none of these pixels.
+    arm_blue = (blue > 0.55) & (red < 0.4) & (blue - red > 0.3)
+    assert arm_blue.sum() > 500, f"only {arm_blue.sum()} arm pixels"
+    assert np.std(image) > 0.05
