@@ -8,6 +8,7 @@ B̂(q) for the inertia, whose weights are continuous state (50)–(51).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -103,6 +104,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._f = params.f_network
         self._b = params.b_network
         self._f_input_size = f_network_input_size(n)
+        self._has_hofa_terms = bool(np.any(self._a0) or np.any(self._a1))
         f_centers = paper_f_network_centers(n)
         b_centers = paper_b_network_centers(n)
         for name, network, initial in (
@@ -230,75 +232,94 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         return network_input, state[:n], deviation, radius
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
+        # Written for speed (it runs at every integrator stage): few numpy
+        # calls on small arrays, the cached object updated in place.
         n = self._num_joints
-        time = context.get_time()
-        network_input, positions, deviation, radius = self._network_inputs(
-            context
-        )
-        radius_rate = self._tube.rate_of_change(time)
-        limit = 1.0 - self._params.tube_clip
+        state = self._estimated_state_port.Eval(context)
+        nominal = self._nominal_state_port.Eval(context)
+        nominal_input = self._nominal_input_port.Eval(context)
+        decay = math.exp(-self._tube.rate * context.get_time())
+        radius = self._tube.amplitude * decay + self._tube.floor
+        radius_rate = -self._tube.rate * self._tube.amplitude * decay
+        deviation = state - nominal
         ratio = deviation / radius
-        clipped = bool(np.any(np.abs(ratio) > limit))
-        ratio = np.clip(ratio, -limit, limit)
+        limit = 1.0 - self._params.tube_clip
+        clipped = bool(np.abs(ratio).max() > limit)
+        if clipped:
+            ratio = np.clip(ratio, -limit, limit)
         chi = np.arctanh(ratio)  # (28)
         chi1, chi2 = chi[:n], chi[n:]
-        gain = 1.0 / (radius * (1.0 - ratio**2))  # a_j (32)
-        gain1, gain2 = gain[:n], gain[n:]
-        # β2 = γ tanh(χ2)/χ2 = x_e2/χ2, and γ where χ2 = 0 (35).
-        beta2 = np.full(n, radius)
-        nonzero = np.abs(chi2) > 1e-12
-        beta2[nonzero] = radius * ratio[n:][nonzero] / chi2[nonzero]
-        gain1_hat = gain1 * beta2  # â1
-        alpha1 = -self._k1 * chi1 + (radius_rate / radius) * np.tanh(chi1)
+        gain = 1.0 / (radius * (1.0 - ratio * ratio))  # a_j (32)
+        # β2 = γ tanh(χ2)/χ2 = γ ρ2/χ2, and γ where χ2 = 0 (35).
+        zero = chi2 == 0.0
+        beta2 = radius * np.where(
+            zero, 1.0, ratio[n:] / np.where(zero, 1.0, chi2)
+        )
+        # α1 = −K1 χ1 + (γ̇/γ) tanh χ1, and tanh χ1 = ρ1 (37).
+        alpha1 = (radius_rate / radius) * ratio[:n] - self._k1 * chi1
         z2 = chi2 - alpha1  # (33)
-
-        nominal = self._nominal_state_port.Eval(context)
-        nominal_acceleration = (
-            self._nominal_input_port.Eval(context)
-            - self._a1 * nominal[n:]
-            - self._a0 * nominal[:n]
-        )
-        f_centers, b_centers = self._centers(context)
-        f_weights, b_weights = self._split_weights(
-            context.get_continuous_state_vector().CopyToVector()
-        )
-        l_f, l_b = len(f_centers), len(b_centers)
-        phi_f = gaussian_activations(network_input, f_centers, self._f.variance)
-        phi_b = gaussian_activations(positions, b_centers, self._b.variance)
-        # φ_B ⊗ q̄̈ (outer product flattened: cheaper than np.kron).
-        b_features = np.outer(phi_b, nominal_acceleration).reshape(-1)
-        active_f = f_weights[:l_f]
-        active_b = b_weights[: l_b * n]
-        torque = (
-            active_f.T @ phi_f
-            + active_b.T @ b_features
-            - self._k2 * z2
-            - gain1_hat * chi1
-        )  # (48)
-        torque = np.clip(torque, -self._effort_limit, self._effort_limit)
-
-        error_signal = gain2 * z2  # e_a
-        f_rate = np.zeros_like(f_weights)
-        b_rate = np.zeros_like(b_weights)
-        f_rate[:l_f] = -self._f.learning_rate * (
-            np.outer(phi_f, error_signal)
-            + self._f.sigma_modification * active_f
-        )  # (50)
-        b_rate[: l_b * n] = -self._b.learning_rate * (
-            np.outer(b_features, error_signal)
-            + self._b.sigma_modification * active_b
-        )  # (51)
-        value.set_value(
-            AuxiliaryTerms(
-                torque=torque,
-                weight_derivatives=np.concatenate(
-                    [f_rate.reshape(-1), b_rate.reshape(-1)]
-                ),
-                deviation=deviation,
-                tube_radius=radius,
-                tube_clipped=clipped,
+        nominal_acceleration = nominal_input
+        if self._has_hofa_terms:
+            nominal_acceleration = (
+                nominal_input - self._a1 * nominal[n:] - self._a0 * nominal[:n]
             )
+
+        counts = context.get_discrete_state(self._node_counts_index).value()
+        l_f, l_b = int(counts[0]), int(counts[1])
+        f_centers = (
+            context.get_discrete_state(self._f_centers_index)
+            .value()[: l_f * self._f_input_size]
+            .reshape(l_f, -1)
         )
+        b_centers = (
+            context.get_discrete_state(self._b_centers_index)
+            .value()[: l_b * n]
+            .reshape(l_b, n)
+        )
+        weights = context.get_continuous_state_vector().CopyToVector()
+        active_f = weights[: l_f * n].reshape(l_f, n)
+        b_start = self._f_weight_size
+        active_b = weights[b_start : b_start + l_b * n * n].reshape(-1, n)
+
+        network_input = np.empty(2 * n + 2 * n + 1)
+        network_input[: 2 * n] = state
+        network_input[2 * n : 4 * n] = deviation
+        network_input[-1] = radius
+        phi_f = gaussian_activations(network_input, f_centers, self._f.variance)
+        phi_b = gaussian_activations(state[:n], b_centers, self._b.variance)
+        b_features = (phi_b[:, None] * nominal_acceleration).reshape(-1)
+        torque = (
+            phi_f @ active_f
+            + b_features @ active_b
+            - self._k2 * z2
+            - gain[:n] * beta2 * chi1
+        )  # (48)
+        torque = np.minimum(
+            np.maximum(torque, -self._effort_limit), self._effort_limit
+        )
+
+        error_signal = gain[n:] * z2  # e_a
+        rates = np.zeros_like(weights)
+        rates[: l_f * n] = (
+            -self._f.learning_rate
+            * (
+                phi_f[:, None] * error_signal
+                + self._f.sigma_modification * active_f
+            )
+        ).reshape(-1)  # (50)
+        rates[b_start : b_start + l_b * n * n] = (
+            -self._b.learning_rate
+            * (
+                b_features[:, None] * error_signal
+                + self._b.sigma_modification * active_b
+            )
+        ).reshape(-1)  # (51)
+        terms = value.get_mutable_value()
+        terms.torque = torque
+        terms.weight_derivatives = rates
+        terms.deviation = deviation
+        terms.tube_radius = radius
+        terms.tube_clipped = clipped
 
     def _terms(self, context: Context) -> AuxiliaryTerms:
         return self._terms_cache.Eval(context)

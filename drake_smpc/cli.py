@@ -19,6 +19,8 @@ from drake_smpc.config import (
     load_controller_params,
     load_scenario,
     load_scenario_file,
+    paper_scenario_names,
+    scenario_controller_params,
     scenario_names,
 )
 
@@ -153,7 +155,7 @@ def run_simulate(arguments: argparse.Namespace) -> int:
         scenario = load_scenario(arguments.scenario)
     if arguments.seed is not None:
         scenario.seed = arguments.seed
-    params = load_controller_params(arguments.params)
+    params = _params_for(arguments, scenario)
     duration = arguments.duration or scenario.duration_s
     bar = _progress_bar(arguments, duration, arguments.controller)
     meshcat = _start_meshcat(arguments)
@@ -187,6 +189,13 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _params_for(arguments: argparse.Namespace, scenario):
+    """--params if given, else the parameters the scenario names."""
+    if arguments.params:
+        return load_controller_params(arguments.params)
+    return scenario_controller_params(scenario)
+
+
 def _parse_controllers(text: str | None, params) -> list[str]:
     from drake_smpc.controllers import controller_names
 
@@ -208,12 +217,12 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     from drake_smpc.diagram import build_closed_loop
     from drake_smpc.drawing import diagram_dot, render_svg
 
-    params = load_controller_params(arguments.params)
+    scenario = load_scenario(arguments.scenario)
+    params = _params_for(arguments, scenario)
     if arguments.controller == "all":
         controllers = controller_names(params)
     else:
         controllers = _parse_controllers(arguments.controller, params)
-    scenario = load_scenario(arguments.scenario)
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     for controller in controllers:
@@ -230,6 +239,18 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def run_bench(arguments: argparse.Namespace) -> int:
+    from drake_smpc.bench import run_benchmark, summary_lines
+
+    report = run_benchmark(quick=arguments.quick)
+    out = Path(arguments.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_json(out, report)
+    print("\n".join(summary_lines(report)))
+    print(f"wrote {out}")
+    return 0
+
+
 def run_compare(arguments: argparse.Namespace) -> int:
     from drake_smpc.comparison import (
         Comparison,
@@ -238,13 +259,13 @@ def run_compare(arguments: argparse.Namespace) -> int:
         write_figures,
     )
 
-    params = load_controller_params(arguments.params)
-    controllers = _parse_controllers(arguments.controllers, params)
     if arguments.scenario == "all":
-        scenarios = scenario_names()
+        scenarios = paper_scenario_names()
     else:
-        load_scenario(arguments.scenario)  # a clear error for a bad name
         scenarios = [arguments.scenario]
+    first = load_scenario(scenarios[0])  # a clear error for a bad name
+    params = _params_for(arguments, first)
+    controllers = _parse_controllers(arguments.controllers, params)
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     comparison = Comparison(
@@ -324,7 +345,8 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument(
         "--scenario",
         default="nominal",
-        help=f"named scenario or 'all': {', '.join(scenario_names())}",
+        help="named scenario, or 'all' (every scenario of the paper's "
+        f"3-joint arm): {', '.join(scenario_names())}",
     )
     compare.add_argument(
         "--controllers", help="comma-separated names (default: all)"
@@ -359,6 +381,15 @@ def make_parser() -> argparse.ArgumentParser:
     )
     diagram.add_argument("--out", required=True, help="output folder")
     diagram.set_defaults(run=run_diagram)
+
+    bench = commands.add_parser(
+        "bench", help="measure MPC latency, controller cost, closed-loop speed"
+    )
+    bench.add_argument(
+        "--quick", action="store_true", help="short version (< 1 minute)"
+    )
+    bench.add_argument("--out", required=True, help="output JSON file")
+    bench.set_defaults(run=run_bench)
     return parser
 
 

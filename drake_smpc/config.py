@@ -91,6 +91,9 @@ class Scenario:
     """One closed-loop experiment: the reference, the arm and its troubles.
 
     ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
+    ``controller_params`` names the parameter file (in
+    ``drake_smpc/params``) used when none is given; empty means the paper's
+    3-joint table ``controllers.yaml``.
     """
 
     name: str = "nominal"
@@ -107,6 +110,7 @@ class Scenario:
     observation_noise: ObservationNoise = field(
         default_factory=ObservationNoise
     )
+    controller_params: str = ""
 
 
 # --------------------------------------------------------------- controller
@@ -336,6 +340,15 @@ def scenario_names() -> list[str]:
     return sorted(path.stem for path in SCENARIO_DIRECTORY.glob("*.yaml"))
 
 
+def paper_scenario_names() -> list[str]:
+    """The named scenarios of the paper's 3-joint arm (``compare all``)."""
+    return [
+        name
+        for name in scenario_names()
+        if load_scenario(name).plant.model == ARM_MODELS[0]
+    ]
+
+
 def load_scenario(name: str) -> Scenario:
     """Loads a named scenario shipped in ``drake_smpc/scenarios``."""
     names = scenario_names()
@@ -356,6 +369,13 @@ def load_controller_params(path: str | Path | None = None) -> ControllerParams:
     return _load(
         ControllerParams, Path(path or PARAMS_DIRECTORY / "controllers.yaml")
     )
+
+
+def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
+    """The parameters a scenario asks for (its ``controller_params``)."""
+    if not scenario.controller_params:
+        return load_controller_params()
+    return load_controller_params(PARAMS_DIRECTORY / scenario.controller_params)
 
 
 def _load(schema: type, path: Path):
@@ -457,18 +477,41 @@ def _require_whole_horizon(horizon: float, period: float, name: str) -> None:
     )
 
 
-def validate_controller(params: ControllerParams, num_joints: int) -> None:
-    """Checks sizes and signs of the controller parameters."""
-    for name in ("a0", "a1"):
-        values = getattr(params.hofa, name)
-        if values:
-            _require_length(values, num_joints, f"hofa.{name}")
-    mpc = params.mpc
-    _require_positive(mpc.period_s, "mpc.period_s")
-    _require_whole_horizon(mpc.horizon_s, mpc.period_s, "mpc.horizon_s")
-    for name, variant in params.cmpc.items():
+def validate_controller(
+    params: ControllerParams, num_joints: int, controller: str = "sm-atmpc"
+) -> None:
+    """Checks sizes and signs of the parameters ``controller`` uses
+    (``sm-atmpc``, ``pd``, ``annc``, ``computed-torque`` or a ``cmpc``
+    variant)."""
+    if controller == "pd":
+        for name in ("kp", "kq"):
+            _require_length(getattr(params.pd, name), num_joints, f"pd.{name}")
+        _require_positive(params.pd.kp, "pd.kp")
+        return
+    if controller == "annc":
+        for name in ("k1", "kp"):
+            _require_length(
+                getattr(params.annc, name), num_joints, f"annc.{name}"
+            )
+            _require_positive(getattr(params.annc, name), f"annc.{name}")
+        _require_positive(params.annc.variance, "annc.variance")
+        return
+    if controller == "computed-torque":
+        torque = params.computed_torque
+        _require_positive([torque.kp, torque.kd], "computed_torque kp, kd")
+        _require(torque.ki >= 0, "computed_torque.ki must be ≥ 0")
+        _require(
+            torque.model_mass_error > -1.0,
+            "computed_torque.model_mass_error must be > -1",
+        )
+        return
+    _validate_tube_mpc(params, num_joints)
+    if controller in params.cmpc:
+        variant = params.cmpc[controller]
         _require_whole_horizon(
-            variant.horizon_s, mpc.period_s, f"cmpc.{name}.horizon_s"
+            variant.horizon_s,
+            params.mpc.period_s,
+            f"cmpc.{controller}.horizon_s",
         )
         for field_name in (
             "position_weight",
@@ -476,22 +519,20 @@ def validate_controller(params: ControllerParams, num_joints: int) -> None:
             "input_weight",
         ):
             _require_positive(
-                getattr(variant, field_name), f"cmpc.{name}.{field_name}"
+                getattr(variant, field_name),
+                f"cmpc.{controller}.{field_name}",
             )
-    for name in ("kp", "kq"):
-        _require_length(getattr(params.pd, name), num_joints, f"pd.{name}")
-    _require_positive(params.pd.kp, "pd.kp")
-    for name in ("k1", "kp"):
-        _require_length(getattr(params.annc, name), num_joints, f"annc.{name}")
-        _require_positive(getattr(params.annc, name), f"annc.{name}")
-    _require_positive(params.annc.variance, "annc.variance")
-    torque = params.computed_torque
-    _require_positive([torque.kp, torque.kd], "computed_torque kp, kd")
-    _require(torque.ki >= 0, "computed_torque.ki must be ≥ 0")
-    _require(
-        torque.model_mass_error > -1.0,
-        "computed_torque.model_mass_error must be > -1",
-    )
+
+
+def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
+    """HOFA model, MPC and auxiliary controller (SM-ATMPC and CMPC)."""
+    for name in ("a0", "a1"):
+        values = getattr(params.hofa, name)
+        if values:
+            _require_length(values, num_joints, f"hofa.{name}")
+    mpc = params.mpc
+    _require_positive(mpc.period_s, "mpc.period_s")
+    _require_whole_horizon(mpc.horizon_s, mpc.period_s, "mpc.horizon_s")
     if mpc.sliding_gain:
         _require_length(mpc.sliding_gain, num_joints, "mpc.sliding_gain")
         _require_positive(mpc.sliding_gain, "mpc.sliding_gain")

@@ -157,7 +157,7 @@ def build_closed_loop(
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
     validate_scenario(scenario, n)
-    validate_controller(params, n)
+    validate_controller(params, n, controller)
     limits = joint_limits(plant)
     position_limit = np.asarray(scenario.constraints.position_rad)
     if np.any(position_limit > limits.position_rad):

@@ -8,6 +8,7 @@ result (zero-order hold) for the HOFA model and the auxiliary controller.
 
 from __future__ import annotations
 
+import copy
 import time as wall_clock
 from dataclasses import dataclass
 
@@ -23,6 +24,7 @@ from scipy.linalg import solve_continuous_are
 
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
 from drake_smpc.hofa_model import zero_order_hold
+from drake_smpc.reference import sample_reference
 
 # Layout of the solver_statistics output port.
 STATISTICS_FIELDS = (
@@ -67,11 +69,9 @@ def preview_reference(
     τ_r = q̈_d + A1 q̇_d + A0 q_d is the reference feed-forward of eq (8).
     """
     times = time + period_s * np.arange(num_steps + 1)
-    q = np.column_stack([trajectory.value(t)[:, 0] for t in times])
-    qd = np.column_stack([trajectory.EvalDerivative(t, 1)[:, 0] for t in times])
-    qdd = np.column_stack(
-        [trajectory.EvalDerivative(t, 2)[:, 0] for t in times]
-    )
+    q = sample_reference(trajectory, times, 0)
+    qd = sample_reference(trajectory, times, 1)
+    qdd = sample_reference(trajectory, times, 2)
     feedforward = qdd + a1[:, None] * qd + a0[:, None] * q
     states = np.vstack([q, qd])
     return ReferencePreview(
@@ -127,6 +127,7 @@ class NominalMpcQp:
         self.hessian = self._hessian()
         self._solver = OsqpSolver()
         self._solver_options = self._make_solver_options()
+        self.rebuild_each_step = False
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
@@ -253,7 +254,13 @@ class NominalMpcQp:
         virtual_state: np.ndarray,
         reference: ReferencePreview,
     ) -> None:
-        """Writes this step's data into the program (in place)."""
+        """Writes this step's data into the program (in place).
+
+        With ``rebuild_each_step`` (for the benchmark only) the program is
+        written anew first: the pattern Drake removed its linear MPC for.
+        """
+        if self.rebuild_each_step:
+            self._build_program()
         linear, lower, upper = self.problem_data(
             nominal_state, virtual_state, reference
         )
@@ -413,12 +420,7 @@ class SlidingModeQp(NominalMpcQp):
         virtual_state: np.ndarray,
         reference: ReferencePreview,
     ) -> np.ndarray:
-        virtual_response = np.concatenate(
-            [
-                np.linalg.matrix_power(self.phi, j + 1) @ virtual_state
-                for j in range(self.num_steps)
-            ]
-        )
+        virtual_response = self.prediction_free @ virtual_state
         desired = reference.states.T.reshape(-1)
         residual = self._stacked_sliding @ (
             free_response - desired - virtual_response
@@ -571,7 +573,9 @@ class NominalMpc(LeafSystem):
     ) -> None:
         super().__init__()
         self._qp = qp
-        self._reference = reference.Clone()
+        # A Python copy (Clone() would hand back a bare Trajectory wrapper,
+        # without our vectorised sample()).
+        self._reference = copy.copy(reference)
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
         n = qp.num_joints

@@ -52,6 +52,18 @@ class SinusoidTrajectory(Trajectory):
             value = value + self._offset
         return value.reshape(-1, 1)
 
+    def sample(self, times: np.ndarray, order: int) -> np.ndarray:
+        """The ``order``-th derivative at ``times``, shape (rows, len)."""
+        order += self._derivative_order
+        omega = 2.0 * np.pi * self._frequency_hz
+        values = (self._amplitude * omega**order)[:, None] * np.sin(
+            omega * np.asarray(times)[None, :]
+            + (self._phase + order * np.pi / 2.0)[:, None]
+        )
+        if order == 0:
+            values += self._offset[:, None]
+        return values
+
     def _derivative(self, order: int) -> SinusoidTrajectory:
         return SinusoidTrajectory(
             self._offset,
@@ -134,6 +146,11 @@ class QuinticWaypointTrajectory(Trajectory):
         value = (start if order == 0 else 0.0) + (end - start) * profile
         return np.asarray(value, dtype=float).reshape(-1, 1)
 
+    def sample(self, times: np.ndarray, order: int) -> np.ndarray:
+        """The ``order``-th derivative at ``times``, shape (rows, len)."""
+        order += self._derivative_order
+        return np.column_stack([self._evaluate(t, order)[:, 0] for t in times])
+
     def _derivative(self, order: int) -> QuinticWaypointTrajectory:
         return QuinticWaypointTrajectory(
             self._waypoints, self._segment, self._derivative_order + order
@@ -193,7 +210,14 @@ def make_reference(config: ReferenceConfig) -> Trajectory:
 def sample_reference(
     trajectory: Trajectory, times: np.ndarray, derivative_order: int = 0
 ) -> np.ndarray:
-    """Samples the k-th derivative at ``times``: shape (rows, len(times))."""
+    """Samples the k-th derivative at ``times``: shape (rows, len(times)).
+
+    Uses the trajectory's vectorised ``sample`` where it has one (ours do),
+    else Drake's ``EvalDerivative`` time by time.
+    """
+    sample = getattr(trajectory, "sample", None)
+    if sample is not None:
+        return sample(times, derivative_order)
     return np.column_stack(
         [trajectory.EvalDerivative(t, derivative_order)[:, 0] for t in times]
     )

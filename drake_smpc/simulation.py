@@ -20,7 +20,7 @@ from drake_smpc.config import (
     ControllerParams,
     Scenario,
     SimulatorOptions,
-    load_controller_params,
+    scenario_controller_params,
 )
 from drake_smpc.controllers import SM_ATMPC
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
@@ -154,7 +154,7 @@ def simulate(
     publish events add step boundaries, so the numbers can differ in the
     last digits from a run without); ``realtime_rate`` > 0 paces it.
     """
-    params = params or load_controller_params()
+    params = params or scenario_controller_params(scenario)
     options = simulator_options or SimulatorOptions()
     duration = float(
         duration_s if duration_s is not None else scenario.duration_s
@@ -200,6 +200,9 @@ def simulate(
     metrics.update(controller_metrics(logs, closed_loop))
     steps = simulator.get_integrator().get_num_steps_taken()
     metrics["integrator_steps"] = int(steps)
+    metrics["derivative_evaluations"] = int(
+        simulator.get_integrator().get_num_derivative_evaluations()
+    )
     metrics["wall_time_s"] = wall_time
     metrics["realtime_factor"] = duration / wall_time
     return SimulationResult(

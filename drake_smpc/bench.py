@@ -1,0 +1,256 @@
+"""``drake-smpc bench``: how fast the pieces and the closed loop run.
+
+Everything is measured in one process, side by side, so ratios are
+meaningful on a noisy machine. Nothing here is a pass/fail test.
+"""
+
+from __future__ import annotations
+
+import copy
+import statistics
+import time as wall_clock
+from typing import Any
+
+import numpy as np
+
+from drake_smpc.config import (
+    ControllerParams,
+    Scenario,
+    load_scenario,
+    scenario_controller_params,
+)
+from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
+from drake_smpc.diagram import build_closed_loop
+from drake_smpc.simulation import simulate
+
+THREE_JOINT_SCENARIO = "nominal"
+SEVEN_JOINT_SCENARIO = "seven-joint"
+
+
+def _summary(samples_s: list[float]) -> dict[str, float]:
+    values = np.asarray(samples_s)
+    return {
+        "median_s": float(np.median(values)),
+        "p99_s": float(np.percentile(values, 99)),
+        "max_s": float(values.max()),
+    }
+
+
+def _params_with_horizon(
+    scenario: Scenario, horizon_steps: int | None
+) -> ControllerParams:
+    params = copy.deepcopy(scenario_controller_params(scenario))
+    if horizon_steps is not None:
+        params.mpc.horizon_s = horizon_steps * params.mpc.period_s
+    return params
+
+
+def mpc_update_latency(
+    scenario_name: str,
+    horizon_steps: int | None,
+    updates: int,
+    rebuild: bool = False,
+) -> dict[str, Any]:
+    """Latency of the MPC's periodic update (read input, update the
+    program, solve with OSQP, write the outputs) along a closed-loop
+    nominal sequence: x̄ advanced by the applied input every Δt."""
+    scenario = load_scenario(scenario_name)
+    params = _params_with_horizon(scenario, horizon_steps)
+    closed_loop = build_closed_loop(scenario, params)
+    mpc = closed_loop.mpc
+    qp = mpc.qp
+    qp.rebuild_each_step = rebuild
+    context = mpc.CreateDefaultContext()
+    nominal_state = closed_loop.initial_state.copy()
+    port = mpc.GetInputPort("nominal_state")
+    latencies, osqp_times, iterations = [], [], []
+    warm_up = min(50, updates)
+    for step in range(-warm_up, updates):
+        context.SetTime(max(step, 0) * qp.period_s)
+        port.FixValue(context, nominal_state)
+        start = wall_clock.perf_counter()
+        update = mpc.EvalUniquePeriodicDiscreteUpdate(context)
+        context.SetDiscreteState(update)
+        applied = mpc.GetOutputPort("nominal_input").Eval(context)
+        elapsed = wall_clock.perf_counter() - start
+        nominal_state = qp.phi @ nominal_state + qp.gamma @ applied
+        if step < 0:
+            # Warm-up (not timed): the first updates of a process pay for
+            # allocations and caches; restart the sequence afterwards.
+            if step == -1:
+                nominal_state = closed_loop.initial_state.copy()
+                context = mpc.CreateDefaultContext()
+            continue
+        latencies.append(elapsed)
+        solver = mpc.GetOutputPort("solver_statistics").Eval(context)
+        iterations.append(solver[1])
+        osqp_times.append(solver[3])
+    result = _summary(latencies)
+    result["osqp_solve_time_median_s"] = float(np.median(osqp_times))
+    result["osqp_iterations_median"] = float(np.median(iterations))
+    result["num_joints"] = qp.num_joints
+    result["horizon_steps"] = qp.num_steps
+    result["updates"] = updates
+    return result
+
+
+def auxiliary_cost(scenario_name: str, repeats: int) -> dict[str, float]:
+    """One actuation-output plus time-derivative evaluation of the
+    auxiliary controller (inputs changed every time, so nothing is cached)."""
+    scenario = load_scenario(scenario_name)
+    closed_loop = build_closed_loop(
+        scenario, scenario_controller_params(scenario)
+    )
+    auxiliary = closed_loop.auxiliary
+    context = auxiliary.CreateDefaultContext()
+    n = auxiliary.num_joints
+    generator = np.random.default_rng(0)
+    nominal = closed_loop.initial_state
+    auxiliary.GetInputPort("nominal_state").FixValue(context, nominal)
+    auxiliary.GetInputPort("nominal_input").FixValue(context, np.ones(n))
+    state_port = auxiliary.GetInputPort("estimated_state")
+    actuation = auxiliary.GetOutputPort("actuation")
+    samples = []
+    for _ in range(repeats):
+        state_port.FixValue(
+            context, nominal + generator.normal(0.0, 0.01, 2 * n)
+        )
+        start = wall_clock.perf_counter()
+        actuation.Eval(context)
+        auxiliary.EvalTimeDerivatives(context)
+        samples.append(wall_clock.perf_counter() - start)
+    return {"median_s": float(statistics.median(samples)), "repeats": repeats}
+
+
+def closed_loop_speed(
+    scenario_name: str, controller: str, duration_s: float
+) -> dict[str, Any]:
+    """Wall time, real-time factor and integrator work of one run."""
+    scenario = load_scenario(scenario_name)
+    result = simulate(
+        scenario,
+        scenario_controller_params(scenario),
+        duration_s=duration_s,
+        controller=controller,
+    )
+    return {
+        "controller": controller,
+        "scenario": scenario_name,
+        "duration_s": duration_s,
+        "wall_time_s": result.metrics["wall_time_s"],
+        "realtime_factor": result.metrics["realtime_factor"],
+        "integrator_steps": result.integrator_steps,
+        "derivative_evaluations": result.metrics["derivative_evaluations"],
+    }
+
+
+def run_benchmark(
+    quick: bool,
+    updates: int | None = None,
+    duration_s: float | None = None,
+    repeats: int | None = None,
+) -> dict[str, Any]:
+    """Every figure of the benchmark, in one dictionary.
+
+    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops);
+    the explicit sizes override both (for tests).
+    """
+    updates = updates or (150 if quick else 1000)
+    duration = duration_s or (2.0 if quick else 10.0)
+    repeats = repeats or (300 if quick else 2000)
+    report: dict[str, Any] = {
+        "quick": quick,
+        "updates": updates,
+        "closed_loop_duration_s": duration,
+    }
+    latency = {}
+    # The issue's two headline cases: 3 joints with N = 5, 7 joints N = 8.
+    for label, scenario, steps in (
+        ("3_joints", THREE_JOINT_SCENARIO, 5),
+        ("7_joints", SEVEN_JOINT_SCENARIO, 8),
+    ):
+        in_place = mpc_update_latency(scenario, steps, updates)
+        rebuilt = mpc_update_latency(scenario, steps, updates, rebuild=True)
+        latency[label] = {
+            "in_place": in_place,
+            "rebuild": rebuilt,
+            "rebuild_over_in_place": rebuilt["median_s"] / in_place["median_s"],
+        }
+    report["mpc_update"] = latency
+    report["auxiliary_evaluation"] = {
+        "3_joints": auxiliary_cost(
+            THREE_JOINT_SCENARIO, 300 if quick else 2000
+        ),
+        "7_joints": auxiliary_cost(
+            SEVEN_JOINT_SCENARIO, 300 if quick else 2000
+        ),
+    }
+    loops = {}
+    for label, scenario in (
+        ("3_joints", THREE_JOINT_SCENARIO),
+        ("7_joints", SEVEN_JOINT_SCENARIO),
+    ):
+        ours = closed_loop_speed(scenario, SM_ATMPC, duration)
+        theirs = closed_loop_speed(scenario, COMPUTED_TORQUE, duration)
+        loops[label] = {
+            "sm_atmpc": ours,
+            "drake_inverse_dynamics_controller": theirs,
+            "wall_time_ratio": ours["wall_time_s"] / theirs["wall_time_s"],
+        }
+    report["closed_loop"] = loops
+    scaling = {}
+    for label, scenario in (
+        ("3_joints", THREE_JOINT_SCENARIO),
+        ("7_joints", SEVEN_JOINT_SCENARIO),
+    ):
+        scaling[label] = {
+            f"N={steps}": mpc_update_latency(scenario, steps, updates // 2)[
+                "median_s"
+            ]
+            for steps in (5, 8, 20)
+        }
+    report["mpc_scaling_median_s"] = scaling
+    return report
+
+
+def summary_lines(report: dict[str, Any]) -> list[str]:
+    """A short aligned table of the headline figures."""
+    rows = []
+    for label, entry in report["mpc_update"].items():
+        in_place = entry["in_place"]
+        rows.append(
+            (
+                f"MPC update {label.replace('_', ' ')}, N="
+                f"{in_place['horizon_steps']}",
+                f"median {in_place['median_s'] * 1e6:6.0f} µs  p99 "
+                f"{in_place['p99_s'] * 1e6:6.0f} µs  (OSQP "
+                f"{in_place['osqp_solve_time_median_s'] * 1e6:4.0f} µs; "
+                f"rebuild/in-place {entry['rebuild_over_in_place']:.2f})",
+            )
+        )
+    for label, entry in report["auxiliary_evaluation"].items():
+        rows.append(
+            (
+                f"auxiliary output+derivative {label.replace('_', ' ')}",
+                f"median {entry['median_s'] * 1e6:6.0f} µs",
+            )
+        )
+    for label, entry in report["closed_loop"].items():
+        ours = entry["sm_atmpc"]
+        rows.append(
+            (
+                f"closed loop {label.replace('_', ' ')}",
+                f"{ours['realtime_factor']:5.1f}x real time, "
+                f"{ours['integrator_steps']} steps "
+                f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
+            )
+        )
+    for label, entry in report["mpc_scaling_median_s"].items():
+        rows.append(
+            (
+                f"MPC scaling {label.replace('_', ' ')}",
+                "  ".join(f"{k} {v * 1e6:5.0f} µs" for k, v in entry.items()),
+            )
+        )
+    width = max(len(label) for label, _ in rows)
+    return [f"{label:<{width}}  {value}" for label, value in rows]

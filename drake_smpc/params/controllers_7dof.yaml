@@ -1,0 +1,56 @@
+# Controller parameters for all seven joints of the xMate7-Pro-like arm
+# (scenario 'seven-joint'). The paper's table (method.md §10) for joints
+# 2, 4, 6; the roll joints 1, 3, 5, 7 get PROPOSED gains scaled to their
+# much smaller inertia.
+# PAPER = printed in the paper; RECON/PROPOSED = method.md's reconstruction.
+hofa:
+  a0: []          # PROPOSED: A0 = A1 = 0 (double integrator)
+  a1: []
+mpc:
+  period_s: 0.01            # PAPER: Δt
+  horizon_s: 0.05           # PAPER: T (N = 5)
+  sliding_gain: []          # PROPOSED: c = 8 for every joint
+  default_sliding_gain: 8.0
+  reaching_gain: 20.0       # PROPOSED: k_s
+  stage_weight: 1000.0      # PROPOSED: Q_s = 1e3 I
+  terminal_weight_margin: 0.05   # PROPOSED: ε in P, condition (17)
+  input_regularization: 0.01     # PROPOSED: ρ
+  position_margin_rad: 0.05      # PROPOSED: δ_q
+  velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
+  max_nominal_input: 30.0        # PROPOSED: ū [rad/s²]
+  soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 5x the iterations
+  slack_quadratic_weight: 1.0e6
+  slack_linear_weight: 1.0e4
+  osqp: {eps_abs: 1.0e-7, eps_rel: 1.0e-7, max_iter: 4000, polishing: false}
+auxiliary:
+  tube_amplitude: 3.0       # PAPER: γ = 3 e^{-0.4 t} + 0.5
+  tube_decay_rate: 0.4
+  tube_floor: 0.5
+  k1: [1.0, 1.5, 1.0, 1.0, 1.0, 1.0, 1.0]      # joints 2, 4, 6: PAPER
+  k2: [10.0, 25.0, 3.0, 6.0, 1.0, 10.0, 0.3]   # joints 2, 4, 6: PAPER
+  tube_clip: 1.0e-6         # RECON: |x_e / γ| clipped to 1 - tube_clip
+  node_growth_period_s: 0.01
+  f_network:                # F̂(X): 8 initial nodes (PAPER)
+    capacity: 40            # PROPOSED: l_max,F
+    variance: 25.0          # PAPER
+    growth_threshold: 0.8   # PAPER: Φ_f
+    growth_neighbours: 6    # PAPER: m_f0
+    center_memory: 0.4      # PAPER: o_f
+    learning_rate: 500.0    # PROPOSED: Γ_f
+    sigma_modification: 0.001   # PROPOSED: σ_f
+  b_network:                # B̂(q): 2 initial nodes (PAPER)
+    capacity: 10            # PROPOSED: l_max,B
+    variance: 25.0          # PAPER
+    growth_threshold: 0.7   # PAPER: Φ_B
+    growth_neighbours: 3    # PAPER: m_B0
+    center_memory: 0.2      # PAPER: o_B
+    learning_rate: 2.0      # PROPOSED: Γ_B
+    sigma_modification: 0.01    # PROPOSED: σ_B
+# ---------------------------------------------------------------- baselines
+# The paper's baselines are printed for 3 joints only; for 7 joints only
+# SM-ATMPC, the CMPC variants and computed torque are configured.
+cmpc:
+  cmpc:   {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.05}
+  cmpc-2: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.05, horizon_s: 0.05}
+  cmpc-3: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.08}
+computed_torque: {kp: 300.0, kd: 30.0, ki: 1000.0, model_mass_error: -0.2}

@@ -1,0 +1,58 @@
+"""drake-smpc bench runs and writes the documented keys (no timing asserts:
+timing is the benchmark's business, not a test's)."""
+
+import json
+
+from drake_smpc.bench import mpc_update_latency
+from drake_smpc.cli import main
+
+LATENCY_KEYS = {
+    "median_s",
+    "p99_s",
+    "max_s",
+    "osqp_solve_time_median_s",
+    "osqp_iterations_median",
+    "num_joints",
+    "horizon_steps",
+    "updates",
+}
+
+
+def test_mpc_latency_reports_its_case():
+    result = mpc_update_latency("nominal", 8, updates=5)
+    assert LATENCY_KEYS <= result.keys()
+    assert (result["num_joints"], result["horizon_steps"]) == (3, 8)
+    assert 0 < result["median_s"] <= result["p99_s"] <= result["max_s"]
+
+
+def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
+    import drake_smpc.bench as bench
+
+    # The real --quick takes ~1 minute; shrink its sizes for the test.
+    original = bench.run_benchmark
+    monkeypatch.setattr(
+        bench,
+        "run_benchmark",
+        lambda quick: original(
+            quick=True, updates=20, duration_s=0.3, repeats=20
+        ),
+    )
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--quick", "--out", str(out)]) == 0
+    report = json.loads(out.read_text())
+    for label in ("3_joints", "7_joints"):
+        update = report["mpc_update"][label]
+        assert LATENCY_KEYS <= update["in_place"].keys()
+        assert LATENCY_KEYS <= update["rebuild"].keys()
+        assert update["rebuild_over_in_place"] > 0
+        assert report["auxiliary_evaluation"][label]["median_s"] > 0
+        loop = report["closed_loop"][label]
+        assert loop["sm_atmpc"]["realtime_factor"] > 0
+        assert loop["sm_atmpc"]["integrator_steps"] > 0
+        assert loop["drake_inverse_dynamics_controller"]["wall_time_s"] > 0
+        assert set(report["mpc_scaling_median_s"][label]) == {
+            "N=5",
+            "N=8",
+            "N=20",
+        }
+    assert report["mpc_update"]["7_joints"]["in_place"]["horizon_steps"] == 8
