@@ -178,12 +178,8 @@ def run_benchmark(
         }
     report["mpc_update"] = latency
     report["auxiliary_evaluation"] = {
-        "3_joints": auxiliary_cost(
-            THREE_JOINT_SCENARIO, 300 if quick else 2000
-        ),
-        "7_joints": auxiliary_cost(
-            SEVEN_JOINT_SCENARIO, 300 if quick else 2000
-        ),
+        "3_joints": auxiliary_cost(THREE_JOINT_SCENARIO, repeats),
+        "7_joints": auxiliary_cost(SEVEN_JOINT_SCENARIO, repeats),
     }
     loops = {}
     for label, scenario in (
