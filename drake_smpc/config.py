@@ -56,7 +56,9 @@ class PlantOptions:
 
     Args:
         model: URDF stem in ``models/`` (``xmate7pro_like_3dof`` drives
-            joints 2, 4, 6; ``xmate7pro_like`` all seven).
+            joints 2, 4, 6; ``xmate7pro_like`` all seven), or the path of
+            a user's ``.urdf`` (links ``base_link`` and, for a payload,
+            ``flange``; a ``<transmission>`` per moving joint).
         payload_kg: unmodelled point mass at the flange.
         gravity_compensation: fraction of the arm's own gravity torque that
             the robot's firmware feeds forward (method.md §8); 0 turns it off.
@@ -411,8 +413,9 @@ def _require_positive(values: list[float] | float, name: str) -> None:
 def validate_plant_options(options: PlantOptions) -> None:
     """Checks the plant options (before the plant is built)."""
     _require(
-        options.model in ARM_MODELS,
-        f"plant.model '{options.model}' is not one of: {', '.join(ARM_MODELS)}",
+        options.model in ARM_MODELS or options.model.endswith(".urdf"),
+        f"plant.model '{options.model}' is not one of: "
+        f"{', '.join(ARM_MODELS)}, or a path to a .urdf file",
     )
     _require(options.payload_kg >= 0, "plant.payload_kg must be ≥ 0")
     _require(

@@ -48,15 +48,19 @@ class JointLimits:
 
 
 def urdf_path(model: str) -> Path:
-    """Path of a shipped URDF, with a clear error for a missing one."""
-    if model not in ARM_MODELS:
+    """Path of a shipped model (by name) or of a user's ``.urdf`` file."""
+    if model.endswith(".urdf"):
+        path = Path(model)
+    elif model in ARM_MODELS:
+        path = MODELS_DIRECTORY / f"{model}.urdf"
+    else:
         choices = ", ".join(ARM_MODELS)
         raise ValueError(
-            f"unknown arm model '{model}'; choose one of: {choices}"
+            f"unknown arm model '{model}'; choose one of: {choices}, or a "
+            "path to a .urdf file"
         )
-    path = MODELS_DIRECTORY / f"{model}.urdf"
     if not path.is_file():
-        raise ValueError(f"URDF not found: {path}")
+        raise ValueError(f"plant.model: URDF not found: {path}")
     return path
 
 
@@ -77,16 +81,30 @@ def _populate(
 ) -> None:
     """Parses the URDF, welds the base, adds the payload and finalizes."""
     path = urdf_path(model)
-    if mass_scale == 1.0:
-        (instance,) = Parser(plant).AddModels(str(path))
-    else:
-        (instance,) = Parser(plant).AddModelsFromString(
-            scaled_mass_urdf(path.read_text(), mass_scale), "urdf"
+    try:
+        if mass_scale == 1.0:
+            (instance,) = Parser(plant).AddModels(str(path))
+        else:
+            (instance,) = Parser(plant).AddModelsFromString(
+                scaled_mass_urdf(path.read_text(), mass_scale), "urdf"
+            )
+    except (RuntimeError, ElementTree.ParseError) as error:
+        first_line = str(error).strip().splitlines()[0]
+        raise ValueError(
+            f"{path}: cannot parse the URDF: {first_line}"
+        ) from None
+    if not plant.HasFrameNamed(BASE_LINK_NAME, instance):
+        raise ValueError(
+            f"{path}: no link '{BASE_LINK_NAME}' to weld to the world"
         )
     plant.WeldFrames(
         plant.world_frame(), plant.GetFrameByName(BASE_LINK_NAME, instance)
     )
     if payload_kg > 0.0:
+        if not plant.HasFrameNamed(FLANGE_LINK_NAME, instance):
+            raise ValueError(
+                f"{path}: no link '{FLANGE_LINK_NAME}' to carry the payload"
+            )
         payload = plant.AddRigidBody(
             PAYLOAD_BODY_NAME,
             instance,
@@ -97,10 +115,12 @@ def _populate(
             payload.body_frame(),
         )
     plant.Finalize()
-    if plant.num_actuators() != plant.num_velocities():
+    if plant.num_actuators() == 0 or (
+        plant.num_actuators() != plant.num_velocities()
+    ):
         raise ValueError(
-            f"{model}: {plant.num_actuators()} actuators for "
-            f"{plant.num_velocities()} joints (every joint needs a "
+            f"{path}: {plant.num_actuators()} actuators for "
+            f"{plant.num_velocities()} joints (every moving joint needs a "
             "<transmission>)"
         )
 
