@@ -20,6 +20,7 @@ from pydrake.systems.framework import (
     ValueProducer,
 )
 
+from drake_smpc.checks import require_finite
 from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
 from drake_smpc.rbf import (
     f_network_input_size,
@@ -235,9 +236,16 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         # Written for speed (it runs at every integrator stage): few numpy
         # calls on small arrays, the cached object updated in place.
         n = self._num_joints
-        state = self._estimated_state_port.Eval(context)
-        nominal = self._nominal_state_port.Eval(context)
-        nominal_input = self._nominal_input_port.Eval(context)
+        name = "auxiliary_controller"
+        state = require_finite(
+            self._estimated_state_port.Eval(context), "estimated_state", name
+        )
+        nominal = require_finite(
+            self._nominal_state_port.Eval(context), "nominal_state", name
+        )
+        nominal_input = require_finite(
+            self._nominal_input_port.Eval(context), "nominal_input", name
+        )
         decay = math.exp(-self._tube.rate * context.get_time())
         radius = self._tube.amplitude * decay + self._tube.floor
         radius_rate = -self._tube.rate * self._tube.amplitude * decay

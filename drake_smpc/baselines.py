@@ -14,6 +14,7 @@ import itertools
 import numpy as np
 from pydrake.systems.framework import Context, LeafSystem
 
+from drake_smpc.checks import require_finite
 from drake_smpc.config import AnncParams, PdParams
 from drake_smpc.rbf import gaussian_activations
 
@@ -58,8 +59,16 @@ class PdController(LeafSystem):
 
     def _calc_actuation(self, context: Context, output) -> None:
         n, params = self._num_joints, self._params
-        state = self._estimated_state_port.Eval(context)
-        desired = self._desired_state_port.Eval(context)
+        state = require_finite(
+            self._estimated_state_port.Eval(context),
+            "estimated_state",
+            "pd_controller",
+        )
+        desired = require_finite(
+            self._desired_state_port.Eval(context),
+            "desired_state",
+            "pd_controller",
+        )
         z1 = desired[:n] - state[:n]
         gain = params.k1_base * (
             1.0
@@ -151,9 +160,18 @@ class AdaptiveNnController(LeafSystem):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(φ(Z), z1, z2)."""
         n = self._num_joints
-        state = self._estimated_state_port.Eval(context)
-        desired = self._desired_state_port.Eval(context)
-        acceleration = self._desired_acceleration_port.Eval(context)
+        name = "annc_controller"
+        state = require_finite(
+            self._estimated_state_port.Eval(context), "estimated_state", name
+        )
+        desired = require_finite(
+            self._desired_state_port.Eval(context), "desired_state", name
+        )
+        acceleration = require_finite(
+            self._desired_acceleration_port.Eval(context),
+            "desired_acceleration",
+            name,
+        )
         z1 = desired[:n] - state[:n]
         alpha1 = desired[n:] + self._k1 * z1
         alpha1_rate = acceleration + self._k1 * (desired[n:] - state[n:])

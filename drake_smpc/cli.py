@@ -25,6 +25,7 @@ from drake_smpc.config import (
 )
 
 EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
 
 
 def _write_atomically(path: Path, write) -> None:
@@ -91,12 +92,9 @@ def _summary_lines(metrics: dict[str, Any]) -> list[str]:
             f"{metrics['max_position_violation_rad']:.3g} rad / "
             f"{metrics['max_velocity_violation_rad_s']:.3g} rad/s",
         ),
-        ("tube violation", f"{metrics['tube_violation_fraction']:.1%}"),
-        ("MPC failures", str(metrics["mpc_failures"])),
-        (
-            "NN nodes F / B",
-            f"{metrics['nn_nodes']['f']} / {metrics['nn_nodes']['b']}",
-        ),
+        ("tube violation", _fraction(metrics["tube_violation_fraction"])),
+        ("MPC failures", _or_na(metrics["mpc_failures"])),
+        ("NN nodes F / B", _nodes(metrics["nn_nodes"])),
         ("real-time factor", f"{metrics['realtime_factor']:.1f}x"),
     ]
     if metrics.get("mpc_solve_time_s"):
@@ -147,7 +145,7 @@ def _finish_meshcat(arguments: argparse.Namespace, meshcat) -> None:
 
 def run_simulate(arguments: argparse.Namespace) -> int:
     from drake_smpc.plotting import plot_run
-    from drake_smpc.simulation import joint_labels, simulate
+    from drake_smpc.simulation import joint_labels, simulate, split_timing
 
     if arguments.config:
         scenario = load_scenario_file(arguments.config)
@@ -174,7 +172,10 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "metrics.json", result.metrics)
-    write_log(out / "log.npz", result.logs)
+    signals, timing = split_timing(result.logs)
+    write_log(out / "log.npz", signals)
+    if timing:
+        write_log(out / "solver_timing.npz", timing)
     labels = joint_labels(result.closed_loop)
     plot_run(
         result.logs,
@@ -186,6 +187,14 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     )
     print("\n".join(_summary_lines(result.metrics)))
     print(f"wrote {out}/metrics.json, log.npz, tracking.png, tracking.svg")
+    if result.metrics["status"] != "ok":
+        print(
+            f"drake-smpc: the run diverged at t = "
+            f"{result.metrics['diverged_at_s']:.3f} s: "
+            f"{result.metrics['divergence_reason']}",
+            file=sys.stderr,
+        )
+        return EXIT_DIVERGED
     return 0
 
 

@@ -327,13 +327,18 @@ class ControllerParams:
 class SimulatorOptions:
     """How Drake's Simulator integrates the continuous diagram.
 
-    ``log_period_s`` is the sampling period of every logger.
+    ``log_period_s`` is the sampling period of every logger. A run stops as
+    diverged when the arm's state is non-finite or beyond the URDF position
+    limits by ``divergence_position_margin_rad``, or faster than
+    ``divergence_velocity_factor`` times its velocity constraint.
     """
 
     integration_scheme: str = "runge_kutta3"
     accuracy: float = 1e-4
     max_step_size_s: float = 0.01
     log_period_s: float = 0.01
+    divergence_position_margin_rad: float = 1.0
+    divergence_velocity_factor: float = 5.0
 
 
 # ------------------------------------------------------------------ loading

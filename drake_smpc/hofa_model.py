@@ -11,6 +11,8 @@ import numpy as np
 from pydrake.systems.framework import Context, LeafSystem
 from scipy.linalg import expm
 
+from drake_smpc.checks import require_finite
+
 
 def hofa_state_space(
     a0: np.ndarray, a1: np.ndarray
@@ -86,7 +88,11 @@ class HofaNominalModel(LeafSystem):
         state = context.get_continuous_state_vector().CopyToVector()
         positions = state[: self._num_joints]
         velocities = state[self._num_joints :]
-        nominal_input = self._nominal_input_port.Eval(context)
+        nominal_input = require_finite(
+            self._nominal_input_port.Eval(context),
+            "nominal_input",
+            "hofa_nominal_model",
+        )
         acceleration = (
             nominal_input - self._a1 * velocities - self._a0 * positions
         )

@@ -22,6 +22,7 @@ from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 from pydrake.trajectories import Trajectory
 from scipy.linalg import solve_continuous_are
 
+from drake_smpc.checks import require_finite
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
 from drake_smpc.hofa_model import zero_order_hold
 from drake_smpc.reference import sample_reference
@@ -612,7 +613,9 @@ class NominalMpc(LeafSystem):
     def _solve_step(
         self, context: Context, discrete_state: DiscreteValues
     ) -> None:
-        nominal_state = self._nominal_state_port.Eval(context)
+        nominal_state = require_finite(
+            self._nominal_state_port.Eval(context), "nominal_state", "mpc"
+        )
         virtual_state = context.get_discrete_state(
             self._virtual_state_index
         ).value()

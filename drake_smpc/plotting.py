@@ -6,6 +6,7 @@ every figure (``CONTROLLER_COLORS``).
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -39,10 +40,14 @@ def controller_color(name: str) -> str:
 
 
 def _save(figure, path_stem: Path) -> list[Path]:
+    """PNG and SVG, each written to a temporary name and renamed (an
+    interrupted run never leaves a half-written figure)."""
     paths = []
     for suffix in (".png", ".svg"):
         path = path_stem.with_suffix(suffix)
-        figure.savefig(path, dpi=110)
+        temporary = path.with_name(f".tmp-{path.name}")
+        figure.savefig(temporary, dpi=110, format=suffix[1:])
+        os.replace(temporary, path)
         paths.append(path)
     plt.close(figure)
     return paths

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydrake.systems.framework import Context, LeafSystem
 
+from drake_smpc.checks import require_finite
+
 
 class NoisyPositionSensor(LeafSystem):
     """q_meas = q ⊙ (1 + relative ξ); the velocity is passed through.
@@ -35,7 +37,9 @@ class NoisyPositionSensor(LeafSystem):
         )
 
     def _calc_measured_state(self, context: Context, output) -> None:
-        state = self._state_port.Eval(context).copy()
+        state = require_finite(
+            self._state_port.Eval(context), "state", "position_sensor"
+        ).copy()
         noise = 2.0 * self._sample_port.Eval(context) - 1.0
         state[: self._num_joints] *= 1.0 + self._relative * noise
         output.SetFromVector(state)

@@ -39,6 +39,72 @@ class SimulationResult:
     integrator_steps: int
 
 
+class DivergenceGuard:
+    """Says why a run must stop: a non-finite arm state, or one far outside
+    its limits (|q_i| beyond the URDF limit + ``divergence_position_margin_rad``
+    or |q̇_i| beyond ``divergence_velocity_factor`` × its constraint)."""
+
+    def __init__(
+        self,
+        closed_loop: ClosedLoop,
+        scenario: Scenario,
+        options: SimulatorOptions,
+    ) -> None:
+        self._plant = closed_loop.plant
+        self._joint_names = joint_labels(closed_loop)
+        self._position_bound = (
+            closed_loop.limits.position_rad
+            + options.divergence_position_margin_rad
+        )
+        self._velocity_bound = options.divergence_velocity_factor * np.asarray(
+            scenario.constraints.velocity_rad_s
+        )
+
+    def check(self, root_context) -> str | None:
+        plant = self._plant
+        state = plant.GetPositionsAndVelocities(
+            plant.GetMyContextFromRoot(root_context)
+        )
+        n = plant.num_positions()
+        time = root_context.get_time()
+        if not np.isfinite(state).all():
+            return f"non-finite arm state at t = {time:.3f} s"
+        positions, velocities = np.abs(state[:n]), np.abs(state[n:])
+        if np.any(positions > self._position_bound):
+            joint = int(np.argmax(positions - self._position_bound))
+            return (
+                f"{self._joint_names[joint]} position {state[joint]:.3g} "
+                "rad is far "
+                f"outside its limits at t = {time:.3f} s"
+            )
+        if np.any(velocities > self._velocity_bound):
+            joint = int(np.argmax(velocities - self._velocity_bound))
+            return (
+                f"{self._joint_names[joint]} velocity {state[n + joint]:.3g} "
+                "rad/s is far "
+                f"outside its limit at t = {time:.3f} s"
+            )
+        return None
+
+
+def _non_finite_signal(logs: dict[str, np.ndarray]) -> str | None:
+    for name in ("q", "v", "tau"):
+        bad = ~np.isfinite(logs[name]).all(axis=0)
+        if bad.any():
+            time = logs["time"][int(np.argmax(bad))]
+            return f"non-finite {name} at t = {time:.3f} s"
+    return None
+
+
+def _finite_prefix(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The samples before the first non-finite one (metrics stay finite)."""
+    finite = np.ones(len(logs["time"]), dtype=bool)
+    for values in logs.values():
+        finite &= np.isfinite(values).reshape(-1, len(logs["time"])).all(axis=0)
+    count = int(np.argmin(finite)) if not finite.all() else len(finite)
+    return {name: values[..., :count] for name, values in logs.items()}
+
+
 def make_simulator(
     closed_loop: ClosedLoop, options: SimulatorOptions
 ) -> Simulator:
@@ -64,6 +130,20 @@ def joint_labels(closed_loop: ClosedLoop) -> list[str]:
         + plant.get_joint_actuator(index).joint().name().removeprefix("joint")
         for index in plant.GetJointActuatorIndices()
     ]
+
+
+# Wall-clock measurements: they differ from run to run, so they are kept
+# out of log.npz (which is bit-identical for the same config and seed).
+TIMING_LOGS = ("mpc_solve_time_s", "mpc_osqp_solve_time_s")
+
+
+def split_timing(
+    logs: dict[str, np.ndarray],
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """(deterministic signals, wall-clock timings)."""
+    timing = {name: logs[name] for name in TIMING_LOGS if name in logs}
+    signals = {k: v for k, v in logs.items() if k not in TIMING_LOGS}
+    return signals, timing
 
 
 def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
@@ -160,7 +240,7 @@ def simulate(
         duration_s if duration_s is not None else scenario.duration_s
     )
     if not duration > 0:
-        raise ValueError(f"duration must be positive, got {duration}")
+        raise ValueError(f"duration_s must be positive, got {duration}")
     closed_loop = build_closed_loop(
         scenario, params, options, controller, meshcat=meshcat
     )
@@ -170,25 +250,43 @@ def simulate(
         meshcat.StartRecording(
             RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
         )
-    if progress is not None:
+    guard = DivergenceGuard(closed_loop, scenario, options)
 
-        def monitor(context) -> EventStatus:
+    def monitor(context) -> EventStatus:
+        if progress is not None:
             progress(context.get_time())
-            return EventStatus.Succeeded()
+        reason = guard.check(context)
+        if reason is not None:
+            return EventStatus.ReachedTermination(closed_loop.diagram, reason)
+        return EventStatus.Succeeded()
 
-        simulator.set_monitor(monitor)
+    simulator.set_monitor(monitor)
+    divergence = None
     start = wall_clock.perf_counter()
-    simulator.AdvanceTo(duration)
+    try:
+        status = simulator.AdvanceTo(duration)
+        if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+            divergence = status.message()
+    except (RuntimeError, ValueError) as error:
+        # A system raised (non-finite input) or the integrator gave up.
+        divergence = str(error).strip().splitlines()[0]
     wall_time = wall_clock.perf_counter() - start
     context = simulator.get_context()
     logs = collect_logs(closed_loop, context)
+    divergence = divergence or _non_finite_signal(logs)
+    stopped_at = float(context.get_time())
+    if divergence is not None:
+        logs = _finite_prefix(logs)
     metrics: dict[str, Any] = {
         "controller": controller,
         "scenario": scenario.name,
-        "status": "ok",
+        "status": "ok" if divergence is None else "diverged",
         "duration_s": duration,
         "seed": scenario.seed,
     }
+    if divergence is not None:
+        metrics["diverged_at_s"] = stopped_at
+        metrics["divergence_reason"] = divergence
     metrics.update(
         compute_metrics(
             logs,
@@ -198,13 +296,14 @@ def simulate(
         )
     )
     metrics.update(controller_metrics(logs, closed_loop))
-    steps = simulator.get_integrator().get_num_steps_taken()
+    integrator = simulator.get_integrator()
+    steps = integrator.get_num_steps_taken()
     metrics["integrator_steps"] = int(steps)
     metrics["derivative_evaluations"] = int(
-        simulator.get_integrator().get_num_derivative_evaluations()
+        integrator.get_num_derivative_evaluations()
     )
     metrics["wall_time_s"] = wall_time
-    metrics["realtime_factor"] = duration / wall_time
+    metrics["realtime_factor"] = stopped_at / wall_time
     return SimulationResult(
         logs=logs,
         metrics=metrics,

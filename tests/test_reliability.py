@@ -1,0 +1,250 @@
+"""Bad input, solver failure, divergence, tube exit, determinism."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drake_smpc.cli import _write_atomically
+from drake_smpc.config import load_controller_params, load_scenario
+from drake_smpc.simulation import simulate
+
+
+def _cli(*arguments, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "drake_smpc", *arguments],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+    )
+
+
+NO_ACTUATOR_URDF = """<?xml version="1.0"?>
+<robot name="bare">
+  <link name="base_link"><inertial><mass value="1"/>
+    <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+  </inertial></link>
+  <link name="arm"><inertial><mass value="1"/>
+    <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/>
+  </inertial></link>
+  <joint name="joint1" type="revolute"><parent link="base_link"/>
+    <child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize(
+    "scenario_yaml, params_yaml, message",
+    [
+        (
+            "reference: {offset: [0.5, 0.3, -0.2], colour: red}\n",
+            None,
+            "The fields ['colour'] were unknown to the schema",
+        ),
+        (
+            "initial_offset: [0.1]\n",
+            None,
+            "initial_offset has 1 entries; the arm has 3 joints",
+        ),
+        ("duration_s: -1.0\n", None, "duration_s must be positive"),
+        (
+            None,
+            "auxiliary: {k2: [25.0, -6.0, 10.0]}\n",
+            "auxiliary.k2 must be positive",
+        ),
+        (None, "mpc: {period_s: 0.0}\n", "mpc.period_s must be positive"),
+        (
+            None,
+            "mpc: {horizon_s: 0.045}\n",
+            "mpc.horizon_s (0.045) must be a whole number of mpc.period_s",
+        ),
+        (
+            "reference: {amplitude: [1.2, 0.5, 0.4]}\n",
+            None,
+            "the reference leaves the position constraints",
+        ),
+        (
+            "plant: {model: /no/such/arm.urdf}\n",
+            None,
+            "plant.model: URDF not found: /no/such/arm.urdf",
+        ),
+        (
+            "plant: {model: ur10}\n",
+            None,
+            "plant.model 'ur10' is not one of: xmate7pro_like_3dof, "
+            "xmate7pro_like, or a path to a .urdf file",
+        ),
+    ],
+)
+def test_bad_configuration_is_one_line_and_exit_2(
+    tmp_path, scenario_yaml, params_yaml, message
+):
+    arguments = ["simulate", "--out", str(tmp_path / "out")]
+    if scenario_yaml is not None:
+        (tmp_path / "scenario.yaml").write_text(scenario_yaml)
+        arguments += ["--config", str(tmp_path / "scenario.yaml")]
+    if params_yaml is not None:
+        (tmp_path / "params.yaml").write_text(params_yaml)
+        arguments += ["--params", str(tmp_path / "params.yaml")]
+    completed = _cli(*arguments)
+    assert completed.returncode == 2, completed.stderr
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1, completed.stderr
+    assert lines[0].startswith("drake-smpc: error: ")
+    assert message in lines[0]
+    assert "Traceback" not in completed.stderr
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_urdf_without_actuators_is_rejected(tmp_path):
+    urdf = tmp_path / "bare.urdf"
+    urdf.write_text(NO_ACTUATOR_URDF)
+    (tmp_path / "s.yaml").write_text(
+        f"plant: {{model: {urdf}}}\n"
+        "reference: {offset: [0.1], amplitude: [0.1], phase: [0.0]}\n"
+        "initial_offset: [0.0]\n"
+        "constraints: {position_rad: [1.5], velocity_rad_s: [1.5]}\n"
+    )
+    completed = _cli(
+        "simulate",
+        "--config",
+        str(tmp_path / "s.yaml"),
+        "--out",
+        str(tmp_path / "out"),
+    )
+    assert completed.returncode == 2
+    assert "0 actuators for 1 joints" in completed.stderr
+    assert len(completed.stderr.strip().splitlines()) == 1
+
+
+def test_unknown_controller_exits_2(tmp_path):
+    completed = _cli("simulate", "--controller", "lqr", "--out", str(tmp_path))
+    assert completed.returncode == 2
+    assert "unknown controller 'lqr'; choose one of: sm-atmpc, pd" in (
+        completed.stderr
+    )
+
+
+def test_solver_failures_fall_back_and_the_run_goes_on():
+    params = load_controller_params()
+    params.mpc.osqp.max_iter = 1  # OSQP cannot converge in one iteration
+    result = simulate(load_scenario("nominal"), params, duration_s=1.0)
+    metrics = result.metrics
+    assert metrics["status"] == "ok"
+    assert metrics["mpc_failures"] == 100  # every solve, t = 0 … 0.99
+    assert np.all(result.logs["mpc_success"][1:] == 0.0)
+    assert np.all(np.isfinite(result.logs["tau"]))
+    assert np.all(np.isfinite(result.logs["nominal_input"]))
+    # The projected terminal controller keeps the nominal arm inside the
+    # tightened limits and near the reference (ϑ absorbs what the
+    # projection cut, so it does not converge exactly: method.md §3.5).
+    tightened = (
+        np.asarray(load_scenario("nominal").constraints.velocity_rad_s)
+        - params.mpc.velocity_margin_rad_s
+    )
+    assert np.all(np.abs(result.logs["v_nominal"]) <= tightened[:, None])
+    nominal_error = np.abs(result.logs["q_nominal"] - result.logs["q_d"])
+    assert nominal_error[:, -1].max() < 0.2
+
+
+def test_divergence_stops_cleanly_and_exits_3(tmp_path):
+    # Strong positive velocity feedback makes the PD baseline unstable.
+    (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
+    out = tmp_path / "out"
+    completed = _cli(
+        "simulate",
+        "--controller",
+        "pd",
+        "--duration",
+        "3",
+        "--params",
+        str(tmp_path / "params.yaml"),
+        "--out",
+        str(out),
+    )
+    assert completed.returncode == 3, completed.stderr
+    assert "diverged" in completed.stderr
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "diverged"
+    assert 0.0 < metrics["diverged_at_s"] < 3.0
+    assert "far outside its limit" in metrics["divergence_reason"]
+    logs = np.load(out / "log.npz")
+    assert np.all(np.isfinite(logs["q"]))
+    assert logs["time"][-1] <= metrics["diverged_at_s"]
+
+
+def test_completed_runs_say_ok(scenario_run):
+    assert scenario_run("nominal").metrics["status"] == "ok"
+
+
+def test_tube_exit_is_clipped_counted_and_never_nan():
+    # 2 % position noise (~0.01 rad) against a 0.01 rad tube: the measured
+    # deviation leaves the tube. The artanh ratio is clipped and counted;
+    # the barrier's gains then grow so large that the arm is stopped by the
+    # divergence guard (or survives): either way no inf/NaN anywhere.
+    params = load_controller_params()
+    params.auxiliary.tube_amplitude = 0.0
+    params.auxiliary.tube_floor = 0.01
+    params.auxiliary.tube_clip = 0.05
+    result = simulate(load_scenario("noise"), params, duration_s=0.2)
+    metrics = result.metrics
+    assert metrics["tube_violation_fraction"] > 0.0
+    assert np.any(result.logs["tube_clipped"] == 1.0)
+    for name in ("q", "v", "tau", "xe"):
+        assert np.all(np.isfinite(result.logs[name])), name
+    assert metrics["status"] in ("ok", "diverged")
+    if metrics["status"] == "diverged":
+        assert "far outside" in metrics["divergence_reason"]
+
+
+def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
+    config = tmp_path / "rough.yaml"
+    config.write_text(
+        "name: rough\nduration_s: 0.4\nseed: 11\n"
+        "disturbance: {amplitude_nm: 2.0}\n"
+        "observation_noise: {relative: 0.02}\n"
+    )
+    runs = []
+    for label in ("a", "b"):
+        out = tmp_path / label
+        assert (
+            _cli(
+                "simulate", "--config", str(config), "--out", str(out)
+            ).returncode
+            == 0
+        )
+        runs.append(np.load(out / "log.npz"))
+    assert runs[0].files == runs[1].files
+    for name in runs[0].files:
+        assert np.array_equal(runs[0][name], runs[1][name]), name
+    # A different seed gives a different run.
+    out = tmp_path / "c"
+    assert (
+        _cli(
+            "simulate",
+            "--config",
+            str(config),
+            "--seed",
+            "12",
+            "--out",
+            str(out),
+        ).returncode
+        == 0
+    )
+    assert not np.array_equal(np.load(out / "log.npz")["q"], runs[0]["q"])
+
+
+def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
+    target = tmp_path / "metrics.json"
+
+    def half_write(path):
+        path.write_text("{ half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _write_atomically(target, half_write)
+    assert not target.exists()
+    assert list(tmp_path.iterdir()) == []
