@@ -260,6 +260,106 @@ def run_bench(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def run_sweep_command(arguments: argparse.Namespace) -> int:
+    from drake_smpc.controllers import controller_names
+    from drake_smpc.plotting import plot_sweep_distributions
+    from drake_smpc.sweep import (
+        UncertaintyModel,
+        draw_runs,
+        load_records,
+        run_sweep,
+        summarize,
+        summary_markdown,
+        sweep_description,
+    )
+
+    scenario = load_scenario(arguments.scenario)
+    params = _params_for(arguments, scenario)
+    if arguments.controller == "all":
+        controllers = controller_names(params)
+    else:
+        controllers = _parse_controllers(arguments.controller, params)
+    model = UncertaintyModel()
+    out = Path(arguments.out)
+    out.mkdir(parents=True, exist_ok=True)
+    description = sweep_description(
+        arguments.scenario,
+        arguments.runs,
+        arguments.seed,
+        controllers,
+        arguments.duration,
+        model,
+    )
+    _check_same_sweep(out / "sweep.json", description)
+    write_json(out / "sweep.json", description)
+    specs = draw_runs(
+        arguments.scenario,
+        arguments.runs,
+        arguments.seed,
+        controllers,
+        model,
+        arguments.duration,
+        arguments.params,
+    )
+    computed = run_sweep(
+        specs,
+        out,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        progress=not arguments.quiet and sys.stderr.isatty(),
+    )
+    records = load_records(out, specs)
+    summary = summarize(records)
+    write_json(out / "summary.json", summary)
+    command = "drake-smpc " + " ".join(
+        sys.argv[1:] if arguments.argv is None else arguments.argv
+    )
+    report = summary_markdown(summary, command)
+    _write_atomically(out / "summary.md", lambda p: p.write_text(report))
+    distributions = {
+        controller: {
+            "settling_time_s": [
+                max(r["metrics"]["settling_time_s"])
+                for r in records
+                if r["run"]["controller"] == controller
+            ],
+            "rmse_steady_rad": [
+                max(r["metrics"]["rmse_steady_rad"])
+                for r in records
+                if r["run"]["controller"] == controller
+            ],
+        }
+        for controller in controllers
+    }
+    plot_sweep_distributions(
+        distributions,
+        f"{arguments.runs} draws of the uncertainty model, scenario "
+        f"'{arguments.scenario}'",
+        out / "distributions",
+    )
+    print(report)
+    print(
+        f"computed {len(computed)} runs, reused {len(specs) - len(computed)}"
+        f"; wrote {out}/summary.json, summary.md, distributions.png"
+    )
+    return 0
+
+
+def _check_same_sweep(path: Path, description: dict[str, Any]) -> None:
+    """A folder holds one sweep: more runs or controllers may be added, but
+    the scenario, seed, duration and uncertainty model must match."""
+    if not path.is_file():
+        return
+    previous = json.loads(path.read_text())
+    for key in ("scenario", "seed", "duration_s", "uncertainty_model"):
+        if previous.get(key) != description[key]:
+            raise ValueError(
+                f"{path.parent} holds a sweep with {key} = "
+                f"{previous.get(key)!r}, not {description[key]!r}; use "
+                "another --out"
+            )
+
+
 def run_compare(arguments: argparse.Namespace) -> int:
     from drake_smpc.comparison import (
         Comparison,
@@ -390,6 +490,50 @@ def make_parser() -> argparse.ArgumentParser:
     )
     diagram.add_argument("--out", required=True, help="output folder")
     diagram.set_defaults(run=run_diagram)
+
+    sweep = commands.add_parser(
+        "sweep", help="Monte Carlo robustness sweep on Dask distributed"
+    )
+    sweep.add_argument(
+        "--runs", type=int, required=True, help="number of arm draws"
+    )
+    sweep.add_argument(
+        "--controller",
+        default="sm-atmpc",
+        help="controller name, comma-separated names, or 'all'",
+    )
+    sweep.add_argument(
+        "--scenario",
+        default="nominal",
+        help="named scenario (default: nominal)",
+    )
+    sweep.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="sweep seed: run i is fixed by (seed, i)",
+    )
+    sweep.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="an existing Dask scheduler (tcp://host:port); default: a "
+        "LocalCluster of worker processes",
+    )
+    sweep.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="LocalCluster worker processes (default 2)",
+    )
+    sweep.add_argument(
+        "--duration", type=float, help="seconds to simulate each run"
+    )
+    sweep.add_argument(
+        "--params", help="controller parameter YAML (default: the paper's)"
+    )
+    sweep.add_argument("--out", required=True, help="output folder")
+    sweep.add_argument("--quiet", action="store_true", help="no progress")
+    sweep.set_defaults(run=run_sweep_command)
 
     bench = commands.add_parser(
         "bench", help="measure MPC latency, controller cost, closed-loop speed"

@@ -64,12 +64,15 @@ class PlantOptions:
             the robot's firmware feeds forward (method.md §8); 0 turns it off.
         mass_scale: every link mass of the true arm is multiplied by this
             (the firmware's gravity model keeps the nominal masses).
+        damping_scale: every joint's damping (the unmodelled friction) is
+            multiplied by this.
     """
 
     model: str = "xmate7pro_like_3dof"
     payload_kg: float = 0.0
     gravity_compensation: float = 0.9
     mass_scale: float = 1.0
+    damping_scale: float = 1.0
 
 
 @dataclass
@@ -428,6 +431,7 @@ def validate_plant_options(options: PlantOptions) -> None:
         "plant.gravity_compensation must be in [0, 1]",
     )
     _require_positive(options.mass_scale, "plant.mass_scale")
+    _require(options.damping_scale >= 0, "plant.damping_scale must be ≥ 0")
 
 
 def validate_scenario(scenario: Scenario, num_joints: int) -> None:

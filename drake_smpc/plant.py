@@ -64,29 +64,39 @@ def urdf_path(model: str) -> Path:
     return path
 
 
-def scaled_mass_urdf(text: str, scale: float) -> str:
-    """The URDF with every link's mass and inertia multiplied by ``scale``."""
+def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
+    """The URDF with every link's mass and inertia multiplied by
+    ``mass_scale`` and every joint's damping by ``damping_scale``."""
     root = ElementTree.fromstring(text)
     for inertial in root.iter("inertial"):
         mass = inertial.find("mass")
-        mass.set("value", repr(float(mass.get("value")) * scale))
+        mass.set("value", repr(float(mass.get("value")) * mass_scale))
         inertia = inertial.find("inertia")
         for key, value in inertia.attrib.items():
-            inertia.set(key, repr(float(value) * scale))
+            inertia.set(key, repr(float(value) * mass_scale))
+    for dynamics in root.iter("dynamics"):
+        damping = dynamics.get("damping")
+        if damping is not None:
+            dynamics.set("damping", repr(float(damping) * damping_scale))
     return ElementTree.tostring(root, encoding="unicode")
 
 
 def _populate(
-    plant: MultibodyPlant, model: str, payload_kg: float, mass_scale: float
+    plant: MultibodyPlant,
+    model: str,
+    payload_kg: float,
+    mass_scale: float,
+    damping_scale: float = 1.0,
 ) -> None:
     """Parses the URDF, welds the base, adds the payload and finalizes."""
     path = urdf_path(model)
     try:
-        if mass_scale == 1.0:
+        if mass_scale == 1.0 and damping_scale == 1.0:
             (instance,) = Parser(plant).AddModels(str(path))
         else:
             (instance,) = Parser(plant).AddModelsFromString(
-                scaled_mass_urdf(path.read_text(), mass_scale), "urdf"
+                scaled_urdf(path.read_text(), mass_scale, damping_scale),
+                "urdf",
             )
     except (RuntimeError, ElementTree.ParseError) as error:
         first_line = str(error).strip().splitlines()[0]
@@ -139,7 +149,13 @@ def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
-    _populate(plant, options.model, options.payload_kg, options.mass_scale)
+    _populate(
+        plant,
+        options.model,
+        options.payload_kg,
+        options.mass_scale,
+        options.damping_scale,
+    )
     return plant
 
 

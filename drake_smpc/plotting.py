@@ -284,3 +284,52 @@ def plot_robustness(
     figure.suptitle(title)
     figure.tight_layout()
     return _save(figure, path_stem)
+
+
+def plot_sweep_distributions(
+    summary_runs: dict[str, dict[str, list[float]]],
+    title: str,
+    path_stem: Path,
+) -> list[Path]:
+    """Box plots per controller of the worst joint's settling time and
+    steady RMSE over the sweep's runs (each run a dot)."""
+    names = list(summary_runs)
+    figure, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    for axis, key, label, log in (
+        (axes[0], "settling_time_s", "settling time (worst joint) [s]", False),
+        (
+            axes[1],
+            "rmse_steady_rad",
+            "steady RMSE t ≥ 2 s (worst joint) [rad]",
+            True,
+        ),
+    ):
+        data = [summary_runs[name][key] for name in names]
+        boxes = axis.boxplot(
+            data, tick_labels=names, patch_artist=True, showfliers=False
+        )
+        for patch, name in zip(boxes["boxes"], names, strict=True):
+            patch.set_facecolor(controller_color(name))
+            patch.set_alpha(0.35)
+        generator = np.random.default_rng(0)
+        for position, (name, values) in enumerate(
+            zip(names, data, strict=True), start=1
+        ):
+            jitter = generator.uniform(-0.12, 0.12, len(values))
+            axis.scatter(
+                position + jitter,
+                values,
+                s=8,
+                color=controller_color(name),
+                zorder=3,
+            )
+        if key == "settling_time_s":
+            axis.axhline(2.0, color="#555555", lw=0.8, ls="--")
+        if log:
+            axis.set_yscale("log")
+        axis.set_ylabel(label)
+        axis.tick_params(axis="x", rotation=30)
+        axis.grid(True, lw=0.3, alpha=0.6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)

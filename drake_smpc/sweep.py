@@ -1,0 +1,354 @@
+"""Monte Carlo robustness sweeps on Dask distributed.
+
+``draw_runs`` draws N arms from the uncertainty model; run i is fully
+determined by (seed, i): its plant draw and its own seed for the random
+disturbance and noise. Every controller meets the same N arms (paired
+comparison). Each run is a small, picklable ``RunSpec``; the worker that
+gets it loads the scenario, builds its own diagram and simulates it —
+diagrams, plants and programs never travel. The client writes one result
+file per run as it finishes (temporary name + rename), so a killed sweep
+loses nothing and the same command resumes, skipping finished runs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time as wall_clock
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from drake_smpc.config import (
+    ControllerParams,
+    load_controller_params,
+    load_scenario,
+    scenario_controller_params,
+)
+
+TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
+SETTLE_BY_S = 2.0
+
+
+@dataclass(frozen=True)
+class UncertaintyModel:
+    """How far the simulated arm may be from the one the controllers know.
+
+    Each run draws, uniformly: one scale for every link mass (and inertia),
+    a payload at the flange, one scale for every joint's damping (the
+    unmodelled friction), and each joint's initial offset q(0) − q_d(0);
+    plus its own seed for the disturbance and noise sources.
+    """
+
+    mass_scale: tuple[float, float] = (0.7, 1.3)
+    payload_kg: tuple[float, float] = (0.0, 2.0)
+    damping_scale: tuple[float, float] = (0.5, 1.5)
+    initial_offset_rad: float = 0.15
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything one run needs (small and picklable)."""
+
+    index: int
+    controller: str
+    scenario: str
+    seed: int
+    mass_scale: float
+    payload_kg: float
+    damping_scale: float
+    initial_offset: tuple[float, ...]
+    duration_s: float | None = None
+    params_file: str | None = None
+
+    @property
+    def name(self) -> str:
+        return f"{self.controller}/run-{self.index:04d}"
+
+
+def draw_runs(
+    scenario_name: str,
+    runs: int,
+    seed: int,
+    controllers: list[str],
+    model: UncertaintyModel | None = None,
+    duration_s: float | None = None,
+    params_file: str | None = None,
+) -> list[RunSpec]:
+    """The sweep's runs, run index-major (each index for every controller)."""
+    if runs < 1:
+        raise ValueError(f"--runs must be ≥ 1, got {runs}")
+    model = model or UncertaintyModel()
+    joints = len(load_scenario(scenario_name).initial_offset)
+    specs = []
+    for index in range(runs):
+        generator = np.random.default_rng([seed, index])
+        draw = {
+            "mass_scale": float(generator.uniform(*model.mass_scale)),
+            "payload_kg": float(generator.uniform(*model.payload_kg)),
+            "damping_scale": float(generator.uniform(*model.damping_scale)),
+            "initial_offset": tuple(
+                float(v)
+                for v in generator.uniform(
+                    -model.initial_offset_rad,
+                    model.initial_offset_rad,
+                    joints,
+                )
+            ),
+            "seed": int(generator.integers(0, 2**31 - 1)),
+        }
+        for controller in controllers:
+            specs.append(
+                RunSpec(
+                    index=index,
+                    controller=controller,
+                    scenario=scenario_name,
+                    duration_s=duration_s,
+                    params_file=params_file,
+                    **draw,
+                )
+            )
+    return specs
+
+
+def run_one(spec: RunSpec) -> dict[str, Any]:
+    """Simulates one run (on whichever process calls it) → its record."""
+    from drake_smpc.simulation import simulate
+
+    scenario = load_scenario(spec.scenario)
+    scenario.seed = spec.seed
+    scenario.plant.mass_scale = spec.mass_scale
+    scenario.plant.payload_kg = spec.payload_kg
+    scenario.plant.damping_scale = spec.damping_scale
+    scenario.initial_offset = list(spec.initial_offset)
+    params: ControllerParams = (
+        load_controller_params(spec.params_file)
+        if spec.params_file
+        else scenario_controller_params(scenario)
+    )
+    result = simulate(
+        scenario,
+        params,
+        duration_s=spec.duration_s,
+        controller=spec.controller,
+    )
+    return {"run": asdict(spec), "metrics": result.metrics}
+
+
+def result_path(out: Path, spec: RunSpec) -> Path:
+    return out / "runs" / spec.controller / f"run-{spec.index:04d}.json"
+
+
+def _finished(path: Path) -> bool:
+    try:
+        return "metrics" in json.loads(path.read_text())
+    except (OSError, ValueError):
+        return False
+
+
+def _write_record(path: Path, record: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
+    with os.fdopen(handle, "w") as stream:
+        json.dump(record, stream, indent=1)
+    os.replace(temporary, path)
+
+
+@dataclass
+class SweepProgress:
+    """Prints "runs done/total, ETA" to stderr (on a terminal)."""
+
+    total: int
+    enabled: bool
+    done: int = 0
+    start: float = field(default_factory=wall_clock.perf_counter)
+
+    def advance(self, name: str) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        elapsed = wall_clock.perf_counter() - self.start
+        remaining = elapsed / self.done * (self.total - self.done)
+        sys.stderr.write(
+            f"\r{self.done}/{self.total} runs ({self.done / self.total:.0%})"
+            f", ETA {remaining:5.0f} s, last {name:<24}"
+        )
+        if self.done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _client(scheduler: str | None, workers: int):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), None
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+    )
+    return Client(cluster), cluster
+
+
+def run_sweep(
+    specs: list[RunSpec],
+    out: Path,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: bool = False,
+    on_result: Callable[[RunSpec], None] | None = None,
+) -> list[str]:
+    """Runs every spec without a result file on Dask; returns the names of
+    the runs computed now (finished ones are skipped)."""
+    pending = [s for s in specs if not _finished(result_path(out, s))]
+    computed: list[str] = []
+    if not pending:
+        return computed
+    from dask.distributed import as_completed
+
+    client, cluster = _client(scheduler, workers)
+    tracker = SweepProgress(len(pending), progress)
+    try:
+        futures = client.map(
+            run_one,
+            pending,
+            key=[f"drake-smpc-{s.name}" for s in pending],
+            pure=False,
+        )
+        by_key = {
+            future.key: spec
+            for future, spec in zip(futures, pending, strict=True)
+        }
+        for future in as_completed(futures):
+            spec = by_key[future.key]
+            _write_record(result_path(out, spec), future.result())
+            computed.append(spec.name)
+            tracker.advance(spec.name)
+            if on_result is not None:
+                on_result(spec)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return computed
+
+
+def load_records(out: Path, specs: list[RunSpec]) -> list[dict[str, Any]]:
+    return [json.loads(result_path(out, s).read_text()) for s in specs]
+
+
+def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
+    """The metrics without wall-clock fields (those differ run to run)."""
+    return {k: v for k, v in metrics.items() if k not in TIMING_METRICS}
+
+
+def _quantiles(values: list[float]) -> dict[str, float] | None:
+    if not values:
+        return None
+    array = np.asarray(values)
+    return {
+        "p05": float(np.percentile(array, 5)),
+        "p50": float(np.percentile(array, 50)),
+        "p95": float(np.percentile(array, 95)),
+        "max": float(array.max()),
+    }
+
+
+def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per controller: shares of runs that settle by 2 s, keep the limits,
+    keep the tube; quantiles of the worst joint's settling time and steady
+    RMSE."""
+    by_controller: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        by_controller.setdefault(record["run"]["controller"], []).append(
+            record["metrics"]
+        )
+    summary = {}
+    for controller, runs in by_controller.items():
+        settling = [max(m["settling_time_s"]) for m in runs]
+        rmse = [max(m["rmse_steady_rad"]) for m in runs]
+        tubes = [m["tube_violation_fraction"] for m in runs]
+        summary[controller] = {
+            "runs": len(runs),
+            # A settling time equal to the duration means "never settled".
+            "settled_by_2s": float(
+                np.mean(
+                    [
+                        s <= SETTLE_BY_S
+                        and s < m["duration_s"]
+                        and m["status"] == "ok"
+                        for s, m in zip(settling, runs, strict=True)
+                    ]
+                )
+            ),
+            "limits_kept": float(
+                np.mean(
+                    [
+                        m["max_position_violation_rad"] == 0.0
+                        and m["max_velocity_violation_rad_s"] == 0.0
+                        for m in runs
+                    ]
+                )
+            ),
+            "tube_kept": None
+            if tubes[0] is None
+            else float(np.mean([t == 0.0 for t in tubes])),
+            "diverged": int(sum(m["status"] != "ok" for m in runs)),
+            "settling_time_s": _quantiles(settling),
+            "rmse_steady_rad": _quantiles(rmse),
+        }
+    return summary
+
+
+def summary_markdown(summary: dict[str, Any], command: str) -> str:
+    lines = [
+        "# Monte Carlo sweep",
+        "",
+        f"Produced by `{command}`. Settling time and steady RMSE are the",
+        "worst joint's; quantiles over the runs (p05 / p50 / p95 / max).",
+        "",
+        "| controller | runs | settle ≤ 2 s | limits kept | tube kept "
+        "| diverged | settling time [s] | steady RMSE [rad] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for controller, entry in summary.items():
+        tube = entry["tube_kept"]
+        settling = entry["settling_time_s"]
+        rmse = entry["rmse_steady_rad"]
+        lines.append(
+            f"| {controller} | {entry['runs']} "
+            f"| {entry['settled_by_2s']:.0%} | {entry['limits_kept']:.0%} "
+            f"| {'–' if tube is None else f'{tube:.0%}'} "
+            f"| {entry['diverged']} "
+            f"| {' / '.join(f'{v:.2f}' for v in settling.values())} "
+            f"| {' / '.join(f'{v:.1e}' for v in rmse.values())} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def sweep_description(
+    scenario: str,
+    runs: int,
+    seed: int,
+    controllers: list[str],
+    duration_s: float | None,
+    model: UncertaintyModel,
+) -> dict[str, Any]:
+    """What identifies a sweep (stored as sweep.json, checked on resume),
+    in its JSON form (tuples as lists) so it compares with a stored one."""
+    description = {
+        "scenario": scenario,
+        "runs": runs,
+        "seed": seed,
+        "controllers": controllers,
+        "duration_s": duration_s,
+        "uncertainty_model": asdict(model),
+    }
+    return json.loads(json.dumps(description))

@@ -1,0 +1,134 @@
+"""Monte Carlo sweeps on Dask: same results as serial, resumable."""
+
+import json
+
+import pytest
+from dask.distributed import LocalCluster
+
+from drake_smpc.cli import main
+from drake_smpc.sweep import (
+    comparable,
+    draw_runs,
+    result_path,
+    run_one,
+    run_sweep,
+    summarize,
+)
+
+DURATION_S = 0.3
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    cluster = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+    )
+    yield cluster.scheduler_address
+    cluster.close()
+
+
+def _specs(runs=4, controllers=("sm-atmpc",)):
+    return draw_runs(
+        "noise",
+        runs,
+        seed=3,
+        controllers=list(controllers),
+        duration_s=DURATION_S,
+    )
+
+
+def test_each_run_is_fixed_by_seed_and_index():
+    few, many = _specs(2), _specs(5)
+    assert few == many[:2]
+    assert draw_runs("noise", 2, 4, ["sm-atmpc"], duration_s=DURATION_S) != few
+    masses = [spec.mass_scale for spec in many]
+    assert all(0.7 <= m <= 1.3 for m in masses) and len(set(masses)) == 5
+    paired = _specs(1, ("sm-atmpc", "pd"))
+    assert paired[0].mass_scale == paired[1].mass_scale
+
+
+def test_cluster_gives_exactly_the_serial_metrics(tmp_path, scheduler):
+    specs = _specs()
+    computed = run_sweep(specs, tmp_path, scheduler=scheduler)
+    assert sorted(computed) == sorted(spec.name for spec in specs)
+    for spec in specs:
+        distributed = json.loads(result_path(tmp_path, spec).read_text())
+        serial = run_one(spec)
+        assert comparable(distributed["metrics"]) == comparable(
+            serial["metrics"]
+        )
+        assert distributed["run"]["index"] == spec.index
+
+
+def test_interrupted_sweep_resumes_without_recomputing(tmp_path, scheduler):
+    specs = _specs()
+    finished = []
+
+    def stop_after_two(spec):
+        finished.append(spec.name)
+        if len(finished) == 2:
+            raise KeyboardInterrupt  # as if the user hit Ctrl-C
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(
+            specs, tmp_path, scheduler=scheduler, on_result=stop_after_two
+        )
+    written = {
+        spec.name: result_path(tmp_path, spec).stat().st_mtime_ns
+        for spec in specs
+        if result_path(tmp_path, spec).exists()
+    }
+    assert set(written) == set(finished)
+    computed = run_sweep(specs, tmp_path, scheduler=scheduler)
+    assert sorted(computed + finished) == sorted(s.name for s in specs)
+    for name, mtime in written.items():
+        spec = next(s for s in specs if s.name == name)
+        assert result_path(tmp_path, spec).stat().st_mtime_ns == mtime
+    files = sorted(p.name for p in (tmp_path / "runs" / "sm-atmpc").iterdir())
+    assert files == [f"run-{i:04d}.json" for i in range(4)]
+
+
+def test_summary_counts():
+    records = [run_one(spec) for spec in _specs(2)]
+    summary = summarize(records)["sm-atmpc"]
+    assert summary["runs"] == 2
+    # 0.3 s runs cannot settle; the summary must not count them as settled.
+    assert summary["settled_by_2s"] == 0.0
+    assert set(summary["settling_time_s"]) == {"p05", "p50", "p95", "max"}
+
+
+def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    arguments = [
+        "sweep",
+        "--runs",
+        "2",
+        "--duration",
+        str(DURATION_S),
+        "--controller",
+        "sm-atmpc,pd",
+        "--scenario",
+        "nominal",
+        "--out",
+        str(out),
+        "--quiet",
+    ]
+    assert main(arguments) == 0
+    for name in (
+        "summary.json",
+        "summary.md",
+        "sweep.json",
+        "distributions.png",
+        "distributions.svg",
+    ):
+        assert (out / name).exists(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary) == {"sm-atmpc", "pd"}
+    assert "computed 4 runs, reused 0" in capsys.readouterr().out
+    assert main(arguments) == 0
+    assert "computed 0 runs, reused 4" in capsys.readouterr().out
+    assert main([*arguments, "--seed", "9"]) == 2
+    assert "holds a sweep with seed = 0" in capsys.readouterr().err
