@@ -132,8 +132,30 @@ class NominalMpcQp:
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
-    def _hessian(self) -> np.ndarray:
+    # The cost is Σ_j ½ x̄ⱼᵀ Q_j x̄ⱼ + q_jᵀ x̄ⱼ + ½ Uᵀ R̄ U + r̄ᵀ U over the
+    # predicted states x̄_1..x̄_N: the subclass gives Q_j, R̄ (constant) and
+    # q̄, r̄ (this step's). Both formulations are built from these pieces.
+    def _state_weights(self) -> list[np.ndarray]:
         raise NotImplementedError
+
+    def _input_weight(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _state_linear(
+        self, virtual_state: np.ndarray, reference: ReferencePreview
+    ) -> np.ndarray:
+        raise NotImplementedError
+
+    def _input_linear(self, reference: ReferencePreview) -> np.ndarray:
+        raise NotImplementedError
+
+    def _hessian(self) -> np.ndarray:
+        """H of the condensed QP: Sᵀ Q̄ S + R̄."""
+        self._stacked_state_weight = _block_diagonal(self._state_weights())
+        forced = self.prediction_forced
+        return forced.T @ self._stacked_state_weight @ forced + (
+            self._input_weight()
+        )
 
     def _linear_term(
         self,
@@ -141,8 +163,11 @@ class NominalMpcQp:
         virtual_state: np.ndarray,
         reference: ReferencePreview,
     ) -> np.ndarray:
-        """f for this step, given F x̄_k (stacked free response)."""
-        raise NotImplementedError
+        """f of the condensed QP: Sᵀ (Q̄ F x̄_k + q̄) + r̄."""
+        return self.prediction_forced.T @ (
+            self._stacked_state_weight @ free_response
+            + self._state_linear(virtual_state, reference)
+        ) + self._input_linear(reference)
 
     def terminal_control(
         self,
@@ -393,8 +418,7 @@ class SlidingModeQp(NominalMpcQp):
         )
         weights = [params.period_s * stage_weight] * (steps - 1)
         weights.append(self.terminal_weight)
-        self._stacked_weights = _block_diagonal(weights)
-        self._stacked_sliding = _block_diagonal([self.sliding_matrix] * steps)
+        self._weights = weights
         super().__init__(
             a_bar,
             b_bar,
@@ -404,34 +428,34 @@ class SlidingModeQp(NominalMpcQp):
             velocity_limit_rad_s,
         )
 
-    def _hessian(self) -> np.ndarray:
-        self._sliding_forced = self._stacked_sliding @ self.prediction_forced
+    def _state_weights(self) -> list[np.ndarray]:
+        # ½ sᵀ W s with s = C_s (x − a): Q_j = C_sᵀ W_j C_s.
+        return [
+            self.sliding_matrix.T @ weight @ self.sliding_matrix
+            for weight in self._weights
+        ]
+
+    def _input_weight(self) -> np.ndarray:
         return (
-            self._sliding_forced.T
-            @ self._stacked_weights
-            @ self._sliding_forced
-            + self.params.input_regularization
+            self.params.input_regularization
             * self.params.period_s
             * np.eye(self.num_inputs)
         )
 
-    def _linear_term(
-        self,
-        free_response: np.ndarray,
-        virtual_state: np.ndarray,
-        reference: ReferencePreview,
+    def _state_linear(
+        self, virtual_state: np.ndarray, reference: ReferencePreview
     ) -> np.ndarray:
-        virtual_response = self.prediction_free @ virtual_state
-        desired = reference.states.T.reshape(-1)
-        residual = self._stacked_sliding @ (
-            free_response - desired - virtual_response
+        # q_j = −Q_j a_j with a_j = x_d,j + ϑ_j (ϑ_j = Φʲ ϑ_k).
+        targets = reference.states.T.reshape(-1) + (
+            self.prediction_free @ virtual_state
         )
-        input_reference = reference.feedforward.T.reshape(-1)
+        return -self._stacked_state_weight @ targets
+
+    def _input_linear(self, reference: ReferencePreview) -> np.ndarray:
         return (
-            self._sliding_forced.T @ self._stacked_weights @ residual
-            - self.params.input_regularization
+            -self.params.input_regularization
             * self.params.period_s
-            * input_reference
+            * reference.feedforward.T.reshape(-1)
         )
 
     def terminal_control(
@@ -489,7 +513,7 @@ class ConstrainedMpcQp(NominalMpcQp):
         )
         weights = [params.period_s * self.state_weight] * (steps - 1)
         weights.append(self.terminal_weight)
-        self._stacked_weights = _block_diagonal(weights)
+        self._weights = weights
         super().__init__(
             a_bar,
             b_bar,
@@ -499,25 +523,21 @@ class ConstrainedMpcQp(NominalMpcQp):
             velocity_limit_rad_s,
         )
 
-    def _hessian(self) -> np.ndarray:
-        forced = self.prediction_forced
-        input_weights = _block_diagonal(
+    def _state_weights(self) -> list[np.ndarray]:
+        return self._weights
+
+    def _input_weight(self) -> np.ndarray:
+        return _block_diagonal(
             [self.params.period_s * self.input_weight] * self.num_steps
         )
-        return forced.T @ self._stacked_weights @ forced + input_weights
 
-    def _linear_term(
-        self,
-        free_response: np.ndarray,
-        virtual_state: np.ndarray,
-        reference: ReferencePreview,
+    def _state_linear(
+        self, virtual_state: np.ndarray, reference: ReferencePreview
     ) -> np.ndarray:
-        desired = reference.states.T.reshape(-1)
-        return (
-            self.prediction_forced.T
-            @ self._stacked_weights
-            @ (free_response - desired)
-        )
+        return -self._stacked_state_weight @ reference.states.T.reshape(-1)
+
+    def _input_linear(self, reference: ReferencePreview) -> np.ndarray:
+        return np.zeros(self.num_inputs)
 
     def terminal_control(
         self,
