@@ -206,10 +206,11 @@ def _params_for(arguments: argparse.Namespace, scenario):
 
 
 def _parse_controllers(text: str | None, params) -> list[str]:
+    """Comma-separated names; empty or 'all' means every controller."""
     from drake_smpc.controllers import controller_names
 
     known = controller_names(params)
-    if not text:
+    if not text or text == "all":
         return known
     chosen = [name.strip() for name in text.split(",") if name.strip()]
     unknown = [name for name in chosen if name not in known]
@@ -222,16 +223,12 @@ def _parse_controllers(text: str | None, params) -> list[str]:
 
 
 def run_diagram(arguments: argparse.Namespace) -> int:
-    from drake_smpc.controllers import controller_names
     from drake_smpc.diagram import build_closed_loop
     from drake_smpc.drawing import diagram_dot, render_svg
 
     scenario = load_scenario(arguments.scenario)
     params = _params_for(arguments, scenario)
-    if arguments.controller == "all":
-        controllers = controller_names(params)
-    else:
-        controllers = _parse_controllers(arguments.controller, params)
+    controllers = _parse_controllers(arguments.controller, params)
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     for controller in controllers:
@@ -261,7 +258,6 @@ def run_bench(arguments: argparse.Namespace) -> int:
 
 
 def run_sweep_command(arguments: argparse.Namespace) -> int:
-    from drake_smpc.controllers import controller_names
     from drake_smpc.plotting import plot_sweep_distributions
     from drake_smpc.sweep import (
         UncertaintyModel,
@@ -275,10 +271,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
 
     scenario = load_scenario(arguments.scenario)
     params = _params_for(arguments, scenario)
-    if arguments.controller == "all":
-        controllers = controller_names(params)
-    else:
-        controllers = _parse_controllers(arguments.controller, params)
+    controllers = _parse_controllers(arguments.controller, params)
     model = UncertaintyModel()
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -79,6 +79,14 @@ def _diagonal(values: list[float], size: int) -> np.ndarray:
     return np.asarray(values, dtype=float) if values else np.zeros(size)
 
 
+def _hofa_matrices(setting: ControllerSetting):
+    """(a0, a1, Ā, B̄) of the HOFA nominal model (eqs 6–7)."""
+    n = setting.num_joints
+    a0 = _diagonal(setting.params.hofa.a0, n)
+    a1 = _diagonal(setting.params.hofa.a1, n)
+    return (a0, a1, *HofaNominalModel(a0, a1).state_space())
+
+
 def _add_tube_mpc(
     builder: DiagramBuilder,
     setting: ControllerSetting,
@@ -130,8 +138,7 @@ def add_sm_atmpc(
 ) -> ControllerPorts:
     """The paper's SM-ATMPC: sliding-mode MPC + tube controller."""
     params, n = setting.params, setting.num_joints
-    a0, a1 = _diagonal(params.hofa.a0, n), _diagonal(params.hofa.a1, n)
-    a_bar, b_bar = HofaNominalModel(a0, a1).state_space()
+    a0, a1, a_bar, b_bar = _hofa_matrices(setting)
     sliding_gain = (
         np.asarray(params.mpc.sliding_gain, dtype=float)
         if params.mpc.sliding_gain
@@ -148,9 +155,8 @@ def _cmpc_adder(variant: str) -> Callable[..., ControllerPorts]:
         builder: DiagramBuilder, setting: ControllerSetting
     ) -> ControllerPorts:
         """CMPC: the same loop with the standard MPC cost (method.md §3.6)."""
-        params, n = setting.params, setting.num_joints
-        a0, a1 = _diagonal(params.hofa.a0, n), _diagonal(params.hofa.a1, n)
-        a_bar, b_bar = HofaNominalModel(a0, a1).state_space()
+        params = setting.params
+        a0, a1, a_bar, b_bar = _hofa_matrices(setting)
         qp = ConstrainedMpcQp(
             a_bar,
             b_bar,

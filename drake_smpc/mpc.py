@@ -416,9 +416,9 @@ class SlidingModeQp(NominalMpcQp):
             * stage_weight
             / (1.0 - decay**2)
         )
-        weights = [params.period_s * stage_weight] * (steps - 1)
-        weights.append(self.terminal_weight)
-        self._weights = weights
+        self._weights = _horizon_weights(
+            params.period_s * stage_weight, self.terminal_weight, steps
+        )
         super().__init__(
             a_bar,
             b_bar,
@@ -511,9 +511,9 @@ class ConstrainedMpcQp(NominalMpcQp):
         self.feedback_gain = np.linalg.solve(
             self.input_weight, b_bar.T @ self.terminal_weight
         )
-        weights = [params.period_s * self.state_weight] * (steps - 1)
-        weights.append(self.terminal_weight)
-        self._weights = weights
+        self._weights = _horizon_weights(
+            params.period_s * self.state_weight, self.terminal_weight, steps
+        )
         super().__init__(
             a_bar,
             b_bar,
@@ -550,6 +550,13 @@ class ConstrainedMpcQp(NominalMpcQp):
         unsaturated = reference.feedforward[:, 0] - self.feedback_gain @ error
         projected = self._project(nominal_state, unsaturated)
         return projected, np.zeros_like(projected)
+
+
+def _horizon_weights(
+    stage: np.ndarray, terminal: np.ndarray, steps: int
+) -> list[np.ndarray]:
+    """W_1 … W_N: the stage weight for j < N, the terminal one for j = N."""
+    return [stage] * (steps - 1) + [terminal]
 
 
 def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:

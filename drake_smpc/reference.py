@@ -13,7 +13,59 @@ from pydrake.trajectories import Trajectory
 from drake_smpc.config import ReferenceConfig
 
 
-class SinusoidTrajectory(Trajectory):
+class _AnalyticTrajectory(Trajectory):
+    """A Drake ``Trajectory`` defined by a Python ``_evaluate(t, order)``.
+
+    Subclasses give ``_evaluate`` (the order-th derivative at t, as a column),
+    ``_derivative(order)`` (a copy differentiated ``order`` more times) and
+    ``_rows``; the Drake overrides below (named after the C++ virtuals)
+    follow from them. Defined for all t ≥ 0; every derivative exists.
+    """
+
+    _derivative_order: int = 0
+    _rows: int = 0
+
+    def _evaluate(self, time: float, order: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def _derivative(self, order: int) -> _AnalyticTrajectory:
+        raise NotImplementedError
+
+    def do_value(self, time: float) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order)
+
+    def do_has_derivative(self) -> bool:
+        return True
+
+    def DoEvalDerivative(self, time: float, order: int) -> np.ndarray:
+        return self._evaluate(time, self._derivative_order + order)
+
+    def DoMakeDerivative(self, order: int) -> _AnalyticTrajectory:
+        return self._derivative(order)
+
+    def do_rows(self) -> int:
+        return self._rows
+
+    def do_cols(self) -> int:
+        return 1
+
+    def do_start_time(self) -> float:
+        return 0.0
+
+    def do_end_time(self) -> float:
+        return np.inf
+
+    def DoClone(self) -> _AnalyticTrajectory:
+        return self._derivative(0)
+
+    def __copy__(self) -> _AnalyticTrajectory:
+        return self._derivative(0)
+
+    def __deepcopy__(self, memo: dict) -> _AnalyticTrajectory:
+        return self._derivative(0)
+
+
+class SinusoidTrajectory(_AnalyticTrajectory):
     """q_d,i(t) = offset_i + amplitude_i sin(ω t + phase_i), ω = 2π f.
 
     ``derivative_order`` k > 0 gives the exact k-th time derivative (the
@@ -34,6 +86,7 @@ class SinusoidTrajectory(Trajectory):
         self._frequency_hz = float(frequency_hz)
         self._phase = np.asarray(phase, dtype=float)
         self._derivative_order = int(derivative_order)
+        self._rows = len(self._offset)
 
     @classmethod
     def from_config(cls, config: ReferenceConfig) -> SinusoidTrajectory:
@@ -73,42 +126,8 @@ class SinusoidTrajectory(Trajectory):
             self._derivative_order + order,
         )
 
-    # Trajectory overrides (names are those of Drake's C++ virtuals).
-    def do_value(self, time: float) -> np.ndarray:
-        return self._evaluate(time, self._derivative_order)
 
-    def do_has_derivative(self) -> bool:
-        return True
-
-    def DoEvalDerivative(self, time: float, order: int) -> np.ndarray:
-        return self._evaluate(time, self._derivative_order + order)
-
-    def DoMakeDerivative(self, order: int) -> SinusoidTrajectory:
-        return self._derivative(order)
-
-    def do_rows(self) -> int:
-        return len(self._offset)
-
-    def do_cols(self) -> int:
-        return 1
-
-    def do_start_time(self) -> float:
-        return 0.0
-
-    def do_end_time(self) -> float:
-        return np.inf
-
-    def DoClone(self) -> SinusoidTrajectory:
-        return self._derivative(0)
-
-    def __copy__(self) -> SinusoidTrajectory:
-        return self._derivative(0)
-
-    def __deepcopy__(self, memo: dict) -> SinusoidTrajectory:
-        return self._derivative(0)
-
-
-class QuinticWaypointTrajectory(Trajectory):
+class QuinticWaypointTrajectory(_AnalyticTrajectory):
     """Rest-to-rest quintic segments through ``waypoints`` (rows, rad).
 
     Segment k moves from waypoint k to k+1 during [k T, (k+1) T] along
@@ -129,6 +148,7 @@ class QuinticWaypointTrajectory(Trajectory):
             raise ValueError("a waypoint reference needs a waypoint")
         self._segment = float(segment_duration_s)
         self._derivative_order = int(derivative_order)
+        self._rows = self._waypoints.shape[1]
 
     def _evaluate(self, time: float, order: int) -> np.ndarray:
         segments = len(self._waypoints) - 1
@@ -155,39 +175,6 @@ class QuinticWaypointTrajectory(Trajectory):
         return QuinticWaypointTrajectory(
             self._waypoints, self._segment, self._derivative_order + order
         )
-
-    def do_value(self, time: float) -> np.ndarray:
-        return self._evaluate(time, self._derivative_order)
-
-    def do_has_derivative(self) -> bool:
-        return True
-
-    def DoEvalDerivative(self, time: float, order: int) -> np.ndarray:
-        return self._evaluate(time, self._derivative_order + order)
-
-    def DoMakeDerivative(self, order: int) -> QuinticWaypointTrajectory:
-        return self._derivative(order)
-
-    def do_rows(self) -> int:
-        return self._waypoints.shape[1]
-
-    def do_cols(self) -> int:
-        return 1
-
-    def do_start_time(self) -> float:
-        return 0.0
-
-    def do_end_time(self) -> float:
-        return np.inf
-
-    def DoClone(self) -> QuinticWaypointTrajectory:
-        return self._derivative(0)
-
-    def __copy__(self) -> QuinticWaypointTrajectory:
-        return self._derivative(0)
-
-    def __deepcopy__(self, memo: dict) -> QuinticWaypointTrajectory:
-        return self._derivative(0)
 
 
 # Coefficients of p(τ) = 10τ³ − 15τ⁴ + 6τ⁵ (index = power of τ).

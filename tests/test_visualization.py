@@ -16,24 +16,19 @@ from drake_smpc.simulation import simulate
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-def test_meshcat_html_is_written(tmp_path):
-    html = tmp_path / "replay.html"
-    assert (
-        main(
-            [
-                "simulate",
-                "--duration",
-                "0.3",
-                "--quiet",
-                "--meshcat-html",
-                str(html),
-                "--out",
-                str(tmp_path),
-            ]
-        )
-        == 0
-    )
-    text = html.read_text()
+@pytest.fixture(scope="module")
+def replay(tmp_path_factory):
+    """A 0.3 s run recorded as a standalone HTML replay."""
+    folder = tmp_path_factory.mktemp("replay")
+    html = folder / "replay.html"
+    arguments = ["simulate", "--duration", "0.3", "--quiet"]
+    arguments += ["--meshcat-html", str(html), "--out", str(folder)]
+    assert main(arguments) == 0
+    return html
+
+
+def test_meshcat_html_is_written(replay):
+    text = replay.read_text()
     assert text.startswith("<!DOCTYPE html>")
     assert len(text) > 1_000_000  # the viewer is inlined: plays offline
 
@@ -59,23 +54,8 @@ def test_the_nominal_arm_is_drawn_as_a_ghost():
     CHROMIUM is None,
     reason="Debian's chromium is not installed (.ci/run installs it)",
 )
-def test_headless_chromium_draws_the_arm(tmp_path):
-    html = tmp_path / "replay.html"
-    assert (
-        main(
-            [
-                "simulate",
-                "--duration",
-                "0.3",
-                "--quiet",
-                "--meshcat-html",
-                str(html),
-                "--out",
-                str(tmp_path),
-            ]
-        )
-        == 0
-    )
+def test_headless_chromium_draws_the_arm(tmp_path, replay):
+    html = replay
     screenshot = tmp_path / "replay.png"
     subprocess.run(
         [
