@@ -49,11 +49,13 @@ def mpc_update_latency(
     scenario_name: str,
     horizon_steps: int | None,
     updates: int,
-    rebuild: bool = False,
+    rebuild: str | None = None,
 ) -> dict[str, Any]:
     """Latency of the MPC's periodic update (read input, update the
     program, solve with OSQP, write the outputs) along a closed-loop
-    nominal sequence: x̄ advanced by the applied input every Δt."""
+    nominal sequence: x̄ advanced by the applied input every Δt.
+    ``rebuild``: None (in place), "program" or "transcription" (see
+    ``NominalMpcQp.rebuild_each_step``)."""
     scenario = load_scenario(scenario_name)
     params = _params_with_horizon(scenario, horizon_steps)
     closed_loop = build_closed_loop(scenario, params)
@@ -170,9 +172,16 @@ def run_benchmark(
         ("7_joints", SEVEN_JOINT_SCENARIO, 8),
     ):
         in_place = mpc_update_latency(scenario, steps, updates)
-        rebuilt = mpc_update_latency(scenario, steps, updates, rebuild=True)
+        program = mpc_update_latency(scenario, steps, updates, "program")
+        rebuilt = mpc_update_latency(scenario, steps, updates, "transcription")
         latency[label] = {
             "in_place": in_place,
+            # The program rebuilt from cached matrices every step ...
+            "rebuild_program": program,
+            "rebuild_program_over_in_place": program["median_s"]
+            / in_place["median_s"],
+            # ... and the whole transcription (discretisation, condensed
+            # matrices, program) every step, as a from-scratch MPC does.
             "rebuild": rebuilt,
             "rebuild_over_in_place": rebuilt["median_s"] / in_place["median_s"],
         }
@@ -221,7 +230,9 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                 f"median {in_place['median_s'] * 1e6:6.0f} µs  p99 "
                 f"{in_place['p99_s'] * 1e6:6.0f} µs  (OSQP "
                 f"{in_place['osqp_solve_time_median_s'] * 1e6:4.0f} µs; "
-                f"rebuild/in-place {entry['rebuild_over_in_place']:.2f})",
+                f"rebuild/in-place {entry['rebuild_over_in_place']:.2f}, "
+                "program only "
+                f"{entry['rebuild_program_over_in_place']:.2f})",
             )
         )
     for label, entry in report["auxiliary_evaluation"].items():

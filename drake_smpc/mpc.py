@@ -110,8 +110,7 @@ class NominalMpcQp:
         self.num_steps = int(num_steps)
         self.period_s = params.period_s
         self.a_bar = a_bar
-        self.phi, self.gamma = zero_order_hold(a_bar, b_bar, params.period_s)
-        self.prediction_free, self.prediction_forced = self._prediction()
+        self.b_bar = b_bar
         tightened = np.concatenate(
             [
                 np.asarray(position_limit_rad) - params.position_margin_rad,
@@ -125,10 +124,21 @@ class NominalMpcQp:
             )
         self.tightened_state_limit = tightened
         self._stacked_limit = np.tile(tightened, self.num_steps)
-        self.hessian = self._hessian()
         self._solver = OsqpSolver()
         self._solver_options = self._make_solver_options()
-        self.rebuild_each_step = False
+        # Benchmark only: "program" rebuilds the MathematicalProgram every
+        # step, "transcription" also the discretisation and the condensed
+        # matrices (what a from-scratch MPC does every step).
+        self.rebuild_each_step: str | None = None
+        self._transcribe()
+
+    def _transcribe(self) -> None:
+        """ZOH discretisation, prediction matrices, H, and the program."""
+        self.phi, self.gamma = zero_order_hold(
+            self.a_bar, self.b_bar, self.period_s
+        )
+        self.prediction_free, self.prediction_forced = self._prediction()
+        self.hessian = self._hessian()
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
@@ -282,11 +292,14 @@ class NominalMpcQp:
     ) -> None:
         """Writes this step's data into the program (in place).
 
-        With ``rebuild_each_step`` (for the benchmark only) the program is
-        written anew first: the pattern Drake removed its linear MPC for.
+        With ``rebuild_each_step`` (for the benchmark only) the program, or
+        the whole transcription, is written anew first: the pattern Drake
+        removed its linear MPC for.
         """
-        if self.rebuild_each_step:
+        if self.rebuild_each_step == "program":
             self._build_program()
+        elif self.rebuild_each_step == "transcription":
+            self._transcribe()
         linear, lower, upper = self.problem_data(
             nominal_state, virtual_state, reference
         )

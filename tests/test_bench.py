@@ -44,6 +44,7 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
         update = report["mpc_update"][label]
         assert LATENCY_KEYS <= update["in_place"].keys()
         assert LATENCY_KEYS <= update["rebuild"].keys()
+        assert LATENCY_KEYS <= update["rebuild_program"].keys()
         assert update["rebuild_over_in_place"] > 0
         assert report["auxiliary_evaluation"][label]["median_s"] > 0
         loop = report["closed_loop"][label]
