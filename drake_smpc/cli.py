@@ -260,7 +260,7 @@ def run_bench(arguments: argparse.Namespace) -> int:
 def run_sweep_command(arguments: argparse.Namespace) -> int:
     from drake_smpc.plotting import plot_sweep_distributions
     from drake_smpc.sweep import (
-        UncertaintyModel,
+        UNCERTAINTY_MODELS,
         draw_runs,
         load_records,
         run_sweep,
@@ -272,7 +272,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     scenario = load_scenario(arguments.scenario)
     params = _params_for(arguments, scenario)
     controllers = _parse_controllers(arguments.controller, params)
-    model = UncertaintyModel()
+    model = UNCERTAINTY_MODELS[arguments.uncertainty]
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     description = sweep_description(
@@ -511,6 +511,14 @@ def make_parser() -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="an existing Dask scheduler (tcp://host:port); default: a "
         "LocalCluster of worker processes",
+    )
+    sweep.add_argument(
+        "--uncertainty",
+        choices=("full", "mass"),
+        default="full",
+        help="uncertainty model: full (mass ±30 %%, payload 0-2 kg, "
+        "friction ×0.5-1.5, initial offsets; default) or mass (link masses "
+        "±30 %% only)",
     )
     sweep.add_argument(
         "--workers",

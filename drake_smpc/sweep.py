@@ -51,6 +51,18 @@ class UncertaintyModel:
     initial_offset_rad: float = 0.15
 
 
+# Named uncertainty models: "full" varies everything above; "mass" only
+# the link masses (payload 0, nominal friction, the scenario's offset).
+UNCERTAINTY_MODELS = {
+    "full": UncertaintyModel(),
+    "mass": UncertaintyModel(
+        payload_kg=(0.0, 0.0),
+        damping_scale=(1.0, 1.0),
+        initial_offset_rad=0.0,
+    ),
+}
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Everything one run needs (small and picklable)."""
@@ -62,7 +74,7 @@ class RunSpec:
     mass_scale: float
     payload_kg: float
     damping_scale: float
-    initial_offset: tuple[float, ...]
+    initial_offset: tuple[float, ...] | None
     duration_s: float | None = None
     params_file: str | None = None
 
@@ -92,7 +104,10 @@ def draw_runs(
             "mass_scale": float(generator.uniform(*model.mass_scale)),
             "payload_kg": float(generator.uniform(*model.payload_kg)),
             "damping_scale": float(generator.uniform(*model.damping_scale)),
-            "initial_offset": tuple(
+            # None keeps the scenario's own initial offset.
+            "initial_offset": None
+            if model.initial_offset_rad == 0.0
+            else tuple(
                 float(v)
                 for v in generator.uniform(
                     -model.initial_offset_rad,
@@ -125,7 +140,8 @@ def run_one(spec: RunSpec) -> dict[str, Any]:
     scenario.plant.mass_scale = spec.mass_scale
     scenario.plant.payload_kg = spec.payload_kg
     scenario.plant.damping_scale = spec.damping_scale
-    scenario.initial_offset = list(spec.initial_offset)
+    if spec.initial_offset is not None:
+        scenario.initial_offset = list(spec.initial_offset)
     params: ControllerParams = (
         load_controller_params(spec.params_file)
         if spec.params_file

@@ -7,6 +7,7 @@ from dask.distributed import LocalCluster
 
 from drake_smpc.cli import main
 from drake_smpc.sweep import (
+    UNCERTAINTY_MODELS,
     comparable,
     draw_runs,
     result_path,
@@ -48,6 +49,20 @@ def test_each_run_is_fixed_by_seed_and_index():
     assert all(0.7 <= m <= 1.3 for m in masses) and len(set(masses)) == 5
     paired = _specs(1, ("sm-atmpc", "pd"))
     assert paired[0].mass_scale == paired[1].mass_scale
+
+
+def test_mass_only_model_varies_only_the_masses():
+    specs = draw_runs(
+        "nominal",
+        3,
+        0,
+        ["sm-atmpc"],
+        UNCERTAINTY_MODELS["mass"],
+        duration_s=DURATION_S,
+    )
+    assert all(s.payload_kg == 0.0 and s.damping_scale == 1.0 for s in specs)
+    assert all(s.initial_offset is None for s in specs)
+    assert len({s.mass_scale for s in specs}) == 3
 
 
 def test_cluster_gives_exactly_the_serial_metrics(tmp_path, scheduler):
