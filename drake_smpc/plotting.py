@@ -53,6 +53,15 @@ def _save(figure, path_stem: Path) -> list[Path]:
     return paths
 
 
+def _finish(figure, axes, title: str, path_stem: Path) -> list[Path]:
+    """Grid on every axis, the title, a tight layout; saved as PNG + SVG."""
+    for axis in np.ravel(axes):
+        axis.grid(True, lw=0.3, alpha=0.6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)
+
+
 def _limit_lines(axis, limit: float) -> None:
     for sign in (-1.0, 1.0):
         axis.axhline(sign * limit, color=LIMIT_COLOR, lw=0.8, ls="--")
@@ -175,11 +184,7 @@ def plot_run(
     axes[2, 0].legend(loc="best", fontsize=8)
     if has_tube:
         axes[3, 0].legend(loc="lower right", fontsize=8)
-    for axis in axes.ravel():
-        axis.grid(True, lw=0.3, alpha=0.6)
-    figure.suptitle(title)
-    figure.tight_layout()
-    return _save(figure, path_stem)
+    return _finish(figure, axes, title, path_stem)
 
 
 def plot_errors(
@@ -207,12 +212,9 @@ def plot_errors(
         axis.set_title(joint_labels[j])
         axis.set_xlabel("time [s]")
         axis.set_ylim(ERROR_FLOOR, 1.0)
-        axis.grid(True, lw=0.3, alpha=0.6)
     axes[0, 0].set_ylabel(r"tracking error $|q - q_d|$ [rad]")
     axes[0, -1].legend(loc="upper right", fontsize=8)
-    figure.suptitle(title)
-    figure.tight_layout()
-    return _save(figure, path_stem)
+    return _finish(figure, axes, title, path_stem)
 
 
 def plot_torques(
@@ -250,11 +252,7 @@ def plot_torques(
     axes[0, 0].set_ylabel("reference $q_d$ [rad]")
     axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")
     axes[1, -1].legend(loc="upper right", fontsize=8)
-    for axis in axes.ravel():
-        axis.grid(True, lw=0.3, alpha=0.6)
-    figure.suptitle(title)
-    figure.tight_layout()
-    return _save(figure, path_stem)
+    return _finish(figure, axes, title, path_stem)
 
 
 def plot_robustness(
@@ -279,11 +277,7 @@ def plot_robustness(
         axes[2, j].set_xlabel("time [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[1, 0].legend(loc="lower right", fontsize=8)
-    for axis in axes.ravel():
-        axis.grid(True, lw=0.3, alpha=0.6)
-    figure.suptitle(title)
-    figure.tight_layout()
-    return _save(figure, path_stem)
+    return _finish(figure, axes, title, path_stem)
 
 
 def plot_sweep_distributions(
@@ -329,7 +323,4 @@ def plot_sweep_distributions(
             axis.set_yscale("log")
         axis.set_ylabel(label)
         axis.tick_params(axis="x", rotation=30)
-        axis.grid(True, lw=0.3, alpha=0.6)
-    figure.suptitle(title)
-    figure.tight_layout()
-    return _save(figure, path_stem)
+    return _finish(figure, axes, title, path_stem)
