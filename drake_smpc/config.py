@@ -9,10 +9,13 @@ The paper's parameter table (method.md §10) lives in
 ``drake_smpc/scenarios/*.yaml``.
 """
 
+import dataclasses
 import math
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parent
@@ -392,9 +395,36 @@ def _load(schema: type, path: Path):
     if not path.is_file():
         raise ValueError(f"configuration file not found: {path}")
     try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        first = str(error).strip().splitlines()[0]
+        raise ValueError(f"{path}: not valid YAML: {first}") from None
+    _check_known_keys(schema, data, "", path)
+    try:
         return yaml_load_typed(schema=schema, filename=str(path))
     except RuntimeError as error:
-        raise ValueError(f"{path}: {error}") from None
+        first = str(error).strip().splitlines()[0]
+        raise ValueError(f"{path}: {first}") from None
+
+
+def _check_known_keys(schema: type, data, prefix: str, path: Path) -> None:
+    """Names an unknown key with its place and the allowed ones."""
+    if not isinstance(data, dict) or not dataclasses.is_dataclass(schema):
+        return
+    types = {f.name: f.type for f in dataclasses.fields(schema)}
+    for key, value in data.items():
+        where = f"{prefix}{key}"
+        if key not in types:
+            raise ValueError(
+                f"{path}: unknown field '{where}'; allowed: {', '.join(types)}"
+            )
+        field_type = types[key]
+        if dataclasses.is_dataclass(field_type):
+            _check_known_keys(field_type, value, f"{where}.", path)
+        elif typing.get_origin(field_type) is dict and isinstance(value, dict):
+            _, item_type = typing.get_args(field_type)
+            for name, item in value.items():
+                _check_known_keys(item_type, item, f"{where}.{name}.", path)
 
 
 # --------------------------------------------------------------- validation

@@ -42,8 +42,16 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
         (
             "reference: {offset: [0.5, 0.3, -0.2], colour: red}\n",
             None,
-            "The fields ['colour'] were unknown to the schema",
+            "unknown field 'reference.colour'; allowed: offset, amplitude, "
+            "frequency_hz, phase, waypoints, segment_duration_s",
         ),
+        (
+            None,
+            "cmpc: {cmpc-2: {input_weigth: 0.1}}\n",
+            "unknown field 'cmpc.cmpc-2.input_weigth'; allowed: "
+            "position_weight, velocity_weight, input_weight, horizon_s",
+        ),
+        ("plant: [1, 2\n", None, "not valid YAML"),
         (
             "initial_offset: [0.1]\n",
             None,
