@@ -40,10 +40,12 @@ class TubeShape:
     floor: float
 
     def radius(self, time: float) -> float:
-        return self.amplitude * np.exp(-self.rate * time) + self.floor
+        return self.radius_and_rate(time)[0]
 
-    def rate_of_change(self, time: float) -> float:
-        return -self.rate * self.amplitude * np.exp(-self.rate * time)
+    def radius_and_rate(self, time: float) -> tuple[float, float]:
+        """(γ, γ̇) at ``time``, from one exponential."""
+        decay = self.amplitude * math.exp(-self.rate * time)
+        return decay + self.floor, -self.rate * decay
 
 
 @dataclass
@@ -246,9 +248,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         nominal_input = require_finite(
             self._nominal_input_port.Eval(context), "nominal_input", name
         )
-        decay = math.exp(-self._tube.rate * context.get_time())
-        radius = self._tube.amplitude * decay + self._tube.floor
-        radius_rate = -self._tube.rate * self._tube.amplitude * decay
+        radius, radius_rate = self._tube.radius_and_rate(context.get_time())
         deviation = state - nominal
         ratio = deviation / radius
         limit = 1.0 - self._params.tube_clip
