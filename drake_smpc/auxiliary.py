@@ -23,7 +23,6 @@ from pydrake.systems.framework import (
 from drake_smpc.checks import require_finite
 from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
 from drake_smpc.rbf import (
-    f_network_input_size,
     gaussian_activations,
     new_center,
     paper_b_network_centers,
@@ -106,7 +105,6 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         )
         self._f = params.f_network
         self._b = params.b_network
-        self._f_input_size = f_network_input_size(n)
         self._has_hofa_terms = bool(np.any(self._a0) or np.any(self._a1))
         f_centers = paper_f_network_centers(n)
         b_centers = paper_b_network_centers(n)
@@ -222,22 +220,8 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         return f_centers[:l_f], b_centers[:l_b]
 
     # -------------------------------------------------------------- law
-    def _network_inputs(
-        self, context: Context
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-        """(X, q, x_e, γ) for the current context."""
-        n = self._num_joints
-        state = self._estimated_state_port.Eval(context)
-        nominal = self._nominal_state_port.Eval(context)
-        deviation = state - nominal
-        radius = self._tube.radius(context.get_time())
-        network_input = np.concatenate([state, deviation, [radius]])
-        return network_input, state[:n], deviation, radius
-
-    def _calc_terms(self, context: Context, value: AbstractValue) -> None:
-        # Written for speed (it runs at every integrator stage): few numpy
-        # calls on small arrays, the cached object updated in place.
-        n = self._num_joints
+    def _states(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        """(measured x, nominal x̄), both checked finite."""
         name = "auxiliary_controller"
         state = require_finite(
             self._estimated_state_port.Eval(context), "estimated_state", name
@@ -245,8 +229,24 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         nominal = require_finite(
             self._nominal_state_port.Eval(context), "nominal_state", name
         )
+        return state, nominal
+
+    @staticmethod
+    def _network_input(
+        state: np.ndarray, deviation: np.ndarray, radius: float
+    ) -> np.ndarray:
+        """X = [q; q̇; x_e1; x_e2; γ] (method.md §5.1)."""
+        return np.concatenate([state, deviation, [radius]])
+
+    def _calc_terms(self, context: Context, value: AbstractValue) -> None:
+        # Written for speed (it runs at every integrator stage): few numpy
+        # calls on small arrays, the cached object updated in place.
+        n = self._num_joints
+        state, nominal = self._states(context)
         nominal_input = require_finite(
-            self._nominal_input_port.Eval(context), "nominal_input", name
+            self._nominal_input_port.Eval(context),
+            "nominal_input",
+            "auxiliary_controller",
         )
         radius, radius_rate = self._tube.radius_and_rate(context.get_time())
         deviation = state - nominal
@@ -272,28 +272,18 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 nominal_input - self._a1 * nominal[n:] - self._a0 * nominal[:n]
             )
 
-        counts = context.get_discrete_state(self._node_counts_index).value()
-        l_f, l_b = int(counts[0]), int(counts[1])
-        f_centers = (
-            context.get_discrete_state(self._f_centers_index)
-            .value()[: l_f * self._f_input_size]
-            .reshape(l_f, -1)
-        )
-        b_centers = (
-            context.get_discrete_state(self._b_centers_index)
-            .value()[: l_b * n]
-            .reshape(l_b, n)
-        )
+        f_centers, b_centers = self._centers(context)
+        l_f, l_b = len(f_centers), len(b_centers)
         weights = context.get_continuous_state_vector().CopyToVector()
         active_f = weights[: l_f * n].reshape(l_f, n)
         b_start = self._f_weight_size
         active_b = weights[b_start : b_start + l_b * n * n].reshape(-1, n)
 
-        network_input = np.empty(2 * n + 2 * n + 1)
-        network_input[: 2 * n] = state
-        network_input[2 * n : 4 * n] = deviation
-        network_input[-1] = radius
-        phi_f = gaussian_activations(network_input, f_centers, self._f.variance)
+        phi_f = gaussian_activations(
+            self._network_input(state, deviation, radius),
+            f_centers,
+            self._f.variance,
+        )
         phi_b = gaussian_activations(state[:n], b_centers, self._b.variance)
         b_features = (phi_b[:, None] * nominal_acceleration).reshape(-1)
         torque = (
@@ -357,7 +347,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self, context: Context, discrete_state: DiscreteValues
     ) -> None:
         """Adds at most one node per network (44)–(46); new weights are 0."""
-        network_input, positions, _, _ = self._network_inputs(context)
+        state, nominal = self._states(context)
+        radius = self._tube.radius(context.get_time())
+        network_input = self._network_input(state, state - nominal, radius)
+        positions = state[: self._num_joints]
         f_centers, b_centers = self._centers(context)
         counts = [len(f_centers), len(b_centers)]
         for slot, (network, centers, point, index) in enumerate(
