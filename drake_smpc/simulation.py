@@ -36,7 +36,10 @@ class SimulationResult:
     logs: dict[str, np.ndarray]
     metrics: dict[str, Any]
     closed_loop: ClosedLoop
-    integrator_steps: int
+
+    @property
+    def integrator_steps(self) -> int:
+        return self.metrics["integrator_steps"]
 
 
 class DivergenceGuard:
@@ -69,21 +72,18 @@ class DivergenceGuard:
         time = root_context.get_time()
         if not np.isfinite(state).all():
             return f"non-finite arm state at t = {time:.3f} s"
-        positions, velocities = np.abs(state[:n]), np.abs(state[n:])
-        if np.any(positions > self._position_bound):
-            joint = int(np.argmax(positions - self._position_bound))
-            return (
-                f"{self._joint_names[joint]} position {state[joint]:.3g} "
-                "rad is far "
-                f"outside its limits at t = {time:.3f} s"
-            )
-        if np.any(velocities > self._velocity_bound):
-            joint = int(np.argmax(velocities - self._velocity_bound))
-            return (
-                f"{self._joint_names[joint]} velocity {state[n + joint]:.3g} "
-                "rad/s is far "
-                f"outside its limit at t = {time:.3f} s"
-            )
+        for quantity, values, bound, unit, noun in (
+            ("position", state[:n], self._position_bound, "rad", "limits"),
+            ("velocity", state[n:], self._velocity_bound, "rad/s", "limit"),
+        ):
+            excess = np.abs(values) - bound
+            if np.any(excess > 0):
+                joint = int(np.argmax(excess))
+                return (
+                    f"{self._joint_names[joint]} {quantity} "
+                    f"{values[joint]:.3g} {unit} is far outside its {noun} "
+                    f"at t = {time:.3f} s"
+                )
         return None
 
 
@@ -308,5 +308,4 @@ def simulate(
         logs=logs,
         metrics=metrics,
         closed_loop=closed_loop,
-        integrator_steps=int(steps),
     )
