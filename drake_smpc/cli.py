@@ -267,6 +267,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         summarize,
         summary_markdown,
         sweep_description,
+        worst_joint_values,
     )
 
     scenario = load_scenario(arguments.scenario)
@@ -309,23 +310,8 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     )
     report = summary_markdown(summary, command)
     _write_atomically(out / "summary.md", lambda p: p.write_text(report))
-    distributions = {
-        controller: {
-            "settling_time_s": [
-                max(r["metrics"]["settling_time_s"])
-                for r in records
-                if r["run"]["controller"] == controller
-            ],
-            "rmse_steady_rad": [
-                max(r["metrics"]["rmse_steady_rad"])
-                for r in records
-                if r["run"]["controller"] == controller
-            ],
-        }
-        for controller in controllers
-    }
     plot_sweep_distributions(
-        distributions,
+        worst_joint_values(records),
         f"{arguments.runs} draws of the uncertainty model, scenario "
         f"'{arguments.scenario}'",
         out / "distributions",

@@ -277,19 +277,41 @@ def _quantiles(values: list[float]) -> dict[str, float] | None:
     }
 
 
-def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per controller: shares of runs that settle by 2 s, keep the limits,
-    keep the tube; quantiles of the worst joint's settling time and steady
-    RMSE."""
+def metrics_by_controller(
+    records: list[dict[str, Any]],
+) -> dict[str, list[dict[str, Any]]]:
+    """controller → the metrics of its runs, in record order."""
     by_controller: dict[str, list[dict[str, Any]]] = {}
     for record in records:
         by_controller.setdefault(record["run"]["controller"], []).append(
             record["metrics"]
         )
+    return by_controller
+
+
+def worst_joint_values(
+    records: list[dict[str, Any]],
+) -> dict[str, dict[str, list[float]]]:
+    """controller → the worst joint's settling time and steady RMSE, per
+    run (what the summary's quantiles and the distribution plots show)."""
+    return {
+        controller: {
+            key: [max(m[key]) for m in runs]
+            for key in ("settling_time_s", "rmse_steady_rad")
+        }
+        for controller, runs in metrics_by_controller(records).items()
+    }
+
+
+def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per controller: shares of runs that settle by 2 s, keep the limits,
+    keep the tube; quantiles of the worst joint's settling time and steady
+    RMSE."""
+    worst = worst_joint_values(records)
     summary = {}
-    for controller, runs in by_controller.items():
-        settling = [max(m["settling_time_s"]) for m in runs]
-        rmse = [max(m["rmse_steady_rad"]) for m in runs]
+    for controller, runs in metrics_by_controller(records).items():
+        settling = worst[controller]["settling_time_s"]
+        rmse = worst[controller]["rmse_steady_rad"]
         tubes = [m["tube_violation_fraction"] for m in runs]
         summary[controller] = {
             "runs": len(runs),
