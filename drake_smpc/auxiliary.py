@@ -197,6 +197,25 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         l_f, l_b = self.node_counts(context)
         return f_weights[:l_f], b_weights[: l_b * self._num_joints]
 
+    def weight_name(
+        self, index: int, joint_labels: list[str] | None = None
+    ) -> str:
+        """What continuous state ``index`` is: 'W_f[node k, joint j]' or
+        'W_B[node k, q̄̈ of joint i, joint j]' (0-based nodes; joints by
+        ``joint_labels``, else by position 0..n−1)."""
+        n = self._num_joints
+        labels = joint_labels or [str(joint) for joint in range(n)]
+        if len(labels) != n:
+            raise ValueError(f"need {n} joint labels, got {len(labels)}")
+        if not 0 <= index < self._f_weight_size + self._b_weight_size:
+            raise IndexError(f"no continuous state {index}")
+        if index < self._f_weight_size:
+            node, output = divmod(index, n)
+            return f"W_f[node {node}, {labels[output]}]"
+        row, output = divmod(index - self._f_weight_size, n)
+        node, source = divmod(row, n)
+        return f"W_B[node {node}, q̄̈ of {labels[source]}, {labels[output]}]"
+
     def _split_weights(
         self, weights: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ from drake_smpc.config import (
 from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.diagram import build_closed_loop
 from drake_smpc.simulation import simulate
+from drake_smpc.stiffness import stiffness_along_run
 
 THREE_JOINT_SCENARIO = "nominal"
 SEVEN_JOINT_SCENARIO = "seven-joint"
@@ -146,6 +147,17 @@ def closed_loop_speed(
     }
 
 
+def closed_loop_stiffness(
+    scenario_name: str, times_s: list[float]
+) -> list[dict[str, Any]]:
+    """The mode that bounds the explicit integrator's step, at ``times_s``
+    of an SM-ATMPC run, next to the mean step taken (``stiffness.py``)."""
+    scenario = load_scenario(scenario_name)
+    return stiffness_along_run(
+        scenario, scenario_controller_params(scenario), times_s
+    )
+
+
 def run_benchmark(
     quick: bool,
     updates: int | None = None,
@@ -203,6 +215,22 @@ def run_benchmark(
             "wall_time_ratio": ours["wall_time_s"] / theirs["wall_time_s"],
         }
     report["closed_loop"] = loops
+    # Where the integrator's steps come from: late in the run (small tube)
+    # the controller's own fastest mode bounds them.
+    # (At 5, 20, 50, 95 % of the closed-loop duration; fewer if quick.)
+    fractions = {
+        "3_joints": [0.25, 1.0] if quick else [0.05, 0.2, 0.5, 0.95],
+        "7_joints": [0.5] if quick else [0.2, 0.95],
+    }
+    report["stiffness"] = {
+        label: closed_loop_stiffness(
+            scenario, [fraction * duration for fraction in fractions[label]]
+        )
+        for label, scenario in (
+            ("3_joints", THREE_JOINT_SCENARIO),
+            ("7_joints", SEVEN_JOINT_SCENARIO),
+        )
+    }
     scaling = {}
     for label, scenario in (
         ("3_joints", THREE_JOINT_SCENARIO),
@@ -252,6 +280,24 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                 f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
             )
         )
+    for label, entries in report["stiffness"].items():
+        for entry in entries:
+            mode = entry["limiting_mode"]
+            mean_step = entry["mean_step_s"]
+            rows.append(
+                (
+                    f"fastest mode {label.replace('_', ' ')}, "
+                    f"t = {entry['time_s']:g} s",
+                    f"|λ| {mode['magnitude']:6.0f} 1/s: RK3 stable for h ≤ "
+                    f"{mode['rk3_step_bound_s'] * 1e3:5.2f} ms, mean step "
+                    + (
+                        f"{mean_step * 1e3:5.2f} ms"
+                        if mean_step is not None
+                        else "–"
+                    )
+                    + f" ({mode['states'][0]})",
+                )
+            )
     for label, entry in report["mpc_scaling_median_s"].items():
         rows.append(
             (

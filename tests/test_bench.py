@@ -56,4 +56,8 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             "N=8",
             "N=20",
         }
+        for entry in report["stiffness"][label]:
+            mode = entry["limiting_mode"]
+            assert 0 < entry["time_s"] <= 0.3
+            assert mode["rk3_step_bound_s"] > 0 and mode["states"]
     assert report["mpc_update"]["7_joints"]["in_place"]["horizon_steps"] == 8

@@ -1,0 +1,184 @@
+"""Why a closed loop needs small integrator steps: its fastest modes.
+
+An explicit integrator (Drake's default error-controlled RK3) is stable
+only while h·λ lies inside its stability region for every eigenvalue λ of
+the closed loop's Jacobian ∂ẋ/∂x; past that, error control shrinks the
+step whatever the accuracy asked for. This module linearises a running
+closed loop by central differences of the diagram's time derivatives (time,
+inputs and discrete state held), names the states its fastest modes live
+in, and gives the largest stable RK3 step for each, next to the steps the
+integrator really took. ``drake-smpc bench`` reports it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import Context, Diagram, EventStatus
+
+from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
+from drake_smpc.config import ControllerParams, Scenario, SimulatorOptions
+from drake_smpc.controllers import SM_ATMPC
+from drake_smpc.diagram import ClosedLoop, build_closed_loop
+from drake_smpc.hofa_model import HofaNominalModel
+from drake_smpc.simulation import joint_labels, make_simulator
+
+# How far along a ray of the complex plane the RK3 stability region is
+# searched (it ends before |z| = 2.6 in every direction) and how finely.
+_RAY_LENGTH = 3.0
+_RAY_SAMPLES = 30001
+
+
+def rk3_stability_bound(eigenvalue: complex) -> float:
+    """The largest step h for which RK3 is stable on the mode λ.
+
+    Every three-stage, third-order Runge–Kutta method has the stability
+    function R(z) = 1 + z + z²/2 + z³/6; the bound is the first h at which
+    |R(hλ)| exceeds 1 (2.5127/|λ| on the negative real axis, √3/|λ| on the
+    imaginary one). Modes with Re λ ≥ 0 grow in the true dynamics too; no
+    step bound applies (inf).
+    """
+    value = complex(eigenvalue)
+    if value.real >= 0.0:
+        return float("inf")
+    direction = value / abs(value)
+    distance = np.linspace(0.0, _RAY_LENGTH, _RAY_SAMPLES)
+    z = distance * direction
+    growth = np.abs(1.0 + z + z**2 / 2.0 + z**3 / 6.0)
+    outside = np.nonzero(growth > 1.0 + 1e-12)[0]
+    # Skip the first sample (z = 0, |R| = 1 up to rounding).
+    outside = outside[outside > 0]
+    first = distance[outside[0]] if len(outside) else _RAY_LENGTH
+    return float(first / abs(value))
+
+
+def continuous_state_names(closed_loop: ClosedLoop) -> list[str]:
+    """One readable name per entry of the diagram's continuous state."""
+    names: list[str] = []
+    joints = joint_labels(closed_loop)
+    for system in closed_loop.diagram.GetSystems():
+        count = system.num_continuous_states()
+        if count == 0:
+            continue
+        label = system.get_name()
+        if isinstance(system, MultibodyPlant):
+            local = list(system.GetStateNames(False))
+        elif isinstance(system, NodeAdaptiveAuxiliaryController):
+            local = [
+                system.weight_name(index, joints) for index in range(count)
+            ]
+        elif isinstance(system, HofaNominalModel):
+            local = [f"q̄ of {joint}" for joint in joints]
+            local += [f"q̄̇ of {joint}" for joint in joints]
+        else:
+            local = [f"x[{index}]" for index in range(count)]
+        names += [f"{label}: {name}" for name in local]
+    return names
+
+
+def jacobian(
+    diagram: Diagram, context: Context, relative_step: float = 1e-6
+) -> np.ndarray:
+    """∂ẋ/∂x of the continuous state by central differences.
+
+    ``context`` is not changed (a clone is perturbed).
+    """
+    state = context.get_continuous_state_vector().CopyToVector()
+    probe = context.Clone()
+    columns = []
+    for index in range(len(state)):
+        step = relative_step * max(1.0, abs(state[index]))
+        rates = []
+        for sign in (1.0, -1.0):
+            perturbed = state.copy()
+            perturbed[index] += sign * step
+            probe.SetContinuousState(perturbed)
+            rates.append(diagram.EvalTimeDerivatives(probe).CopyToVector())
+        columns.append((rates[0] - rates[1]) / (2.0 * step))
+    return np.column_stack(columns)
+
+
+@dataclass
+class Mode:
+    """One eigenvalue of the linearised closed loop (one of a pair)."""
+
+    eigenvalue: complex
+    rk3_step_bound_s: float
+    states: list[str]
+
+    def as_dict(self) -> dict:
+        return {
+            "eigenvalue_real": self.eigenvalue.real,
+            "eigenvalue_imag": abs(self.eigenvalue.imag),
+            "magnitude": abs(self.eigenvalue),
+            "rk3_step_bound_s": self.rk3_step_bound_s,
+            "states": self.states,
+        }
+
+
+def limiting_modes(
+    closed_loop: ClosedLoop,
+    context: Context,
+    count: int = 2,
+    states_per_mode: int = 3,
+) -> list[Mode]:
+    """The ``count`` modes with the smallest RK3 step bound, each with the
+    states carrying most of its eigenvector; conjugates are listed once."""
+    matrix = jacobian(closed_loop.diagram, context)
+    eigenvalues, vectors = np.linalg.eig(matrix)
+    names = continuous_state_names(closed_loop)
+    modes = []
+    for index, value in enumerate(eigenvalues):
+        if value.imag < 0.0:
+            continue
+        weights = np.abs(vectors[:, index])
+        strongest = np.argsort(-weights)[:states_per_mode]
+        modes.append(
+            Mode(
+                eigenvalue=complex(value),
+                rk3_step_bound_s=rk3_stability_bound(value),
+                states=[names[i] for i in strongest],
+            )
+        )
+    modes.sort(key=lambda mode: mode.rk3_step_bound_s)
+    return modes[:count]
+
+
+def stiffness_along_run(
+    scenario: Scenario,
+    params: ControllerParams,
+    times_s: list[float],
+    controller: str = SM_ATMPC,
+    options: SimulatorOptions | None = None,
+    window_s: float = 0.25,
+) -> list[dict]:
+    """At each time of one run: the limiting mode, its RK3 step bound, and
+    the mean step the integrator took over the ``window_s`` before it."""
+    options = options or SimulatorOptions()
+    closed_loop = build_closed_loop(scenario, params, options, controller)
+    simulator = make_simulator(closed_loop, options)
+    step_times: list[float] = []
+
+    def record(context: Context) -> EventStatus:
+        step_times.append(context.get_time())
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(record)
+    report = []
+    for time in sorted(times_s):
+        simulator.AdvanceTo(time)
+        context = simulator.get_context()
+        (mode,) = limiting_modes(closed_loop, context, count=1)
+        recent = np.asarray(step_times)
+        steps = int(np.count_nonzero(recent > time - window_s))
+        report.append(
+            {
+                "time_s": time,
+                "limiting_mode": mode.as_dict(),
+                "mean_step_s": window_s / steps if steps else None,
+                "window_s": window_s,
+            }
+        )
+    return report

@@ -1,0 +1,89 @@
+"""The closed-loop linearisation behind the benchmark's step-size floor."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_smpc.config import load_scenario, scenario_controller_params
+from drake_smpc.diagram import build_closed_loop
+from drake_smpc.hofa_model import HofaNominalModel
+from drake_smpc.stiffness import (
+    continuous_state_names,
+    jacobian,
+    limiting_modes,
+    rk3_stability_bound,
+)
+
+# Where |1 + z + z²/2 + z³/6| = 1 on the negative real axis.
+RK3_REAL_AXIS_LIMIT = 2.5127453266
+
+
+def _rk3_growth(z: complex) -> float:
+    return abs(1 + z + z**2 / 2 + z**3 / 6)
+
+
+def test_rk3_bound_on_the_axes():
+    assert rk3_stability_bound(-2.0) == pytest.approx(
+        RK3_REAL_AXIS_LIMIT / 2.0, rel=1e-3
+    )
+    # Just left of the imaginary axis: √3/|λ|.
+    assert rk3_stability_bound(-1e-9 + 5j) == pytest.approx(
+        math.sqrt(3.0) / 5.0, rel=1e-3
+    )
+    assert rk3_stability_bound(0.3 + 1j) == math.inf
+
+
+def test_rk3_bound_is_where_the_stability_function_leaves_the_disc():
+    generator = np.random.default_rng(3)
+    for _ in range(20):
+        angle = generator.uniform(0.5 * np.pi + 0.05, 1.5 * np.pi - 0.05)
+        eigenvalue = generator.uniform(10, 5000) * np.exp(1j * angle)
+        bound = rk3_stability_bound(eigenvalue)
+        assert _rk3_growth(0.998 * bound * eigenvalue) <= 1.0
+        assert _rk3_growth(1.002 * bound * eigenvalue) > 1.0
+
+
+def test_jacobian_of_the_hofa_model_is_its_state_matrix():
+    a0, a1 = np.array([4.0, 9.0]), np.array([0.5, 1.5])
+    builder = DiagramBuilder()
+    model = builder.AddSystem(HofaNominalModel(a0, a1))
+    source = builder.AddSystem(ConstantVectorSource(np.array([0.3, -0.2])))
+    builder.Connect(source.get_output_port(), model.get_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    context.SetContinuousState(np.array([0.1, -0.4, 0.7, 0.2]))
+    a_bar, _ = model.state_space()
+    np.testing.assert_allclose(
+        jacobian(diagram, context), a_bar, atol=1e-7, rtol=1e-7
+    )
+
+
+@pytest.fixture(scope="module")
+def nominal_closed_loop():
+    scenario = load_scenario("nominal")
+    return build_closed_loop(scenario, scenario_controller_params(scenario))
+
+
+def test_every_continuous_state_has_a_name(nominal_closed_loop):
+    names = continuous_state_names(nominal_closed_loop)
+    assert len(names) == nominal_closed_loop.diagram.num_continuous_states()
+    assert len(set(names)) == len(names)
+    assert "auxiliary_controller: W_f[node 0, joint 6]" in names
+    assert "hofa_nominal_model: q̄̇ of joint 4" in names
+
+
+def test_limiting_modes_come_slowest_step_first(nominal_closed_loop):
+    context = nominal_closed_loop.create_context()
+    modes = limiting_modes(nominal_closed_loop, context, count=4)
+    bounds = [mode.rk3_step_bound_s for mode in modes]
+    assert len(modes) == 4 and bounds == sorted(bounds)
+    assert all(mode.eigenvalue.imag >= 0 for mode in modes)
+    matrix = jacobian(nominal_closed_loop.diagram, context)
+    eigenvalues = np.linalg.eigvals(matrix)
+    for mode in modes:
+        assert np.min(np.abs(eigenvalues - mode.eigenvalue)) < 1e-6 * max(
+            1.0, abs(mode.eigenvalue)
+        )
