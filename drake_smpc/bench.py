@@ -16,6 +16,7 @@ import numpy as np
 from drake_smpc.config import (
     ControllerParams,
     Scenario,
+    SimulatorOptions,
     load_scenario,
     scenario_controller_params,
 )
@@ -126,13 +127,17 @@ def auxiliary_cost(scenario_name: str, repeats: int) -> dict[str, float]:
 
 
 def closed_loop_speed(
-    scenario_name: str, controller: str, duration_s: float
+    scenario_name: str,
+    controller: str,
+    duration_s: float,
+    options: SimulatorOptions | None = None,
 ) -> dict[str, Any]:
     """Wall time, real-time factor and integrator work of one run."""
     scenario = load_scenario(scenario_name)
     result = simulate(
         scenario,
         scenario_controller_params(scenario),
+        options,
         duration_s=duration_s,
         controller=controller,
     )
@@ -144,7 +149,30 @@ def closed_loop_speed(
         "realtime_factor": result.metrics["realtime_factor"],
         "integrator_steps": result.integrator_steps,
         "derivative_evaluations": result.metrics["derivative_evaluations"],
+        "settling_time_s": result.metrics["settling_time_s"],
     }
+
+
+# Drake's implicit schemes, which are not bound by the explicit stability
+# limit but need the Jacobian (by differences here: Python systems).
+INTEGRATION_SCHEMES = ("runge_kutta3", "implicit_euler", "radau3")
+
+
+def integrator_comparison(
+    scenario_name: str, duration_s: float
+) -> dict[str, dict[str, Any]]:
+    """The same SM-ATMPC run with each of ``INTEGRATION_SCHEMES`` at
+    accuracy 1e-2 (the loosest) and the default."""
+    comparison = {}
+    for scheme in INTEGRATION_SCHEMES:
+        for accuracy in (1e-2, SimulatorOptions.accuracy):
+            options = SimulatorOptions(
+                integration_scheme=scheme, accuracy=accuracy
+            )
+            comparison[f"{scheme}@{accuracy:g}"] = closed_loop_speed(
+                scenario_name, SM_ATMPC, duration_s, options
+            )
+    return comparison
 
 
 def closed_loop_stiffness(
@@ -215,6 +243,9 @@ def run_benchmark(
             "wall_time_ratio": ours["wall_time_s"] / theirs["wall_time_s"],
         }
     report["closed_loop"] = loops
+    report["integrators_3_joints"] = integrator_comparison(
+        THREE_JOINT_SCENARIO, duration / 2.5
+    )
     # Where the integrator's steps come from: late in the run (small tube)
     # the controller's own fastest mode bounds them.
     # (At 5, 20, 50, 95 % of the closed-loop duration; fewer if quick.)
@@ -278,6 +309,15 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                 f"{ours['realtime_factor']:5.1f}x real time, "
                 f"{ours['integrator_steps']} steps "
                 f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
+            )
+        )
+    for label, entry in report["integrators_3_joints"].items():
+        rows.append(
+            (
+                f"integrator {label}, {entry['duration_s']:g} s, 3 joints",
+                f"{entry['realtime_factor']:5.1f}x real time, "
+                f"{entry['integrator_steps']} steps, "
+                f"{entry['derivative_evaluations']} derivatives",
             )
         )
     for label, entries in report["stiffness"].items():

@@ -61,3 +61,10 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             assert 0 < entry["time_s"] <= 0.3
             assert mode["rk3_step_bound_s"] > 0 and mode["states"]
     assert report["mpc_update"]["7_joints"]["in_place"]["horizon_steps"] == 8
+    schemes = report["integrators_3_joints"]
+    assert {"runge_kutta3@0.0001", "implicit_euler@0.01", "radau3@0.01"} <= (
+        schemes.keys()
+    )
+    for entry in schemes.values():
+        assert entry["integrator_steps"] > 0
+        assert len(entry["settling_time_s"]) == 3
