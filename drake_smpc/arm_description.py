@@ -20,7 +20,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-MODELS_DIRECTORY = Path(__file__).resolve().parent.parent / "models"
+# Inside the package so that wheels carry them; the top-level ``models/``
+# is a symbolic link to this folder.
+MODELS_DIRECTORY = Path(__file__).resolve().parent / "models"
 FULL_ARM_URDF = "xmate7pro_like.urdf"
 THREE_JOINT_ARM_URDF = "xmate7pro_like_3dof.urdf"
 # The paper drives the three pitch joints; the others are locked at 0 (§8).

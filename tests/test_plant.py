@@ -1,10 +1,13 @@
 """The arm models: committed URDFs, dynamics terms, options."""
 
+import tomllib
 import xml.etree.ElementTree as ElementTree
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import drake_smpc
 from drake_smpc.arm_description import MODELS_DIRECTORY, model_file_texts
 from drake_smpc.plant import joint_limits, make_arm_plant, urdf_path
 
@@ -16,6 +19,23 @@ def test_committed_urdfs_match_the_generator():
         assert (MODELS_DIRECTORY / name).read_text() == text, (
             f"models/{name} is stale: run python -m drake_smpc.arm_description"
         )
+
+
+def test_the_models_ship_inside_the_package():
+    # A wheel carries only package data: the URDFs must live in the package
+    # and be matched by pyproject's package-data globs.
+    package = Path(drake_smpc.__file__).resolve().parent
+    assert MODELS_DIRECTORY.parent == package
+    root = package.parent
+    config = tomllib.loads((root / "pyproject.toml").read_text())
+    globs = config["tool"]["setuptools"]["package-data"]["drake_smpc"]
+    shipped = {path for glob in globs for path in package.glob(glob)}
+    for name in model_file_texts():
+        assert MODELS_DIRECTORY / name in shipped
+        # The top-level models/ of the repository shows the same files.
+        assert (root / "models" / name).read_text() == (
+            MODELS_DIRECTORY / name
+        ).read_text()
 
 
 @pytest.mark.parametrize(
