@@ -262,18 +262,21 @@ def run_benchmark(
             ("7_joints", SEVEN_JOINT_SCENARIO),
         )
     }
-    scaling = {}
+    scaling, iterations = {}, {}
     for label, scenario in (
         ("3_joints", THREE_JOINT_SCENARIO),
         ("7_joints", SEVEN_JOINT_SCENARIO),
     ):
-        scaling[label] = {
-            f"N={steps}": mpc_update_latency(scenario, steps, updates // 2)[
-                "median_s"
-            ]
+        runs = {
+            f"N={steps}": mpc_update_latency(scenario, steps, updates // 2)
             for steps in (5, 8, 20)
         }
+        scaling[label] = {key: run["median_s"] for key, run in runs.items()}
+        iterations[label] = {
+            key: run["osqp_iterations_median"] for key, run in runs.items()
+        }
     report["mpc_scaling_median_s"] = scaling
+    report["mpc_scaling_osqp_iterations_median"] = iterations
     return report
 
 
@@ -342,7 +345,16 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
         rows.append(
             (
                 f"MPC scaling {label.replace('_', ' ')}",
-                "  ".join(f"{k} {v * 1e6:5.0f} µs" for k, v in entry.items()),
+                "  ".join(
+                    f"{key} {value * 1e6:5.0f} µs ({count:g} it.)"
+                    for (key, value), count in zip(
+                        entry.items(),
+                        report["mpc_scaling_osqp_iterations_median"][
+                            label
+                        ].values(),
+                        strict=True,
+                    )
+                ),
             )
         )
     width = max(len(label) for label, _ in rows)

@@ -56,6 +56,9 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             "N=8",
             "N=20",
         }
+        iterations = report["mpc_scaling_osqp_iterations_median"][label]
+        assert set(iterations) == {"N=5", "N=8", "N=20"}
+        assert all(count > 0 for count in iterations.values())
         for entry in report["stiffness"][label]:
             mode = entry["limiting_mode"]
             assert 0 < entry["time_s"] <= 0.3
