@@ -213,6 +213,13 @@ class NominalMpcQp:
         options.SetOption(solver_id, "eps_rel", osqp.eps_rel)
         options.SetOption(solver_id, "max_iter", int(osqp.max_iter))
         options.SetOption(solver_id, "polishing", int(osqp.polishing))
+        options.SetOption(solver_id, "adaptive_rho", int(osqp.adaptive_rho))
+        options.SetOption(
+            solver_id, "adaptive_rho_interval", int(osqp.adaptive_rho_interval)
+        )
+        options.SetOption(
+            solver_id, "check_termination", int(osqp.check_termination)
+        )
         options.SetOption(solver_id, "verbose", 0)
         return options
 

@@ -21,7 +21,14 @@ mpc:
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 5x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
-  osqp: {eps_abs: 1.0e-7, eps_rel: 1.0e-7, max_iter: 4000, polishing: false}
+  osqp:                      # PROPOSED: eps as method.md §3.4; adaptive ρ
+    eps_abs: 1.0e-7          # every 10 iterations (deterministic; Drake's
+    eps_rel: 1.0e-7          # default keeps ρ fixed)
+    max_iter: 4000
+    polishing: false
+    adaptive_rho: true
+    adaptive_rho_interval: 10
+    check_termination: 5
 auxiliary:
   tube_amplitude: 3.0       # PAPER: γ = 3 e^{-0.4 t} + 0.5
   tube_decay_rate: 0.4
