@@ -12,6 +12,7 @@ import time as wall_clock
 from typing import Any
 
 import numpy as np
+from pydrake.solvers import OsqpSolver
 
 from drake_smpc.config import (
     ControllerParams,
@@ -45,6 +46,18 @@ def _params_with_horizon(
     if horizon_steps is not None:
         params.mpc.horizon_s = horizon_steps * params.mpc.period_s
     return params
+
+
+def _osqp_setup_time(qp, repeats: int = 20) -> float:
+    """OSQP's own setup time (CSC matrices, KKT factorization), which
+    Drake's wrapper pays on every solve: median over ``repeats`` solves of
+    the program as last updated."""
+    solver = OsqpSolver()
+    setups = []
+    for _ in range(repeats):
+        result = solver.Solve(qp.program, None, qp.solver_options)
+        setups.append(result.get_solver_details().setup_time)
+    return float(np.median(setups))
 
 
 def mpc_update_latency(
@@ -91,6 +104,7 @@ def mpc_update_latency(
         osqp_times.append(solver[3])
     result = _summary(latencies)
     result["osqp_solve_time_median_s"] = float(np.median(osqp_times))
+    result["osqp_setup_time_median_s"] = _osqp_setup_time(qp)
     result["osqp_iterations_median"] = float(np.median(iterations))
     result["num_joints"] = qp.num_joints
     result["horizon_steps"] = qp.num_steps
@@ -262,7 +276,7 @@ def run_benchmark(
             ("7_joints", SEVEN_JOINT_SCENARIO),
         )
     }
-    scaling, iterations = {}, {}
+    scaling, iterations, setups = {}, {}, {}
     for label, scenario in (
         ("3_joints", THREE_JOINT_SCENARIO),
         ("7_joints", SEVEN_JOINT_SCENARIO),
@@ -275,8 +289,12 @@ def run_benchmark(
         iterations[label] = {
             key: run["osqp_iterations_median"] for key, run in runs.items()
         }
+        setups[label] = {
+            key: run["osqp_setup_time_median_s"] for key, run in runs.items()
+        }
     report["mpc_scaling_median_s"] = scaling
     report["mpc_scaling_osqp_iterations_median"] = iterations
+    report["mpc_scaling_osqp_setup_time_median_s"] = setups
     return report
 
 
@@ -346,10 +364,14 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
             (
                 f"MPC scaling {label.replace('_', ' ')}",
                 "  ".join(
-                    f"{key} {value * 1e6:5.0f} µs ({count:g} it.)"
-                    for (key, value), count in zip(
+                    f"{key} {value * 1e6:5.0f} µs ({count:g} it., setup "
+                    f"{setup * 1e6:.0f} µs)"
+                    for (key, value), count, setup in zip(
                         entry.items(),
                         report["mpc_scaling_osqp_iterations_median"][
+                            label
+                        ].values(),
+                        report["mpc_scaling_osqp_setup_time_median_s"][
                             label
                         ].values(),
                         strict=True,

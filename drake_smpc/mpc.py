@@ -224,6 +224,11 @@ class NominalMpcQp:
         return options
 
     @property
+    def solver_options(self) -> SolverOptions:
+        """The OSQP options every solve uses."""
+        return self._solver_options
+
+    @property
     def num_inputs(self) -> int:
         return self.num_joints * self.num_steps
 

@@ -11,6 +11,7 @@ LATENCY_KEYS = {
     "p99_s",
     "max_s",
     "osqp_solve_time_median_s",
+    "osqp_setup_time_median_s",
     "osqp_iterations_median",
     "num_joints",
     "horizon_steps",
@@ -59,6 +60,9 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
         iterations = report["mpc_scaling_osqp_iterations_median"][label]
         assert set(iterations) == {"N=5", "N=8", "N=20"}
         assert all(count > 0 for count in iterations.values())
+        setups = report["mpc_scaling_osqp_setup_time_median_s"][label]
+        assert set(setups) == {"N=5", "N=8", "N=20"}
+        assert all(setup > 0 for setup in setups.values())
         for entry in report["stiffness"][label]:
             mode = entry["limiting_mode"]
             assert 0 < entry["time_s"] <= 0.3
