@@ -119,6 +119,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 )
         self._f_weight_size = self._f.capacity * n
         self._b_weight_size = self._b.capacity * n * n
+        # Γ per output joint (the columns of Ŵ_f and Ŵ_B).
+        self._f_rates = _joint_learning_rates(self._f, n)
+        self._b_rates = _joint_learning_rates(self._b, n)
 
         self._estimated_state_port = self.DeclareVectorInputPort(
             "estimated_state", 2 * n
@@ -318,14 +321,14 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         error_signal = gain[n:] * z2  # e_a
         rates = np.zeros_like(weights)
         rates[: l_f * n] = (
-            -self._f.learning_rate
+            -self._f_rates
             * (
                 phi_f[:, None] * error_signal
                 + self._f.sigma_modification * active_f
             )
         ).reshape(-1)  # (50)
         rates[b_start : b_start + l_b * n * n] = (
-            -self._b.learning_rate
+            -self._b_rates
             * (
                 b_features[:, None] * error_signal
                 + self._b.sigma_modification * active_b
@@ -408,6 +411,19 @@ def _grown_center(
         network.growth_neighbours,
         network.center_memory,
     )
+
+
+def _joint_learning_rates(
+    network: RbfNetworkParams, num_joints: int
+) -> np.ndarray:
+    """Γ_j = Γ × scale_j for each output joint (scale 1 if none given)."""
+    scale = network.joint_learning_rate_scale or [1.0] * num_joints
+    if len(scale) != num_joints:
+        raise ValueError(
+            f"joint_learning_rate_scale needs {num_joints} entries, got "
+            f"{len(scale)}"
+        )
+    return network.learning_rate * np.asarray(scale, dtype=float)
 
 
 def _padded(centers: np.ndarray, capacity: int) -> np.ndarray:

@@ -207,6 +207,9 @@ class RbfNetworkParams:
         center_memory: o, c_new = (1 − o) ξ + o c̄ (45).
         learning_rate: Γ of the adaptive law (50)/(51).
         sigma_modification: σ of the adaptive law.
+        joint_learning_rate_scale: per-joint factors on Γ for the weights of
+            each output joint, Γ_j = learning_rate × scale_j (a diagonal
+            gain matrix); empty: 1 for every joint (the paper's scalar Γ).
     """
 
     capacity: int = 40
@@ -216,6 +219,7 @@ class RbfNetworkParams:
     center_memory: float = 0.4
     learning_rate: float = 500.0
     sigma_modification: float = 1e-3
+    joint_learning_rate_scale: list[float] = field(default_factory=list)
 
 
 @dataclass
@@ -611,8 +615,8 @@ def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
     ):
         _require_positive(getattr(mpc, name), f"mpc.{name}")
     _require(mpc.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
-    _validate_osqp(mpc.osqp)
     _require(mpc.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0")
+    _validate_osqp(mpc.osqp)
     aux = params.auxiliary
     _require_length(aux.k1, num_joints, "auxiliary.k1")
     _require_length(aux.k2, num_joints, "auxiliary.k2")
@@ -638,6 +642,12 @@ def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
             network.growth_neighbours >= 1,
             f"auxiliary.{name}.growth_neighbours must be ≥ 1",
         )
+        if network.joint_learning_rate_scale:
+            label = f"auxiliary.{name}.joint_learning_rate_scale"
+            _require_length(
+                network.joint_learning_rate_scale, num_joints, label
+            )
+            _require_positive(network.joint_learning_rate_scale, label)
         _require(
             network.learning_rate >= 0 and network.sigma_modification >= 0,
             f"auxiliary.{name} learning_rate and sigma_modification ≥ 0",

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
-from drake_smpc.config import load_controller_params
+from drake_smpc.config import load_controller_params, validate_controller
 from drake_smpc.rbf import gaussian_activations, new_center
 
 EFFORT = np.array([150.0, 80.0, 40.0])
@@ -66,6 +66,45 @@ def test_weight_derivatives_follow_the_adaptive_laws():
     assert np.any(f_rates[:8] != 0.0)
     # The arm is ahead of the nominal (x_e > 0): F̂ on joint 1 decreases.
     assert np.all(f_rates[:8, 0] < 0.0)
+
+
+def test_joint_learning_rate_scales_each_output_joints_adaptation():
+    state = np.array([0.1, -0.05, 0.08, 0.2, -0.1, 0.15])
+    nominal_input = np.array([3.0, -1.0, 2.0])
+    derivatives = []
+    for scale in ([], [1.0, 0.25, 3.0]):
+        controller, context, params = _controller()
+        params.f_network.joint_learning_rate_scale = scale
+        params.b_network.joint_learning_rate_scale = scale
+        controller = NodeAdaptiveAuxiliaryController(
+            params, np.zeros(3), np.zeros(3), EFFORT
+        )
+        context = controller.CreateDefaultContext()
+        _fix_inputs(controller, context, state, np.zeros(6), nominal_input)
+        derivatives.append(
+            controller.EvalTimeDerivatives(context).CopyToVector()
+        )
+    size_f = params.f_network.capacity * 3
+    for start, stop in ((0, size_f), (size_f, None)):
+        plain = derivatives[0][start:stop].reshape(-1, 3)
+        scaled = derivatives[1][start:stop].reshape(-1, 3)
+        assert np.any(plain != 0.0)
+        np.testing.assert_allclose(
+            scaled, plain * np.array([1.0, 0.25, 3.0]), rtol=1e-12
+        )
+
+
+@pytest.mark.parametrize(
+    "scale, message",
+    [([1.0, 2.0], "has 2 entries"), ([1.0, 0.0, 1.0], "must be positive")],
+)
+def test_bad_joint_learning_rate_scale_is_rejected(scale, message):
+    params = load_controller_params()
+    params.auxiliary.f_network.joint_learning_rate_scale = scale
+    with pytest.raises(
+        ValueError, match=f"f_network.joint_learning_rate_scale {message}"
+    ):
+        validate_controller(params, 3)
 
 
 def test_growth_adds_a_node_where_the_input_is_not_covered():

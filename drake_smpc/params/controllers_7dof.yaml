@@ -44,6 +44,15 @@ auxiliary:
     growth_neighbours: 6    # PAPER: m_f0
     center_memory: 0.4      # PAPER: o_f
     learning_rate: 500.0    # PROPOSED: Γ_f
+    # PROPOSED: Γ per joint. With one Γ the light wrist-roll joints adapt
+    # far faster than the paper's joints: at t = 9.5 s the adaptation modes
+    # of joints 5 and 7 were at |λ| = 1387 and 3405 1/s, joint 6 (the
+    # fastest of joints 2, 4, 6) at 881 (`drake_smpc.stiffness`). Scaling
+    # Γ by (881/|λ|)² brings the fastest mode from 3405 to 1072 1/s and
+    # the 10 s run from 10076 to 3494 integrator steps; settling, limits
+    # and tube are unchanged (steady RMSE of joints 5 and 7 rises from
+    # 6e-5 / 1e-5 to 1.5e-4 / 1.2e-4 rad).
+    joint_learning_rate_scale: [1.0, 1.0, 1.0, 1.0, 0.4, 1.0, 0.067]
     sigma_modification: 0.001   # PROPOSED: σ_f
   b_network:                # B̂(q): 2 initial nodes (PAPER)
     capacity: 10            # PROPOSED: l_max,B
