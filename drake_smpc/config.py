@@ -126,12 +126,14 @@ class Scenario:
 class OsqpOptions:
     """Options passed to Drake's OsqpSolver (OSQP 1.x names).
 
-    Drake turns OSQP's adaptive ρ off (its default interval is timed, so
-    not reproducible). ``adaptive_rho_interval`` iterations is a fixed
-    interval, which is deterministic; with it the iteration count hardly
-    grows with the horizon (20 for N = 5, 8 and 20 instead of 25, 50, 125
-    with the fixed ρ). ``check_termination``: test convergence every that
-    many iterations.
+    OSQP's own default adapts ρ on a timed interval (not reproducible), so
+    Drake fixes the interval at 100 iterations, which these QPs rarely
+    reach: ρ stays at its initial value. Adapting every
+    ``adaptive_rho_interval`` iterations is just as deterministic, and with
+    10 the iteration count hardly grows with the horizon (15–20 for N = 5,
+    8, 20 instead of 25, 50, 125). ``check_termination``: test convergence
+    every that many iterations. The soft-constraint variant prefers
+    Drake's 100 / 25 (docs/experiments/soft_constraints.yaml).
     """
 
     eps_abs: float = 1e-7

@@ -18,12 +18,12 @@ mpc:
   position_margin_rad: 0.05      # PROPOSED: δ_q
   velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
   max_nominal_input: 30.0        # PROPOSED: ū [rad/s²]
-  soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 5x the iterations
+  soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
   osqp:                      # PROPOSED: eps as method.md §3.4; adaptive ρ
     eps_abs: 1.0e-7          # every 10 iterations (deterministic; Drake's
-    eps_rel: 1.0e-7          # default keeps ρ fixed)
+    eps_rel: 1.0e-7          # 100 comes too late for these small QPs)
     max_iter: 4000
     polishing: false
     adaptive_rho: true
