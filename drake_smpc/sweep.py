@@ -33,6 +33,9 @@ from drake_smpc.config import (
 
 TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
+# The drawn plant quantities (RunSpec fields) the summary correlates the
+# worst joint's settling time with.
+DRAWN_QUANTITIES = ("mass_scale", "payload_kg", "damping_scale")
 
 
 @dataclass(frozen=True)
@@ -303,11 +306,52 @@ def worst_joint_values(
     }
 
 
+def _correlation(first: list[float], second: list[float]) -> float | None:
+    """Pearson's r; None where it is undefined (fewer than 3 runs, or a
+    quantity that was not drawn and so does not vary)."""
+    x, y = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if len(x) < 3 or np.ptp(x) == 0.0 or np.ptp(y) == 0.0:
+        return None
+    return float(np.corrcoef(x, y)[0, 1])
+
+
+def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per controller: which joint settles last (counts by position among
+    the actuated joints, 0-based), Pearson's r of the worst joint's
+    settling time with each drawn quantity, and how often and by how much
+    the velocity limit was exceeded."""
+    runs_by_controller: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        runs_by_controller.setdefault(record["run"]["controller"], []).append(
+            record
+        )
+    report = {}
+    for controller, runs in runs_by_controller.items():
+        settling = [r["metrics"]["settling_time_s"] for r in runs]
+        worst = [max(values) for values in settling]
+        slowest: dict[str, int] = {}
+        for values in settling:
+            joint = str(int(np.argmax(values)))
+            slowest[joint] = slowest.get(joint, 0) + 1
+        excess = [r["metrics"]["max_velocity_violation_rad_s"] for r in runs]
+        report[controller] = {
+            "slowest_joint_counts": dict(sorted(slowest.items())),
+            "settling_correlation": {
+                name: _correlation([r["run"][name] for r in runs], worst)
+                for name in DRAWN_QUANTITIES
+            },
+            "velocity_limit_exceeded_runs": int(sum(e > 0 for e in excess)),
+            "max_velocity_violation_rad_s": float(max(excess)),
+        }
+    return report
+
+
 def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Per controller: shares of runs that settle by 2 s, keep the limits,
     keep the tube; quantiles of the worst joint's settling time and steady
     RMSE."""
     worst = worst_joint_values(records)
+    sensitivities = sensitivity(records)
     summary = {}
     for controller, runs in metrics_by_controller(records).items():
         settling = worst[controller]["settling_time_s"]
@@ -341,6 +385,7 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
             "diverged": int(sum(m["status"] != "ok" for m in runs)),
             "settling_time_s": _quantiles(settling),
             "rmse_steady_rad": _quantiles(rmse),
+            "sensitivity": sensitivities[controller],
         }
     return summary
 
@@ -367,6 +412,33 @@ def summary_markdown(summary: dict[str, Any], command: str) -> str:
             f"| {entry['diverged']} "
             f"| {' / '.join(f'{v:.2f}' for v in settling.values())} "
             f"| {' / '.join(f'{v:.1e}' for v in rmse.values())} |"
+        )
+    lines += [
+        "",
+        "What the worst settling time depends on: Pearson's r with each drawn",
+        "quantity (– where it was not drawn), which joint settles last",
+        "(position among the actuated joints: count), and the runs that",
+        "exceed the velocity limit.",
+        "",
+        "| controller | "
+        + " | ".join(f"r({name})" for name in DRAWN_QUANTITIES)
+        + " | last to settle | q̇ limit exceeded (max) |",
+        "|---|" + "---|" * (len(DRAWN_QUANTITIES) + 2),
+    ]
+    for controller, entry in summary.items():
+        found = entry["sensitivity"]
+        correlations = " | ".join(
+            "–" if r is None else f"{r:+.2f}"
+            for r in found["settling_correlation"].values()
+        )
+        slowest = ", ".join(
+            f"{joint}: {count}"
+            for joint, count in found["slowest_joint_counts"].items()
+        )
+        lines.append(
+            f"| {controller} | {correlations} | {slowest} "
+            f"| {found['velocity_limit_exceeded_runs']} "
+            f"({found['max_velocity_violation_rad_s']:.3f} rad/s) |"
         )
     return "\n".join(lines) + "\n"
 

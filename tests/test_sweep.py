@@ -13,7 +13,9 @@ from drake_smpc.sweep import (
     result_path,
     run_one,
     run_sweep,
+    sensitivity,
     summarize,
+    summary_markdown,
 )
 
 DURATION_S = 0.3
@@ -113,6 +115,51 @@ def test_summary_counts():
     # 0.3 s runs cannot settle; the summary must not count them as settled.
     assert summary["settled_by_2s"] == 0.0
     assert set(summary["settling_time_s"]) == {"p05", "p50", "p95", "max"}
+
+
+def _record(mass_scale, payload_kg, settling, violation):
+    return {
+        "run": {
+            "controller": "sm-atmpc",
+            "mass_scale": mass_scale,
+            "payload_kg": payload_kg,
+            "damping_scale": 1.0,
+        },
+        "metrics": {
+            "settling_time_s": settling,
+            "max_velocity_violation_rad_s": violation,
+        },
+    }
+
+
+def test_sensitivity_finds_what_the_settling_time_follows():
+    # The worst settling time is 2 × mass scale (r = +1); the payload runs
+    # against it (r = −1); friction was not drawn (None).
+    masses = [0.8, 1.0, 1.1, 1.3]
+    records = [
+        _record(m, 2.0 - m, [2.0 * m, 0.5, 0.1], 0.1 if m > 1.2 else 0.0)
+        for m in masses
+    ]
+    records[1]["metrics"]["settling_time_s"] = [0.2, 2.0, 0.1]
+    found = sensitivity(records)["sm-atmpc"]
+    correlation = found["settling_correlation"]
+    assert correlation["mass_scale"] == pytest.approx(1.0)
+    assert correlation["payload_kg"] == pytest.approx(-1.0)
+    assert correlation["damping_scale"] is None
+    assert found["slowest_joint_counts"] == {"0": 3, "1": 1}
+    assert found["velocity_limit_exceeded_runs"] == 1
+    assert found["max_velocity_violation_rad_s"] == pytest.approx(0.1)
+
+
+def test_summary_markdown_has_the_sensitivity_table():
+    records = [run_one(spec) for spec in _specs(3)]
+    text = summary_markdown(summarize(records), "drake-smpc sweep ...")
+    assert "r(mass_scale)" in text
+    rows = [line for line in text.splitlines() if "| sm-atmpc |" in line]
+    # One row in the main table, one in the sensitivity table: controller,
+    # three correlations, last joint, velocity-limit runs.
+    assert len(rows) == 2
+    assert rows[1].count("|") == 7
 
 
 def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):
