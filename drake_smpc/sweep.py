@@ -280,16 +280,24 @@ def _quantiles(values: list[float]) -> dict[str, float] | None:
     }
 
 
+def records_by_controller(
+    records: list[dict[str, Any]],
+) -> dict[str, list[dict[str, Any]]]:
+    """controller → its run records (run spec and metrics), in order."""
+    by_controller: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        by_controller.setdefault(record["run"]["controller"], []).append(record)
+    return by_controller
+
+
 def metrics_by_controller(
     records: list[dict[str, Any]],
 ) -> dict[str, list[dict[str, Any]]]:
     """controller → the metrics of its runs, in record order."""
-    by_controller: dict[str, list[dict[str, Any]]] = {}
-    for record in records:
-        by_controller.setdefault(record["run"]["controller"], []).append(
-            record["metrics"]
-        )
-    return by_controller
+    return {
+        controller: [record["metrics"] for record in runs]
+        for controller, runs in records_by_controller(records).items()
+    }
 
 
 def worst_joint_values(
@@ -320,13 +328,8 @@ def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
     the actuated joints, 0-based), Pearson's r of the worst joint's
     settling time with each drawn quantity, and how often and by how much
     the velocity limit was exceeded."""
-    runs_by_controller: dict[str, list[dict[str, Any]]] = {}
-    for record in records:
-        runs_by_controller.setdefault(record["run"]["controller"], []).append(
-            record
-        )
     report = {}
-    for controller, runs in runs_by_controller.items():
+    for controller, runs in records_by_controller(records).items():
         settling = [r["metrics"]["settling_time_s"] for r in runs]
         worst = [max(values) for values in settling]
         slowest: dict[str, int] = {}
