@@ -73,7 +73,7 @@ def test_joint_learning_rate_scales_each_output_joints_adaptation():
     nominal_input = np.array([3.0, -1.0, 2.0])
     derivatives = []
     for scale in ([], [1.0, 0.25, 3.0]):
-        controller, context, params = _controller()
+        params = load_controller_params().auxiliary
         params.f_network.joint_learning_rate_scale = scale
         params.b_network.joint_learning_rate_scale = scale
         controller = NodeAdaptiveAuxiliaryController(
