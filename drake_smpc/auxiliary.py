@@ -61,12 +61,19 @@ class AuxiliaryTerms:
 class NodeAdaptiveAuxiliaryController(LeafSystem):
     """Tube controller with node-adaptive RBF networks (method.md eq 48).
 
-    τ = F̂(X) + B̂(q) q̄̈ − K2 z − â1 χ1, saturated at the effort limits, with
+    τ = F̂(X) + B̂(q) q̄̈ − τ_fb, saturated at the effort limits, with
     χ_j = artanh(x_ej / γ) (28), α1 = −K1 χ1 + (γ̇/γ) tanh χ1 (37),
     z = χ2 − α1, â1 = a1 β2 (35), and the adaptive laws (50)–(51)
-    Ŵ̇_f = −Γ_f(φ_f e_aᵀ + σ_f Ŵ_f), Ŵ̇_B = −Γ_B((φ_B ⊗ q̄̈) e_aᵀ + σ_B Ŵ_B),
-    e_a = a2 z. If |x_e| reaches γ the ratio is clipped to 1 − tube_clip
-    (reported as tube_clipped, never inf or NaN).
+    Ŵ̇_f = −Γ_f(φ_f e_aᵀ + σ_f Ŵ_f), Ŵ̇_B = −Γ_B((φ_B ⊗ q̄̈) e_aᵀ + σ_B Ŵ_B).
+    If |x_e| reaches γ the ratio is clipped to 1 − tube_clip (reported as
+    tube_clipped, never inf or NaN).
+
+    The open choices (``AuxiliaryParams``): τ_fb = M̂ (K2 z + â1 χ1)
+    (``feedback_units: acceleration``) or K2 z + â1 χ1 (``torque``);
+    B̂ = M̂ + network (``inertia_prior``) or the network alone; e_a = M̂ e_p,
+    e_p = q̇ − v̂ from the identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p with
+    Γ / (1 + ‖regressor‖²) (``adaptation_error: prediction``), or e_a = a2 z
+    (``tube``). M̂ is the constant inertia estimate given at construction.
 
     Inputs:
         estimated_state: measured x = [q; q̇], size 2n [rad, rad/s].
@@ -78,7 +85,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             size 2n + 4.
     State:
         continuous: Ŵ_f (capacity_f × n) and Ŵ_B (capacity_B·n × n),
-            row-major; rows of inactive nodes stay 0.
+            row-major; rows of inactive nodes stay 0; then, with
+            ``adaptation_error: prediction``, the identifier's predicted
+            joint velocity v̂ (n) [rad/s].
         discrete: F̂ centers (capacity_f × (4n+1)), B̂ centers
             (capacity_B × n), active node counts [l_f, l_B]. The growth rule
             (44)–(46) runs every ``node_growth_period_s``.
@@ -90,7 +99,11 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         a0: np.ndarray,
         a1: np.ndarray,
         effort_limit_nm: np.ndarray,
+        inertia_estimate: np.ndarray | None = None,
     ) -> None:
+        """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
+        ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
+        (torque feedback, no prior, tube error) use none."""
         super().__init__()
         n = len(effort_limit_nm)
         self._num_joints = n
@@ -106,6 +119,13 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._f = params.f_network
         self._b = params.b_network
         self._has_hofa_terms = bool(np.any(self._a0) or np.any(self._a1))
+        self._acceleration_feedback = params.feedback_units == "acceleration"
+        self._inertia_prior = params.inertia_prior
+        self._predicts = params.adaptation_error == "prediction"
+        self._inertia = _inertia_estimate(params, inertia_estimate, n)
+        self._inverse_inertia = (
+            np.linalg.inv(self._inertia) if self._inertia is not None else None
+        )
         f_centers = paper_f_network_centers(n)
         b_centers = paper_b_network_centers(n)
         for name, network, initial in (
@@ -132,7 +152,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._nominal_input_port = self.DeclareVectorInputPort(
             "nominal_input", n
         )
-        self.DeclareContinuousState(self._f_weight_size + self._b_weight_size)
+        self._weight_size = self._f_weight_size + self._b_weight_size
+        self.DeclareContinuousState(
+            self._weight_size + (n if self._predicts else 0)
+        )
         self._f_centers_index = self.DeclareDiscreteState(
             _padded(f_centers, self._f.capacity).reshape(-1)
         )
@@ -210,8 +233,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         labels = joint_labels or [str(joint) for joint in range(n)]
         if len(labels) != n:
             raise ValueError(f"need {n} joint labels, got {len(labels)}")
-        if not 0 <= index < self._f_weight_size + self._b_weight_size:
+        if not 0 <= index < self.num_continuous_states():
             raise IndexError(f"no continuous state {index}")
+        if index >= self._weight_size:
+            return f"v̂ of {labels[index - self._weight_size]}"
         if index < self._f_weight_size:
             node, output = divmod(index, n)
             return f"W_f[node {node}, {labels[output]}]"
@@ -224,8 +249,22 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     ) -> tuple[np.ndarray, np.ndarray]:
         n = self._num_joints
         f_weights = weights[: self._f_weight_size].reshape(-1, n)
-        b_weights = weights[self._f_weight_size :].reshape(-1, n)
-        return f_weights, b_weights
+        b_weights = weights[self._f_weight_size : self._weight_size]
+        return f_weights, b_weights.reshape(-1, n)
+
+    @property
+    def inertia_estimate(self) -> np.ndarray | None:
+        """M̂ (n × n) if the choices use one."""
+        return None if self._inertia is None else self._inertia.copy()
+
+    def set_initial_velocity(
+        self, context: Context, velocity: np.ndarray
+    ) -> None:
+        """v̂(0) = q̇(0) for the identifier (nothing without one)."""
+        if self._predicts:
+            state = context.get_mutable_continuous_state_vector()
+            for joint, value in enumerate(velocity):
+                state.SetAtIndex(self._weight_size + joint, value)
 
     def _centers(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         l_f, l_b = self.node_counts(context)
@@ -308,27 +347,45 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         )
         phi_b = gaussian_activations(state[:n], b_centers, self._b.variance)
         b_features = (phi_b[:, None] * nominal_acceleration).reshape(-1)
-        torque = (
-            phi_f @ active_f
-            + b_features @ active_b
-            - self._k2 * z2
-            - gain[:n] * beta2 * chi1
-        )  # (48)
+        learned = phi_f @ active_f + b_features @ active_b
+        feedback = self._k2 * z2 + gain[:n] * beta2 * chi1
+        if self._predicts:
+            # The identifier's correction L e_p is fed back too, so that the
+            # arm follows the commanded acceleration up to a type-2 residual.
+            prediction_error = state[n:] - weights[self._weight_size :]
+            feedback = feedback + self._params.prediction_gain * (
+                prediction_error
+            )
+        if self._acceleration_feedback:
+            feedback = self._inertia @ feedback
+        torque = learned - feedback  # (48)
+        if self._inertia_prior:
+            torque = torque + self._inertia @ nominal_acceleration
         torque = np.minimum(
             np.maximum(torque, -self._effort_limit), self._effort_limit
         )
 
-        error_signal = gain[n:] * z2  # e_a
         rates = np.zeros_like(weights)
+        f_rates, b_rates = self._f_rates, self._b_rates
+        if self._predicts:
+            error_signal = self._inertia @ prediction_error  # e_a = M̂ e_p
+            f_rates = f_rates / (1.0 + phi_f @ phi_f)
+            b_rates = b_rates / (1.0 + b_features @ b_features)
+            rates[self._weight_size :] = (
+                self._inverse_inertia @ (torque - learned)
+                + self._params.prediction_gain * prediction_error
+            )  # the identifier's v̂̇
+        else:
+            error_signal = gain[n:] * z2  # e_a = a2 z
         rates[: l_f * n] = (
-            -self._f_rates
+            -f_rates
             * (
                 phi_f[:, None] * error_signal
                 + self._f.sigma_modification * active_f
             )
         ).reshape(-1)  # (50)
         rates[b_start : b_start + l_b * n * n] = (
-            -self._b_rates
+            -b_rates
             * (
                 b_features[:, None] * error_signal
                 + self._b.sigma_modification * active_b
@@ -424,6 +481,41 @@ def _joint_learning_rates(
             f"{len(scale)}"
         )
     return network.learning_rate * np.asarray(scale, dtype=float)
+
+
+def _inertia_estimate(
+    params: AuxiliaryParams, given: np.ndarray | None, num_joints: int
+) -> np.ndarray | None:
+    """M̂: ``params.inertia_estimate_kg_m2`` as a diagonal, else ``given``;
+    None when no choice needs one."""
+    needed = (
+        params.feedback_units == "acceleration"
+        or params.inertia_prior
+        or params.adaptation_error == "prediction"
+    )
+    if params.inertia_estimate_kg_m2:
+        return np.diag(np.asarray(params.inertia_estimate_kg_m2, dtype=float))
+    if given is None:
+        if needed:
+            raise ValueError(
+                "auxiliary: these choices need an inertia estimate M̂ "
+                "(auxiliary.inertia_estimate_kg_m2, or inertia_estimate=)"
+            )
+        return None
+    inertia = np.asarray(given, dtype=float)
+    if inertia.shape != (num_joints, num_joints):
+        raise ValueError(
+            f"auxiliary: inertia estimate of shape {inertia.shape}, expected "
+            f"({num_joints}, {num_joints})"
+        )
+    if not np.allclose(inertia, inertia.T) or np.any(
+        np.linalg.eigvalsh(inertia) <= 0.0
+    ):
+        raise ValueError(
+            "auxiliary: the inertia estimate must be symmetric positive "
+            "definite"
+        )
+    return inertia
 
 
 def _padded(centers: np.ndarray, capacity: int) -> np.ndarray:

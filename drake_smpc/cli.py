@@ -245,6 +245,110 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_times(text: str) -> list[float]:
+    """'0.3,1,3' → [0.3, 1.0, 3.0]; each finite and ≥ 0."""
+    try:
+        times = [float(item) for item in text.split(",") if item.strip()]
+    except ValueError:
+        raise ValueError(
+            f"--times takes comma-separated seconds, got '{text}'"
+        ) from None
+    if not times or not all(np.isfinite(t) and t >= 0.0 for t in times):
+        raise ValueError(f"--times needs finite times ≥ 0, got '{text}'")
+    return times
+
+
+def _scenario_from(arguments: argparse.Namespace):
+    if arguments.config:
+        return load_scenario_file(arguments.config)
+    return load_scenario(arguments.scenario)
+
+
+def mode_table_lines(
+    time_s: float, modes: list[dict[str, Any]], limit: int
+) -> list[str]:
+    """One time's modes: the least damped oscillatory mode below 100 rad/s
+    and the fastest mode first, then the rest by damping ratio."""
+    from drake_smpc.stiffness import ACCEPTANCE_BAND_RAD_S
+
+    oscillatory = [
+        mode
+        for mode in modes
+        if mode["oscillatory"] and mode["magnitude"] < ACCEPTANCE_BAND_RAD_S
+    ]
+    first = []
+    if oscillatory:
+        first.append(min(oscillatory, key=lambda m: m["damping_ratio"]))
+    if modes:
+        fastest = max(modes, key=lambda m: m["magnitude"])
+        if fastest not in first:
+            first.append(fastest)
+    rest = sorted(
+        (mode for mode in modes if mode not in first),
+        key=lambda m: m["damping_ratio"],
+    )
+    rows = (first + rest)[:limit]
+    lines = [
+        f"t = {time_s:g} s: {len(modes)} modes, {len(oscillatory)} "
+        f"oscillatory below {ACCEPTANCE_BAND_RAD_S:g} rad/s"
+        + (
+            f"; least damped ζ = {first[0]['damping_ratio']:.3f}"
+            if oscillatory
+            else ""
+        ),
+        f"  {'|λ| [1/s]':>10} {'ζ':>7} {'f [Hz]':>8} {'RK3 h ≤ [ms]':>13}"
+        "  states",
+    ]
+    for mode in rows:
+        lines.append(
+            f"  {mode['magnitude']:10.3g} {mode['damping_ratio']:7.3f} "
+            f"{mode['frequency_hz']:8.3g} "
+            f"{1e3 * mode['rk3_step_bound_s']:13.3g}  "
+            + "; ".join(mode["states"])
+        )
+    if len(modes) > len(rows):
+        lines.append(f"  ... {len(modes) - len(rows)} more in the JSON file")
+    return lines
+
+
+def run_modes(arguments: argparse.Namespace) -> int:
+    from drake_smpc.stiffness import modes_along_run
+
+    scenario = _scenario_from(arguments)
+    params = _params_for(arguments, scenario)
+    times = _parse_times(arguments.times)
+    if max(times) > scenario.duration_s:
+        raise ValueError(
+            f"--times reach {max(times)} s, past the scenario's duration "
+            f"{scenario.duration_s} s"
+        )
+    if arguments.limit < 1:
+        raise ValueError(f"--limit must be ≥ 1, got {arguments.limit}")
+    out = Path(arguments.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    report = modes_along_run(
+        scenario, params, times, controller=arguments.controller
+    )
+    write_json(
+        out,
+        {
+            "scenario": scenario.name,
+            "controller": arguments.controller,
+            "times": report,
+        },
+    )
+    for entry in report:
+        print(
+            "\n".join(
+                mode_table_lines(
+                    entry["time_s"], entry["modes"], arguments.limit
+                )
+            )
+        )
+    print(f"wrote {out}")
+    return 0
+
+
 def run_bench(arguments: argparse.Namespace) -> int:
     from drake_smpc.bench import run_benchmark, summary_lines
 
@@ -521,6 +625,36 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", required=True, help="output folder")
     sweep.add_argument("--quiet", action="store_true", help="no progress")
     sweep.set_defaults(run=run_sweep_command)
+
+    modes = commands.add_parser(
+        "modes",
+        help="every mode of the linearised closed loop at times of one run",
+    )
+    modes_source = modes.add_mutually_exclusive_group()
+    modes_source.add_argument(
+        "--scenario",
+        default="nominal",
+        help=f"named scenario: {', '.join(scenario_names())}",
+    )
+    modes_source.add_argument("--config", help="scenario YAML file")
+    modes.add_argument(
+        "--controller",
+        default="sm-atmpc",
+        help="controller name (default sm-atmpc)",
+    )
+    modes.add_argument(
+        "--params", help="controller parameter YAML (default: the paper's)"
+    )
+    modes.add_argument(
+        "--times",
+        required=True,
+        help="comma-separated times of the run [s], e.g. 0.3,1,3,9.5",
+    )
+    modes.add_argument(
+        "--limit", type=int, default=12, help="rows printed per time"
+    )
+    modes.add_argument("--out", required=True, help="output JSON file")
+    modes.set_defaults(run=run_modes)
 
     bench = commands.add_parser(
         "bench", help="measure MPC latency, controller cost, closed-loop speed"

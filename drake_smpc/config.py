@@ -22,6 +22,9 @@ PACKAGE_DIRECTORY = Path(__file__).resolve().parent
 SCENARIO_DIRECTORY = PACKAGE_DIRECTORY / "scenarios"
 PARAMS_DIRECTORY = PACKAGE_DIRECTORY / "params"
 ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
+# The open choices of the auxiliary controller (AuxiliaryParams).
+FEEDBACK_UNITS = ("acceleration", "torque")
+ADAPTATION_ERRORS = ("prediction", "tube")
 
 
 # ----------------------------------------------------------------- scenario
@@ -179,7 +182,7 @@ class SlidingModeMpcParams:
     period_s: float = 0.01
     horizon_s: float = 0.05
     sliding_gain: list[float] = field(default_factory=list)
-    default_sliding_gain: float = 8.0
+    default_sliding_gain: float = 10.0
     reaching_gain: float = 20.0
     stage_weight: float = 1e3
     terminal_weight_margin: float = 0.05
@@ -232,6 +235,28 @@ class AuxiliaryParams:
     Gains K1, K2 are diagonals (PAPER values for 3 joints; empty lists take
     the paper's values for 3 joints). ``node_growth_period_s`` is how often
     the growth rule (§5.2) is checked.
+
+    The choices the paper leaves open (README, "Design choices"; the first
+    reconstruction's are in ``params/reconstruction-v1.yaml``):
+
+    Args:
+        feedback_units: ``"acceleration"``: the backstepping feedback of
+            (48) acts through the inertia estimate, τ_fb = −M̂ (K2 z + â1
+            χ1), so K2 is in 1/s and every joint's loop has the same
+            bandwidth K2/γ whatever its inertia; ``"torque"``: τ_fb =
+            −(K2 z + â1 χ1) in N·m (method.md §4.4).
+        inertia_prior: B̂(q) = M̂ + Ŵ_Bᵀ(φ_B ⊗ ·): the network learns the
+            inertia error instead of the whole inertia from zero.
+        inertia_estimate_kg_m2: M̂ = diag(this) [kg·m²]; empty: the nominal
+            arm's whole mass matrix at q_d(0) (the controller's model of
+            the arm; it never reads the true plant).
+        adaptation_error: ``"prediction"``: the laws (50)–(51) are driven by
+            the velocity prediction error e_p = q̇ − v̂ of a series-parallel
+            identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p, with e_a = M̂ e_p
+            and Γ normalised by 1 + ‖regressor‖² (learning_rate is then the
+            identifier's squared bandwidth ω² [1/s²]); ``"tube"``: e_a = a2
+            z, the gradient surrogate of method.md §4.5.
+        prediction_gain: L of the identifier [1/s] (ζ = L / (2ω)).
     """
 
     tube_amplitude: float = 3.0
@@ -241,15 +266,24 @@ class AuxiliaryParams:
     k2: list[float] = field(default_factory=lambda: [25.0, 6.0, 10.0])
     tube_clip: float = 1e-6
     node_growth_period_s: float = 0.01
-    f_network: RbfNetworkParams = field(default_factory=RbfNetworkParams)
+    feedback_units: str = "acceleration"
+    inertia_prior: bool = True
+    inertia_estimate_kg_m2: list[float] = field(default_factory=list)
+    adaptation_error: str = "prediction"
+    prediction_gain: float = 84.0
+    f_network: RbfNetworkParams = field(
+        default_factory=lambda: RbfNetworkParams(
+            learning_rate=3600.0, sigma_modification=1e-4
+        )
+    )
     b_network: RbfNetworkParams = field(
         default_factory=lambda: RbfNetworkParams(
             capacity=10,
             growth_threshold=0.7,
             growth_neighbours=3,
             center_memory=0.2,
-            learning_rate=2.0,
-            sigma_modification=1e-2,
+            learning_rate=100.0,
+            sigma_modification=1e-3,
         )
     )
 
@@ -629,6 +663,26 @@ def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
     _require_positive(
         aux.node_growth_period_s, "auxiliary.node_growth_period_s"
     )
+    _require(
+        aux.feedback_units in FEEDBACK_UNITS,
+        f"auxiliary.feedback_units '{aux.feedback_units}' is not one of: "
+        f"{', '.join(FEEDBACK_UNITS)}",
+    )
+    _require(
+        aux.adaptation_error in ADAPTATION_ERRORS,
+        f"auxiliary.adaptation_error '{aux.adaptation_error}' is not one of: "
+        f"{', '.join(ADAPTATION_ERRORS)}",
+    )
+    _require_positive(aux.prediction_gain, "auxiliary.prediction_gain")
+    if aux.inertia_estimate_kg_m2:
+        _require_length(
+            aux.inertia_estimate_kg_m2,
+            num_joints,
+            "auxiliary.inertia_estimate_kg_m2",
+        )
+        _require_positive(
+            aux.inertia_estimate_kg_m2, "auxiliary.inertia_estimate_kg_m2"
+        )
     for name in ("f_network", "b_network"):
         network: RbfNetworkParams = getattr(aux, name)
         _require_positive(network.variance, f"auxiliary.{name}.variance")

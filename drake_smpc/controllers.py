@@ -34,7 +34,11 @@ from drake_smpc.mpc import (
     NominalMpcQp,
     SlidingModeQp,
 )
-from drake_smpc.plant import JointLimits, make_arm_plant
+from drake_smpc.plant import (
+    JointLimits,
+    make_arm_plant,
+    nominal_mass_matrix,
+)
 
 SM_ATMPC = "sm-atmpc"
 PD = "pd"
@@ -105,7 +109,13 @@ def _add_tube_mpc(
     auxiliary = builder.AddNamedSystem(
         "auxiliary_controller",
         NodeAdaptiveAuxiliaryController(
-            setting.params.auxiliary, a0, a1, setting.limits.effort_nm
+            setting.params.auxiliary,
+            a0,
+            a1,
+            setting.limits.effort_nm,
+            inertia_estimate=nominal_mass_matrix(
+                setting.scenario.plant.model, setting.reference.value(0.0)[:, 0]
+            ),
         ),
     )
     nominal_state = hofa_model.GetOutputPort("nominal_state")

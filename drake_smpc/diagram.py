@@ -94,7 +94,8 @@ class ClosedLoop:
         return context
 
     def set_initial_conditions(self, context: Context) -> None:
-        """Seeds the random sources, sets x(0) and x̄(0) = x(0)."""
+        """Seeds the random sources, sets x(0), x̄(0) = x(0) and the
+        identifier's v̂(0) = q̇(0)."""
         self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
         self.plant.SetPositionsAndVelocities(
             self.plant.GetMyMutableContextFromRoot(context),
@@ -104,6 +105,11 @@ class ClosedLoop:
             self.hofa_model.set_initial_state(
                 self.hofa_model.GetMyMutableContextFromRoot(context),
                 self.initial_state,
+            )
+        if self.auxiliary is not None:
+            self.auxiliary.set_initial_velocity(
+                self.auxiliary.GetMyMutableContextFromRoot(context),
+                self.initial_state[self.plant.num_positions() :],
             )
 
 

@@ -144,6 +144,15 @@ def make_arm_plant(
     return plant
 
 
+def nominal_mass_matrix(model: str, positions: np.ndarray) -> np.ndarray:
+    """M(q) of the nominal arm (no payload, nominal masses) [kg·m²]: the
+    controllers' model of the arm, never the simulated one."""
+    plant = make_arm_plant(model)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, positions)
+    return plant.CalcMassMatrix(context)
+
+
 def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     """Adds the true arm (continuous, with a SceneGraph) named ``plant``."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)

@@ -100,6 +100,16 @@ def jacobian(
     return np.column_stack(columns)
 
 
+# Issue acceptance: oscillatory modes slower than this must be well damped
+# (the faster ones are the integrator's concern, not the user's).
+ACCEPTANCE_BAND_RAD_S = 100.0
+# Eigenvalues this small are the frozen weights of inactive network nodes
+# (and other states with no dynamics of their own): no mode to report.
+STATIC_MODE_MAGNITUDE = 1e-6
+# |Im λ| / |λ| below this counts as a real (non-oscillatory) mode.
+_OSCILLATORY_RATIO = 1e-9
+
+
 @dataclass
 class Mode:
     """One eigenvalue of the linearised closed loop (one of a pair)."""
@@ -108,14 +118,80 @@ class Mode:
     rk3_step_bound_s: float
     states: list[str]
 
+    @property
+    def magnitude(self) -> float:
+        """|λ|, the natural frequency ω_n [rad/s]."""
+        return abs(self.eigenvalue)
+
+    @property
+    def oscillatory(self) -> bool:
+        return abs(self.eigenvalue.imag) > _OSCILLATORY_RATIO * self.magnitude
+
+    @property
+    def damping_ratio(self) -> float:
+        """ζ = −Re λ / |λ| (1 for a stable real mode, < 0 if unstable)."""
+        return -self.eigenvalue.real / self.magnitude
+
+    @property
+    def frequency_hz(self) -> float:
+        """The damped frequency |Im λ| / 2π [Hz]."""
+        return abs(self.eigenvalue.imag) / (2.0 * np.pi)
+
     def as_dict(self) -> dict:
         return {
             "eigenvalue_real": self.eigenvalue.real,
             "eigenvalue_imag": abs(self.eigenvalue.imag),
-            "magnitude": abs(self.eigenvalue),
+            "magnitude": self.magnitude,
+            "damping_ratio": self.damping_ratio,
+            "frequency_hz": self.frequency_hz,
+            "oscillatory": self.oscillatory,
             "rk3_step_bound_s": self.rk3_step_bound_s,
             "states": self.states,
         }
+
+
+def modes_of(
+    diagram: Diagram,
+    context: Context,
+    state_names: list[str],
+    states_per_mode: int = 3,
+) -> list[Mode]:
+    """Every mode of ``diagram`` linearised at ``context`` (conjugates once,
+    static modes |λ| < STATIC_MODE_MAGNITUDE left out), each with the
+    states carrying most of its eigenvector, fastest first."""
+    if len(state_names) != context.num_continuous_states():
+        raise ValueError(
+            f"{len(state_names)} state names for "
+            f"{context.num_continuous_states()} continuous states"
+        )
+    eigenvalues, vectors = np.linalg.eig(jacobian(diagram, context))
+    modes = []
+    for index, value in enumerate(eigenvalues):
+        if value.imag < 0.0 or abs(value) < STATIC_MODE_MAGNITUDE:
+            continue
+        weights = np.abs(vectors[:, index])
+        strongest = np.argsort(-weights)[:states_per_mode]
+        modes.append(
+            Mode(
+                eigenvalue=complex(value),
+                rk3_step_bound_s=rk3_stability_bound(value),
+                states=[state_names[i] for i in strongest],
+            )
+        )
+    modes.sort(key=lambda mode: -mode.magnitude)
+    return modes
+
+
+def closed_loop_modes(
+    closed_loop: ClosedLoop, context: Context, states_per_mode: int = 3
+) -> list[Mode]:
+    """Every mode of the running closed loop (``modes_of``), states named."""
+    return modes_of(
+        closed_loop.diagram,
+        context,
+        continuous_state_names(closed_loop),
+        states_per_mode,
+    )
 
 
 def limiting_modes(
@@ -126,24 +202,41 @@ def limiting_modes(
 ) -> list[Mode]:
     """The ``count`` modes with the smallest RK3 step bound, each with the
     states carrying most of its eigenvector; conjugates are listed once."""
-    matrix = jacobian(closed_loop.diagram, context)
-    eigenvalues, vectors = np.linalg.eig(matrix)
-    names = continuous_state_names(closed_loop)
-    modes = []
-    for index, value in enumerate(eigenvalues):
-        if value.imag < 0.0:
-            continue
-        weights = np.abs(vectors[:, index])
-        strongest = np.argsort(-weights)[:states_per_mode]
-        modes.append(
-            Mode(
-                eigenvalue=complex(value),
-                rk3_step_bound_s=rk3_stability_bound(value),
-                states=[names[i] for i in strongest],
-            )
-        )
+    modes = closed_loop_modes(closed_loop, context, states_per_mode)
     modes.sort(key=lambda mode: mode.rk3_step_bound_s)
     return modes[:count]
+
+
+def least_damped(modes: list[Mode], below_rad_s: float) -> Mode | None:
+    """The oscillatory mode with the smallest ζ among |λ| < below_rad_s."""
+    candidates = [
+        mode
+        for mode in modes
+        if mode.oscillatory and mode.magnitude < below_rad_s
+    ]
+    return min(candidates, key=lambda m: m.damping_ratio, default=None)
+
+
+def modes_along_run(
+    scenario: Scenario,
+    params: ControllerParams,
+    times_s: list[float],
+    controller: str = SM_ATMPC,
+    options: SimulatorOptions | None = None,
+) -> list[dict]:
+    """At each time of one run, every mode of the linearised closed loop
+    (``Mode.as_dict``), fastest first."""
+    options = options or SimulatorOptions()
+    closed_loop = build_closed_loop(scenario, params, options, controller)
+    simulator = make_simulator(closed_loop, options)
+    report = []
+    for time in sorted(times_s):
+        simulator.AdvanceTo(time)
+        modes = closed_loop_modes(closed_loop, simulator.get_context())
+        report.append(
+            {"time_s": time, "modes": [mode.as_dict() for mode in modes]}
+        )
+    return report
 
 
 def stiffness_along_run(

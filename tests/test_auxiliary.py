@@ -4,21 +4,47 @@ import numpy as np
 import pytest
 
 from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
-from drake_smpc.config import load_controller_params, validate_controller
+from drake_smpc.config import (
+    PARAMS_DIRECTORY,
+    load_controller_params,
+    validate_controller,
+)
 from drake_smpc.rbf import gaussian_activations, new_center
 
 EFFORT = np.array([150.0, 80.0, 40.0])
+# A symmetric positive definite inertia estimate with strong coupling.
+INERTIA = np.array(
+    [[4.19, 1.779, 0.406], [1.779, 0.933, 0.236], [0.406, 0.236, 0.08]]
+)
+V1_PARAMS = PARAMS_DIRECTORY / "reconstruction-v1.yaml"
 
 
-def _controller(**changes):
-    params = load_controller_params().auxiliary
+def _controller(version: str = "v1", **changes):
+    """The v1 law (torque units, tube error) or the default ("v2")."""
+    params = load_controller_params(
+        V1_PARAMS if version == "v1" else None
+    ).auxiliary
     for key, value in changes.items():
         setattr(params, key, value)
     controller = NodeAdaptiveAuxiliaryController(
-        params, np.zeros(3), np.zeros(3), EFFORT
+        params, np.zeros(3), np.zeros(3), EFFORT, inertia_estimate=INERTIA
     )
     context = controller.CreateDefaultContext()
     return controller, context, params
+
+
+def _tube_terms(params, time, deviation):
+    """Independent evaluation of χ1, z, â1 χ1 (eqs 28, 33, 35, 37)."""
+    gamma = 3.0 * np.exp(-0.4 * time) + 0.5
+    gamma_rate = -1.2 * np.exp(-0.4 * time)
+    chi = 0.5 * np.log((gamma + deviation) / (gamma - deviation))
+    chi1, chi2 = chi[:3], chi[3:]
+    a1 = gamma / (gamma**2 - deviation[:3] ** 2)
+    a2 = gamma / (gamma**2 - deviation[3:] ** 2)
+    beta2 = deviation[3:] / chi2
+    alpha1 = -np.array(params.k1) * chi1 + gamma_rate / gamma * np.tanh(chi1)
+    z = chi2 - alpha1
+    return z, a1 * beta2 * chi1, a2
 
 
 def _fix_inputs(controller, context, state, nominal, nominal_input):
@@ -42,16 +68,82 @@ def test_zero_weights_give_the_backstepping_feedback_of_eq_48():
     torque = controller.GetOutputPort("actuation").Eval(context)
 
     # Independent evaluation of τ = −K2 z − â1 χ1 (weights are zero).
-    gamma = 3.0 * np.exp(-0.4) + 0.5
-    gamma_rate = -1.2 * np.exp(-0.4)
-    chi = 0.5 * np.log((gamma + deviation) / (gamma - deviation))
-    chi1, chi2 = chi[:3], chi[3:]
-    a1 = gamma / (gamma**2 - deviation[:3] ** 2)
-    beta2 = deviation[3:] / chi2
-    alpha1 = -np.array(params.k1) * chi1 + gamma_rate / gamma * np.tanh(chi1)
-    z = chi2 - alpha1
-    expected = -np.array(params.k2) * z - a1 * beta2 * chi1
+    z, cross_term, _ = _tube_terms(params, 1.0, deviation)
+    expected = -np.array(params.k2) * z - cross_term
     np.testing.assert_allclose(torque, expected, rtol=1e-12)
+    # The v1 choices keep no identifier state.
+    assert controller.num_continuous_states() == (
+        params.f_network.capacity * 3 + params.b_network.capacity * 9
+    )
+
+
+def test_default_law_acts_through_the_inertia_estimate():
+    controller, context, params = _controller("v2")
+    context.SetTime(1.0)
+    nominal = np.array([0.2, -0.1, 0.3, 0.1, 0.0, -0.2])
+    deviation = np.array([0.05, -0.02, 0.01, 0.1, 0.03, -0.04])
+    nominal_input = np.array([1.0, 2.0, -1.0])
+    predicted_velocity = np.array([0.15, 0.1, -0.3])
+    state = context.get_mutable_continuous_state_vector()
+    for joint in range(3):
+        state.SetAtIndex(
+            state.size() - 3 + joint, predicted_velocity[joint]
+        )
+    _fix_inputs(
+        controller, context, nominal + deviation, nominal, nominal_input
+    )
+    torque = controller.GetOutputPort("actuation").Eval(context)
+
+    # τ = M̂ q̄̈ − M̂ (K2 z + â1 χ1 + L e_p) with zero weights.
+    z, cross_term, _ = _tube_terms(params, 1.0, deviation)
+    error = (nominal + deviation)[3:] - predicted_velocity
+    expected = INERTIA @ nominal_input - INERTIA @ (
+        np.array(params.k2) * z + cross_term + params.prediction_gain * error
+    )
+    np.testing.assert_allclose(torque, expected, rtol=1e-12)
+
+    # The identifier: M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p (zero weights).
+    derivatives = controller.EvalTimeDerivatives(context).CopyToVector()
+    np.testing.assert_allclose(
+        derivatives[-3:],
+        np.linalg.solve(INERTIA, torque) + params.prediction_gain * error,
+        rtol=1e-12,
+    )
+    # (50) with e_a = M̂ e_p and Γ / (1 + ‖φ‖²): every active F̂ node.
+    network_input = np.concatenate([nominal + deviation, deviation, [0]])
+    network_input[-1] = 3.0 * np.exp(-0.4) + 0.5
+    centers = np.asarray(context.get_discrete_state(0).value()).reshape(
+        params.f_network.capacity, -1
+    )[:8]
+    phi = gaussian_activations(network_input, centers, 25.0)
+    rate = params.f_network.learning_rate / (1.0 + phi @ phi)
+    expected_rates = -rate * np.outer(phi, INERTIA @ error)
+    f_rates = derivatives[: params.f_network.capacity * 3].reshape(-1, 3)
+    np.testing.assert_allclose(f_rates[:8], expected_rates, rtol=1e-12)
+    np.testing.assert_array_equal(f_rates[8:], 0.0)
+
+
+def test_default_law_needs_an_inertia_estimate():
+    params = load_controller_params().auxiliary
+    with pytest.raises(ValueError, match="inertia estimate"):
+        NodeAdaptiveAuxiliaryController(
+            params, np.zeros(3), np.zeros(3), EFFORT
+        )
+    with pytest.raises(ValueError, match="symmetric positive definite"):
+        NodeAdaptiveAuxiliaryController(
+            params,
+            np.zeros(3),
+            np.zeros(3),
+            EFFORT,
+            inertia_estimate=-np.eye(3),
+        )
+
+
+def test_unknown_design_choice_is_rejected():
+    params = load_controller_params()
+    params.auxiliary.adaptation_error = "lyapunov"
+    with pytest.raises(ValueError, match="adaptation_error 'lyapunov'"):
+        validate_controller(params, 3)
 
 
 def test_weight_derivatives_follow_the_adaptive_laws():
@@ -73,7 +165,7 @@ def test_joint_learning_rate_scales_each_output_joints_adaptation():
     nominal_input = np.array([3.0, -1.0, 2.0])
     derivatives = []
     for scale in ([], [1.0, 0.25, 3.0]):
-        params = load_controller_params().auxiliary
+        params = load_controller_params(V1_PARAMS).auxiliary
         params.f_network.joint_learning_rate_scale = scale
         params.b_network.joint_learning_rate_scale = scale
         controller = NodeAdaptiveAuxiliaryController(
@@ -151,5 +243,5 @@ def test_capacity_below_initial_nodes_is_rejected():
     params.f_network.capacity = 4
     with pytest.raises(ValueError, match="capacity"):
         NodeAdaptiveAuxiliaryController(
-            params, np.zeros(3), np.zeros(3), EFFORT
+            params, np.zeros(3), np.zeros(3), EFFORT, inertia_estimate=INERTIA
         )

@@ -34,10 +34,10 @@ def _assert_limits_and_tube(result):
     assert metrics["tube_violation_fraction"] == 0.0
 
 
-def test_nominal_scenario_settles_by_two_seconds(scenario_run):
+def test_nominal_scenario_settles_by_1_2_seconds(scenario_run):
     result = scenario_run("nominal")
     assert result.metrics["duration_s"] == 10.0
-    _assert_settles_and_stays(result, by_s=2.0)
+    _assert_settles_and_stays(result, by_s=1.2)
     _assert_limits_and_tube(result)
     assert result.metrics["mpc_failures"] == 0
     assert np.all(result.logs["mpc_success"][1:] == 1.0)
@@ -49,7 +49,7 @@ def test_nominal_scenario_settles_by_two_seconds(scenario_run):
 def test_nominal_follows_the_reference_closely_in_steady_state(scenario_run):
     metrics = scenario_run("nominal").metrics
     # method.md §11 prototype: 1.4e-3 / 6.9e-4 / 1.5e-4 rad for t ≥ 3 s.
-    assert max(metrics["rmse_steady_rad"]) < 3e-3
+    assert max(metrics["rmse_steady_rad"]) <= 1e-3
 
 
 def test_torque_stays_within_effort_limits(scenario_run):
@@ -87,16 +87,29 @@ def test_without_gravity_compensation_the_loop_stays_bounded(scenario_run):
     assert metrics["mpc_failures"] == 0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "known gap (issue #2 note): with no gravity compensation the "
-        "untrained networks let the arm drop for ~0.1 s; measured "
-        "max velocity violation 0.092 rad/s on joint 4 at t = 0.1 s"
-    ),
-)
 def test_without_gravity_compensation_the_velocity_limit_holds(
     scenario_run,
 ):
+    # Fixed by the prediction-error adaptation (v1 broke the limit by
+    # 0.092 rad/s: reconstruction-v1.yaml).
     metrics = scenario_run("no-gravity-compensation").metrics
     assert metrics["max_velocity_violation_rad_s"] == 0.0
+    assert metrics["max_position_violation_rad"] == 0.0
+    assert max(metrics["settling_time_s"]) <= 2.5
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "known gap (issue 'The tube loop rings' note): the 1.5 kg payload "
+        "more than doubles the wrist's inertia against M̂; joint 6 settles "
+        "at 2.21 s (target 2.0 s); a faster identifier (ω = 70 rad/s) "
+        "settles it at 0.47 s but breaks the velocity limit at t = 0.05 s"
+    ),
+)
+def test_payload_settles_by_two_seconds(scenario_run):
+    _assert_settles_and_stays(scenario_run("payload"), by_s=2.0)
+
+
+def test_payload_keeps_limits_and_tube(scenario_run):
+    _assert_limits_and_tube(scenario_run("payload"))

@@ -5,15 +5,18 @@ import math
 import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, LinearSystem
 
 from drake_smpc.config import load_scenario, scenario_controller_params
 from drake_smpc.diagram import build_closed_loop
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.stiffness import (
+    ACCEPTANCE_BAND_RAD_S,
     continuous_state_names,
     jacobian,
     limiting_modes,
+    modes_along_run,
+    modes_of,
     rk3_stability_bound,
 )
 
@@ -87,3 +90,55 @@ def test_limiting_modes_come_slowest_step_first(nominal_closed_loop):
         assert np.min(np.abs(eigenvalues - mode.eigenvalue)) < 1e-6 * max(
             1.0, abs(mode.eigenvalue)
         )
+
+
+def test_modes_of_a_linear_system_are_its_eigenvalues():
+    # λ = −1 ± 2j (ω_n = √5, ζ = 1/√5, 2/(2π) Hz), −5, and one static state.
+    a = np.array(
+        [
+            [-1.0, 2.0, 0.0, 0.0],
+            [-2.0, -1.0, 0.0, 0.0],
+            [0.0, 0.0, -5.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ]
+    )
+    system = LinearSystem(a, np.zeros((4, 1)), np.zeros((1, 4)), np.zeros(1))
+    builder = DiagramBuilder()
+    builder.AddSystem(system)
+    source = builder.AddSystem(ConstantVectorSource([0.0]))
+    builder.Connect(source.get_output_port(), system.get_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    names = ["x", "y", "fast", "static"]
+    modes = modes_of(diagram, context, names, states_per_mode=2)
+    assert len(modes) == 2  # the pair once, the static mode left out
+    fast, pair = modes
+    assert fast.eigenvalue == pytest.approx(-5.0, abs=1e-6)
+    assert not fast.oscillatory and fast.damping_ratio == pytest.approx(1.0)
+    assert fast.states[0] == "fast"
+    assert pair.oscillatory
+    assert pair.magnitude == pytest.approx(math.sqrt(5.0), rel=1e-6)
+    assert pair.damping_ratio == pytest.approx(1.0 / math.sqrt(5.0), rel=1e-6)
+    assert pair.frequency_hz == pytest.approx(2.0 / (2.0 * math.pi), rel=1e-6)
+    assert set(pair.states) == {"x", "y"}
+    with pytest.raises(ValueError, match="3 state names for 4"):
+        modes_of(diagram, context, names[:3])
+
+
+def test_the_tube_loop_is_well_damped_and_not_stiff():
+    # Issue acceptance: every oscillatory mode below 100 rad/s has ζ ≥ 0.4,
+    # and no mode is faster than 500 1/s, at t = 0.3, 1, 3 and 9.5 s.
+    scenario = load_scenario("nominal")
+    report = modes_along_run(
+        scenario, scenario_controller_params(scenario), [0.3, 1.0, 3.0, 9.5]
+    )
+    for entry in report:
+        modes = entry["modes"]
+        slow = [
+            mode
+            for mode in modes
+            if mode["oscillatory"] and mode["magnitude"] < ACCEPTANCE_BAND_RAD_S
+        ]
+        assert slow, entry["time_s"]
+        assert min(m["damping_ratio"] for m in slow) >= 0.4, entry["time_s"]
+        assert max(m["magnitude"] for m in modes) < 500.0, entry["time_s"]

@@ -12,7 +12,11 @@ from __future__ import annotations
 
 import copy
 
-from drake_smpc.config import load_scenario, scenario_controller_params
+from drake_smpc.config import (
+    PARAMS_DIRECTORY,
+    load_controller_params,
+    load_scenario,
+)
 from drake_smpc.simulation import simulate
 
 MASS_SCALE = 1.3
@@ -37,7 +41,10 @@ def main() -> None:
     print(f"mass scale {MASS_SCALE}, {DURATION_S:g} s runs")
     print("Γ_f     σ_f     Γ_B   settling [s] per joint  q̇ over [rad/s]  steps")
     for learning_f, sigma_f, learning_b in SETTINGS:
-        params = copy.deepcopy(scenario_controller_params(scenario))
+        # The scan is of reconstruction v1's tube-error law (50).
+        params = copy.deepcopy(
+            load_controller_params(PARAMS_DIRECTORY / "reconstruction-v1.yaml")
+        )
         params.auxiliary.f_network.learning_rate = learning_f
         params.auxiliary.f_network.sigma_modification = sigma_f
         params.auxiliary.b_network.learning_rate = learning_b

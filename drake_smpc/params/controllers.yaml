@@ -6,8 +6,8 @@ hofa:
 mpc:
   period_s: 0.01            # PAPER: Δt
   horizon_s: 0.05           # PAPER: T (N = 5)
-  sliding_gain: []          # PROPOSED: c = 8 for every joint
-  default_sliding_gain: 8.0
+  sliding_gain: []          # PROPOSED: c = default_sliding_gain for every joint
+  default_sliding_gain: 10.0   # PROPOSED (v1: 8): nominal at 0.01 rad by 0.27 s
   reaching_gain: 20.0       # PROPOSED: k_s
   stage_weight: 1000.0      # PROPOSED: Q_s = 1e3 I
   terminal_weight_margin: 0.05   # PROPOSED: ε in P, condition (17)
@@ -34,22 +34,33 @@ auxiliary:
   k2: [25.0, 6.0, 10.0]     # PAPER
   tube_clip: 1.0e-6         # RECON: |x_e / γ| clipped to 1 - tube_clip
   node_growth_period_s: 0.01
+  # PROPOSED (README "Design choices"; the first reconstruction's choices
+  # are in reconstruction-v1.yaml): K2 acts through the inertia estimate M̂
+  # (the nominal arm's M(q_d(0))), so K2/γ is every joint's bandwidth [1/s];
+  # B̂ = M̂ + network; the networks learn from the prediction error of a
+  # series-parallel identifier, whose modes s² + L s + ω² (ω² = Γ_f) do not
+  # depend on K2, γ or the inertia: ω = 60 rad/s, ζ = L / (2ω) = 0.7.
+  feedback_units: acceleration
+  inertia_prior: true
+  inertia_estimate_kg_m2: []      # empty: the nominal arm's M(q_d(0))
+  adaptation_error: prediction
+  prediction_gain: 84.0           # L [1/s]
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER
     growth_threshold: 0.8   # PAPER: Φ_f
     growth_neighbours: 6    # PAPER: m_f0
     center_memory: 0.4      # PAPER: o_f
-    learning_rate: 500.0    # PROPOSED: Γ_f
-    sigma_modification: 0.001   # PROPOSED: σ_f
+    learning_rate: 3600.0   # PROPOSED: ω² of the identifier [1/s²]
+    sigma_modification: 0.0001  # PROPOSED: σ_f
   b_network:                # B̂(q): 2 initial nodes (PAPER)
     capacity: 10            # PROPOSED: l_max,B
     variance: 25.0          # PAPER
     growth_threshold: 0.7   # PAPER: Φ_B
     growth_neighbours: 3    # PAPER: m_B0
     center_memory: 0.2      # PAPER: o_B
-    learning_rate: 2.0      # PROPOSED: Γ_B
-    sigma_modification: 0.01    # PROPOSED: σ_B
+    learning_rate: 100.0    # PROPOSED: Γ_B (normalised, 1/s²)
+    sigma_modification: 0.001   # PROPOSED: σ_B
 # ---------------------------------------------------------------- baselines
 pd:                         # PAPER §4 / method.md §7.1
   k1_base: 2.0              # K_1f

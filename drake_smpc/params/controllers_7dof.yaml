@@ -34,34 +34,35 @@ auxiliary:
   tube_decay_rate: 0.4
   tube_floor: 0.5
   k1: [1.0, 1.5, 1.0, 1.0, 1.0, 1.0, 1.0]      # joints 2, 4, 6: PAPER
-  k2: [10.0, 25.0, 3.0, 6.0, 1.0, 10.0, 0.3]   # joints 2, 4, 6: PAPER
+  # Joints 2, 4, 6: PAPER. With K2 in acceleration units (through M̂) the
+  # roll joints need no scaling to their small inertia: PROPOSED 10 1/s,
+  # joint 6's value. (The torque-unit set of reconstruction v1 was
+  # [10, 25, 3, 6, 1, 10, 0.3] with the F̂ rates of joints 5 and 7 scaled by
+  # 0.4 and 0.067 to tame the wrist-roll modes.)
+  k2: [10.0, 25.0, 10.0, 6.0, 10.0, 10.0, 10.0]
   tube_clip: 1.0e-6         # RECON: |x_e / γ| clipped to 1 - tube_clip
   node_growth_period_s: 0.01
+  feedback_units: acceleration    # PROPOSED, as controllers.yaml
+  inertia_prior: true
+  inertia_estimate_kg_m2: []      # the nominal arm's M(q_d(0))
+  adaptation_error: prediction
+  prediction_gain: 84.0           # L [1/s]: ζ = 0.7 at ω = 60 rad/s
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER
     growth_threshold: 0.8   # PAPER: Φ_f
     growth_neighbours: 6    # PAPER: m_f0
     center_memory: 0.4      # PAPER: o_f
-    learning_rate: 500.0    # PROPOSED: Γ_f
-    # PROPOSED: Γ per joint. With one Γ the light wrist-roll joints adapt
-    # far faster than the paper's joints: at t = 9.5 s the adaptation modes
-    # of joints 5 and 7 were at |λ| = 1387 and 3405 1/s, joint 6 (the
-    # fastest of joints 2, 4, 6) at 881 (`drake_smpc.stiffness`). Scaling
-    # Γ by (881/|λ|)² brings the fastest mode from 3405 to 1072 1/s and
-    # the 10 s run from 10076 to 3494 integrator steps; settling, limits
-    # and tube are unchanged (steady RMSE of joints 5 and 7 rises from
-    # 6e-5 / 1e-5 to 1.5e-4 / 1.2e-4 rad).
-    joint_learning_rate_scale: [1.0, 1.0, 1.0, 1.0, 0.4, 1.0, 0.067]
-    sigma_modification: 0.001   # PROPOSED: σ_f
+    learning_rate: 3600.0   # PROPOSED: ω² of the identifier [1/s²]
+    sigma_modification: 0.0001  # PROPOSED: σ_f
   b_network:                # B̂(q): 2 initial nodes (PAPER)
     capacity: 10            # PROPOSED: l_max,B
     variance: 25.0          # PAPER
     growth_threshold: 0.7   # PAPER: Φ_B
     growth_neighbours: 3    # PAPER: m_B0
     center_memory: 0.2      # PAPER: o_B
-    learning_rate: 2.0      # PROPOSED: Γ_B
-    sigma_modification: 0.01    # PROPOSED: σ_B
+    learning_rate: 100.0    # PROPOSED: Γ_B (normalised, 1/s²)
+    sigma_modification: 0.001   # PROPOSED: σ_B
 # ---------------------------------------------------------------- baselines
 # The paper's baselines are printed for 3 joints only; for 7 joints only
 # SM-ATMPC, the CMPC variants and computed torque are configured.
