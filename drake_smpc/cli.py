@@ -147,10 +147,7 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     from drake_smpc.plotting import plot_run
     from drake_smpc.simulation import joint_labels, simulate, split_timing
 
-    if arguments.config:
-        scenario = load_scenario_file(arguments.config)
-    else:
-        scenario = load_scenario(arguments.scenario)
+    scenario = _scenario_from(arguments)
     if arguments.seed is not None:
         scenario.seed = arguments.seed
     params = _params_for(arguments, scenario)
@@ -486,6 +483,17 @@ def run_compare(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _add_scenario_source(command: argparse.ArgumentParser) -> None:
+    """--scenario NAME | --config FILE (read by ``_scenario_from``)."""
+    source = command.add_mutually_exclusive_group()
+    source.add_argument(
+        "--scenario",
+        default="nominal",
+        help=f"named scenario: {', '.join(scenario_names())}",
+    )
+    source.add_argument("--config", help="scenario YAML file")
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-smpc",
@@ -495,13 +503,7 @@ def make_parser() -> argparse.ArgumentParser:
     simulate = commands.add_parser(
         "simulate", help="run one scenario and write metrics, log and figure"
     )
-    source = simulate.add_mutually_exclusive_group()
-    source.add_argument(
-        "--scenario",
-        default="nominal",
-        help=f"named scenario: {', '.join(scenario_names())}",
-    )
-    source.add_argument("--config", help="scenario YAML file")
+    _add_scenario_source(simulate)
     simulate.add_argument(
         "--params", help="controller parameter YAML (default: the paper's)"
     )
@@ -630,13 +632,7 @@ def make_parser() -> argparse.ArgumentParser:
         "modes",
         help="every mode of the linearised closed loop at times of one run",
     )
-    modes_source = modes.add_mutually_exclusive_group()
-    modes_source.add_argument(
-        "--scenario",
-        default="nominal",
-        help=f"named scenario: {', '.join(scenario_names())}",
-    )
-    modes_source.add_argument("--config", help="scenario YAML file")
+    _add_scenario_source(modes)
     modes.add_argument(
         "--controller",
         default="sm-atmpc",

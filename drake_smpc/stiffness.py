@@ -207,16 +207,6 @@ def limiting_modes(
     return modes[:count]
 
 
-def least_damped(modes: list[Mode], below_rad_s: float) -> Mode | None:
-    """The oscillatory mode with the smallest ζ among |λ| < below_rad_s."""
-    candidates = [
-        mode
-        for mode in modes
-        if mode.oscillatory and mode.magnitude < below_rad_s
-    ]
-    return min(candidates, key=lambda m: m.damping_ratio, default=None)
-
-
 def modes_along_run(
     scenario: Scenario,
     params: ControllerParams,
