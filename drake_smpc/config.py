@@ -189,7 +189,7 @@ class SlidingModeMpcParams:
     input_regularization: float = 1e-2
     position_margin_rad: float = 0.05
     velocity_margin_rad_s: float = 0.05
-    max_nominal_input: float = 30.0
+    max_nominal_input: float = 10.0
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -270,10 +270,10 @@ class AuxiliaryParams:
     inertia_prior: bool = True
     inertia_estimate_kg_m2: list[float] = field(default_factory=list)
     adaptation_error: str = "prediction"
-    prediction_gain: float = 84.0
+    prediction_gain: float = 300.0
     f_network: RbfNetworkParams = field(
         default_factory=lambda: RbfNetworkParams(
-            learning_rate=3600.0, sigma_modification=1e-4
+            learning_rate=10000.0, sigma_modification=1e-4
         )
     )
     b_network: RbfNetworkParams = field(

@@ -124,15 +124,7 @@ def test_node_counts(scenario_run):
     assert _metrics(scenario_run, "sm-atmpc")["nn_nodes"]["f"] <= 32
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "known gap (issue 'The tube loop rings' note): on joint 2 "
-        "SM-ATMPC's torque total variation is 315 N·m against ANNC's 296, "
-        "most of it the first 0.3 s pulse that moves the arm onto the "
-        "reference (ANNC takes 1.85 s); joints 4 and 6 are below ANNC"
-    ),
-)
+# The paper's Fig. 6 claim, in numbers.
 def test_reference_change_torques_vary_less_than_anncs(scenario_run):
     ours = scenario_run("reference-change", "sm-atmpc").metrics
     theirs = scenario_run("reference-change", "annc").metrics

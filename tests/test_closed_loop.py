@@ -98,15 +98,6 @@ def test_without_gravity_compensation_the_velocity_limit_holds(
     assert max(metrics["settling_time_s"]) <= 2.5
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "known gap (issue 'The tube loop rings' note): the 1.5 kg payload "
-        "more than doubles the wrist's inertia against M̂; joint 6 settles "
-        "at 2.21 s (target 2.0 s); a faster identifier (ω = 70 rad/s) "
-        "settles it at 0.47 s but breaks the velocity limit at t = 0.05 s"
-    ),
-)
 def test_payload_settles_by_two_seconds(scenario_run):
     _assert_settles_and_stays(scenario_run("payload"), by_s=2.0)
 

@@ -8,7 +8,11 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram
 from pydrake.systems.analysis import Simulator
 from scipy.signal import cont2discrete
 
-from drake_smpc.config import ReferenceConfig, load_controller_params
+from drake_smpc.config import (
+    PARAMS_DIRECTORY,
+    ReferenceConfig,
+    load_controller_params,
+)
 from drake_smpc.hofa_model import hofa_state_space
 from drake_smpc.mpc import (
     STATISTICS_FIELDS,
@@ -23,10 +27,17 @@ VELOCITY_LIMIT = np.array([1.5, 1.5, 1.5])
 SLIDING_GAIN = np.array([8.0, 6.0, 10.0])
 
 
+V1_PARAMS = PARAMS_DIRECTORY / "reconstruction-v1.yaml"
+
+
 def _qp(a0=None, a1=None, **overrides):
     a0 = np.zeros(3) if a0 is None else a0
     a1 = np.zeros(3) if a1 is None else a1
-    params = copy.deepcopy(load_controller_params().mpc)
+    # The random cases below were made for ū = 30 rad/s² (reconstruction
+    # v1's bound): near the limits they move "slowly enough to stop in
+    # time" at that deceleration. The default ū = 10 leaves most of them
+    # barely feasible and every input at its bound.
+    params = copy.deepcopy(load_controller_params(V1_PARAMS).mpc)
     for key, value in overrides.items():
         setattr(params, key, value)
     a_bar, b_bar = hofa_state_space(a0, a1)

@@ -8,7 +8,11 @@ import numpy as np
 import pytest
 
 from drake_smpc.cli import _write_atomically
-from drake_smpc.config import load_controller_params, load_scenario
+from drake_smpc.config import (
+    PARAMS_DIRECTORY,
+    load_controller_params,
+    load_scenario,
+)
 from drake_smpc.simulation import simulate
 
 
@@ -137,12 +141,14 @@ def test_unknown_controller_exits_2(tmp_path):
 
 
 def test_solver_failures_fall_back_and_the_run_goes_on():
-    params = load_controller_params()
+    # The fallback's bound below was measured with reconstruction v1's MPC
+    # (c = 8, ū = 30 rad/s²); with the default c = 10, ū = 10 the projected
+    # reaching law is cut far more and joint 4's nominal error at 1 s is
+    # 0.53 rad (issue note).
+    params = load_controller_params(
+        PARAMS_DIRECTORY / "reconstruction-v1.yaml"
+    )
     params.mpc.osqp.max_iter = 1  # OSQP cannot converge in one iteration
-    # The fallback's bound below was measured with c = 8 (reconstruction
-    # v1); with the default c = 10 the projected reaching law is cut more
-    # and joint 4's nominal error at 1 s is 0.227 rad (issue note).
-    params.mpc.default_sliding_gain = 8.0
     result = simulate(load_scenario("nominal"), params, duration_s=1.0)
     metrics = result.metrics
     assert metrics["status"] == "ok"

@@ -17,7 +17,7 @@ mpc:
   input_regularization: 0.01     # PROPOSED: ρ
   position_margin_rad: 0.05      # PROPOSED: δ_q
   velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
-  max_nominal_input: 30.0        # PROPOSED: ū [rad/s²]
+  max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
@@ -46,14 +46,14 @@ auxiliary:
   inertia_prior: true
   inertia_estimate_kg_m2: []      # the nominal arm's M(q_d(0))
   adaptation_error: prediction
-  prediction_gain: 84.0           # L [1/s]: ζ = 0.7 at ω = 60 rad/s
+  prediction_gain: 300.0          # L [1/s]: ζ = 1.5 at ω = 100 rad/s
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER
     growth_threshold: 0.8   # PAPER: Φ_f
     growth_neighbours: 6    # PAPER: m_f0
     center_memory: 0.4      # PAPER: o_f
-    learning_rate: 3600.0   # PROPOSED: ω² of the identifier [1/s²]
+    learning_rate: 10000.0  # PROPOSED: ω² of the identifier [1/s²]
     sigma_modification: 0.0001  # PROPOSED: σ_f
   b_network:                # B̂(q): 2 initial nodes (PAPER)
     capacity: 10            # PROPOSED: l_max,B
