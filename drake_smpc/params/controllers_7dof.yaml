@@ -46,14 +46,20 @@ auxiliary:
   inertia_prior: true
   inertia_estimate_kg_m2: []      # the nominal arm's M(q_d(0))
   adaptation_error: prediction
-  prediction_gain: 300.0          # L [1/s]: ζ = 1.5 at ω = 100 rad/s
+  # L [1/s]: ζ = 0.7 at ω = 60 rad/s, not the 3-joint set's ω = 100, ζ = 1.5.
+  # The constant M̂ models the roll joints' configuration-dependent inertia
+  # poorly (λ of M⁻¹M̂ up to ~16), and the identifier's fast root is ~L λ:
+  # with L = 300 it reached 4830 1/s and the run took 18 486 steps, with
+  # L = 84 it takes 6314 (same settling, limits and tube). This scenario
+  # carries no payload, so it does not need the wider damping margin.
+  prediction_gain: 84.0
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER
     growth_threshold: 0.8   # PAPER: Φ_f
     growth_neighbours: 6    # PAPER: m_f0
     center_memory: 0.4      # PAPER: o_f
-    learning_rate: 10000.0  # PROPOSED: ω² of the identifier [1/s²]
+    learning_rate: 3600.0   # PROPOSED: ω² of the identifier [1/s²]
     sigma_modification: 0.0001  # PROPOSED: σ_f
   b_network:                # B̂(q): 2 initial nodes (PAPER)
     capacity: 10            # PROPOSED: l_max,B
