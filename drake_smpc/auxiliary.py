@@ -252,11 +252,6 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         b_weights = weights[self._f_weight_size : self._weight_size]
         return f_weights, b_weights.reshape(-1, n)
 
-    @property
-    def inertia_estimate(self) -> np.ndarray | None:
-        """M̂ (n × n) if the choices use one."""
-        return None if self._inertia is None else self._inertia.copy()
-
     def set_initial_velocity(
         self, context: Context, velocity: np.ndarray
     ) -> None:
@@ -483,20 +478,26 @@ def _joint_learning_rates(
     return network.learning_rate * np.asarray(scale, dtype=float)
 
 
+def needs_inertia_model(params: AuxiliaryParams) -> bool:
+    """Whether the controller must be given M̂ from a model of the arm: some
+    choice uses M̂ and ``inertia_estimate_kg_m2`` does not give it."""
+    uses_inertia = (
+        params.feedback_units == "acceleration"
+        or params.inertia_prior
+        or params.adaptation_error == "prediction"
+    )
+    return uses_inertia and not params.inertia_estimate_kg_m2
+
+
 def _inertia_estimate(
     params: AuxiliaryParams, given: np.ndarray | None, num_joints: int
 ) -> np.ndarray | None:
     """M̂: ``params.inertia_estimate_kg_m2`` as a diagonal, else ``given``;
     None when no choice needs one."""
-    needed = (
-        params.feedback_units == "acceleration"
-        or params.inertia_prior
-        or params.adaptation_error == "prediction"
-    )
     if params.inertia_estimate_kg_m2:
         return np.diag(np.asarray(params.inertia_estimate_kg_m2, dtype=float))
     if given is None:
-        if needed:
+        if needs_inertia_model(params):
             raise ValueError(
                 "auxiliary: these choices need an inertia estimate M̂ "
                 "(auxiliary.inertia_estimate_kg_m2, or inertia_estimate=)"

@@ -24,7 +24,10 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import SharedPointerSystem
 from pydrake.trajectories import Trajectory
 
-from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
+from drake_smpc.auxiliary import (
+    NodeAdaptiveAuxiliaryController,
+    needs_inertia_model,
+)
 from drake_smpc.baselines import AdaptiveNnController, PdController
 from drake_smpc.config import ControllerParams, Scenario
 from drake_smpc.hofa_model import HofaNominalModel
@@ -106,6 +109,11 @@ def _add_tube_mpc(
     mpc = builder.AddNamedSystem(
         mpc_name, NominalMpc(qp, setting.reference, a0, a1)
     )
+    inertia = None
+    if needs_inertia_model(setting.params.auxiliary):
+        inertia = nominal_mass_matrix(
+            setting.scenario.plant.model, setting.reference.value(0.0)[:, 0]
+        )
     auxiliary = builder.AddNamedSystem(
         "auxiliary_controller",
         NodeAdaptiveAuxiliaryController(
@@ -113,9 +121,7 @@ def _add_tube_mpc(
             a0,
             a1,
             setting.limits.effort_nm,
-            inertia_estimate=nominal_mass_matrix(
-                setting.scenario.plant.model, setting.reference.value(0.0)[:, 0]
-            ),
+            inertia_estimate=inertia,
         ),
     )
     nominal_state = hofa_model.GetOutputPort("nominal_state")
