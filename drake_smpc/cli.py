@@ -7,9 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -23,38 +21,10 @@ from drake_smpc.config import (
     scenario_controller_params,
     scenario_names,
 )
+from drake_smpc.run_files import write_atomically, write_json, write_text
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
-
-
-def _write_atomically(path: Path, write) -> None:
-    """Writes through a temporary file in the same folder, then renames."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
-    os.close(handle)
-    try:
-        write(Path(temporary))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, path)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-
-
-def write_json(path: Path, data: dict[str, Any]) -> None:
-    _write_atomically(
-        path, lambda p: p.write_text(json.dumps(data, indent=2) + "\n")
-    )
-
-
-def write_log(path: Path, logs: dict[str, np.ndarray]) -> None:
-    def save(temporary: Path) -> None:
-        with open(temporary, "wb") as stream:
-            np.savez_compressed(stream, **logs)
-
-    _write_atomically(path, save)
 
 
 def _or_na(value: Any) -> str:
@@ -144,8 +114,8 @@ def _finish_meshcat(arguments: argparse.Namespace, meshcat) -> None:
 
 
 def run_simulate(arguments: argparse.Namespace) -> int:
-    from drake_smpc.plotting import plot_run
-    from drake_smpc.simulation import joint_labels, simulate, split_timing
+    from drake_smpc.run_files import write_run
+    from drake_smpc.simulation import simulate
 
     scenario = _scenario_from(arguments)
     if arguments.seed is not None:
@@ -167,21 +137,7 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     if meshcat is not None:
         _finish_meshcat(arguments, meshcat)
     out = Path(arguments.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json(out / "metrics.json", result.metrics)
-    signals, timing = split_timing(result.logs)
-    write_log(out / "log.npz", signals)
-    if timing:
-        write_log(out / "solver_timing.npz", timing)
-    labels = joint_labels(result.closed_loop)
-    plot_run(
-        result.logs,
-        np.asarray(scenario.constraints.position_rad),
-        np.asarray(scenario.constraints.velocity_rad_s),
-        f"{arguments.controller}, scenario '{scenario.name}'",
-        labels,
-        out / "tracking",
-    )
+    write_run(result, out)
     print("\n".join(_summary_lines(result.metrics)))
     print(f"wrote {out}/metrics.json, log.npz, tracking.png, tracking.svg")
     if result.metrics["status"] != "ok":
@@ -231,10 +187,10 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     for controller in controllers:
         closed_loop = build_closed_loop(scenario, params, controller=controller)
         dot = diagram_dot(closed_loop)
-        _write_atomically(
+        write_atomically(
             out / f"{controller}.dot", lambda p, text=dot: p.write_text(text)
         )
-        _write_atomically(
+        write_atomically(
             out / f"{controller}.svg",
             lambda p, text=dot: render_svg(text, p),
         )
@@ -410,7 +366,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         sys.argv[1:] if arguments.argv is None else arguments.argv
     )
     report = summary_markdown(summary, command)
-    _write_atomically(out / "summary.md", lambda p: p.write_text(report))
+    write_text(out / "summary.md", report)
     plot_sweep_distributions(
         worst_joint_values(records),
         f"{arguments.runs} draws of the uncertainty model, scenario "
@@ -475,7 +431,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
         sys.argv[1:] if arguments.argv is None else arguments.argv
     )
     report = markdown_report(metrics, command)
-    _write_atomically(out / "comparison.md", lambda p: p.write_text(report))
+    write_text(out / "comparison.md", report)
     for scenario in scenarios:
         print(f"\nscenario '{scenario}'")
         print("\n".join(table_rows(metrics[scenario])))

@@ -1,21 +1,20 @@
 """Figures of a run (the paper's Fig. 3) and of a comparison (Fig. 5–9).
 
 Every figure is written as PNG and SVG. Each controller keeps one colour in
-every figure (``CONTROLLER_COLORS``).
+every figure (``CONTROLLER_COLORS``). Figures are ``matplotlib.figure.Figure``
+objects, not pyplot's: nothing here chooses or changes the user's backend
+(a notebook keeps its own).
 """
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from drake_smpc.metrics import SETTLING_TOLERANCE_RAD  # noqa: E402
+from drake_smpc.metrics import SETTLING_TOLERANCE_RAD
+from drake_smpc.run_files import write_atomically
 
 ACTUAL_COLOR = "#1f5fa8"
 NOMINAL_COLOR = "#e07b00"
@@ -39,17 +38,26 @@ def controller_color(name: str) -> str:
     return CONTROLLER_COLORS.get(name, "#17becf")
 
 
+def _subplots(rows: int, columns: int, **options):
+    """(figure, axes) like ``pyplot.subplots``, without pyplot's state."""
+    figsize = options.pop("figsize")
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(rows, columns, **options)
+
+
 def _save(figure, path_stem: Path) -> list[Path]:
     """PNG and SVG, each written to a temporary name and renamed (an
     interrupted run never leaves a half-written figure)."""
     paths = []
     for suffix in (".png", ".svg"):
         path = path_stem.with_suffix(suffix)
-        temporary = path.with_name(f".tmp-{path.name}")
-        figure.savefig(temporary, dpi=110, format=suffix[1:])
-        os.replace(temporary, path)
+        write_atomically(
+            path,
+            lambda temporary, kind=suffix[1:]: figure.savefig(
+                temporary, dpi=110, format=kind
+            ),
+        )
         paths.append(path)
-    plt.close(figure)
     return paths
 
 
@@ -167,7 +175,7 @@ def plot_run(
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
     rows = 5 if has_tube else 3
-    figure, axes = plt.subplots(
+    figure, axes = _subplots(
         rows, n, figsize=(4.2 * n, 2.3 * rows), sharex=True, squeeze=False
     )
     for j in range(n):
@@ -195,7 +203,7 @@ def plot_errors(
 ) -> list[Path]:
     """|q − q_d| of several controllers, per joint, on a log scale."""
     n = len(joint_labels)
-    figure, axes = plt.subplots(
+    figure, axes = _subplots(
         1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
     )
     for j, axis in enumerate(axes[0]):
@@ -226,7 +234,7 @@ def plot_torques(
     """Controller torques of several controllers, per joint, with the
     reference above them (to show where it changes)."""
     n = len(joint_labels)
-    figure, axes = plt.subplots(
+    figure, axes = _subplots(
         2,
         n,
         figsize=(4.6 * n, 5.6),
@@ -263,7 +271,7 @@ def plot_robustness(
 ) -> list[Path]:
     """One run under a disturbance: tracking error, x_e1 in ±γ, torque."""
     n = len(joint_labels)
-    figure, axes = plt.subplots(
+    figure, axes = _subplots(
         3, n, figsize=(4.6 * n, 7.5), sharex=True, squeeze=False
     )
     for j in range(n):
@@ -288,7 +296,7 @@ def plot_sweep_distributions(
     """Box plots per controller of the worst joint's settling time and
     steady RMSE over the sweep's runs (each run a dot)."""
     names = list(summary_runs)
-    figure, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    figure, axes = _subplots(1, 2, figsize=(11.0, 4.2))
     for axis, key, label, log in (
         (axes[0], "settling_time_s", "settling time (worst joint) [s]", False),
         (

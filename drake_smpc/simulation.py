@@ -31,11 +31,14 @@ from drake_smpc.visualization import RECORDING_FRAMES_PER_SECOND
 
 @dataclass
 class SimulationResult:
-    """Logged signals (``logs``, each (size, samples)) and ``metrics``."""
+    """Logged signals (``logs``, each (size, samples)), ``metrics``, and
+    the closed loop and scenario they came from (``run_files.write_run``
+    writes them to disk)."""
 
     logs: dict[str, np.ndarray]
     metrics: dict[str, Any]
     closed_loop: ClosedLoop
+    scenario: Scenario
 
     @property
     def integrator_steps(self) -> int:
@@ -308,4 +311,5 @@ def simulate(
         logs=logs,
         metrics=metrics,
         closed_loop=closed_loop,
+        scenario=scenario,
     )

@@ -13,9 +13,7 @@ loses nothing and the same command resumes, skipping finished runs.
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 import time as wall_clock
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -30,6 +28,7 @@ from drake_smpc.config import (
     load_scenario,
     scenario_controller_params,
 )
+from drake_smpc.run_files import write_json
 
 TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
@@ -172,10 +171,7 @@ def _finished(path: Path) -> bool:
 
 def _write_record(path: Path, record: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
-    with os.fdopen(handle, "w") as stream:
-        json.dump(record, stream, indent=1)
-    os.replace(temporary, path)
+    write_json(path, record, indent=1)
 
 
 @dataclass

@@ -7,12 +7,12 @@ import sys
 import numpy as np
 import pytest
 
-from drake_smpc.cli import _write_atomically
 from drake_smpc.config import (
     PARAMS_DIRECTORY,
     load_controller_params,
     load_scenario,
 )
+from drake_smpc.run_files import write_atomically
 from drake_smpc.simulation import simulate
 
 
@@ -263,6 +263,6 @@ def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        _write_atomically(target, half_write)
+        write_atomically(target, half_write)
     assert not target.exists()
     assert list(tmp_path.iterdir()) == []
