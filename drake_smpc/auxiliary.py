@@ -81,8 +81,11 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         nominal_input: τ̄ from the MPC, size n [rad/s²].
     Outputs:
         actuation: τ, size n [N·m].
-        diagnostics: [x_e (2n), γ, F̂ nodes, B̂ nodes, tube clipped (0/1)],
-            size 2n + 4.
+        deviation: x_e = x − x̄, size 2n [rad, rad/s].
+        tube_radius: γ(t) (eq 27), size 1 [rad, rad/s].
+        node_counts: active nodes [l_f, l_B] of F̂ and B̂, size 2.
+        tube_clipped: 1 if |x_e| reached γ (the ratio was clipped), else 0,
+            size 1.
     State:
         continuous: Ŵ_f (capacity_f × n) and Ŵ_B (capacity_B·n × n),
             row-major; rows of inactive nodes stay 0; then, with
@@ -195,14 +198,25 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             self._calc_actuation,
             prerequisites_of_calc={self._terms_cache.ticket()},
         )
+        terms = {self._terms_cache.ticket()}
         self.DeclareVectorOutputPort(
-            "diagnostics",
-            2 * n + 4,
-            self._calc_diagnostics,
-            prerequisites_of_calc={
-                self._terms_cache.ticket(),
-                self.xd_ticket(),
-            },
+            "deviation",
+            2 * n,
+            self._calc_deviation,
+            prerequisites_of_calc=terms,
+        )
+        self.DeclareVectorOutputPort(
+            "tube_radius",
+            1,
+            self._calc_tube_radius,
+            prerequisites_of_calc={self.time_ticket()},
+        )
+        self.DeclareStateOutputPort("node_counts", self._node_counts_index)
+        self.DeclareVectorOutputPort(
+            "tube_clipped",
+            1,
+            self._calc_tube_clipped,
+            prerequisites_of_calc=terms,
         )
 
     # ------------------------------------------------------------ access
@@ -399,17 +413,14 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     def _calc_actuation(self, context: Context, output) -> None:
         output.SetFromVector(self._terms(context).torque)
 
-    def _calc_diagnostics(self, context: Context, output) -> None:
-        terms = self._terms(context)
-        l_f, l_b = self.node_counts(context)
-        output.SetFromVector(
-            np.concatenate(
-                [
-                    terms.deviation,
-                    [terms.tube_radius, l_f, l_b, float(terms.tube_clipped)],
-                ]
-            )
-        )
+    def _calc_deviation(self, context: Context, output) -> None:
+        output.SetFromVector(self._terms(context).deviation)
+
+    def _calc_tube_radius(self, context: Context, output) -> None:
+        output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
+
+    def _calc_tube_clipped(self, context: Context, output) -> None:
+        output.SetAtIndex(0, float(self._terms(context).tube_clipped))
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(

@@ -1,10 +1,11 @@
 """Baseline controllers of the paper's comparison (method.md §7).
 
-``PdController`` and ``AdaptiveNnController`` take the same measured state
-as the SM-ATMPC auxiliary controller and produce the same ``actuation``
-port, so the diagram builder swaps them by name. The CMPC variants are the
-SM-ATMPC loop with ``ConstrainedMpcQp`` (``mpc.py``); the computed-torque
-baseline is Drake's ``InverseDynamicsController`` (``controllers.py``).
+``PdController`` and ``AdaptiveNnController`` follow the controller port
+contract of ``controllers.py`` (``estimated_state``, ``desired_state`` →
+``actuation``), so the closed loop swaps them by name. The CMPC variants are
+the SM-ATMPC subsystem with ``ConstrainedMpcQp`` (``mpc.py``); the
+computed-torque baseline wraps Drake's ``InverseDynamicsController``
+(``controllers.py``).
 """
 
 from __future__ import annotations
@@ -116,6 +117,7 @@ class AdaptiveNnController(LeafSystem):
         desired_acceleration: q̈_d, size n [rad/s²].
     Outputs:
         actuation: τ, size n [N·m].
+        node_counts: [number of fixed nodes] (64 for 3 joints), size 1.
     State:
         continuous Ŵ (64 × n), row-major, starting at 0.
     """
@@ -150,6 +152,15 @@ class AdaptiveNnController(LeafSystem):
             self._calc_actuation,
             prerequisites_of_calc=inputs | {self.xc_ticket()},
         )
+        self.DeclareVectorOutputPort(
+            "node_counts",
+            1,
+            self._calc_node_counts,
+            prerequisites_of_calc={self.nothing_ticket()},
+        )
+
+    def _calc_node_counts(self, context: Context, output) -> None:
+        output.SetAtIndex(0, float(self.num_nodes))
 
     @property
     def num_nodes(self) -> int:

@@ -12,6 +12,7 @@ import time as wall_clock
 from typing import Any
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.solvers import OsqpSolver
 
 from drake_smpc.config import (
@@ -77,7 +78,14 @@ def mpc_update_latency(
     mpc = closed_loop.mpc
     qp = mpc.qp
     qp.rebuild_each_step = rebuild
-    context = mpc.CreateDefaultContext()
+    def fresh_context():
+        context = mpc.CreateDefaultContext()
+        mpc.GetInputPort("reference_trajectory").FixValue(
+            context, AbstractValue.Make(closed_loop.reference)
+        )
+        return context
+
+    context = fresh_context()
     nominal_state = closed_loop.initial_state.copy()
     port = mpc.GetInputPort("nominal_state")
     latencies, osqp_times, iterations = [], [], []
@@ -96,7 +104,7 @@ def mpc_update_latency(
             # allocations and caches; restart the sequence afterwards.
             if step == -1:
                 nominal_state = closed_loop.initial_state.copy()
-                context = mpc.CreateDefaultContext()
+                context = fresh_context()
             continue
         latencies.append(elapsed)
         solver = mpc.GetOutputPort("solver_statistics").Eval(context)

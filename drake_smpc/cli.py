@@ -17,6 +17,7 @@ from drake_smpc.config import (
     load_controller_params,
     load_scenario,
     load_scenario_file,
+    load_scenario_source,
     paper_scenario_names,
     scenario_controller_params,
     scenario_names,
@@ -179,22 +180,39 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     from drake_smpc.diagram import build_closed_loop
     from drake_smpc.drawing import diagram_dot, render_svg
 
-    scenario = load_scenario(arguments.scenario)
+    if arguments.depth < 1:
+        raise ValueError(f"--depth must be ≥ 1, got {arguments.depth}")
+    scenario = _scenario_from(arguments)
     params = _params_for(arguments, scenario)
     controllers = _parse_controllers(arguments.controller, params)
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     for controller in controllers:
-        closed_loop = build_closed_loop(scenario, params, controller=controller)
-        dot = diagram_dot(closed_loop)
-        write_atomically(
-            out / f"{controller}.dot", lambda p, text=dot: p.write_text(text)
+        closed_loop = build_closed_loop(
+            scenario, params, controller=controller, loggers=arguments.loggers
         )
+        dot = diagram_dot(closed_loop, max_depth=arguments.depth)
+        write_text(out / f"{controller}.dot", dot)
         write_atomically(
             out / f"{controller}.svg",
             lambda p, text=dot: render_svg(text, p),
         )
         print(f"wrote {out}/{controller}.dot, {controller}.svg")
+    return 0
+
+
+def run_controllers(arguments: argparse.Namespace) -> int:
+    from drake_smpc.controllers import controller_entries
+
+    params = (
+        load_controller_params(arguments.params)
+        if arguments.params
+        else load_controller_params()
+    )
+    entries = controller_entries(params)
+    width = max(len(name) for name in entries)
+    for name, entry in entries.items():
+        print(f"{name:<{width}}  {entry.summary}")
     return 0
 
 
@@ -327,14 +345,19 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         worst_joint_values,
     )
 
-    scenario = load_scenario(arguments.scenario)
+    source = (
+        str(Path(arguments.config).resolve())
+        if arguments.config
+        else arguments.scenario
+    )
+    scenario = load_scenario_source(source)
     params = _params_for(arguments, scenario)
     controllers = _parse_controllers(arguments.controller, params)
     model = UNCERTAINTY_MODELS[arguments.uncertainty]
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
     description = sweep_description(
-        arguments.scenario,
+        source,
         arguments.runs,
         arguments.seed,
         controllers,
@@ -344,7 +367,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     _check_same_sweep(out / "sweep.json", description)
     write_json(out / "sweep.json", description)
     specs = draw_runs(
-        arguments.scenario,
+        source,
         arguments.runs,
         arguments.seed,
         controllers,
@@ -370,7 +393,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     plot_sweep_distributions(
         worst_joint_values(records),
         f"{arguments.runs} draws of the uncertainty model, scenario "
-        f"'{arguments.scenario}'",
+        f"'{scenario.name}'",
         out / "distributions",
     )
     print(report)
@@ -404,11 +427,13 @@ def run_compare(arguments: argparse.Namespace) -> int:
         write_figures,
     )
 
-    if arguments.scenario == "all":
+    if arguments.config:
+        scenarios = [arguments.config]
+    elif arguments.scenario == "all":
         scenarios = paper_scenario_names()
     else:
         scenarios = [arguments.scenario]
-    first = load_scenario(scenarios[0])  # a clear error for a bad name
+    first = load_scenario_source(scenarios[0])  # a clear error for a bad name
     params = _params_for(arguments, first)
     controllers = _parse_controllers(arguments.controllers, params)
     out = Path(arguments.out)
@@ -439,15 +464,47 @@ def run_compare(arguments: argparse.Namespace) -> int:
     return 0
 
 
-def _add_scenario_source(command: argparse.ArgumentParser) -> None:
+def _add_scenario_source(
+    command: argparse.ArgumentParser, extra: str = ""
+) -> None:
     """--scenario NAME | --config FILE (read by ``_scenario_from``)."""
     source = command.add_mutually_exclusive_group()
     source.add_argument(
         "--scenario",
         default="nominal",
-        help=f"named scenario: {', '.join(scenario_names())}",
+        help=f"named scenario{extra}: {', '.join(scenario_names())} "
+        "(default: nominal)",
     )
-    source.add_argument("--config", help="scenario YAML file")
+    source.add_argument(
+        "--config",
+        metavar="FILE.yaml",
+        help="your own scenario file (named after its stem unless it says "
+        "name:)",
+    )
+
+
+CONTROLLER_HELP = (
+    "sm-atmpc, pd, annc, cmpc, cmpc-2, cmpc-3, computed-torque, or one "
+    "registered by a --plugin (`drake-smpc controllers` lists them)"
+)
+
+
+def _add_common(command: argparse.ArgumentParser) -> None:
+    """--params and --plugin, which every command that builds a loop takes."""
+    command.add_argument(
+        "--params",
+        metavar="FILE.yaml",
+        help="controller parameter YAML (default: the one the scenario "
+        "names, else the paper's table)",
+    )
+    command.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import MODULE first (it registers controllers with "
+        "drake_smpc.register_controller); repeatable",
+    )
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -460,14 +517,9 @@ def make_parser() -> argparse.ArgumentParser:
         "simulate", help="run one scenario and write metrics, log and figure"
     )
     _add_scenario_source(simulate)
+    _add_common(simulate)
     simulate.add_argument(
-        "--params", help="controller parameter YAML (default: the paper's)"
-    )
-    simulate.add_argument(
-        "--controller",
-        default="sm-atmpc",
-        help="sm-atmpc (default), pd, annc, cmpc, cmpc-2, cmpc-3, "
-        "computed-torque",
+        "--controller", default="sm-atmpc", help=CONTROLLER_HELP
     )
     simulate.add_argument("--duration", type=float, help="seconds to simulate")
     simulate.add_argument("--seed", type=int, help="random seed")
@@ -492,17 +544,13 @@ def make_parser() -> argparse.ArgumentParser:
         help="run every controller on a scenario; write the Table-1 "
         "analogue and Fig. 5-9",
     )
-    compare.add_argument(
-        "--scenario",
-        default="nominal",
-        help="named scenario, or 'all' (every scenario of the paper's "
-        f"3-joint arm): {', '.join(scenario_names())}",
+    _add_scenario_source(
+        compare, ", or 'all' (every scenario of the paper's 3-joint arm)"
     )
+    _add_common(compare)
     compare.add_argument(
-        "--controllers", help="comma-separated names (default: all)"
-    )
-    compare.add_argument(
-        "--params", help="controller parameter YAML (default: the paper's)"
+        "--controllers",
+        help="comma-separated names (default: all): " + CONTROLLER_HELP,
     )
     compare.add_argument(
         "--duration", type=float, help="seconds to simulate each run"
@@ -516,18 +564,23 @@ def make_parser() -> argparse.ArgumentParser:
     diagram = commands.add_parser(
         "diagram", help="write the block diagrams as DOT and SVG (graphviz)"
     )
+    _add_scenario_source(diagram)
+    _add_common(diagram)
     diagram.add_argument(
         "--controller",
         default="all",
         help="controller name, comma-separated names, or 'all' (default)",
     )
     diagram.add_argument(
-        "--scenario",
-        default="nominal",
-        help="scenario whose loop is drawn (default: nominal)",
+        "--depth",
+        type=int,
+        default=1,
+        help="1 (default): the controller as one block; 2: its inside too",
     )
     diagram.add_argument(
-        "--params", help="controller parameter YAML (default: the paper's)"
+        "--loggers",
+        action="store_true",
+        help="draw the loggers too (left out by default)",
     )
     diagram.add_argument("--out", required=True, help="output folder")
     diagram.set_defaults(run=run_diagram)
@@ -535,6 +588,8 @@ def make_parser() -> argparse.ArgumentParser:
     sweep = commands.add_parser(
         "sweep", help="Monte Carlo robustness sweep on Dask distributed"
     )
+    _add_scenario_source(sweep)
+    _add_common(sweep)
     sweep.add_argument(
         "--runs", type=int, required=True, help="number of arm draws"
     )
@@ -542,11 +597,6 @@ def make_parser() -> argparse.ArgumentParser:
         "--controller",
         default="sm-atmpc",
         help="controller name, comma-separated names, or 'all'",
-    )
-    sweep.add_argument(
-        "--scenario",
-        default="nominal",
-        help="named scenario (default: nominal)",
     )
     sweep.add_argument(
         "--seed",
@@ -577,9 +627,6 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument(
         "--duration", type=float, help="seconds to simulate each run"
     )
-    sweep.add_argument(
-        "--params", help="controller parameter YAML (default: the paper's)"
-    )
     sweep.add_argument("--out", required=True, help="output folder")
     sweep.add_argument("--quiet", action="store_true", help="no progress")
     sweep.set_defaults(run=run_sweep_command)
@@ -589,13 +636,9 @@ def make_parser() -> argparse.ArgumentParser:
         help="every mode of the linearised closed loop at times of one run",
     )
     _add_scenario_source(modes)
+    _add_common(modes)
     modes.add_argument(
-        "--controller",
-        default="sm-atmpc",
-        help="controller name (default sm-atmpc)",
-    )
-    modes.add_argument(
-        "--params", help="controller parameter YAML (default: the paper's)"
+        "--controller", default="sm-atmpc", help=CONTROLLER_HELP
     )
     modes.add_argument(
         "--times",
@@ -615,7 +658,13 @@ def make_parser() -> argparse.ArgumentParser:
         "--quick", action="store_true", help="short version (< 1 minute)"
     )
     bench.add_argument("--out", required=True, help="output JSON file")
-    bench.set_defaults(run=run_bench)
+    bench.set_defaults(run=run_bench, plugin=[])
+
+    listing = commands.add_parser(
+        "controllers", help="list every controller name (plugins included)"
+    )
+    _add_common(listing)
+    listing.set_defaults(run=run_controllers)
     return parser
 
 
@@ -623,6 +672,11 @@ def main(argv: list[str] | None = None) -> int:
     arguments = make_parser().parse_args(argv)
     arguments.argv = argv
     try:
+        if arguments.plugin:
+            from drake_smpc.controllers import load_plugin
+
+        for module in arguments.plugin:
+            load_plugin(module)
         return arguments.run(arguments)
     except ValueError as error:
         print(f"drake-smpc: error: {error}", file=sys.stderr)

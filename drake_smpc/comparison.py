@@ -13,7 +13,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from drake_smpc.config import ControllerParams, load_scenario
+from drake_smpc.config import (
+    ControllerParams,
+    load_scenario,
+    load_scenario_source,
+)
 from drake_smpc.controllers import ANNC, SM_ATMPC
 from drake_smpc.plotting import (
     plot_errors,
@@ -41,10 +45,13 @@ class Comparison:
     )
 
     def run(self, scenario: str, controller: str) -> SimulationResult:
-        """Simulates (scenario, controller) once; later calls reuse it."""
+        """Simulates (scenario, controller) once; later calls reuse it.
+        ``scenario``: a shipped scenario's name or a scenario file's path;
+        results are kept under the scenario's name."""
+        config = load_scenario_source(scenario)
+        scenario = config.name
         by_controller = self.results.setdefault(scenario, {})
         if controller not in by_controller:
-            config = load_scenario(scenario)
             duration = self.duration_s or config.duration_s
             bar = (
                 self.progress(scenario, controller, duration)

@@ -424,15 +424,41 @@ def load_scenario(name: str) -> Scenario:
 
 
 def load_scenario_file(path: str | Path) -> "Scenario":
-    """Loads a scenario YAML file; unknown keys are an error."""
-    return _load(Scenario, Path(path))
+    """Loads a scenario YAML file; unknown keys are an error. Without a
+    ``name:`` the scenario is named after the file's stem."""
+    path = Path(path)
+    scenario, data = _load_with_data(Scenario, path)
+    if not (isinstance(data, dict) and "name" in data):
+        scenario.name = path.stem
+    return scenario
+
+
+def load_scenario_source(source: str) -> "Scenario":
+    """A shipped scenario by name, or a scenario file by path (anything
+    ending in .yaml/.yml or naming an existing file)."""
+    if source.endswith((".yaml", ".yml")) or Path(source).is_file():
+        return load_scenario_file(source)
+    return load_scenario(source)
+
+
+CMPC_VARIANTS = tuple(_default_cmpc_variants())
 
 
 def load_controller_params(path: str | Path | None = None) -> ControllerParams:
-    """Loads controller parameters (default: the paper's table)."""
-    return _load(
-        ControllerParams, Path(path or PARAMS_DIRECTORY / "controllers.yaml")
-    )
+    """Loads controller parameters (default: the paper's table).
+
+    ``cmpc`` may only hold the paper's variants (a misspelt one would
+    silently become another controller); a new controller is registered
+    with ``controllers.register_controller`` instead."""
+    path = Path(path or PARAMS_DIRECTORY / "controllers.yaml")
+    params = _load(ControllerParams, path)
+    for variant in params.cmpc:
+        if variant not in CMPC_VARIANTS:
+            raise ValueError(
+                f"{path}: unknown CMPC variant 'cmpc.{variant}'; allowed: "
+                f"{', '.join(CMPC_VARIANTS)}"
+            )
+    return params
 
 
 def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
@@ -443,16 +469,22 @@ def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
 
 
 def _load(schema: type, path: Path):
+    return _load_with_data(schema, path)[0]
+
+
+def _load_with_data(schema: type, path: Path):
+    """(the typed object, the plain YAML data) of one file."""
     if not path.is_file():
         raise ValueError(f"configuration file not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
+        data = yaml.safe_load(text)
     except yaml.YAMLError as error:
         first = str(error).strip().splitlines()[0]
         raise ValueError(f"{path}: not valid YAML: {first}") from None
     _check_known_keys(schema, data, "", path)
     try:
-        return yaml_load_typed(schema=schema, filename=str(path))
+        return yaml_load_typed(schema=schema, data=text), data
     except RuntimeError as error:
         first = str(error).strip().splitlines()[0]
         raise ValueError(f"{path}: {first}") from None

@@ -1,17 +1,17 @@
 """One function that wires a closed loop (the paper's Fig. 1/2).
 
-With SM-ATMPC (the default controller; baselines swap in by name, see
-``controllers.py``):
+At the top level (``GetGraphvizString(max_depth=1)``):
 
-    reference ─► sliding_mode_mpc ─► hofa_nominal_model ─┐
-                        │ nominal_input                  │ nominal_state
-                        ▼                                ▼
-    plant.state ─► [position_sensor] ─► auxiliary_controller ─► actuation_sum
-         ▲                                        firmware gravity ─┘   │
-         └──────────── plant.actuation ◄───────────────────────────────┘
+    desired_trajectory ─► sm_atmpc ─► actuation_sum ─► plant ─┐
+            ▲ (reference_trajectory,     ▲ firmware gravity    │
+            │  desired_state, ...)       │                     │
+            └─ [position_sensor] ◄───────┴──── plant.state ◄───┘
 
-Every system is named after the paper's blocks, so the graphviz drawing
-reads like the block diagram.
+The controller is one subsystem with the port contract of
+``controllers.py`` (baselines and registered controllers swap in by name);
+inside SM-ATMPC (``max_depth=2``): ``sliding_mode_mpc`` ⇄
+``hofa_nominal_model``, ``auxiliary_controller``. Every system is named
+after the paper's blocks, so the drawing reads like the block diagram.
 """
 
 from __future__ import annotations
@@ -20,12 +20,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
     Adder,
     AffineSystem,
+    ConstantValueSource,
     LogVectorOutput,
     RandomSource,
     TrajectorySource,
@@ -38,15 +40,17 @@ from drake_smpc.config import (
     ControllerParams,
     Scenario,
     SimulatorOptions,
-    validate_controller,
     validate_plant_options,
     validate_scenario,
 )
 from drake_smpc.controllers import (
+    DIAGNOSTIC_PORTS,
+    INPUT_PORTS,
     SM_ATMPC,
-    ControllerPorts,
+    ControllerEntry,
     ControllerSetting,
-    controller_adders,
+    check_port_contract,
+    find_controller,
 )
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.mpc import NominalMpc
@@ -68,7 +72,8 @@ class ClosedLoop:
     diagram: Diagram
     plant: MultibodyPlant
     controller: str
-    ports: ControllerPorts
+    controller_system: System
+    entry: ControllerEntry
     reference: Trajectory
     limits: JointLimits
     initial_state: np.ndarray
@@ -77,15 +82,16 @@ class ClosedLoop:
 
     @property
     def hofa_model(self) -> HofaNominalModel | None:
-        return self.ports.systems.get("hofa_model")
+        """SM-ATMPC's and CMPC's nominal model (None for the others)."""
+        return getattr(self.controller_system, "hofa_model", None)
 
     @property
     def mpc(self) -> NominalMpc | None:
-        return self.ports.systems.get("mpc")
+        return getattr(self.controller_system, "mpc", None)
 
     @property
     def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
-        return self.ports.systems.get("auxiliary")
+        return getattr(self.controller_system, "auxiliary", None)
 
     def create_context(self) -> Context:
         """A fresh root context with the scenario's initial conditions."""
@@ -94,22 +100,18 @@ class ClosedLoop:
         return context
 
     def set_initial_conditions(self, context: Context) -> None:
-        """Seeds the random sources, sets x(0), x̄(0) = x(0) and the
-        identifier's v̂(0) = q̇(0)."""
+        """Seeds the random sources, sets x(0) and lets the controller
+        start from it (``set_initial_state``, if it has one)."""
         self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
         self.plant.SetPositionsAndVelocities(
             self.plant.GetMyMutableContextFromRoot(context),
             self.initial_state,
         )
-        if self.hofa_model is not None:
-            self.hofa_model.set_initial_state(
-                self.hofa_model.GetMyMutableContextFromRoot(context),
+        initialize = getattr(self.controller_system, "set_initial_state", None)
+        if initialize is not None:
+            initialize(
+                self.controller_system.GetMyMutableContextFromRoot(context),
                 self.initial_state,
-            )
-        if self.auxiliary is not None:
-            self.auxiliary.set_initial_velocity(
-                self.auxiliary.GetMyMutableContextFromRoot(context),
-                self.initial_state[self.plant.num_positions() :],
             )
 
 
@@ -141,29 +143,29 @@ def build_closed_loop(
     simulator_options: SimulatorOptions | None = None,
     controller: str = SM_ATMPC,
     meshcat: Meshcat | None = None,
+    loggers: bool = True,
 ) -> ClosedLoop:
-    """Builds the closed loop of ``controller`` (default SM-ATMPC).
+    """Builds the closed loop of ``controller`` (default SM-ATMPC; any
+    name of ``controllers.controller_names``, registered ones included).
 
     With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
-    there; see ``visualization.py``.
+    there; see ``visualization.py``. ``loggers=False`` leaves out the
+    loggers (for drawings).
 
     Raises ValueError, before anything is simulated, for an unknown
     controller or inconsistent configurations (sizes, signs, limits beyond
-    the URDF's, a reference outside the constraints).
+    the URDF's, a reference outside the constraints, a controller that
+    breaks the port contract).
     """
     options = simulator_options or SimulatorOptions()
-    adders = controller_adders(params)
-    if controller not in adders:
-        raise ValueError(
-            f"unknown controller '{controller}'; choose one of: "
-            f"{', '.join(adders)}"
-        )
+    entry = find_controller(controller, params)
     validate_plant_options(scenario.plant)
     builder = DiagramBuilder()
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
     validate_scenario(scenario, n)
-    validate_controller(params, n, controller)
+    if entry.validate is not None:
+        entry.validate(params, n)
     limits = joint_limits(plant)
     position_limit = np.asarray(scenario.constraints.position_rad)
     if np.any(position_limit > limits.position_rad):
@@ -174,61 +176,110 @@ def build_closed_loop(
     reference = make_reference(scenario.reference)
     _check_reference_inside_limits(reference, position_limit, scenario)
     setting = ControllerSetting(scenario, params, reference, limits, n)
-    ports = adders[controller](builder, setting)
+    controller_system = entry.build(setting)
+    check_port_contract(controller_system, controller, n)
+    builder.AddNamedSystem(controller.replace("-", "_"), controller_system)
 
     desired = builder.AddNamedSystem(
-        "desired_trajectory",
-        TrajectorySource(reference, output_derivative_order=1),
+        "desired_trajectory", DesiredTrajectory(reference)
     )
-    for port in ports.desired_state:
-        builder.Connect(desired.get_output_port(), port)
-    if ports.desired_acceleration:
-        acceleration = builder.AddNamedSystem(
-            "desired_acceleration",
-            TrajectorySource(reference.MakeDerivative(2)),
-        )
-        for port in ports.desired_acceleration:
-            builder.Connect(acceleration.get_output_port(), port)
+    for name in INPUT_PORTS:
+        if name != "estimated_state" and controller_system.HasInputPort(name):
+            builder.Connect(
+                desired.GetOutputPort(name),
+                controller_system.GetInputPort(name),
+            )
     measured_state = _add_position_sensor(builder, plant, scenario)
-    for port in ports.estimated_state:
-        builder.Connect(measured_state, port)
-    _add_actuation(builder, plant, scenario, ports)
+    builder.Connect(
+        measured_state, controller_system.GetInputPort("estimated_state")
+    )
+    actuation = controller_system.GetOutputPort("actuation")
+    _add_actuation(builder, plant, scenario, actuation, entry.models_gravity)
     _add_disturbance(builder, plant, scenario)
 
     if meshcat is not None:
         add_meshcat_visualizers(
-            builder, meshcat, scenario.plant.model, ports.nominal_state
+            builder,
+            meshcat,
+            scenario.plant.model,
+            _output_or_none(controller_system, "nominal_state"),
         )
 
-    loggers = {
-        "state": plant.get_state_output_port(),
-        "desired_state": desired.get_output_port(),
-        "torque": ports.actuation,
-        "nominal_state": ports.nominal_state,
-        "nominal_input": ports.nominal_input,
-        "mpc_statistics": ports.solver_statistics,
-        "diagnostics": ports.tube_diagnostics,
-    }
     sinks = {}
-    for name, port in loggers.items():
-        if port is None:
-            continue
-        sink = LogVectorOutput(port, builder, options.log_period_s)
-        sink.set_name(f"{name}_logger")
-        sinks[name] = sink
+    if loggers:
+        sinks = _add_loggers(
+            builder,
+            {
+                "state": plant.get_state_output_port(),
+                "desired_state": desired.GetOutputPort("desired_state"),
+                "torque": actuation,
+            }
+            | {
+                name: controller_system.GetOutputPort(name)
+                for name in DIAGNOSTIC_PORTS
+                if controller_system.HasOutputPort(name)
+            },
+            options.log_period_s,
+        )
     diagram = builder.Build()
-    diagram.set_name(controller.replace("-", "_"))
+    diagram.set_name("closed_loop")
     return ClosedLoop(
         diagram=diagram,
         plant=plant,
         controller=controller,
-        ports=ports,
+        controller_system=controller_system,
+        entry=entry,
         reference=reference,
         limits=limits,
         initial_state=initial_state(scenario, reference),
         seed=scenario.seed,
         loggers=sinks,
     )
+
+
+class DesiredTrajectory(Diagram):
+    """The reference q_d(t), in every form a controller may read.
+
+    Outputs:
+        desired_state: [q_d; q̇_d], size 2n [rad, rad/s].
+        desired_acceleration: q̈_d, size n [rad/s²].
+        reference_trajectory: the ``Trajectory`` itself (abstract), for the
+            MPC's preview.
+    """
+
+    def __init__(self, reference: Trajectory) -> None:
+        super().__init__()
+        builder = DiagramBuilder()
+        state = builder.AddNamedSystem(
+            "desired_state",
+            TrajectorySource(reference, output_derivative_order=1),
+        )
+        acceleration = builder.AddNamedSystem(
+            "desired_acceleration",
+            TrajectorySource(reference.MakeDerivative(2)),
+        )
+        trajectory = builder.AddNamedSystem(
+            "reference_trajectory",
+            ConstantValueSource(AbstractValue.Make(reference)),
+        )
+        for source in (state, acceleration, trajectory):
+            builder.ExportOutput(source.get_output_port(), source.get_name())
+        builder.BuildInto(self)
+
+
+def _output_or_none(system: System, name: str):
+    return system.GetOutputPort(name) if system.HasOutputPort(name) else None
+
+
+def _add_loggers(
+    builder: DiagramBuilder, ports: dict, period_s: float
+) -> dict[str, VectorLogSink]:
+    sinks = {}
+    for name, port in ports.items():
+        sink = LogVectorOutput(port, builder, period_s)
+        sink.set_name(f"{name}_logger")
+        sinks[name] = sink
+    return sinks
 
 
 def _add_position_sensor(
@@ -257,7 +308,8 @@ def _add_actuation(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
     scenario: Scenario,
-    ports: ControllerPorts,
+    actuation,
+    models_gravity: bool,
 ) -> None:
     """Controller torque (+ the firmware's gravity feed-forward) → plant.
 
@@ -265,8 +317,8 @@ def _add_actuation(
     firmware's feed-forward off.
     """
     fraction = scenario.plant.gravity_compensation
-    if fraction == 0.0 or ports.models_gravity:
-        builder.Connect(ports.actuation, plant.get_actuation_input_port())
+    if fraction == 0.0 or models_gravity:
+        builder.Connect(actuation, plant.get_actuation_input_port())
         return
     gravity = add_firmware_gravity_compensation(
         builder, scenario.plant.model, fraction, plant.get_state_output_port()
@@ -274,7 +326,7 @@ def _add_actuation(
     total = builder.AddNamedSystem(
         "actuation_sum", Adder(2, plant.num_actuators())
     )
-    builder.Connect(ports.actuation, total.get_input_port(0))
+    builder.Connect(actuation, total.get_input_port(0))
     builder.Connect(gravity, total.get_input_port(1))
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
 

@@ -21,7 +21,7 @@ from drake_smpc.diagram import ClosedLoop
 DIAGRAMS_DIRECTORY = Path(__file__).resolve().parent.parent / "diagrams"
 GRAPHVIZ_OPTIONS = {"plant/split": "I/O"}
 _ID_PATTERN = re.compile(
-    r"(?P<prefix>digraph _|cluster|\bs)(?P<id>\d+)"
+    r"(?P<prefix>digraph _|clusters|cluster|\bs)(?P<id>\d+)"
     r"(?P<suffix>diagram\b|subsystems\b|in\b|out\b|\b)"
 )
 
@@ -36,21 +36,74 @@ def stable_dot(dot: str) -> str:
         return f"{match['prefix']}{number}{match['suffix']}"
 
     lines = _ID_PATTERN.sub(renumber, dot).split("\n")
-    edge_rows = [i for i, line in enumerate(lines) if " -> " in line]
-    for row, line in zip(
-        edge_rows, sorted(lines[i] for i in edge_rows), strict=True
-    ):
-        lines[row] = line
+    # Sort each run of consecutive edges on its own: an edge moved into
+    # another subgraph would pull its nodes into that cluster.
+    run: list[int] = []
+    for row in [*range(len(lines)), len(lines)]:
+        if row < len(lines) and " -> " in lines[row]:
+            run.append(row)
+            continue
+        for target, line in zip(
+            run, sorted(lines[i] for i in run), strict=True
+        ):
+            lines[target] = line
+        run = []
     return "\n".join(lines)
 
 
-def diagram_dot(closed_loop: ClosedLoop) -> str:
-    """The closed loop's block diagram as DOT text (top level only)."""
-    return stable_dot(
-        closed_loop.diagram.GetGraphvizString(
-            max_depth=1, options=GRAPHVIZ_OPTIONS
-        )
+def diagram_dot(
+    closed_loop: ClosedLoop, max_depth: int = 1, all_plant_ports: bool = False
+) -> str:
+    """The closed loop's block diagram as DOT text: ``max_depth=1`` draws
+    the controller as one block (reference → controller → arm → back),
+    ``max_depth=2`` opens it (SM-ATMPC's MPC, HOFA model and auxiliary
+    controller). The plant's unconnected ports (about 20 of its 34) are
+    left out unless ``all_plant_ports``; its block says how many."""
+    dot = closed_loop.diagram.GetGraphvizString(
+        max_depth=max_depth, options=GRAPHVIZ_OPTIONS
     )
+    if not all_plant_ports:
+        dot = hide_unconnected_split_ports(dot)
+    return stable_dot(dot)
+
+
+_SPLIT_NODE = re.compile(
+    r"^(?P<node>s\d+(?:in|out)) \[shape=none, border=0, label=<\n"
+    r"(?:(?!\n>\];).)*?\(split\).*?\n>\];$",
+    re.DOTALL | re.MULTILINE,
+)
+_SPLIT_CELL = re.compile(
+    r'<TD BORDER="1" STYLE="dotted" COLOR="cadetblue" ROWSPAN="\d+">\n'
+    r'<FONT COLOR="cadetblue">\(split\)</FONT>\n</TD>\n'
+)
+_PORT_ROW = re.compile(r'<TR>\n<TD PORT="(?P<port>\w+)" [^\n]*</TD>\n</TR>\n')
+
+
+def hide_unconnected_split_ports(dot: str) -> str:
+    """Drops the rows of unconnected ports from the split (plant) blocks
+    and notes their number there."""
+
+    def prune(block: re.Match) -> str:
+        node = block["node"]
+        used = set(re.findall(rf"\b{node}:(\w+):", dot))
+        text = _SPLIT_CELL.sub("", block[0]).replace('COLSPAN="2"', "")
+        hidden = 0
+
+        def keep(row: re.Match) -> str:
+            nonlocal hidden
+            if row["port"] in used:
+                return row[0]
+            hidden += 1
+            return ""
+
+        text = _PORT_ROW.sub(keep, text)
+        note = (
+            '<TR><TD BORDER="0"><FONT COLOR="cadetblue">(split; '
+            f"{hidden} unconnected ports not drawn)</FONT></TD></TR>\n"
+        )
+        return text.replace("</TABLE>", note + "</TABLE>", 1)
+
+    return _SPLIT_NODE.sub(prune, dot)
 
 
 def render_svg(dot: str, path: Path) -> None:

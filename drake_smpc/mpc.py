@@ -8,11 +8,11 @@ result (zero-order hold) for the HOFA model and the auxiliary controller.
 
 from __future__ import annotations
 
-import copy
 import time as wall_clock
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.common.value import Value
 from pydrake.solvers import (
     MathematicalProgram,
     OsqpSolver,
@@ -609,6 +609,8 @@ class NominalMpc(LeafSystem):
 
     Inputs:
         nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
+        reference_trajectory: q_d(t) as a Drake ``Trajectory`` (abstract,
+            n rows [rad]; derivatives up to 2 are previewed).
     Outputs:
         nominal_input: τ̄ held since the last solve, size n [rad/s²].
         solver_statistics: [success (0/1), OSQP iterations, solve wall time
@@ -620,20 +622,19 @@ class NominalMpc(LeafSystem):
     def __init__(
         self,
         qp: NominalMpcQp,
-        reference: Trajectory,
         a0: np.ndarray,
         a1: np.ndarray,
     ) -> None:
         super().__init__()
         self._qp = qp
-        # A Python copy (Clone() would hand back a bare Trajectory wrapper,
-        # without our vectorised sample()).
-        self._reference = copy.copy(reference)
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
         n = qp.num_joints
         self._nominal_state_port = self.DeclareVectorInputPort(
             "nominal_state", 2 * n
+        )
+        self._reference_port = self.DeclareAbstractInputPort(
+            "reference_trajectory", Value[object]()
         )
         self._input_index = self.DeclareDiscreteState(n)
         self._warm_start_index = self.DeclareDiscreteState(qp.num_inputs)
@@ -651,11 +652,14 @@ class NominalMpc(LeafSystem):
     def qp(self) -> NominalMpcQp:
         return self._qp
 
-    def preview(self, time: float) -> ReferencePreview:
-        """The reference over the horizon starting at ``time``."""
+    def preview(
+        self, context: Context, time: float | None = None
+    ) -> ReferencePreview:
+        """The reference input over the horizon starting at ``time``
+        (default: the context's time)."""
         return preview_reference(
-            self._reference,
-            time,
+            self._reference_port.Eval(context),
+            context.get_time() if time is None else time,
             self._qp.period_s,
             self._qp.num_steps,
             self._a0,
@@ -675,7 +679,7 @@ class NominalMpc(LeafSystem):
         failures = context.get_discrete_state(self._statistics_index).value()[
             -1
         ]
-        reference = self.preview(context.get_time())
+        reference = self.preview(context)
         self._qp.update(nominal_state, virtual_state, reference)
         solution = self._qp.solve(warm_start)
         n = self._qp.num_joints

@@ -176,15 +176,19 @@ def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
         logs["q_nominal"] = nominal[:n]
         logs["v_nominal"] = nominal[n:]
         logs["nominal_input"] = data("nominal_input")
-    if "diagnostics" in loggers:
-        diagnostics = data("diagnostics")
-        logs["xe"] = diagnostics[: 2 * n]
-        logs["gamma"] = diagnostics[2 * n]
-        logs["nodes_f"] = diagnostics[2 * n + 1]
-        logs["nodes_b"] = diagnostics[2 * n + 2]
-        logs["tube_clipped"] = diagnostics[2 * n + 3]
-    if "mpc_statistics" in loggers:
-        statistics = data("mpc_statistics")
+    if "deviation" in loggers:
+        logs["xe"] = data("deviation")
+    if "tube_radius" in loggers:
+        logs["gamma"] = data("tube_radius")[0]
+    if "node_counts" in loggers:
+        counts = data("node_counts")
+        logs["nodes_f"] = counts[0]
+        if len(counts) > 1:
+            logs["nodes_b"] = counts[1]
+    if "tube_clipped" in loggers:
+        logs["tube_clipped"] = data("tube_clipped")[0]
+    if "solver_statistics" in loggers:
+        statistics = data("solver_statistics")
         for index, name in enumerate(STATISTICS_FIELDS):
             logs[f"mpc_{name}"] = statistics[index]
     return logs
@@ -206,15 +210,10 @@ def controller_metrics(
         metrics["mpc_solve_time_s"] = solve_time_summary(
             logs["mpc_solve_time_s"][1:]
         )
-    if "nodes_f" in logs:
+    if "nodes_f" in logs and len(logs["nodes_f"]):
         metrics["nn_nodes"] = {
             "f": int(logs["nodes_f"][-1]),
-            "b": int(logs["nodes_b"][-1]),
-        }
-    elif closed_loop.ports.fixed_network_nodes is not None:
-        metrics["nn_nodes"] = {
-            "f": closed_loop.ports.fixed_network_nodes,
-            "b": None,
+            "b": int(logs["nodes_b"][-1]) if "nodes_b" in logs else None,
         }
     return metrics
 

@@ -54,11 +54,23 @@ def rk3_stability_bound(eigenvalue: complex) -> float:
     return float(first / abs(value))
 
 
+def leaf_systems(diagram: Diagram) -> list:
+    """The leaf systems of ``diagram`` in its state order (subdiagrams,
+    such as the SM-ATMPC controller, are opened)."""
+    leaves = []
+    for system in diagram.GetSystems():
+        if isinstance(system, Diagram):
+            leaves += leaf_systems(system)
+        else:
+            leaves.append(system)
+    return leaves
+
+
 def continuous_state_names(closed_loop: ClosedLoop) -> list[str]:
     """One readable name per entry of the diagram's continuous state."""
     names: list[str] = []
     joints = joint_labels(closed_loop)
-    for system in closed_loop.diagram.GetSystems():
+    for system in leaf_systems(closed_loop.diagram):
         count = system.num_continuous_states()
         if count == 0:
             continue

@@ -25,8 +25,13 @@ import numpy as np
 from drake_smpc.config import (
     ControllerParams,
     load_controller_params,
-    load_scenario,
+    load_scenario_source,
     scenario_controller_params,
+)
+from drake_smpc.controllers import (
+    ControllerEntry,
+    register_controller,
+    registered_controllers,
 )
 from drake_smpc.run_files import write_json
 
@@ -98,7 +103,7 @@ def draw_runs(
     if runs < 1:
         raise ValueError(f"--runs must be ≥ 1, got {runs}")
     model = model or UncertaintyModel()
-    joints = len(load_scenario(scenario_name).initial_offset)
+    joints = len(load_scenario_source(scenario_name).initial_offset)
     specs = []
     for index in range(runs):
         generator = np.random.default_rng([seed, index])
@@ -133,11 +138,27 @@ def draw_runs(
     return specs
 
 
-def run_one(spec: RunSpec) -> dict[str, Any]:
-    """Simulates one run (on whichever process calls it) → its record."""
+def run_one(
+    spec: RunSpec, controllers: dict[str, ControllerEntry] | None = None
+) -> dict[str, Any]:
+    """Simulates one run (on whichever process calls it) → its record.
+
+    ``controllers``: registered (user) controllers the run may need; a Dask
+    worker process registers them before it builds the loop."""
     from drake_smpc.simulation import simulate
 
-    scenario = load_scenario(spec.scenario)
+    known = registered_controllers()
+    for name, entry in (controllers or {}).items():
+        if name not in known:
+            register_controller(
+                name,
+                entry.build,
+                models_gravity=entry.models_gravity,
+                validate=entry.validate,
+                summary=entry.summary,
+            )
+
+    scenario = load_scenario_source(spec.scenario)
     scenario.seed = spec.seed
     scenario.plant.mass_scale = spec.mass_scale
     scenario.plant.payload_kg = spec.payload_kg
@@ -231,11 +252,17 @@ def run_sweep(
     client, cluster = _client(scheduler, workers)
     tracker = SweepProgress(len(pending), progress)
     try:
+        used = {spec.controller for spec in pending}
         futures = client.map(
             run_one,
             pending,
             key=[f"drake-smpc-{s.name}" for s in pending],
             pure=False,
+            controllers={
+                name: entry
+                for name, entry in registered_controllers().items()
+                if name in used
+            },
         )
         by_key = {
             future.key: spec

@@ -232,10 +232,14 @@ def test_tube_exit_is_clipped_not_nan():
     state = np.array([0.9, 0.0, 0.0, 0.0, 0.0, 0.0])  # x_e1 > γ
     _fix_inputs(controller, context, state, nominal, np.zeros(3))
     torque = controller.GetOutputPort("actuation").Eval(context)
-    diagnostics = controller.GetOutputPort("diagnostics").Eval(context)
+    clipped = controller.GetOutputPort("tube_clipped").Eval(context)
+    deviation = controller.GetOutputPort("deviation").Eval(context)
+    radius = controller.GetOutputPort("tube_radius").Eval(context)
     assert np.all(np.isfinite(torque))
     assert np.all(np.abs(torque) <= EFFORT)
-    assert diagnostics[-1] == 1.0  # tube clipped flag
+    assert clipped[0] == 1.0
+    np.testing.assert_allclose(deviation, state - nominal)
+    np.testing.assert_allclose(radius, [3.0 * np.exp(-0.4 * 20.0) + 0.5])
 
 
 def test_capacity_below_initial_nodes_is_rejected():

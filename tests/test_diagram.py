@@ -12,17 +12,23 @@ from drake_smpc.diagram import build_closed_loop
 EXPECTED_SYSTEMS = {
     "plant",
     "scene_graph",
-    "hofa_nominal_model",
-    "sliding_mode_mpc",
-    "auxiliary_controller",
+    "sm_atmpc",
     "desired_trajectory",
     "actuation_sum",
     "firmware_gravity_model",
     "firmware_gravity_compensation",
     "state_logger",
     "torque_logger",
-    "diagnostics_logger",
+    "deviation_logger",
+    "tube_radius_logger",
+    "node_counts_logger",
+    "solver_statistics_logger",
 }
+INSIDE_SM_ATMPC = (
+    "hofa_nominal_model",
+    "sliding_mode_mpc",
+    "auxiliary_controller",
+)
 
 
 def test_user_can_build_simulate_and_draw_the_diagram():
@@ -38,13 +44,37 @@ def test_user_can_build_simulate_and_draw_the_diagram():
     assert np.all(np.isfinite(state))
     names = {system.get_name() for system in closed_loop.diagram.GetSystems()}
     assert EXPECTED_SYSTEMS <= names
-    dot = closed_loop.diagram.GetGraphvizString(max_depth=1)
-    for name in (
-        "hofa_nominal_model",
-        "sliding_mode_mpc",
-        "auxiliary_controller",
-    ):
-        assert name in dot
+    inside = {s.get_name() for s in closed_loop.controller_system.GetSystems()}
+    assert set(INSIDE_SM_ATMPC) == inside
+    outline = closed_loop.diagram.GetGraphvizString(max_depth=1)
+    detail = closed_loop.diagram.GetGraphvizString(max_depth=2)
+    for name in INSIDE_SM_ATMPC:
+        assert name not in outline
+        assert name in detail
+
+
+def test_the_reference_flows_into_the_controller_through_ports():
+    """The MPC reads q_d through the reference_trajectory port (the arrow
+    reference → controller a design review must see)."""
+    closed_loop = build_closed_loop(
+        load_scenario("nominal"), load_controller_params()
+    )
+    controller = closed_loop.controller_system
+    desired = closed_loop.diagram.GetSubsystemByName("desired_trajectory")
+    connections = closed_loop.diagram.connection_map()
+    port = controller.GetInputPort("reference_trajectory")
+    source = connections[(controller, port.get_index())]
+    assert source == (
+        desired,
+        desired.GetOutputPort("reference_trajectory").get_index(),
+    )
+    inner = controller.connection_map()
+    mpc = controller.GetSubsystemByName("sliding_mode_mpc")
+    hofa = controller.GetSubsystemByName("hofa_nominal_model")
+    assert inner[(mpc, mpc.GetInputPort("nominal_state").get_index())] == (
+        hofa,
+        hofa.GetOutputPort("nominal_state").get_index(),
+    )
 
 
 def test_fresh_context_means_a_fresh_run():

@@ -4,6 +4,7 @@ import copy
 
 import numpy as np
 import pytest
+from pydrake.common.value import AbstractValue
 from pydrake.solvers import ClarabelSolver, MathematicalProgram
 from pydrake.systems.analysis import Simulator
 from scipy.signal import cont2discrete
@@ -263,8 +264,11 @@ def _unsaturated_terminal_law(qp, state, reference):
 
 def _lone_mpc(qp):
     reference = make_reference(ReferenceConfig())
-    mpc = NominalMpc(qp, reference, np.zeros(3), np.zeros(3))
+    mpc = NominalMpc(qp, np.zeros(3), np.zeros(3))
     context = mpc.CreateDefaultContext()
+    mpc.GetInputPort("reference_trajectory").FixValue(
+        context, AbstractValue.Make(reference)
+    )
     state = np.concatenate([reference.value(0.0)[:, 0] + 0.1, np.zeros(3)])
     mpc.GetInputPort("nominal_state").FixValue(context, state)
     return mpc, context, state, reference
@@ -291,7 +295,9 @@ def test_forced_solver_failure_applies_the_finite_fallback():
     assert statistics["success"] == 0.0
     assert statistics["failures_total"] == 1.0
     assert np.all(np.isfinite(applied))
-    expected, _ = qp.terminal_control(state, np.zeros(6), mpc.preview(0.0))
+    expected, _ = qp.terminal_control(
+        state, np.zeros(6), mpc.preview(context, 0.0)
+    )
     np.testing.assert_allclose(applied, expected)
 
 
@@ -301,7 +307,7 @@ def test_mpc_output_is_a_zero_order_hold_of_the_solution():
     assert not mpc.HasDirectFeedthrough(0, 0)
     simulator = Simulator(mpc, context)
     simulator.AdvanceTo(0.005)
-    qp.update(state, np.zeros(6), mpc.preview(0.0))
+    qp.update(state, np.zeros(6), mpc.preview(context, 0.0))
     expected = qp.solve().inputs[:3]
     np.testing.assert_allclose(
         mpc.GetOutputPort("nominal_input").Eval(context), expected, atol=1e-9

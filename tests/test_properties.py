@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pydrake.common.value import AbstractValue
 
 from drake_smpc.config import load_controller_params, load_scenario
 from drake_smpc.diagram import build_closed_loop
@@ -125,7 +126,8 @@ def test_auxiliary_controller_outputs_are_finite(
     values = _outputs_or_value_error(
         lambda: (
             system.GetOutputPort("actuation").Eval(context),
-            system.GetOutputPort("diagnostics").Eval(context),
+            system.GetOutputPort("deviation").Eval(context),
+            system.GetOutputPort("tube_clipped").Eval(context),
             system.EvalTimeDerivatives(context).CopyToVector(),
             system.EvalUniquePeriodicDiscreteUpdate(context)
             .get_vector(0)
@@ -143,6 +145,9 @@ def test_mpc_update_is_finite(nominal, time):
     context = system.CreateDefaultContext()
     context.SetTime(time)
     system.GetInputPort("nominal_state").FixValue(context, nominal)
+    system.GetInputPort("reference_trajectory").FixValue(
+        context, AbstractValue.Make(CLOSED_LOOP.reference)
+    )
 
     def update():
         values = system.EvalUniquePeriodicDiscreteUpdate(context)
@@ -176,7 +181,7 @@ def test_hofa_model_derivatives_are_finite(nominal_input, state):
     acceleration=vectors(3, anything),
 )
 def test_baseline_torques_are_finite(loop, state, desired, acceleration):
-    (system,) = loop.ports.systems.values()
+    system = loop.controller_system
     context = system.CreateDefaultContext()
     system.GetInputPort("estimated_state").FixValue(context, state)
     system.GetInputPort("desired_state").FixValue(context, desired)

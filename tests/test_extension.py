@@ -1,0 +1,159 @@
+"""The public extension point: the README's example controller
+(examples/joint_pd.py) through simulate, compare and a 2-run sweep, from
+the CLI as a user runs it, and from Python."""
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import LeafSystem
+
+from drake_smpc.config import load_controller_params, load_scenario
+from drake_smpc.controllers import (
+    check_port_contract,
+    controller_names,
+    register_controller,
+    unregister_controller,
+)
+from drake_smpc.diagram import build_closed_loop
+from drake_smpc.simulation import simulate
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+DURATION = "0.4"
+
+
+def _cli(*arguments: str) -> subprocess.CompletedProcess:
+    environment = dict(os.environ, PYTHONPATH=str(EXAMPLES))
+    return subprocess.run(
+        [sys.executable, "-m", "drake_smpc", *arguments]
+        + ["--plugin", "joint_pd"],
+        capture_output=True,
+        text=True,
+        env=environment,
+        cwd=ROOT,
+        timeout=600,
+    )
+
+
+def test_readme_shows_the_example_file_verbatim():
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Add your own controller", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.DOTALL)[1]
+    assert code == (EXAMPLES / "joint_pd.py").read_text()
+
+
+def _run(command: str, out: Path, *options: str) -> None:
+    """``drake-smpc COMMAND --plugin joint_pd`` for DURATION s, exit 0."""
+    completed = _cli(
+        command, "--duration", DURATION, "--quiet", "--out", str(out), *options
+    )
+    assert completed.returncode == 0, completed.stderr
+
+
+def test_example_runs_through_simulate_compare_and_sweep(tmp_path):
+    _run("simulate", tmp_path / "simulate", "--controller", "joint-pd")
+    metrics = json.loads((tmp_path / "simulate/metrics.json").read_text())
+    assert metrics["controller"] == "joint-pd"
+    assert metrics["status"] == "ok"
+    # A PD loop that works: the 0.15 rad start errors shrink.
+    with np.load(tmp_path / "simulate/log.npz") as log:
+        error = np.abs(log["q"] - log["q_d"])
+    assert np.all(error[:, -1] < 0.5 * error[:, 0])
+
+    _run("compare", tmp_path / "compare", "--controllers", "joint-pd,pd")
+    table = json.loads((tmp_path / "compare/comparison.json").read_text())
+    assert set(table["nominal"]) == {"joint-pd", "pd"}
+
+    _run(
+        "sweep",
+        tmp_path / "sweep",
+        "--runs",
+        "2",
+        "--controller",
+        "joint-pd",
+        "--workers",
+        "1",
+    )
+    records = sorted((tmp_path / "sweep/runs/joint-pd").glob("run-*.json"))
+    assert len(records) == 2
+    for record in records:
+        assert json.loads(record.read_text())["metrics"]["status"] == "ok"
+
+
+def test_an_unknown_plugin_is_one_line():
+    completed = _cli("controllers", "--plugin", "no_such_module")
+    assert completed.returncode == 2
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no_such_module" in lines[0]
+
+
+class _Silent(LeafSystem):
+    def __init__(self, n, extra_input=False, actuation_size=None):
+        super().__init__()
+        self.DeclareVectorInputPort("estimated_state", 2 * n)
+        if extra_input:
+            self.DeclareVectorInputPort("payload_estimate", 1)
+        self.DeclareVectorOutputPort(
+            "actuation",
+            actuation_size or n,
+            lambda context, output: output.SetFromVector(
+                np.zeros(output.size())
+            ),
+        )
+
+
+@pytest.fixture
+def registered():
+    names = []
+
+    def register(name, build, **options):
+        names.append(name)
+        return register_controller(name, build, **options)
+
+    yield register
+    for name in names:
+        unregister_controller(name)
+
+
+def test_registered_controller_runs_from_python(registered):
+    registered("zero-torque", lambda setting: _Silent(setting.num_joints))
+    params = load_controller_params()
+    assert controller_names(params)[-1] == "zero-torque"
+    result = simulate(
+        load_scenario("nominal"),
+        params,
+        duration_s=0.1,
+        controller="zero-torque",
+    )
+    assert np.all(result.logs["tau"] == 0.0)
+    assert result.metrics["nn_nodes"] is None
+
+
+@pytest.mark.parametrize(
+    "system, message",
+    [
+        (lambda n: _Silent(n, extra_input=True), "payload_estimate"),
+        (lambda n: _Silent(n, actuation_size=n + 1), "'actuation' has size 4"),
+    ],
+)
+def test_a_controller_off_the_contract_is_rejected(system, message, registered):
+    registered("off-contract", lambda setting: system(setting.num_joints))
+    with pytest.raises(ValueError, match=message):
+        build_closed_loop(
+            load_scenario("nominal"),
+            load_controller_params(),
+            controller="off-contract",
+        )
+    with pytest.raises(ValueError, match="no input port 'estimated_state'"):
+        check_port_contract(LeafSystem(), "empty", 3)
+
+
+def test_built_in_names_cannot_be_taken():
+    with pytest.raises(ValueError, match="built-in"):
+        register_controller("pd", lambda setting: None)
