@@ -1,4 +1,4 @@
-"""Node-adaptive RBF auxiliary (tube) controller (method.md §4–§5).
+"""Node-adaptive RBF auxiliary (tube) controller (docs/method.md §4–§5).
 
 The deviation x_e = x − x̄ between the arm and the nominal model is kept
 inside the tube |x_e| < γ(t) by an artanh transform (28), backstepping
@@ -32,7 +32,7 @@ from drake_smpc.rbf import (
 
 @dataclass
 class TubeShape:
-    """γ(t) = amplitude e^{−rate t} + floor (method.md §4.2, PAPER)."""
+    """γ(t) = amplitude e^{−rate t} + floor (docs/method.md §4.2, PAPER)."""
 
     amplitude: float
     rate: float
@@ -59,7 +59,7 @@ class AuxiliaryTerms:
 
 
 class NodeAdaptiveAuxiliaryController(LeafSystem):
-    """Tube controller with node-adaptive RBF networks (method.md eq 48).
+    """Tube controller with node-adaptive RBF networks (docs/method.md eq 48).
 
     τ = F̂(X) + B̂(q) q̄̈ − τ_fb, saturated at the effort limits, with
     χ_j = artanh(x_ej / γ) (28), α1 = −K1 χ1 + (γ̇/γ) tanh χ1 (37),
@@ -305,7 +305,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     def _network_input(
         state: np.ndarray, deviation: np.ndarray, radius: float
     ) -> np.ndarray:
-        """X = [q; q̇; x_e1; x_e2; γ] (method.md §5.1)."""
+        """X = [q; q̇; x_e1; x_e2; γ] (docs/method.md §5.1)."""
         return np.concatenate([state, deviation, [radius]])
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:

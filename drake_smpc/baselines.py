@@ -1,4 +1,4 @@
-"""Baseline controllers of the paper's comparison (method.md §7).
+"""Baseline controllers of the paper's comparison (docs/method.md §7).
 
 ``PdController`` and ``AdaptiveNnController`` follow the controller port
 contract of ``controllers.py`` (``estimated_state``, ``desired_state`` →
@@ -21,7 +21,7 @@ from drake_smpc.rbf import gaussian_activations
 
 
 class PdController(LeafSystem):
-    """Backstepping-style PD (method.md §7.1, gains as printed).
+    """Backstepping-style PD (docs/method.md §7.1, gains as printed).
 
     z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇, K1 = k1 K1f I with
     k1 = 1 + 3 e^{−5‖z1‖}; τ = Kp z2 − z1 + Kq q̇, saturated at the effort
@@ -89,7 +89,7 @@ class PdController(LeafSystem):
 
 
 def annc_centers(num_joints: int) -> np.ndarray:
-    """The 64 fixed centers of method.md §7.2 for Z = [q; q̇; α1; α̇1]:
+    """The 64 fixed centers of docs/method.md §7.2 for Z = [q; q̇; α1; α̇1]:
     q ∈ {±1}³, q̇ = 0, α1 ∈ {±1}³, α̇1 = 0 (first three joints; others 0)."""
     joints = min(3, num_joints)
     corners = np.array(list(itertools.product((-1.0, 1.0), repeat=joints)))
@@ -104,7 +104,7 @@ def annc_centers(num_joints: int) -> np.ndarray:
 
 
 class AdaptiveNnController(LeafSystem):
-    """Adaptive neural-network control, ANNC (method.md §7.2).
+    """Adaptive neural-network control, ANNC (docs/method.md §7.2).
 
     z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇;
     τ = −z1 + Kp z2 + Ŵᵀφ(Z), Z = [q; q̇; α1; α̇1], α̇1 = q̈_d + K1(q̇_d − q̇),

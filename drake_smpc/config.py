@@ -4,7 +4,7 @@ Everything is a dataclass loaded with ``pydrake.common.yaml.yaml_load_typed``
 (the way ``manipulation/station.py`` loads scenarios). Unknown YAML keys are
 rejected by the loader; sizes and signs are checked by ``validate_*``.
 
-The paper's parameter table (method.md §10) lives in
+The paper's parameter table (docs/method.md §10) lives in
 ``drake_smpc/params/controllers.yaml``; the named scenarios in
 ``drake_smpc/scenarios/*.yaml``.
 """
@@ -67,7 +67,8 @@ class PlantOptions:
             ``flange``; a ``<transmission>`` per moving joint).
         payload_kg: unmodelled point mass at the flange.
         gravity_compensation: fraction of the arm's own gravity torque that
-            the robot's firmware feeds forward (method.md §8); 0 turns it off.
+            the robot's firmware feeds forward (docs/method.md §8); 0 turns it
+            off.
         mass_scale: every link mass of the true arm is multiplied by this
             (the firmware's gravity model keeps the nominal masses).
         damping_scale: every joint's damping (the unmodelled friction) is
@@ -161,7 +162,7 @@ class HofaParams:
 
 @dataclass
 class SlidingModeMpcParams:
-    """Sliding-mode nominal MPC, method.md §3 (see §10 for the values).
+    """Sliding-mode nominal MPC, docs/method.md §3 (see §10 for the values).
 
     Args:
         period_s: Δt, the MPC solving interval [s].
@@ -202,7 +203,7 @@ class SlidingModeMpcParams:
 
 @dataclass
 class RbfNetworkParams:
-    """One node-adaptive Gaussian RBF network (method.md §5).
+    """One node-adaptive Gaussian RBF network (docs/method.md §5).
 
     Args:
         capacity: preallocated number of nodes (l_max).
@@ -229,7 +230,7 @@ class RbfNetworkParams:
 
 @dataclass
 class AuxiliaryParams:
-    """Node-adaptive RBF auxiliary controller, method.md §4–§5.
+    """Node-adaptive RBF auxiliary controller, docs/method.md §4–§5.
 
     Tube γ(t) = tube_amplitude e^{−tube_decay_rate t} + tube_floor (PAPER).
     Gains K1, K2 are diagonals (PAPER values for 3 joints; empty lists take
@@ -244,7 +245,7 @@ class AuxiliaryParams:
             (48) acts through the inertia estimate, τ_fb = −M̂ (K2 z + â1
             χ1), so K2 is in 1/s and every joint's loop has the same
             bandwidth K2/γ whatever its inertia; ``"torque"``: τ_fb =
-            −(K2 z + â1 χ1) in N·m (method.md §4.4).
+            −(K2 z + â1 χ1) in N·m (docs/method.md §4.4).
         inertia_prior: B̂(q) = M̂ + Ŵ_Bᵀ(φ_B ⊗ ·): the network learns the
             inertia error instead of the whole inertia from zero.
         inertia_estimate_kg_m2: M̂ = diag(this) [kg·m²]; empty: the nominal
@@ -255,7 +256,7 @@ class AuxiliaryParams:
             identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p, with e_a = M̂ e_p
             and Γ normalised by 1 + ‖regressor‖² (learning_rate is then the
             identifier's squared bandwidth ω² [1/s²]); ``"tube"``: e_a = a2
-            z, the gradient surrogate of method.md §4.5.
+            z, the gradient surrogate of docs/method.md §4.5.
         prediction_gain: L of the identifier [1/s] (ζ = L / (2ω)).
     """
 
@@ -290,7 +291,7 @@ class AuxiliaryParams:
 
 @dataclass
 class PdParams:
-    """Backstepping-style PD baseline, method.md §7.1 (PAPER).
+    """Backstepping-style PD baseline, docs/method.md §7.1 (PAPER).
 
     z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇,
     K1 = (1 + k1_boost e^{−k1_boost_rate ‖z1‖}) k1_base I,
@@ -307,7 +308,7 @@ class PdParams:
 
 @dataclass
 class AnncParams:
-    """Adaptive NN control baseline, method.md §7.2.
+    """Adaptive NN control baseline, docs/method.md §7.2.
 
     τ = position_error_sign · z1 + Kp z2 + Ŵᵀφ(Z), Z = [q; q̇; α1; α̇1],
     64 fixed Gaussian nodes on {±1}³ × 0 × {±1}³ × 0, Ŵ̇ = Γ_w(φ z2ᵀ − σ_w Ŵ).
@@ -323,7 +324,7 @@ class AnncParams:
 
 @dataclass
 class ConstrainedMpcParams:
-    """The CMPC baseline's standard cost (method.md §3.6).
+    """The CMPC baseline's standard cost (docs/method.md §3.6).
 
     Q = diag(position_weight I, velocity_weight I), R = input_weight I,
     Q_N from the CARE; horizon T = horizon_s (a whole number of mpc.period_s).
@@ -365,7 +366,7 @@ class ComputedTorqueParams:
 
 @dataclass
 class ControllerParams:
-    """Every controller parameter in one place (method.md §10)."""
+    """Every controller parameter in one place (docs/method.md §10)."""
 
     hofa: HofaParams = field(default_factory=HofaParams)
     mpc: SlidingModeMpcParams = field(default_factory=SlidingModeMpcParams)

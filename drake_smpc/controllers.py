@@ -372,7 +372,8 @@ def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
 
 def _cmpc_builder(variant: str) -> Callable[[ControllerSetting], System]:
     def build_cmpc(setting: ControllerSetting) -> TubeMpcController:
-        """CMPC: the same loop with the standard MPC cost (method.md §3.6)."""
+        """CMPC: the same loop with the standard MPC cost (docs/method.md
+        §3.6)."""
         params = setting.params
         a0, a1, a_bar, b_bar = _hofa_matrices(setting)
         qp = ConstrainedMpcQp(
@@ -389,12 +390,12 @@ def _cmpc_builder(variant: str) -> Callable[[ControllerSetting], System]:
 
 # ------------------------------------------------------------ baselines
 def build_pd(setting: ControllerSetting) -> PdController:
-    """PD baseline (method.md §7.1)."""
+    """PD baseline (docs/method.md §7.1)."""
     return PdController(setting.params.pd, setting.limits.effort_nm)
 
 
 def build_annc(setting: ControllerSetting) -> AdaptiveNnController:
-    """Adaptive NN control baseline (method.md §7.2)."""
+    """Adaptive NN control baseline (docs/method.md §7.2)."""
     return AdaptiveNnController(setting.params.annc, setting.limits.effort_nm)
 
 

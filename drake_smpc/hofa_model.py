@@ -1,4 +1,4 @@
-"""HOFA nominal model, the MPC's predictive model (method.md §2, eqs 6–8).
+"""HOFA nominal model, the MPC's predictive model (docs/method.md §2, eqs 6–8).
 
 The arm closed by the high-order fully actuated (HOFA) controller is the
 linear second-order system q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (6), in state-space form
@@ -41,7 +41,7 @@ def zero_order_hold(
 
 
 class HofaNominalModel(LeafSystem):
-    """The nominal arm q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (method.md eq 6).
+    """The nominal arm q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (docs/method.md eq 6).
 
     Inputs:
         nominal_input: τ̄, the HOFA virtual input, size n [rad/s²].
@@ -49,7 +49,7 @@ class HofaNominalModel(LeafSystem):
         nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
     State:
         continuous x̄ = [q̄; q̄̇], size 2n. Set it to the arm's initial state
-        (x̄(0) = x(0), method.md §4.1) with ``set_initial_state``.
+        (x̄(0) = x(0), docs/method.md §4.1) with ``set_initial_state``.
     """
 
     def __init__(self, a0: np.ndarray, a1: np.ndarray) -> None:

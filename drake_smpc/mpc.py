@@ -1,4 +1,4 @@
-"""Sliding-mode nominal MPC (method.md §3, eqs 9–19).
+"""Sliding-mode nominal MPC (docs/method.md §3, eqs 9–19).
 
 ``SlidingModeQp`` is the quadratic program of §3.4, written once as a Drake
 ``MathematicalProgram`` and updated in place every step; ``NominalMpc``
@@ -65,7 +65,7 @@ def preview_reference(
     a0: np.ndarray,
     a1: np.ndarray,
 ) -> ReferencePreview:
-    """Samples q_d and its derivatives over the horizon (method.md §3.4).
+    """Samples q_d and its derivatives over the horizon (docs/method.md §3.4).
 
     τ_r = q̈_d + A1 q̇_d + A0 q_d is the reference feed-forward of eq (8).
     """
@@ -412,7 +412,7 @@ class NominalMpcQp:
 
 
 class SlidingModeQp(NominalMpcQp):
-    """The sliding-mode MPC of method.md §3.4.
+    """The sliding-mode MPC of docs/method.md §3.4.
 
     Sliding variable s = C_s (x̄ − x_d − ϑ), C_s = [c I]; cost
     ½ Σ_j sⱼᵀ W_j sⱼ + ½ ρΔt ‖U − U_ref‖² with W_j = Δt Q_s (j < N) and
@@ -507,7 +507,7 @@ class SlidingModeQp(NominalMpcQp):
 
 
 class ConstrainedMpcQp(NominalMpcQp):
-    """The CMPC baseline (method.md §3.6): the standard quadratic cost.
+    """The CMPC baseline (docs/method.md §3.6): the standard quadratic cost.
 
     J = Σ_{j<N} Δt ēⱼᵀ Q ēⱼ + Σ_j Δt uⱼᵀ R uⱼ + ē_Nᵀ Q_N ē_N with ē = x̄ − x_d
     and Q_N from the continuous-time algebraic Riccati equation; the same
@@ -597,7 +597,7 @@ def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
 
 
 class NominalMpc(LeafSystem):
-    """Nominal MPC solved every Δt (method.md §3): the sliding-mode MPC
+    """Nominal MPC solved every Δt (docs/method.md §3): the sliding-mode MPC
     with a ``SlidingModeQp``, the CMPC baselines with a ``ConstrainedMpcQp``.
 
     At t_k = kΔt it reads the nominal state, previews the reference over

@@ -4,7 +4,8 @@
 scaled link masses) into a builder; ``make_arm_plant`` builds a stand-alone
 finalized plant (used by the firmware gravity compensation and by tests);
 ``add_firmware_gravity_compensation`` adds the robot's own gravity
-feed-forward, computed on a separate copy of the nominal arm (method.md §8).
+feed-forward, computed on a separate copy of the nominal arm
+(docs/method.md §8).
 
 The controllers never read the true plant's M, C or G: only its state.
 """

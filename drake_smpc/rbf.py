@@ -1,4 +1,4 @@
-"""Gaussian RBF networks with node growth (method.md §5).
+"""Gaussian RBF networks with node growth (docs/method.md §5).
 
 Pure numpy helpers, shared by the SM-ATMPC auxiliary controller and the
 baselines: activations φ_j(ξ) = exp(−‖ξ − c_j‖² / (2σ²)), the node-growth
@@ -33,12 +33,12 @@ def new_center(
 
 
 def f_network_input_size(num_joints: int) -> int:
-    """X = [q; q̇; x_e1; x_e2; γ] (method.md §5.1): 4n + 1."""
+    """X = [q; q̇; x_e1; x_e2; γ] (docs/method.md §5.1): 4n + 1."""
     return 4 * num_joints + 1
 
 
 def paper_f_network_centers(num_joints: int) -> np.ndarray:
-    """The 8 initial F̂ centers of method.md §5.1 (literal reading).
+    """The 8 initial F̂ centers of docs/method.md §5.1 (literal reading).
 
     (q_1, q_2, q_3) ∈ {±1}³, q̇_1 = −1, q̇_2 = +1, every other coordinate 0.
     For more than three joints the extra coordinates are 0 too.
@@ -59,7 +59,7 @@ def paper_f_network_centers(num_joints: int) -> np.ndarray:
 
 
 def paper_b_network_centers(num_joints: int) -> np.ndarray:
-    """The 2 initial B̂ centers [−1.6, 1.6] × 0 × … × 0 (method.md §5.1)."""
+    """The 2 initial B̂ centers [−1.6, 1.6] × 0 × … × 0 (docs/method.md §5.1)."""
     centers = np.zeros((2, num_joints))
     centers[:, 0] = (-1.6, 1.6)
     return centers

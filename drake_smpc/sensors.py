@@ -1,4 +1,5 @@
-"""Measurement model of the joint encoders (method.md §8, robustness test 2)."""
+"""Measurement model of the joint encoders (docs/method.md §8, robustness
+test 2)."""
 
 from __future__ import annotations
 

@@ -48,7 +48,7 @@ def test_nominal_scenario_settles_by_1_2_seconds(scenario_run):
 
 def test_nominal_follows_the_reference_closely_in_steady_state(scenario_run):
     metrics = scenario_run("nominal").metrics
-    # method.md §11 prototype: 1.4e-3 / 6.9e-4 / 1.5e-4 rad for t ≥ 3 s.
+    # docs/method.md §11 prototype: 1.4e-3 / 6.9e-4 / 1.5e-4 rad for t ≥ 3 s.
     assert max(metrics["rmse_steady_rad"]) <= 1e-3
 
 

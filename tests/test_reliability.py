@@ -158,7 +158,7 @@ def test_solver_failures_fall_back_and_the_run_goes_on():
     assert np.all(np.isfinite(result.logs["nominal_input"]))
     # The projected terminal controller keeps the nominal arm inside the
     # tightened limits and near the reference (ϑ absorbs what the
-    # projection cut, so it does not converge exactly: method.md §3.5).
+    # projection cut, so it does not converge exactly: docs/method.md §3.5).
     tightened = (
         np.asarray(load_scenario("nominal").constraints.velocity_rad_s)
         - params.mpc.velocity_margin_rad_s

@@ -21,7 +21,7 @@ from drake_smpc.simulation import simulate
 
 MASS_SCALE = 1.3
 DURATION_S = 5.0
-# (Γ_f, σ_f, Γ_B); the first row is the default (method.md's proposal).
+# (Γ_f, σ_f, Γ_B); the first row is the default (docs/method.md's proposal).
 SETTINGS = [
     (500.0, 1e-3, 2.0),
     (250.0, 1e-3, 2.0),

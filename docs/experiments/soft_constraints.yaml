@@ -1,4 +1,4 @@
-# The soft-constraint variant of the sliding-mode MPC (method.md §3.4:
+# The soft-constraint variant of the sliding-mode MPC (docs/method.md §3.4:
 # slacks on every state row), with the OSQP settings it prefers: ρ adapted
 # every 100 iterations, convergence checked every 25 (Drake's own
 # defaults). With the shipped 10 / 5 it needs 3x the iterations.

@@ -1,8 +1,8 @@
 # Controller parameters for all seven joints of the xMate7-Pro-like arm
-# (scenario 'seven-joint'). The paper's table (method.md §10) for joints
+# (scenario 'seven-joint'). The paper's table (docs/method.md §10) for joints
 # 2, 4, 6; the roll joints 1, 3, 5, 7 get PROPOSED gains scaled to their
 # much smaller inertia.
-# PAPER = printed in the paper; RECON/PROPOSED = method.md's reconstruction.
+# PAPER = printed in the paper; RECON/PROPOSED = docs/method.md's reconstruction.
 hofa:
   a0: []          # PROPOSED: A0 = A1 = 0 (double integrator)
   a1: []
@@ -21,7 +21,7 @@ mpc:
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
-  osqp:                      # PROPOSED: eps as method.md §3.4; adaptive ρ
+  osqp:                      # PROPOSED: eps as docs/method.md §3.4; adaptive ρ
     eps_abs: 1.0e-7          # every 10 iterations (deterministic; Drake's
     eps_rel: 1.0e-7          # 100 comes too late for these small QPs)
     max_iter: 4000

@@ -1,10 +1,10 @@
 # The first reconstruction's parameter set (reconstruction v1), kept so that
 # every figure can be rerun side by side with the default:
 #   drake-smpc compare --params drake_smpc/params/reconstruction-v1.yaml ...
-# It is the paper's table (method.md §10) with method.md's reading of the
+# It is the paper's table (docs/method.md §10) with docs/method.md's reading of the
 # open parts of the auxiliary controller: K2 in torque units, B̂ learned from
 # zero, the gradient-surrogate law e_a = a2 z (§4.5), Γ_f = 500.
-# PAPER = printed in the paper; RECON/PROPOSED = method.md's reconstruction.
+# PAPER = printed in the paper; RECON/PROPOSED = docs/method.md's reconstruction.
 hofa:
   a0: []          # PROPOSED: A0 = A1 = 0 (double integrator)
   a1: []
@@ -23,7 +23,7 @@ mpc:
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
-  osqp:                      # PROPOSED: eps as method.md §3.4; adaptive ρ
+  osqp:                      # PROPOSED: eps as docs/method.md §3.4; adaptive ρ
     eps_abs: 1.0e-7          # every 10 iterations (deterministic; Drake's
     eps_rel: 1.0e-7          # 100 comes too late for these small QPs)
     max_iter: 4000
@@ -39,10 +39,10 @@ auxiliary:
   k2: [25.0, 6.0, 10.0]     # PAPER
   tube_clip: 1.0e-6         # RECON: |x_e / γ| clipped to 1 - tube_clip
   node_growth_period_s: 0.01
-  feedback_units: torque    # RECON (method.md §4.4): τ_fb = −K2 z − â1 χ1 [N·m]
+  feedback_units: torque    # RECON (docs/method.md §4.4): τ_fb = −K2 z − â1 χ1 [N·m]
   inertia_prior: false      # B̂ learned from zero
   inertia_estimate_kg_m2: []
-  adaptation_error: tube    # RECON (method.md §4.5): e_a = a2 z
+  adaptation_error: tube    # RECON (docs/method.md §4.5): e_a = a2 z
   prediction_gain: 84.0     # unused with the tube error
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
@@ -61,21 +61,21 @@ auxiliary:
     learning_rate: 2.0      # PROPOSED: Γ_B
     sigma_modification: 0.01    # PROPOSED: σ_B
 # ---------------------------------------------------------------- baselines
-pd:                         # PAPER §4 / method.md §7.1
+pd:                         # PAPER §4 / docs/method.md §7.1
   k1_base: 2.0              # K_1f
   k1_boost: 3.0             # k1 = 1 + 3 e^{-5 ||z1||}
   k1_boost_rate: 5.0
   kp: [25.0, 10.0, 18.0]
   kq: [18.0, 8.0, 10.0]     # +K_q q̇ as printed
   position_error_sign: -1.0 # "−z1" as printed
-annc:                       # PAPER §4 / method.md §7.2
+annc:                       # PAPER §4 / docs/method.md §7.2
   k1: [1.5, 1.0, 1.0]
   kp: [18.0, 10.0, 8.0]
   variance: 25.0            # 64 fixed nodes
   learning_rate: 50.0       # PROPOSED: Γ_w
   sigma_modification: 0.001 # PROPOSED: σ_w
   position_error_sign: -1.0
-cmpc:                       # method.md §3.6: same nominal model, limits, aux
+cmpc:                       # docs/method.md §3.6: same nominal model, limits, aux
   cmpc:   {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.05}
   cmpc-2: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.05, horizon_s: 0.05}  # PAPER: R2
   cmpc-3: {position_weight: 100.0, velocity_weight: 1.0, input_weight: 0.01, horizon_s: 0.08}  # PAPER: T2

@@ -1,4 +1,4 @@
-# Scenario 'disturbance' (method.md §8): the nominal experiment with one change.
+# Scenario 'disturbance' (docs/method.md §8): the nominal experiment with one change.
 name: disturbance
 description: random joint torques in ±2 N·m, redrawn every 1 ms
 duration_s: 10.0

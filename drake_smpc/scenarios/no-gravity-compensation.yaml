@@ -1,4 +1,4 @@
-# Scenario 'no-gravity-compensation' (method.md §8): the nominal experiment with one change.
+# Scenario 'no-gravity-compensation' (docs/method.md §8): the nominal experiment with one change.
 name: no-gravity-compensation
 description: the robot's firmware gravity compensation turned off (full gravity load)
 duration_s: 10.0

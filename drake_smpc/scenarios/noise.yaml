@@ -1,4 +1,4 @@
-# Scenario 'noise' (method.md §8): the nominal experiment with one change.
+# Scenario 'noise' (docs/method.md §8): the nominal experiment with one change.
 name: noise
 description: 2 % relative observation error on joint positions, redrawn every 1 ms
 duration_s: 10.0

@@ -1,4 +1,4 @@
-# The default experiment (method.md §8): three pitch joints 2, 4, 6 of the
+# The default experiment (docs/method.md §8): three pitch joints 2, 4, 6 of the
 # xMate7-Pro-like arm track sinusoids, the robot compensating 90 % of gravity.
 name: nominal
 description: sinusoidal reference, no disturbance, no noise

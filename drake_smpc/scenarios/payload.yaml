@@ -1,4 +1,4 @@
-# Scenario 'payload' (method.md §8): the nominal experiment with one change.
+# Scenario 'payload' (docs/method.md §8): the nominal experiment with one change.
 name: payload
 description: an unmodelled 1.5 kg payload at the flange
 duration_s: 10.0
