@@ -14,11 +14,11 @@ from typing import Any
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.solvers import OsqpSolver
+from pydrake.systems.analysis import SimulatorConfig
 
 from drake_smpc.config import (
     ControllerParams,
     Scenario,
-    SimulatorOptions,
     load_scenario,
     scenario_controller_params,
 )
@@ -152,14 +152,16 @@ def closed_loop_speed(
     scenario_name: str,
     controller: str,
     duration_s: float,
-    options: SimulatorOptions | None = None,
+    simulator_config: SimulatorConfig | None = None,
 ) -> dict[str, Any]:
-    """Wall time, real-time factor and integrator work of one run."""
+    """Wall time, real-time factor and integrator work of one run (with
+    the scenario's ``simulator_config`` unless one is given)."""
     scenario = load_scenario(scenario_name)
+    if simulator_config is not None:
+        scenario.simulator_config = simulator_config
     result = simulate(
         scenario,
         scenario_controller_params(scenario),
-        options,
         duration_s=duration_s,
         controller=controller,
     )
@@ -186,13 +188,14 @@ def integrator_comparison(
     """The same SM-ATMPC run with each of ``INTEGRATION_SCHEMES`` at
     accuracy 1e-2 (the loosest) and the default."""
     comparison = {}
+    default = load_scenario(scenario_name).simulator_config
     for scheme in INTEGRATION_SCHEMES:
-        for accuracy in (1e-2, SimulatorOptions.accuracy):
-            options = SimulatorOptions(
-                integration_scheme=scheme, accuracy=accuracy
-            )
+        for accuracy in (1e-2, default.accuracy):
+            config = copy.deepcopy(default)
+            config.integration_scheme = scheme
+            config.accuracy = accuracy
             comparison[f"{scheme}@{accuracy:g}"] = closed_loop_speed(
-                scenario_name, SM_ATMPC, duration_s, options
+                scenario_name, SM_ATMPC, duration_s, config
             )
     return comparison
 

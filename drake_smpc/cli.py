@@ -14,12 +14,12 @@ from typing import Any
 import numpy as np
 
 from drake_smpc.config import (
+    controller_params_for,
     load_controller_params,
     load_scenario,
     load_scenario_file,
     load_scenario_source,
     paper_scenario_names,
-    scenario_controller_params,
     scenario_names,
 )
 from drake_smpc.run_files import write_atomically, write_json, write_text
@@ -153,10 +153,8 @@ def run_simulate(arguments: argparse.Namespace) -> int:
 
 
 def _params_for(arguments: argparse.Namespace, scenario):
-    """--params if given, else the parameters the scenario names."""
-    if arguments.params:
-        return load_controller_params(arguments.params)
-    return scenario_controller_params(scenario)
+    """--params over the scenario's table, else that table."""
+    return controller_params_for(scenario, arguments.params)
 
 
 def _parse_controllers(text: str | None, params) -> list[str]:

@@ -11,12 +11,14 @@ The paper's parameter table (docs/method.md §10) lives in
 
 import dataclasses
 import math
+import types as types_module
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parent
 SCENARIO_DIRECTORY = PACKAGE_DIRECTORY / "scenarios"
@@ -29,23 +31,51 @@ ADAPTATION_ERRORS = ("prediction", "tube")
 
 # ----------------------------------------------------------------- scenario
 @dataclass
-class ReferenceConfig:
-    """The desired joint trajectory q_d(t).
-
-    By default a sinusoid, q_d,i(t) = offset_i + amplitude_i
-    sin(2π frequency_hz t + phase_i) (units rad, rad, Hz, rad). If
-    ``waypoints`` (joint vectors, rad) is not empty, q_d instead moves from
-    one waypoint to the next by rest-to-rest quintic segments of
-    ``segment_duration_s`` each, and holds the last one: a reference that
-    changes (the paper's Fig. 6).
-    """
+class Sinusoid:
+    """q_d,i(t) = offset_i + amplitude_i sin(2π frequency_hz t + phase_i)
+    (units rad, rad, Hz, rad). YAML: ``reference: !Sinusoid {...}``, or an
+    untagged mapping (the default reference)."""
 
     offset: list[float] = field(default_factory=lambda: [0.5, 0.3, -0.2])
     amplitude: list[float] = field(default_factory=lambda: [0.4, 0.5, 0.4])
     frequency_hz: float = 0.2
     phase: list[float] = field(default_factory=lambda: [0.0, 0.785, 1.571])
+
+    def validate(self, num_joints: int) -> None:
+        for name in ("offset", "amplitude", "phase"):
+            _require_length(
+                getattr(self, name), num_joints, f"reference.{name}"
+            )
+        _require_positive(self.frequency_hz, "reference.frequency_hz")
+
+
+@dataclass
+class QuinticWaypoints:
+    """q_d moves from one waypoint (a joint vector, rad) to the next by
+    rest-to-rest quintic segments of ``segment_duration_s`` each, and holds
+    the last one: a reference that changes (the paper's Fig. 6). YAML:
+    ``reference: !QuinticWaypoints {waypoints: [...], ...}``."""
+
     waypoints: list[list[float]] = field(default_factory=list)
     segment_duration_s: float = 2.0
+
+    def validate(self, num_joints: int) -> None:
+        _require(
+            len(self.waypoints) >= 1,
+            "reference.waypoints needs at least one waypoint",
+        )
+        for index, waypoint in enumerate(self.waypoints):
+            _require_length(
+                waypoint, num_joints, f"reference.waypoints[{index}]"
+            )
+        _require_positive(
+            self.segment_duration_s, "reference.segment_duration_s"
+        )
+
+
+# The desired joint trajectory q_d(t): a tagged union, as
+# manipulation/station.py's model drivers.
+ReferenceConfig = Sinusoid | QuinticWaypoints
 
 
 @dataclass
@@ -99,20 +129,45 @@ class ObservationNoise:
 
 
 @dataclass
+class DivergenceBounds:
+    """A run stops as diverged when the arm's state is non-finite, beyond
+    the URDF position limits by ``position_margin_rad``, or faster than
+    ``velocity_factor`` times its velocity constraint."""
+
+    position_margin_rad: float = 1.0
+    velocity_factor: float = 5.0
+
+
+def default_simulator_config() -> SimulatorConfig:
+    """Error-controlled RK3 at 1e-4 accuracy, steps ≤ 10 ms (the MPC
+    period); README, "Performance", measures the alternatives."""
+    return SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.01,
+        accuracy=1e-4,
+        use_error_control=True,
+    )
+
+
+@dataclass
 class Scenario:
     """One closed-loop experiment: the reference, the arm and its troubles.
 
     ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
     ``controller_params`` names the parameter file (in
     ``drake_smpc/params``) used when none is given; empty means the paper's
-    3-joint table ``controllers.yaml``.
+    3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
+    ``SimulatorConfig`` (integration scheme, accuracy, maximum step);
+    ``log_period_s`` the sampling period of every logger; ``divergence``
+    when a run stops as diverged. A file without ``name:`` is named after
+    its stem.
     """
 
     name: str = "nominal"
     description: str = ""
     duration_s: float = 10.0
     seed: int = 0
-    reference: ReferenceConfig = field(default_factory=ReferenceConfig)
+    reference: ReferenceConfig = field(default_factory=Sinusoid)
     initial_offset: list[float] = field(
         default_factory=lambda: [0.15, -0.15, 0.15]
     )
@@ -123,6 +178,13 @@ class Scenario:
         default_factory=ObservationNoise
     )
     controller_params: str = ""
+    simulator_config: SimulatorConfig = field(
+        default_factory=lambda: default_simulator_config()
+    )
+    log_period_s: float = 0.01
+    divergence: DivergenceBounds = field(
+        default_factory=lambda: DivergenceBounds()
+    )
 
 
 # --------------------------------------------------------------- controller
@@ -381,24 +443,6 @@ class ControllerParams:
     )
 
 
-@dataclass
-class SimulatorOptions:
-    """How Drake's Simulator integrates the continuous diagram.
-
-    ``log_period_s`` is the sampling period of every logger. A run stops as
-    diverged when the arm's state is non-finite or beyond the URDF position
-    limits by ``divergence_position_margin_rad``, or faster than
-    ``divergence_velocity_factor`` times its velocity constraint.
-    """
-
-    integration_scheme: str = "runge_kutta3"
-    accuracy: float = 1e-4
-    max_step_size_s: float = 0.01
-    log_period_s: float = 0.01
-    divergence_position_margin_rad: float = 1.0
-    divergence_velocity_factor: float = 5.0
-
-
 # ------------------------------------------------------------------ loading
 def scenario_names() -> list[str]:
     """Names of the scenarios shipped with the package."""
@@ -445,14 +489,18 @@ def load_scenario_source(source: str) -> "Scenario":
 CMPC_VARIANTS = tuple(_default_cmpc_variants())
 
 
-def load_controller_params(path: str | Path | None = None) -> ControllerParams:
+def load_controller_params(
+    path: str | Path | None = None, defaults: ControllerParams | None = None
+) -> ControllerParams:
     """Loads controller parameters (default: the paper's table).
 
-    ``cmpc`` may only hold the paper's variants (a misspelt one would
-    silently become another controller); a new controller is registered
-    with ``controllers.register_controller`` instead."""
+    A file states only what differs from ``defaults`` (default: the
+    dataclass defaults, which are the paper's 3-joint table). ``cmpc`` may
+    only hold the paper's variants (a misspelt one would silently become
+    another controller); a new controller is registered with
+    ``controllers.register_controller`` instead."""
     path = Path(path or PARAMS_DIRECTORY / "controllers.yaml")
-    params = _load(ControllerParams, path)
+    params = _load(ControllerParams, path, defaults)
     for variant in params.cmpc:
         if variant not in CMPC_VARIANTS:
             raise ValueError(
@@ -469,26 +517,84 @@ def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
     return load_controller_params(PARAMS_DIRECTORY / scenario.controller_params)
 
 
-def _load(schema: type, path: Path):
-    return _load_with_data(schema, path)[0]
+def controller_params_for(
+    scenario: "Scenario", params_file: str | Path | None = None
+) -> "ControllerParams":
+    """``params_file`` over the scenario's own table (so the file states
+    only what differs), or that table alone."""
+    table = scenario_controller_params(scenario)
+    if not params_file:
+        return table
+    return load_controller_params(params_file, defaults=table)
 
 
-def _load_with_data(schema: type, path: Path):
-    """(the typed object, the plain YAML data) of one file."""
+def _load(schema: type, path: Path, defaults=None):
+    return _load_with_data(schema, path, defaults)[0]
+
+
+def _load_with_data(schema: type, path: Path, defaults=None):
+    """(the typed object, the plain YAML data) of one file, read once.
+
+    Fields the file does not state keep ``defaults`` (a ``schema`` object;
+    default: ``schema()``), the way ``yaml_load_typed(defaults=...)``
+    merges them."""
     if not path.is_file():
         raise ValueError(f"configuration file not found: {path}")
+    text = path.read_text()
     try:
-        text = path.read_text()
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_TaggedLoader)
     except yaml.YAMLError as error:
         first = str(error).strip().splitlines()[0]
         raise ValueError(f"{path}: not valid YAML: {first}") from None
     _check_known_keys(schema, data, "", path)
     try:
-        return yaml_load_typed(schema=schema, data=text), data
+        typed = yaml_load_typed(
+            schema=schema,
+            data=text,
+            defaults=defaults if defaults is not None else schema(),
+        )
     except RuntimeError as error:
         first = str(error).strip().splitlines()[0]
         raise ValueError(f"{path}: {first}") from None
+    return typed, data
+
+
+class _Tagged(dict):
+    """A YAML mapping with a type tag (``!QuinticWaypoints {...}``)."""
+
+    tag = ""
+
+
+class _TaggedLoader(yaml.SafeLoader):
+    """PyYAML's safe loader that keeps ``!Tag`` mappings as ``_Tagged``."""
+
+
+def _construct_tagged(loader: yaml.SafeLoader, suffix: str, node):
+    if not isinstance(node, yaml.MappingNode):
+        return loader.construct_object(
+            yaml.ScalarNode("tag:yaml.org,2002:str", "")
+        )
+    value = _Tagged(loader.construct_mapping(node, deep=True))
+    value.tag = suffix
+    return value
+
+
+_TaggedLoader.add_multi_constructor("!", _construct_tagged)
+
+
+def _union_member(field_type, value, where: str, path: Path):
+    """The class a (possibly tagged) mapping selects from a union type."""
+    members = typing.get_args(field_type)
+    if not isinstance(value, _Tagged):
+        return members[0]
+    for member in members:
+        if member.__name__ == value.tag:
+            return member
+    names = ", ".join(f"!{member.__name__}" for member in members)
+    raise ValueError(
+        f"{path}: '{where}' has the unknown type tag !{value.tag}; allowed: "
+        f"{names}"
+    )
 
 
 def _check_known_keys(schema: type, data, prefix: str, path: Path) -> None:
@@ -503,6 +609,8 @@ def _check_known_keys(schema: type, data, prefix: str, path: Path) -> None:
                 f"{path}: unknown field '{where}'; allowed: {', '.join(types)}"
             )
         field_type = types[key]
+        if isinstance(field_type, types_module.UnionType):
+            field_type = _union_member(field_type, value, where, path)
         if dataclasses.is_dataclass(field_type):
             _check_known_keys(field_type, value, f"{where}.", path)
         elif typing.get_origin(field_type) is dict and isinstance(value, dict):
@@ -550,16 +658,7 @@ def validate_plant_options(options: PlantOptions) -> None:
 
 def validate_scenario(scenario: Scenario, num_joints: int) -> None:
     """Checks sizes and signs of a scenario for an arm of ``num_joints``."""
-    reference = scenario.reference
-    for name in ("offset", "amplitude", "phase"):
-        _require_length(
-            getattr(reference, name), num_joints, f"reference.{name}"
-        )
-    for index, waypoint in enumerate(reference.waypoints):
-        _require_length(waypoint, num_joints, f"reference.waypoints[{index}]")
-    _require_positive(
-        reference.segment_duration_s, "reference.segment_duration_s"
-    )
+    scenario.reference.validate(num_joints)
     _require_length(scenario.initial_offset, num_joints, "initial_offset")
     _require_length(
         scenario.constraints.position_rad,
@@ -572,7 +671,7 @@ def validate_scenario(scenario: Scenario, num_joints: int) -> None:
         "constraints.velocity_rad_s",
     )
     _require_positive(scenario.duration_s, "duration_s")
-    _require_positive(reference.frequency_hz, "reference.frequency_hz")
+    _validate_simulator_config(scenario)
     _require_positive(
         scenario.constraints.position_rad, "constraints.position_rad"
     )
@@ -591,6 +690,20 @@ def validate_scenario(scenario: Scenario, num_joints: int) -> None:
     )
     _require_positive(
         scenario.observation_noise.period_s, "observation_noise.period_s"
+    )
+
+
+def _validate_simulator_config(scenario: Scenario) -> None:
+    config = scenario.simulator_config
+    _require_positive(config.max_step_size, "simulator_config.max_step_size")
+    _require_positive(config.accuracy, "simulator_config.accuracy")
+    _require_positive(scenario.log_period_s, "log_period_s")
+    _require(
+        scenario.divergence.position_margin_rad >= 0,
+        "divergence.position_margin_rad must be ≥ 0",
+    )
+    _require_positive(
+        scenario.divergence.velocity_factor, "divergence.velocity_factor"
     )
 
 

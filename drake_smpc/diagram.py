@@ -16,6 +16,7 @@ after the paper's blocks, so the drawing reads like the block diagram.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,8 +39,8 @@ from pydrake.trajectories import Trajectory
 from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
 from drake_smpc.config import (
     ControllerParams,
+    PlantOptions,
     Scenario,
-    SimulatorOptions,
     validate_plant_options,
     validate_scenario,
 )
@@ -58,6 +59,7 @@ from drake_smpc.plant import (
     JointLimits,
     add_arm,
     add_firmware_gravity_compensation,
+    apply_plant_options,
     joint_limits,
 )
 from drake_smpc.reference import make_reference
@@ -78,6 +80,7 @@ class ClosedLoop:
     limits: JointLimits
     initial_state: np.ndarray
     seed: int
+    plant_options: PlantOptions
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
 
     @property
@@ -100,13 +103,13 @@ class ClosedLoop:
         return context
 
     def set_initial_conditions(self, context: Context) -> None:
-        """Seeds the random sources, sets x(0) and lets the controller
+        """Seeds the random sources, sets the true arm's masses, payload
+        and damping (``plant_options``), sets x(0) and lets the controller
         start from it (``set_initial_state``, if it has one)."""
         self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
-        self.plant.SetPositionsAndVelocities(
-            self.plant.GetMyMutableContextFromRoot(context),
-            self.initial_state,
-        )
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        apply_plant_options(self.plant, plant_context, self.plant_options)
+        self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
         initialize = getattr(self.controller_system, "set_initial_state", None)
         if initialize is not None:
             initialize(
@@ -140,7 +143,6 @@ def _check_reference_inside_limits(
 def build_closed_loop(
     scenario: Scenario,
     params: ControllerParams,
-    simulator_options: SimulatorOptions | None = None,
     controller: str = SM_ATMPC,
     meshcat: Meshcat | None = None,
     loggers: bool = True,
@@ -157,7 +159,6 @@ def build_closed_loop(
     the URDF's, a reference outside the constraints, a controller that
     breaks the port contract).
     """
-    options = simulator_options or SimulatorOptions()
     entry = find_controller(controller, params)
     validate_plant_options(scenario.plant)
     builder = DiagramBuilder()
@@ -219,7 +220,7 @@ def build_closed_loop(
                 for name in DIAGNOSTIC_PORTS
                 if controller_system.HasOutputPort(name)
             },
-            options.log_period_s,
+            scenario.log_period_s,
         )
     diagram = builder.Build()
     diagram.set_name("closed_loop")
@@ -233,6 +234,7 @@ def build_closed_loop(
         limits=limits,
         initial_state=initial_state(scenario, reference),
         seed=scenario.seed,
+        plant_options=copy.deepcopy(scenario.plant),
         loggers=sinks,
     )
 

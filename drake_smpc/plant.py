@@ -1,8 +1,11 @@
 """The simulated arm: a continuous MultibodyPlant loaded from ``models/``.
 
-``add_arm`` puts the "true" arm (optionally with an unmodelled payload and
-scaled link masses) into a builder; ``make_arm_plant`` builds a stand-alone
-finalized plant (used by the firmware gravity compensation and by tests);
+``add_arm`` puts the "true" arm into a builder, built once from the URDF;
+its uncertainty (scaled link masses and inertias, an unmodelled payload,
+scaled joint damping) is set per Context by ``apply_plant_options``, so one
+diagram serves every draw of a sweep. ``make_arm_plant`` builds a
+stand-alone finalized plant (used by the firmware gravity compensation, the
+computed-torque controller's model and tests);
 ``add_firmware_gravity_compensation`` adds the robot's own gravity
 feed-forward, computed on a separate copy of the nominal arm
 (docs/method.md §8).
@@ -22,7 +25,7 @@ from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph,
     MultibodyPlant,
 )
-from pydrake.multibody.tree import SpatialInertia
+from pydrake.multibody.tree import BodyIndex, SpatialInertia
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Gain, SharedPointerSystem
@@ -88,8 +91,12 @@ def _populate(
     payload_kg: float,
     mass_scale: float,
     damping_scale: float = 1.0,
+    payload_body: bool = False,
 ) -> None:
-    """Parses the URDF, welds the base, adds the payload and finalizes."""
+    """Parses the URDF, welds the base, adds the payload and finalizes.
+
+    ``payload_body``: add the payload body (massless until a Context gives
+    it a mass) whenever the model has a flange."""
     path = urdf_path(model)
     try:
         if mass_scale == 1.0 and damping_scale == 1.0:
@@ -111,15 +118,14 @@ def _populate(
     plant.WeldFrames(
         plant.world_frame(), plant.GetFrameByName(BASE_LINK_NAME, instance)
     )
-    if payload_kg > 0.0:
-        if not plant.HasFrameNamed(FLANGE_LINK_NAME, instance):
-            raise ValueError(
-                f"{path}: no link '{FLANGE_LINK_NAME}' to carry the payload"
-            )
+    has_flange = plant.HasFrameNamed(FLANGE_LINK_NAME, instance)
+    if payload_kg > 0.0 and not has_flange:
+        raise ValueError(
+            f"{path}: no link '{FLANGE_LINK_NAME}' to carry the payload"
+        )
+    if payload_kg > 0.0 or (payload_body and has_flange):
         payload = plant.AddRigidBody(
-            PAYLOAD_BODY_NAME,
-            instance,
-            SpatialInertia.SolidSphereWithMass(payload_kg, PAYLOAD_RADIUS_M),
+            PAYLOAD_BODY_NAME, instance, _payload_inertia(payload_kg)
         )
         plant.WeldFrames(
             plant.GetFrameByName(FLANGE_LINK_NAME, instance),
@@ -134,6 +140,12 @@ def _populate(
             f"{plant.num_velocities()} joints (every moving joint needs a "
             "<transmission>)"
         )
+
+
+def _payload_inertia(payload_kg: float) -> SpatialInertia:
+    if payload_kg == 0.0:
+        return SpatialInertia.Zero()
+    return SpatialInertia.SolidSphereWithMass(payload_kg, PAYLOAD_RADIUS_M)
 
 
 def make_arm_plant(
@@ -155,18 +167,54 @@ def nominal_mass_matrix(model: str, positions: np.ndarray) -> np.ndarray:
 
 
 def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
-    """Adds the true arm (continuous, with a SceneGraph) named ``plant``."""
+    """Adds the true arm (continuous, with a SceneGraph) named ``plant``:
+    the URDF's nominal arm plus a massless payload body at the flange (if
+    it has one). ``apply_plant_options`` makes it ``options``' arm in a
+    Context."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
-    _populate(
-        plant,
-        options.model,
-        options.payload_kg,
-        options.mass_scale,
-        options.damping_scale,
-    )
+    _populate(plant, options.model, 0.0, 1.0, payload_body=True)
+    if options.payload_kg > 0.0 and not plant.HasBodyNamed(PAYLOAD_BODY_NAME):
+        raise ValueError(
+            f"plant.model {options.model}: no link '{FLANGE_LINK_NAME}' to "
+            "carry the payload"
+        )
     return plant
+
+
+def apply_plant_options(
+    plant: MultibodyPlant, context, options: PlantOptions
+) -> None:
+    """Sets ``options``' uncertainty in the plant's ``context``, from the
+    URDF's nominal values: every link's mass (and, with it, its rotational
+    inertia; the centre of mass stays) × mass_scale, the payload's mass
+    (a solid sphere at the flange) and every joint's damping ×
+    damping_scale (``RigidBody.SetSpatialInertiaInBodyFrame``,
+    ``Joint.SetDampingVector``)."""
+    has_payload = plant.HasBodyNamed(PAYLOAD_BODY_NAME)
+    if options.payload_kg > 0.0 and not has_payload:
+        raise ValueError(
+            f"the arm has no link '{FLANGE_LINK_NAME}' to carry the payload"
+        )
+    for index in range(1, plant.num_bodies()):  # 0 is the world
+        body = plant.get_body(BodyIndex(index))
+        if body.name() == PAYLOAD_BODY_NAME:
+            inertia = _payload_inertia(options.payload_kg)
+        else:
+            nominal = body.default_spatial_inertia()
+            inertia = SpatialInertia(
+                mass=nominal.get_mass() * options.mass_scale,
+                p_PScm_E=nominal.get_com(),
+                G_SP_E=nominal.get_unit_inertia(),
+            )
+        body.SetSpatialInertiaInBodyFrame(context, inertia)
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() > 0:
+            joint.SetDampingVector(
+                context, joint.default_damping_vector() * options.damping_scale
+            )
 
 
 def joint_limits(plant: MultibodyPlant) -> JointLimits:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.trajectories import Trajectory
 
-from drake_smpc.config import ReferenceConfig
+from drake_smpc.config import QuinticWaypoints, ReferenceConfig, Sinusoid
 
 
 class _AnalyticTrajectory(Trajectory):
@@ -89,7 +89,7 @@ class SinusoidTrajectory(_AnalyticTrajectory):
         self._rows = len(self._offset)
 
     @classmethod
-    def from_config(cls, config: ReferenceConfig) -> SinusoidTrajectory:
+    def from_config(cls, config: Sinusoid) -> SinusoidTrajectory:
         return cls(
             config.offset, config.amplitude, config.frequency_hz, config.phase
         )
@@ -186,8 +186,9 @@ def _quintic_profile(tau: float, order: int) -> float:
 
 
 def make_reference(config: ReferenceConfig) -> Trajectory:
-    """The reference trajectory a scenario asks for."""
-    if config.waypoints:
+    """The reference trajectory a scenario asks for (``!Sinusoid`` or
+    ``!QuinticWaypoints``)."""
+    if isinstance(config, QuinticWaypoints):
         return QuinticWaypointTrajectory(
             np.asarray(config.waypoints), config.segment_duration_s
         )

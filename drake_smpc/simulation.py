@@ -19,7 +19,6 @@ from pydrake.systems.framework import EventStatus
 from drake_smpc.config import (
     ControllerParams,
     Scenario,
-    SimulatorOptions,
     scenario_controller_params,
 )
 from drake_smpc.controllers import SM_ATMPC
@@ -47,22 +46,18 @@ class SimulationResult:
 
 class DivergenceGuard:
     """Says why a run must stop: a non-finite arm state, or one far outside
-    its limits (|q_i| beyond the URDF limit + ``divergence_position_margin_rad``
-    or |q̇_i| beyond ``divergence_velocity_factor`` × its constraint)."""
+    its limits (|q_i| beyond the URDF limit + the scenario's
+    ``divergence.position_margin_rad`` or |q̇_i| beyond
+    ``divergence.velocity_factor`` × its constraint)."""
 
-    def __init__(
-        self,
-        closed_loop: ClosedLoop,
-        scenario: Scenario,
-        options: SimulatorOptions,
-    ) -> None:
+    def __init__(self, closed_loop: ClosedLoop, scenario: Scenario) -> None:
+        bounds = scenario.divergence
         self._plant = closed_loop.plant
         self._joint_names = joint_labels(closed_loop)
         self._position_bound = (
-            closed_loop.limits.position_rad
-            + options.divergence_position_margin_rad
+            closed_loop.limits.position_rad + bounds.position_margin_rad
         )
-        self._velocity_bound = options.divergence_velocity_factor * np.asarray(
+        self._velocity_bound = bounds.velocity_factor * np.asarray(
             scenario.constraints.velocity_rad_s
         )
 
@@ -109,19 +104,12 @@ def _finite_prefix(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
 
 
 def make_simulator(
-    closed_loop: ClosedLoop, options: SimulatorOptions
+    closed_loop: ClosedLoop, config: SimulatorConfig
 ) -> Simulator:
-    """A Simulator on a fresh context, with the error-controlled scheme."""
+    """A Simulator on a fresh context, configured by Drake's
+    ``SimulatorConfig`` (the scenario's ``simulator_config``)."""
     simulator = Simulator(closed_loop.diagram, closed_loop.create_context())
-    ApplySimulatorConfig(
-        SimulatorConfig(
-            integration_scheme=options.integration_scheme,
-            max_step_size=options.max_step_size_s,
-            accuracy=options.accuracy,
-            use_error_control=True,
-        ),
-        simulator,
-    )
+    ApplySimulatorConfig(config, simulator)
     return simulator
 
 
@@ -221,14 +209,14 @@ def controller_metrics(
 def simulate(
     scenario: Scenario,
     params: ControllerParams | None = None,
-    simulator_options: SimulatorOptions | None = None,
     duration_s: float | None = None,
     controller: str = SM_ATMPC,
     progress: Callable[[float], None] | None = None,
     meshcat: Meshcat | None = None,
     realtime_rate: float = 0.0,
 ) -> SimulationResult:
-    """Simulates ``scenario`` with ``controller``; returns logs and metrics.
+    """Builds the closed loop of ``controller`` on ``scenario`` and
+    simulates it (``simulate_closed_loop``); returns logs and metrics.
 
     ``progress(t)``, if given, is called with the simulated time after every
     integrator step (a Simulator monitor: it does not change the steps).
@@ -237,22 +225,51 @@ def simulate(
     last digits from a run without); ``realtime_rate`` > 0 paces it.
     """
     params = params or scenario_controller_params(scenario)
-    options = simulator_options or SimulatorOptions()
+    _duration(scenario, duration_s)  # a bad duration fails before building
+    closed_loop = build_closed_loop(
+        scenario, params, controller, meshcat=meshcat
+    )
+    return simulate_closed_loop(
+        closed_loop,
+        scenario,
+        duration_s,
+        progress=progress,
+        meshcat=meshcat,
+        realtime_rate=realtime_rate,
+    )
+
+
+def _duration(scenario: Scenario, duration_s: float | None) -> float:
     duration = float(
         duration_s if duration_s is not None else scenario.duration_s
     )
     if not duration > 0:
         raise ValueError(f"duration_s must be positive, got {duration}")
-    closed_loop = build_closed_loop(
-        scenario, params, options, controller, meshcat=meshcat
-    )
-    simulator = make_simulator(closed_loop, options)
+    return duration
+
+
+def simulate_closed_loop(
+    closed_loop: ClosedLoop,
+    scenario: Scenario,
+    duration_s: float | None = None,
+    progress: Callable[[float], None] | None = None,
+    meshcat: Meshcat | None = None,
+    realtime_rate: float = 0.0,
+) -> SimulationResult:
+    """Simulates an already built ``closed_loop`` from a fresh Context
+    (``closed_loop.create_context``), so one diagram serves many runs: a
+    sweep changes only the ClosedLoop's ``initial_state``, ``seed`` and
+    ``plant_options``. ``scenario`` gives the name, the constraints the
+    metrics check, the default duration and the ``simulator_config``."""
+    duration = _duration(scenario, duration_s)
+    controller = closed_loop.controller
+    simulator = make_simulator(closed_loop, scenario.simulator_config)
     simulator.set_target_realtime_rate(realtime_rate)
     if meshcat is not None:
         meshcat.StartRecording(
             RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
         )
-    guard = DivergenceGuard(closed_loop, scenario, options)
+    guard = DivergenceGuard(closed_loop, scenario)
 
     def monitor(context) -> EventStatus:
         if progress is not None:

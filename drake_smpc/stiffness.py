@@ -19,7 +19,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, Diagram, EventStatus
 
 from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
-from drake_smpc.config import ControllerParams, Scenario, SimulatorOptions
+from drake_smpc.config import ControllerParams, Scenario
 from drake_smpc.controllers import SM_ATMPC
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
 from drake_smpc.hofa_model import HofaNominalModel
@@ -224,13 +224,11 @@ def modes_along_run(
     params: ControllerParams,
     times_s: list[float],
     controller: str = SM_ATMPC,
-    options: SimulatorOptions | None = None,
 ) -> list[dict]:
     """At each time of one run, every mode of the linearised closed loop
     (``Mode.as_dict``), fastest first."""
-    options = options or SimulatorOptions()
-    closed_loop = build_closed_loop(scenario, params, options, controller)
-    simulator = make_simulator(closed_loop, options)
+    closed_loop = build_closed_loop(scenario, params, controller)
+    simulator = make_simulator(closed_loop, scenario.simulator_config)
     report = []
     for time in sorted(times_s):
         simulator.AdvanceTo(time)
@@ -246,14 +244,12 @@ def stiffness_along_run(
     params: ControllerParams,
     times_s: list[float],
     controller: str = SM_ATMPC,
-    options: SimulatorOptions | None = None,
     window_s: float = 0.25,
 ) -> list[dict]:
     """At each time of one run: the limiting mode, its RK3 step bound, and
     the mean step the integrator took over the ``window_s`` before it."""
-    options = options or SimulatorOptions()
-    closed_loop = build_closed_loop(scenario, params, options, controller)
-    simulator = make_simulator(closed_loop, options)
+    closed_loop = build_closed_loop(scenario, params, controller)
+    simulator = make_simulator(closed_loop, scenario.simulator_config)
     step_times: list[float] = []
 
     def record(context: Context) -> EventStatus:

@@ -12,21 +12,23 @@ loses nothing and the same command resumes, skipping finished runs.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import json
 import sys
 import time as wall_clock
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from drake_smpc.config import (
-    ControllerParams,
-    load_controller_params,
+    Scenario,
+    controller_params_for,
     load_scenario_source,
-    scenario_controller_params,
+    validate_plant_options,
 )
 from drake_smpc.controllers import (
     ControllerEntry,
@@ -34,6 +36,9 @@ from drake_smpc.controllers import (
     registered_controllers,
 )
 from drake_smpc.run_files import write_json
+
+if TYPE_CHECKING:
+    from drake_smpc.diagram import ClosedLoop
 
 TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
@@ -143,9 +148,13 @@ def run_one(
 ) -> dict[str, Any]:
     """Simulates one run (on whichever process calls it) → its record.
 
-    ``controllers``: registered (user) controllers the run may need; a Dask
-    worker process registers them before it builds the loop."""
-    from drake_smpc.simulation import simulate
+    The diagram of (scenario, controller, parameters) is built once per
+    process and reused: a draw only sets the ClosedLoop's plant options
+    (applied per Context), initial state and seed. ``controllers``:
+    registered (user) controllers the run may need; a Dask worker process
+    registers them before it builds the loop."""
+    from drake_smpc.diagram import initial_state
+    from drake_smpc.simulation import simulate_closed_loop
 
     known = registered_controllers()
     for name, entry in (controllers or {}).items():
@@ -157,7 +166,22 @@ def run_one(
                 validate=entry.validate,
                 summary=entry.summary,
             )
+    scenario = _drawn_scenario(spec)
+    built = _closed_loop(spec.scenario, spec.controller, spec.params_file)
+    closed_loop = dataclasses.replace(
+        built,
+        initial_state=initial_state(scenario, built.reference),
+        seed=scenario.seed,
+        plant_options=scenario.plant,
+    )
+    result = simulate_closed_loop(
+        closed_loop, scenario, duration_s=spec.duration_s
+    )
+    return {"run": asdict(spec), "metrics": result.metrics}
 
+
+def _drawn_scenario(spec: RunSpec) -> Scenario:
+    """The spec's scenario with the draw's seed, arm and initial offset."""
     scenario = load_scenario_source(spec.scenario)
     scenario.seed = spec.seed
     scenario.plant.mass_scale = spec.mass_scale
@@ -165,18 +189,20 @@ def run_one(
     scenario.plant.damping_scale = spec.damping_scale
     if spec.initial_offset is not None:
         scenario.initial_offset = list(spec.initial_offset)
-    params: ControllerParams = (
-        load_controller_params(spec.params_file)
-        if spec.params_file
-        else scenario_controller_params(scenario)
-    )
-    result = simulate(
-        scenario,
-        params,
-        duration_s=spec.duration_s,
-        controller=spec.controller,
-    )
-    return {"run": asdict(spec), "metrics": result.metrics}
+    validate_plant_options(scenario.plant)
+    return scenario
+
+
+@functools.lru_cache(maxsize=8)
+def _closed_loop(
+    scenario_source: str, controller: str, params_file: str | None
+) -> ClosedLoop:
+    """The closed loop a process builds once and reuses for every draw."""
+    from drake_smpc.diagram import build_closed_loop
+
+    scenario = load_scenario_source(scenario_source)
+    params = controller_params_for(scenario, params_file)
+    return build_closed_loop(scenario, params, controller=controller)
 
 
 def result_path(out: Path, spec: RunSpec) -> Path:

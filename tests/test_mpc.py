@@ -11,7 +11,7 @@ from scipy.signal import cont2discrete
 
 from drake_smpc.config import (
     PARAMS_DIRECTORY,
-    ReferenceConfig,
+    Sinusoid,
     load_controller_params,
 )
 from drake_smpc.hofa_model import hofa_state_space
@@ -263,7 +263,7 @@ def _unsaturated_terminal_law(qp, state, reference):
 
 
 def _lone_mpc(qp):
-    reference = make_reference(ReferenceConfig())
+    reference = make_reference(Sinusoid())
     mpc = NominalMpc(qp, np.zeros(3), np.zeros(3))
     context = mpc.CreateDefaultContext()
     mpc.GetInputPort("reference_trajectory").FixValue(

@@ -47,7 +47,39 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
             "reference: {offset: [0.5, 0.3, -0.2], colour: red}\n",
             None,
             "unknown field 'reference.colour'; allowed: offset, amplitude, "
-            "frequency_hz, phase, waypoints, segment_duration_s",
+            "frequency_hz, phase",
+        ),
+        (
+            "reference: !QuinticWaypoints {waypoints: [[0, 0, 0]], dt: 1}\n",
+            None,
+            "unknown field 'reference.dt'; allowed: waypoints, "
+            "segment_duration_s",
+        ),
+        (
+            "reference: !Spline {waypoints: [[0, 0, 0]]}\n",
+            None,
+            "'reference' has the unknown type tag !Spline; allowed: "
+            "!Sinusoid, !QuinticWaypoints",
+        ),
+        (
+            "reference: !QuinticWaypoints {segment_duration_s: 1.0}\n",
+            None,
+            "reference.waypoints needs at least one waypoint",
+        ),
+        (
+            "simulator_config: {acuracy: 1.0e-3}\n",
+            None,
+            "acuracy",
+        ),
+        (
+            "simulator_config: {accuracy: -1.0}\n",
+            None,
+            "simulator_config.accuracy must be positive",
+        ),
+        (
+            None,
+            "cmpc: {cmpc3: {input_weight: 0.1}}\n",
+            "unknown CMPC variant 'cmpc.cmpc3'; allowed: cmpc, cmpc-2, cmpc-3",
         ),
         (
             None,

@@ -4,7 +4,7 @@ name: reference-change
 description: quintic moves between waypoints every 2 s (a changing reference)
 duration_s: 10.0
 seed: 0
-reference:
+reference: !QuinticWaypoints
   waypoints:
     - [0.5, 0.3, -0.2]
     - [0.9, 0.8, 0.2]
