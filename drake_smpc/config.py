@@ -85,6 +85,12 @@ class JointConstraints:
     position_rad: list[float] = field(default_factory=lambda: [1.5, 2.0, 2.0])
     velocity_rad_s: list[float] = field(default_factory=lambda: [1.5, 1.5, 1.5])
 
+    def validate(self, num_joints: int) -> None:
+        for name in ("position_rad", "velocity_rad_s"):
+            values = getattr(self, name)
+            _require_length(values, num_joints, f"constraints.{name}")
+            _require_positive(values, f"constraints.{name}")
+
 
 @dataclass
 class PlantOptions:
@@ -111,6 +117,20 @@ class PlantOptions:
     mass_scale: float = 1.0
     damping_scale: float = 1.0
 
+    def validate(self) -> None:
+        _require(
+            self.model in ARM_MODELS or self.model.endswith(".urdf"),
+            f"plant.model '{self.model}' is not one of: "
+            f"{', '.join(ARM_MODELS)}, or a path to a .urdf file",
+        )
+        _require(self.payload_kg >= 0, "plant.payload_kg must be ≥ 0")
+        _require(
+            0.0 <= self.gravity_compensation <= 1.0,
+            "plant.gravity_compensation must be in [0, 1]",
+        )
+        _require_positive(self.mass_scale, "plant.mass_scale")
+        _require(self.damping_scale >= 0, "plant.damping_scale must be ≥ 0")
+
 
 @dataclass
 class Disturbance:
@@ -119,6 +139,12 @@ class Disturbance:
     amplitude_nm: float = 0.0
     period_s: float = 0.001
 
+    def validate(self) -> None:
+        _require(
+            self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0"
+        )
+        _require_positive(self.period_s, "disturbance.period_s")
+
 
 @dataclass
 class ObservationNoise:
@@ -126,6 +152,12 @@ class ObservationNoise:
 
     relative: float = 0.0
     period_s: float = 0.001
+
+    def validate(self) -> None:
+        _require(
+            self.relative >= 0, "observation_noise.relative must be ≥ 0"
+        )
+        _require_positive(self.period_s, "observation_noise.period_s")
 
 
 @dataclass
@@ -136,6 +168,13 @@ class DivergenceBounds:
 
     position_margin_rad: float = 1.0
     velocity_factor: float = 5.0
+
+    def validate(self) -> None:
+        _require(
+            self.position_margin_rad >= 0,
+            "divergence.position_margin_rad must be ≥ 0",
+        )
+        _require_positive(self.velocity_factor, "divergence.velocity_factor")
 
 
 def default_simulator_config() -> SimulatorConfig:
@@ -186,6 +225,25 @@ class Scenario:
         default_factory=lambda: DivergenceBounds()
     )
 
+    def validate(self, num_joints: int) -> None:
+        """Sizes and signs for an arm of ``num_joints``."""
+        self.reference.validate(num_joints)
+        _require_length(self.initial_offset, num_joints, "initial_offset")
+        self.constraints.validate(num_joints)
+        _require_positive(self.duration_s, "duration_s")
+        _require_positive(
+            self.simulator_config.max_step_size,
+            "simulator_config.max_step_size",
+        )
+        _require_positive(
+            self.simulator_config.accuracy, "simulator_config.accuracy"
+        )
+        _require_positive(self.log_period_s, "log_period_s")
+        self.divergence.validate()
+        self.plant.validate()
+        self.disturbance.validate()
+        self.observation_noise.validate()
+
 
 # --------------------------------------------------------------- controller
 @dataclass
@@ -210,6 +268,21 @@ class OsqpOptions:
     adaptive_rho_interval: int = 10
     check_termination: int = 5
 
+    def validate(self) -> None:
+        _require_positive(
+            [self.eps_abs, self.eps_rel], "mpc.osqp eps_abs, eps_rel"
+        )
+        _require(self.max_iter >= 1, "mpc.osqp.max_iter must be ≥ 1")
+        _require(
+            self.check_termination >= 1,
+            "mpc.osqp.check_termination must be ≥ 1",
+        )
+        _require(
+            self.adaptive_rho_interval >= 1,
+            "mpc.osqp.adaptive_rho_interval must be ≥ 1 (0, OSQP's timed "
+            "interval, would make runs irreproducible)",
+        )
+
 
 @dataclass
 class HofaParams:
@@ -220,6 +293,12 @@ class HofaParams:
 
     a0: list[float] = field(default_factory=list)
     a1: list[float] = field(default_factory=list)
+
+    def validate(self, num_joints: int) -> None:
+        for name in ("a0", "a1"):
+            values = getattr(self, name)
+            if values:
+                _require_length(values, num_joints, f"hofa.{name}")
 
 
 @dataclass
@@ -262,6 +341,26 @@ class SlidingModeMpcParams:
         """N = T / Δt (checked to be whole by ``validate_controller``)."""
         return int(round(self.horizon_s / self.period_s))
 
+    def validate(self, num_joints: int) -> None:
+        _require_positive(self.period_s, "mpc.period_s")
+        _require_whole_horizon(self.horizon_s, self.period_s, "mpc.horizon_s")
+        if self.sliding_gain:
+            _require_length(self.sliding_gain, num_joints, "mpc.sliding_gain")
+            _require_positive(self.sliding_gain, "mpc.sliding_gain")
+        for name in (
+            "default_sliding_gain",
+            "reaching_gain",
+            "stage_weight",
+            "input_regularization",
+            "max_nominal_input",
+        ):
+            _require_positive(getattr(self, name), f"mpc.{name}")
+        _require(self.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
+        _require(
+            self.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0"
+        )
+        self.osqp.validate()
+
 
 @dataclass
 class RbfNetworkParams:
@@ -288,6 +387,30 @@ class RbfNetworkParams:
     learning_rate: float = 500.0
     sigma_modification: float = 1e-3
     joint_learning_rate_scale: list[float] = field(default_factory=list)
+
+    def validate(self, name: str, num_joints: int) -> None:
+        """``name``: the network's field (f_network, b_network)."""
+        _require_positive(self.variance, f"auxiliary.{name}.variance")
+        _require(
+            0.0 < self.growth_threshold < 1.0,
+            f"auxiliary.{name}.growth_threshold must be in (0, 1)",
+        )
+        _require(
+            0.0 < self.center_memory < 1.0,
+            f"auxiliary.{name}.center_memory must be in (0, 1)",
+        )
+        _require(
+            self.growth_neighbours >= 1,
+            f"auxiliary.{name}.growth_neighbours must be ≥ 1",
+        )
+        if self.joint_learning_rate_scale:
+            label = f"auxiliary.{name}.joint_learning_rate_scale"
+            _require_length(self.joint_learning_rate_scale, num_joints, label)
+            _require_positive(self.joint_learning_rate_scale, label)
+        _require(
+            self.learning_rate >= 0 and self.sigma_modification >= 0,
+            f"auxiliary.{name} learning_rate and sigma_modification ≥ 0",
+        )
 
 
 @dataclass
@@ -350,6 +473,36 @@ class AuxiliaryParams:
         )
     )
 
+    def validate(self, num_joints: int) -> None:
+        for name in ("k1", "k2"):
+            values = getattr(self, name)
+            _require_length(values, num_joints, f"auxiliary.{name}")
+            _require_positive(values, f"auxiliary.{name}")
+        _require_positive(self.tube_floor, "auxiliary.tube_floor")
+        _require(
+            self.tube_amplitude >= 0, "auxiliary.tube_amplitude must be ≥ 0"
+        )
+        _require_positive(
+            self.node_growth_period_s, "auxiliary.node_growth_period_s"
+        )
+        _require(
+            self.feedback_units in FEEDBACK_UNITS,
+            f"auxiliary.feedback_units '{self.feedback_units}' is not one "
+            f"of: {', '.join(FEEDBACK_UNITS)}",
+        )
+        _require(
+            self.adaptation_error in ADAPTATION_ERRORS,
+            f"auxiliary.adaptation_error '{self.adaptation_error}' is not "
+            f"one of: {', '.join(ADAPTATION_ERRORS)}",
+        )
+        _require_positive(self.prediction_gain, "auxiliary.prediction_gain")
+        if self.inertia_estimate_kg_m2:
+            label = "auxiliary.inertia_estimate_kg_m2"
+            _require_length(self.inertia_estimate_kg_m2, num_joints, label)
+            _require_positive(self.inertia_estimate_kg_m2, label)
+        self.f_network.validate("f_network", num_joints)
+        self.b_network.validate("b_network", num_joints)
+
 
 @dataclass
 class PdParams:
@@ -367,6 +520,11 @@ class PdParams:
     kq: list[float] = field(default_factory=lambda: [18.0, 8.0, 10.0])
     position_error_sign: float = -1.0
 
+    def validate(self, num_joints: int) -> None:
+        for name in ("kp", "kq"):
+            _require_length(getattr(self, name), num_joints, f"pd.{name}")
+        _require_positive(self.kp, "pd.kp")
+
 
 @dataclass
 class AnncParams:
@@ -382,6 +540,12 @@ class AnncParams:
     learning_rate: float = 50.0
     sigma_modification: float = 1e-3
     position_error_sign: float = -1.0
+
+    def validate(self, num_joints: int) -> None:
+        for name in ("k1", "kp"):
+            _require_length(getattr(self, name), num_joints, f"annc.{name}")
+            _require_positive(getattr(self, name), f"annc.{name}")
+        _require_positive(self.variance, "annc.variance")
 
 
 @dataclass
@@ -400,6 +564,13 @@ class ConstrainedMpcParams:
 
     def num_steps(self, period_s: float) -> int:
         return int(round(self.horizon_s / period_s))
+
+    def validate(self, variant: str, period_s: float) -> None:
+        _require_whole_horizon(
+            self.horizon_s, period_s, f"cmpc.{variant}.horizon_s"
+        )
+        for name in ("position_weight", "velocity_weight", "input_weight"):
+            _require_positive(getattr(self, name), f"cmpc.{variant}.{name}")
 
 
 def _default_cmpc_variants() -> dict[str, ConstrainedMpcParams]:
@@ -425,6 +596,14 @@ class ComputedTorqueParams:
     ki: float = 1000.0
     model_mass_error: float = -0.2
 
+    def validate(self) -> None:
+        _require_positive([self.kp, self.kd], "computed_torque kp, kd")
+        _require(self.ki >= 0, "computed_torque.ki must be ≥ 0")
+        _require(
+            self.model_mass_error > -1.0,
+            "computed_torque.model_mass_error must be > -1",
+        )
+
 
 @dataclass
 class ControllerParams:
@@ -441,6 +620,12 @@ class ControllerParams:
     computed_torque: ComputedTorqueParams = field(
         default_factory=ComputedTorqueParams
     )
+
+    def validate_tube_mpc(self, num_joints: int) -> None:
+        """HOFA model, MPC and auxiliary controller (SM-ATMPC and CMPC)."""
+        self.hofa.validate(num_joints)
+        self.mpc.validate(num_joints)
+        self.auxiliary.validate(num_joints)
 
 
 # ------------------------------------------------------------------ loading
@@ -642,69 +827,12 @@ def _require_positive(values: list[float] | float, name: str) -> None:
 
 def validate_plant_options(options: PlantOptions) -> None:
     """Checks the plant options (before the plant is built)."""
-    _require(
-        options.model in ARM_MODELS or options.model.endswith(".urdf"),
-        f"plant.model '{options.model}' is not one of: "
-        f"{', '.join(ARM_MODELS)}, or a path to a .urdf file",
-    )
-    _require(options.payload_kg >= 0, "plant.payload_kg must be ≥ 0")
-    _require(
-        0.0 <= options.gravity_compensation <= 1.0,
-        "plant.gravity_compensation must be in [0, 1]",
-    )
-    _require_positive(options.mass_scale, "plant.mass_scale")
-    _require(options.damping_scale >= 0, "plant.damping_scale must be ≥ 0")
+    options.validate()
 
 
 def validate_scenario(scenario: Scenario, num_joints: int) -> None:
     """Checks sizes and signs of a scenario for an arm of ``num_joints``."""
-    scenario.reference.validate(num_joints)
-    _require_length(scenario.initial_offset, num_joints, "initial_offset")
-    _require_length(
-        scenario.constraints.position_rad,
-        num_joints,
-        "constraints.position_rad",
-    )
-    _require_length(
-        scenario.constraints.velocity_rad_s,
-        num_joints,
-        "constraints.velocity_rad_s",
-    )
-    _require_positive(scenario.duration_s, "duration_s")
-    _validate_simulator_config(scenario)
-    _require_positive(
-        scenario.constraints.position_rad, "constraints.position_rad"
-    )
-    _require_positive(
-        scenario.constraints.velocity_rad_s, "constraints.velocity_rad_s"
-    )
-    validate_plant_options(scenario.plant)
-    _require(
-        scenario.disturbance.amplitude_nm >= 0,
-        "disturbance.amplitude_nm must be ≥ 0",
-    )
-    _require_positive(scenario.disturbance.period_s, "disturbance.period_s")
-    _require(
-        scenario.observation_noise.relative >= 0,
-        "observation_noise.relative must be ≥ 0",
-    )
-    _require_positive(
-        scenario.observation_noise.period_s, "observation_noise.period_s"
-    )
-
-
-def _validate_simulator_config(scenario: Scenario) -> None:
-    config = scenario.simulator_config
-    _require_positive(config.max_step_size, "simulator_config.max_step_size")
-    _require_positive(config.accuracy, "simulator_config.accuracy")
-    _require_positive(scenario.log_period_s, "log_period_s")
-    _require(
-        scenario.divergence.position_margin_rad >= 0,
-        "divergence.position_margin_rad must be ≥ 0",
-    )
-    _require_positive(
-        scenario.divergence.velocity_factor, "divergence.velocity_factor"
-    )
+    scenario.validate(num_joints)
 
 
 def _require_whole_horizon(horizon: float, period: float, name: str) -> None:
@@ -719,138 +847,16 @@ def _require_whole_horizon(horizon: float, period: float, name: str) -> None:
 def validate_controller(
     params: ControllerParams, num_joints: int, controller: str = "sm-atmpc"
 ) -> None:
-    """Checks sizes and signs of the parameters ``controller`` uses
-    (``sm-atmpc``, ``pd``, ``annc``, ``computed-torque`` or a ``cmpc``
-    variant)."""
+    """Checks the parameters ``controller`` uses (``sm-atmpc``, ``pd``,
+    ``annc``, ``computed-torque`` or a ``cmpc`` variant): each section
+    validates itself."""
     if controller == "pd":
-        for name in ("kp", "kq"):
-            _require_length(getattr(params.pd, name), num_joints, f"pd.{name}")
-        _require_positive(params.pd.kp, "pd.kp")
-        return
-    if controller == "annc":
-        for name in ("k1", "kp"):
-            _require_length(
-                getattr(params.annc, name), num_joints, f"annc.{name}"
-            )
-            _require_positive(getattr(params.annc, name), f"annc.{name}")
-        _require_positive(params.annc.variance, "annc.variance")
-        return
-    if controller == "computed-torque":
-        torque = params.computed_torque
-        _require_positive([torque.kp, torque.kd], "computed_torque kp, kd")
-        _require(torque.ki >= 0, "computed_torque.ki must be ≥ 0")
-        _require(
-            torque.model_mass_error > -1.0,
-            "computed_torque.model_mass_error must be > -1",
-        )
-        return
-    _validate_tube_mpc(params, num_joints)
-    if controller in params.cmpc:
-        variant = params.cmpc[controller]
-        _require_whole_horizon(
-            variant.horizon_s,
-            params.mpc.period_s,
-            f"cmpc.{controller}.horizon_s",
-        )
-        for field_name in (
-            "position_weight",
-            "velocity_weight",
-            "input_weight",
-        ):
-            _require_positive(
-                getattr(variant, field_name),
-                f"cmpc.{controller}.{field_name}",
-            )
-
-
-def _validate_osqp(osqp: OsqpOptions) -> None:
-    _require_positive([osqp.eps_abs, osqp.eps_rel], "mpc.osqp eps_abs, eps_rel")
-    _require(osqp.max_iter >= 1, "mpc.osqp.max_iter must be ≥ 1")
-    _require(
-        osqp.check_termination >= 1, "mpc.osqp.check_termination must be ≥ 1"
-    )
-    _require(
-        osqp.adaptive_rho_interval >= 1,
-        "mpc.osqp.adaptive_rho_interval must be ≥ 1 (0, OSQP's timed "
-        "interval, would make runs irreproducible)",
-    )
-
-
-def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
-    """HOFA model, MPC and auxiliary controller (SM-ATMPC and CMPC)."""
-    for name in ("a0", "a1"):
-        values = getattr(params.hofa, name)
-        if values:
-            _require_length(values, num_joints, f"hofa.{name}")
-    mpc = params.mpc
-    _require_positive(mpc.period_s, "mpc.period_s")
-    _require_whole_horizon(mpc.horizon_s, mpc.period_s, "mpc.horizon_s")
-    if mpc.sliding_gain:
-        _require_length(mpc.sliding_gain, num_joints, "mpc.sliding_gain")
-        _require_positive(mpc.sliding_gain, "mpc.sliding_gain")
-    for name in (
-        "default_sliding_gain",
-        "reaching_gain",
-        "stage_weight",
-        "input_regularization",
-        "max_nominal_input",
-    ):
-        _require_positive(getattr(mpc, name), f"mpc.{name}")
-    _require(mpc.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
-    _require(mpc.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0")
-    _validate_osqp(mpc.osqp)
-    aux = params.auxiliary
-    _require_length(aux.k1, num_joints, "auxiliary.k1")
-    _require_length(aux.k2, num_joints, "auxiliary.k2")
-    _require_positive(aux.k1, "auxiliary.k1")
-    _require_positive(aux.k2, "auxiliary.k2")
-    _require_positive(aux.tube_floor, "auxiliary.tube_floor")
-    _require(aux.tube_amplitude >= 0, "auxiliary.tube_amplitude must be ≥ 0")
-    _require_positive(
-        aux.node_growth_period_s, "auxiliary.node_growth_period_s"
-    )
-    _require(
-        aux.feedback_units in FEEDBACK_UNITS,
-        f"auxiliary.feedback_units '{aux.feedback_units}' is not one of: "
-        f"{', '.join(FEEDBACK_UNITS)}",
-    )
-    _require(
-        aux.adaptation_error in ADAPTATION_ERRORS,
-        f"auxiliary.adaptation_error '{aux.adaptation_error}' is not one of: "
-        f"{', '.join(ADAPTATION_ERRORS)}",
-    )
-    _require_positive(aux.prediction_gain, "auxiliary.prediction_gain")
-    if aux.inertia_estimate_kg_m2:
-        _require_length(
-            aux.inertia_estimate_kg_m2,
-            num_joints,
-            "auxiliary.inertia_estimate_kg_m2",
-        )
-        _require_positive(
-            aux.inertia_estimate_kg_m2, "auxiliary.inertia_estimate_kg_m2"
-        )
-    for name in ("f_network", "b_network"):
-        network: RbfNetworkParams = getattr(aux, name)
-        _require_positive(network.variance, f"auxiliary.{name}.variance")
-        _require(
-            0.0 < network.growth_threshold < 1.0,
-            f"auxiliary.{name}.growth_threshold must be in (0, 1)",
-        )
-        _require(
-            0.0 < network.center_memory < 1.0,
-            f"auxiliary.{name}.center_memory must be in (0, 1)",
-        )
-        _require(
-            network.growth_neighbours >= 1,
-            f"auxiliary.{name}.growth_neighbours must be ≥ 1",
-        )
-        if network.joint_learning_rate_scale:
-            label = f"auxiliary.{name}.joint_learning_rate_scale"
-            _require_length(
-                network.joint_learning_rate_scale, num_joints, label
-            )
-            _require_positive(network.joint_learning_rate_scale, label)
-        _require(
-            network.learning_rate >= 0 and network.sigma_modification >= 0,
-            f"auxiliary.{name} learning_rate and sigma_modification ≥ 0",
-        )
+        params.pd.validate(num_joints)
+    elif controller == "annc":
+        params.annc.validate(num_joints)
+    elif controller == "computed-torque":
+        params.computed_torque.validate()
+    else:
+        params.validate_tube_mpc(num_joints)
+        if controller in params.cmpc:
+            params.cmpc[controller].validate(controller, params.mpc.period_s)

@@ -15,17 +15,23 @@ The controllers never read the true plant's M, C or G: only its state.
 
 from __future__ import annotations
 
+import functools
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph,
     MultibodyPlant,
 )
-from pydrake.multibody.tree import BodyIndex, SpatialInertia
+from pydrake.multibody.tree import (
+    BodyIndex,
+    RotationalInertia,
+    SpatialInertia,
+)
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Gain, SharedPointerSystem
@@ -149,11 +155,15 @@ def _payload_inertia(payload_kg: float) -> SpatialInertia:
 
 
 def make_arm_plant(
-    model: str, payload_kg: float = 0.0, mass_scale: float = 1.0
+    model: str,
+    payload_kg: float = 0.0,
+    mass_scale: float = 1.0,
+    damping_scale: float = 1.0,
 ) -> MultibodyPlant:
-    """A finalized continuous plant, not part of any diagram."""
+    """A finalized continuous plant, not part of any diagram, with its
+    masses, payload and damping built in (from a rewritten URDF)."""
     plant = MultibodyPlant(time_step=0.0)
-    _populate(plant, model, payload_kg, mass_scale)
+    _populate(plant, model, payload_kg, mass_scale, damping_scale)
     return plant
 
 
@@ -183,12 +193,71 @@ def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     return plant
 
 
+@dataclass(frozen=True)
+class UrdfInertial:
+    """A link's ``<inertial>`` as the URDF states it (mass [kg], centre of
+    mass [m] and its frame's roll-pitch-yaw [rad], central inertia
+    [kg·m²])."""
+
+    mass_kg: float
+    center_of_mass_m: tuple[float, float, float]
+    rpy_rad: tuple[float, float, float]
+    inertia: dict[str, float]
+
+    def scaled(self, mass_scale: float) -> SpatialInertia:
+        """The spatial inertia with mass and inertia × ``mass_scale``,
+        computed the way Drake's URDF parser computes it (so a scale of 1,
+        or a scaled URDF, gives bit-identical numbers)."""
+        inertia = {k: v * mass_scale for k, v in self.inertia.items()}
+        central = RotationalInertia(
+            inertia["ixx"],
+            inertia["iyy"],
+            inertia["izz"],
+            inertia["ixy"],
+            inertia["ixz"],
+            inertia["iyz"],
+        ).ReExpress(RotationMatrix(RollPitchYaw(self.rpy_rad)))
+        return SpatialInertia.MakeFromCentralInertia(
+            self.mass_kg * mass_scale, np.array(self.center_of_mass_m), central
+        )
+
+
+@functools.lru_cache(maxsize=8)
+def urdf_inertials(model: str) -> dict[str, UrdfInertial]:
+    """Link name → its URDF ``<inertial>`` (links without one are left
+    out)."""
+    root = ElementTree.parse(urdf_path(model)).getroot()
+    inertials = {}
+    for link in root.iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        origin = inertial.find("origin")
+        attributes = {} if origin is None else origin.attrib
+        inertia = inertial.find("inertia").attrib
+        inertials[link.get("name")] = UrdfInertial(
+            mass_kg=float(inertial.find("mass").get("value")),
+            center_of_mass_m=_triple(attributes.get("xyz")),
+            rpy_rad=_triple(attributes.get("rpy")),
+            inertia={
+                key: float(inertia.get(key, 0.0))
+                for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            },
+        )
+    return inertials
+
+
+def _triple(text: str | None) -> tuple[float, float, float]:
+    values = [float(v) for v in (text or "0 0 0").split()]
+    return (values[0], values[1], values[2])
+
+
 def apply_plant_options(
     plant: MultibodyPlant, context, options: PlantOptions
 ) -> None:
     """Sets ``options``' uncertainty in the plant's ``context``, from the
-    URDF's nominal values: every link's mass (and, with it, its rotational
-    inertia; the centre of mass stays) × mass_scale, the payload's mass
+    URDF's values: every link's mass and inertia × mass_scale (the centre
+    of mass stays), the payload's mass
     (a solid sphere at the flange) and every joint's damping ×
     damping_scale (``RigidBody.SetSpatialInertiaInBodyFrame``,
     ``Joint.SetDampingVector``)."""
@@ -197,18 +266,17 @@ def apply_plant_options(
         raise ValueError(
             f"the arm has no link '{FLANGE_LINK_NAME}' to carry the payload"
         )
+    inertials = urdf_inertials(options.model)
     for index in range(1, plant.num_bodies()):  # 0 is the world
         body = plant.get_body(BodyIndex(index))
         if body.name() == PAYLOAD_BODY_NAME:
-            inertia = _payload_inertia(options.payload_kg)
-        else:
-            nominal = body.default_spatial_inertia()
-            inertia = SpatialInertia(
-                mass=nominal.get_mass() * options.mass_scale,
-                p_PScm_E=nominal.get_com(),
-                G_SP_E=nominal.get_unit_inertia(),
+            body.SetSpatialInertiaInBodyFrame(
+                context, _payload_inertia(options.payload_kg)
             )
-        body.SetSpatialInertiaInBodyFrame(context, inertia)
+        elif body.name() in inertials:
+            body.SetSpatialInertiaInBodyFrame(
+                context, inertials[body.name()].scaled(options.mass_scale)
+            )
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         if joint.num_velocities() > 0:

@@ -6,10 +6,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
 import drake_smpc
 from drake_smpc.arm_description import MODELS_DIRECTORY, model_file_texts
-from drake_smpc.plant import joint_limits, make_arm_plant, urdf_path
+from drake_smpc.config import PlantOptions
+from drake_smpc.plant import (
+    add_arm,
+    apply_plant_options,
+    joint_limits,
+    make_arm_plant,
+    urdf_path,
+)
 
 GRAVITY = 9.81
 
@@ -198,3 +206,46 @@ def test_payload_and_mass_scale_change_the_gravity_load():
 def test_unknown_model_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown arm model 'ur5'"):
         make_arm_plant("ur5")
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        PlantOptions(),
+        PlantOptions(mass_scale=1.2345678, payload_kg=1.3, damping_scale=0.6),
+        PlantOptions(mass_scale=0.7123, damping_scale=1.41),
+    ],
+    ids=["nominal", "heavy-payload", "light"],
+)
+def test_per_context_uncertainty_is_the_rebuilt_arm_bit_for_bit(options):
+    """One diagram, many draws: the Context's masses, payload and damping
+    give exactly the arm a rewritten URDF would."""
+    builder = DiagramBuilder()
+    plant = add_arm(builder, options)
+    diagram = builder.Build()
+    context = plant.GetMyMutableContextFromRoot(diagram.CreateDefaultContext())
+    apply_plant_options(plant, context, options)
+    rebuilt = make_arm_plant(
+        options.model,
+        options.payload_kg,
+        options.mass_scale,
+        options.damping_scale,
+    )
+    rebuilt_context = rebuilt.CreateDefaultContext()
+    generator = np.random.default_rng(3)
+    for _ in range(5):
+        state = generator.uniform(-1.0, 1.0, 6)
+        plant.SetPositionsAndVelocities(context, state)
+        rebuilt.SetPositionsAndVelocities(rebuilt_context, state)
+        np.testing.assert_array_equal(
+            plant.CalcMassMatrix(context),
+            rebuilt.CalcMassMatrix(rebuilt_context),
+        )
+        np.testing.assert_array_equal(
+            plant.CalcGravityGeneralizedForces(context),
+            rebuilt.CalcGravityGeneralizedForces(rebuilt_context),
+        )
+        np.testing.assert_array_equal(
+            plant.EvalTimeDerivatives(context).CopyToVector(),
+            rebuilt.EvalTimeDerivatives(rebuilt_context).CopyToVector(),
+        )
