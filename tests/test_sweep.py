@@ -6,8 +6,11 @@ import pytest
 from dask.distributed import LocalCluster
 
 from drake_smpc.cli import main
+from drake_smpc.simulation import simulate
 from drake_smpc.sweep import (
     UNCERTAINTY_MODELS,
+    _closed_loop,
+    _drawn_scenario,
     comparable,
     draw_runs,
     result_path,
@@ -65,6 +68,25 @@ def test_mass_only_model_varies_only_the_masses():
     assert all(s.payload_kg == 0.0 and s.damping_scale == 1.0 for s in specs)
     assert all(s.initial_offset is None for s in specs)
     assert len({s.mass_scale for s in specs}) == 3
+
+
+def test_a_reused_diagram_gives_exactly_a_freshly_built_runs_metrics():
+    """run_one builds (scenario, controller) once per process and sets
+    each draw on a fresh Context: the metrics equal those of a loop built
+    for the drawn scenario alone, bit for bit (and a drawn arm equals a
+    rewritten URDF's: test_plant)."""
+    specs = _specs(3, ("sm-atmpc", "pd"))
+    full = [s for s in specs if s.payload_kg > 0 and s.mass_scale != 1.0]
+    assert full, "the draws should vary mass and payload"
+    _closed_loop.cache_clear()
+    records = [run_one(spec) for spec in specs]
+    assert _closed_loop.cache_info().misses == 2  # one build a controller
+    for spec, record in zip(specs, records, strict=True):
+        scenario = _drawn_scenario(spec)
+        fresh = simulate(
+            scenario, duration_s=spec.duration_s, controller=spec.controller
+        )
+        assert comparable(record["metrics"]) == comparable(fresh.metrics)
 
 
 def test_cluster_gives_exactly_the_serial_metrics(tmp_path, scheduler):
