@@ -19,8 +19,8 @@ from pydrake.systems.analysis import SimulatorConfig
 from drake_smpc.config import (
     ControllerParams,
     Scenario,
+    controller_params_for,
     load_scenario,
-    scenario_controller_params,
 )
 from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.diagram import build_closed_loop
@@ -43,7 +43,7 @@ def _summary(samples_s: list[float]) -> dict[str, float]:
 def _params_with_horizon(
     scenario: Scenario, horizon_steps: int | None
 ) -> ControllerParams:
-    params = copy.deepcopy(scenario_controller_params(scenario))
+    params = copy.deepcopy(controller_params_for(scenario))
     if horizon_steps is not None:
         params.mpc.horizon_s = horizon_steps * params.mpc.period_s
     return params
@@ -125,7 +125,7 @@ def auxiliary_cost(scenario_name: str, repeats: int) -> dict[str, float]:
     auxiliary controller (inputs changed every time, so nothing is cached)."""
     scenario = load_scenario(scenario_name)
     closed_loop = build_closed_loop(
-        scenario, scenario_controller_params(scenario)
+        scenario, controller_params_for(scenario)
     )
     auxiliary = closed_loop.auxiliary
     context = auxiliary.CreateDefaultContext()
@@ -161,7 +161,7 @@ def closed_loop_speed(
         scenario.simulator_config = simulator_config
     result = simulate(
         scenario,
-        scenario_controller_params(scenario),
+        controller_params_for(scenario),
         duration_s=duration_s,
         controller=controller,
     )
@@ -207,7 +207,7 @@ def closed_loop_stiffness(
     of an SM-ATMPC run, next to the mean step taken (``stiffness.py``)."""
     scenario = load_scenario(scenario_name)
     return stiffness_along_run(
-        scenario, scenario_controller_params(scenario), times_s
+        scenario, controller_params_for(scenario), times_s
     )
 
 

@@ -21,6 +21,7 @@ from drake_smpc.config import (
     load_scenario_source,
     paper_scenario_names,
     scenario_names,
+    selected_controller,
 )
 from drake_smpc.run_files import write_atomically, write_json, write_text
 
@@ -122,14 +123,15 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     if arguments.seed is not None:
         scenario.seed = arguments.seed
     params = _params_for(arguments, scenario)
+    controller = arguments.controller or selected_controller(scenario)
     duration = arguments.duration or scenario.duration_s
-    bar = _progress_bar(arguments, duration, arguments.controller)
+    bar = _progress_bar(arguments, duration, controller)
     meshcat = _start_meshcat(arguments)
     result = simulate(
         scenario,
         params,
         duration_s=arguments.duration,
-        controller=arguments.controller,
+        controller=controller,
         progress=bar.callback,
         meshcat=meshcat,
         realtime_rate=1.0 if arguments.meshcat else 0.0,
@@ -295,14 +297,13 @@ def run_modes(arguments: argparse.Namespace) -> int:
         raise ValueError(f"--limit must be ≥ 1, got {arguments.limit}")
     out = Path(arguments.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    report = modes_along_run(
-        scenario, params, times, controller=arguments.controller
-    )
+    controller = arguments.controller or selected_controller(scenario)
+    report = modes_along_run(scenario, params, times, controller=controller)
     write_json(
         out,
         {
             "scenario": scenario.name,
-            "controller": arguments.controller,
+            "controller": controller,
             "times": report,
         },
     )
@@ -350,7 +351,9 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     )
     scenario = load_scenario_source(source)
     params = _params_for(arguments, scenario)
-    controllers = _parse_controllers(arguments.controller, params)
+    controllers = _parse_controllers(
+        arguments.controller or selected_controller(scenario), params
+    )
     model = UNCERTAINTY_MODELS[arguments.uncertainty]
     out = Path(arguments.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -483,7 +486,8 @@ def _add_scenario_source(
 
 CONTROLLER_HELP = (
     "sm-atmpc, pd, annc, cmpc, cmpc-2, cmpc-3, computed-torque, or one "
-    "registered by a --plugin (`drake-smpc controllers` lists them)"
+    "registered by a --plugin (`drake-smpc controllers` lists them); "
+    "default: the scenario's controller: choice, else sm-atmpc"
 )
 
 
@@ -516,9 +520,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     _add_scenario_source(simulate)
     _add_common(simulate)
-    simulate.add_argument(
-        "--controller", default="sm-atmpc", help=CONTROLLER_HELP
-    )
+    simulate.add_argument("--controller", help=CONTROLLER_HELP)
     simulate.add_argument("--duration", type=float, help="seconds to simulate")
     simulate.add_argument("--seed", type=int, help="random seed")
     simulate.add_argument("--out", required=True, help="output folder")
@@ -593,8 +595,8 @@ def make_parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument(
         "--controller",
-        default="sm-atmpc",
-        help="controller name, comma-separated names, or 'all'",
+        help="controller name, comma-separated names, or 'all' (default: "
+        "the scenario's controller: choice, else sm-atmpc)",
     )
     sweep.add_argument(
         "--seed",
@@ -635,9 +637,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     _add_scenario_source(modes)
     _add_common(modes)
-    modes.add_argument(
-        "--controller", default="sm-atmpc", help=CONTROLLER_HELP
-    )
+    modes.add_argument("--controller", help=CONTROLLER_HELP)
     modes.add_argument(
         "--times",
         required=True,

@@ -9,6 +9,7 @@ The paper's parameter table (docs/method.md §10) lives in
 ``drake_smpc/scenarios/*.yaml``.
 """
 
+import copy
 import dataclasses
 import math
 import types as types_module
@@ -186,63 +187,6 @@ def default_simulator_config() -> SimulatorConfig:
         accuracy=1e-4,
         use_error_control=True,
     )
-
-
-@dataclass
-class Scenario:
-    """One closed-loop experiment: the reference, the arm and its troubles.
-
-    ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
-    ``controller_params`` names the parameter file (in
-    ``drake_smpc/params``) used when none is given; empty means the paper's
-    3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
-    ``SimulatorConfig`` (integration scheme, accuracy, maximum step);
-    ``log_period_s`` the sampling period of every logger; ``divergence``
-    when a run stops as diverged. A file without ``name:`` is named after
-    its stem.
-    """
-
-    name: str = "nominal"
-    description: str = ""
-    duration_s: float = 10.0
-    seed: int = 0
-    reference: ReferenceConfig = field(default_factory=Sinusoid)
-    initial_offset: list[float] = field(
-        default_factory=lambda: [0.15, -0.15, 0.15]
-    )
-    constraints: JointConstraints = field(default_factory=JointConstraints)
-    plant: PlantOptions = field(default_factory=PlantOptions)
-    disturbance: Disturbance = field(default_factory=Disturbance)
-    observation_noise: ObservationNoise = field(
-        default_factory=ObservationNoise
-    )
-    controller_params: str = ""
-    simulator_config: SimulatorConfig = field(
-        default_factory=lambda: default_simulator_config()
-    )
-    log_period_s: float = 0.01
-    divergence: DivergenceBounds = field(
-        default_factory=lambda: DivergenceBounds()
-    )
-
-    def validate(self, num_joints: int) -> None:
-        """Sizes and signs for an arm of ``num_joints``."""
-        self.reference.validate(num_joints)
-        _require_length(self.initial_offset, num_joints, "initial_offset")
-        self.constraints.validate(num_joints)
-        _require_positive(self.duration_s, "duration_s")
-        _require_positive(
-            self.simulator_config.max_step_size,
-            "simulator_config.max_step_size",
-        )
-        _require_positive(
-            self.simulator_config.accuracy, "simulator_config.accuracy"
-        )
-        _require_positive(self.log_period_s, "log_period_s")
-        self.divergence.validate()
-        self.plant.validate()
-        self.disturbance.validate()
-        self.observation_noise.validate()
 
 
 # --------------------------------------------------------------- controller
@@ -628,6 +572,192 @@ class ControllerParams:
         self.auxiliary.validate(num_joints)
 
 
+# ------------------------------------------------- the scenario's controller
+@dataclass
+class SmAtmpc:
+    """``controller: !SmAtmpc {hofa: ..., mpc: ..., auxiliary: ...}``: the
+    scenario runs SM-ATMPC. Each section states only what differs from the
+    parameter table the scenario names (``controller_params``)."""
+
+    hofa: HofaParams = field(default_factory=HofaParams)
+    mpc: SlidingModeMpcParams = field(default_factory=SlidingModeMpcParams)
+    auxiliary: AuxiliaryParams = field(default_factory=AuxiliaryParams)
+
+    @property
+    def controller_name(self) -> str:
+        return "sm-atmpc"
+
+    @classmethod
+    def from_table(cls, table: "ControllerParams", block: dict) -> "SmAtmpc":
+        """This choice as the table has it (``block``: the YAML mapping)."""
+        return cls(
+            hofa=copy.deepcopy(table.hofa),
+            mpc=copy.deepcopy(table.mpc),
+            auxiliary=copy.deepcopy(table.auxiliary),
+        )
+
+    def apply_to(self, table: "ControllerParams") -> "ControllerParams":
+        return dataclasses.replace(
+            table, hofa=self.hofa, mpc=self.mpc, auxiliary=self.auxiliary
+        )
+
+
+@dataclass
+class Cmpc(SmAtmpc):
+    """``controller: !Cmpc {variant: cmpc-2, cost: {...}, ...}``: a CMPC
+    baseline (its ``cost`` overrides the variant's; the tube sections as
+    for ``!SmAtmpc``)."""
+
+    variant: str = "cmpc"
+    cost: ConstrainedMpcParams = field(default_factory=ConstrainedMpcParams)
+
+    @property
+    def controller_name(self) -> str:
+        return self.variant
+
+    @classmethod
+    def from_table(cls, table: "ControllerParams", block: dict) -> "Cmpc":
+        tube = SmAtmpc.from_table(table, block)
+        variant = block.get("variant", "cmpc")
+        cost = table.cmpc.get(variant, ConstrainedMpcParams())
+        return cls(
+            tube.hofa, tube.mpc, tube.auxiliary, variant, copy.deepcopy(cost)
+        )
+
+    def apply_to(self, table: "ControllerParams") -> "ControllerParams":
+        _require(
+            self.variant in CMPC_VARIANTS,
+            f"controller: !Cmpc variant '{self.variant}' is not one of: "
+            f"{', '.join(CMPC_VARIANTS)}",
+        )
+        cmpc = dict(table.cmpc)
+        cmpc[self.variant] = self.cost
+        return dataclasses.replace(super().apply_to(table), cmpc=cmpc)
+
+
+def _section_choice(section: str, params_type: type, name: str, doc: str):
+    """A choice whose YAML mapping is one section of the table."""
+
+    @dataclass
+    class Choice(params_type):
+        @property
+        def controller_name(self) -> str:
+            return name
+
+        @classmethod
+        def from_table(cls, table: "ControllerParams", block: dict):
+            return cls(**dataclasses.asdict(getattr(table, section)))
+
+        def apply_to(self, table: "ControllerParams") -> "ControllerParams":
+            values = params_type(**dataclasses.asdict(self))
+            return dataclasses.replace(table, **{section: values})
+
+    Choice.__doc__ = doc
+    return Choice
+
+
+Pd = _section_choice(
+    "pd", PdParams, "pd", "``controller: !Pd {kp: ..., ...}``: PD baseline."
+)
+Pd.__name__ = Pd.__qualname__ = "Pd"
+Annc = _section_choice(
+    "annc", AnncParams, "annc", "``controller: !Annc {...}``: ANNC baseline."
+)
+Annc.__name__ = Annc.__qualname__ = "Annc"
+ComputedTorque = _section_choice(
+    "computed_torque",
+    ComputedTorqueParams,
+    "computed-torque",
+    "``controller: !ComputedTorque {kp: ..., ...}``: Drake's "
+    "InverseDynamicsController baseline.",
+)
+ComputedTorque.__name__ = ComputedTorque.__qualname__ = "ComputedTorque"
+
+
+@dataclass
+class Registered:
+    """``controller: !Registered {name: joint-pd}``: a controller registered
+    with ``controllers.register_controller`` (e.g. by a ``--plugin``)."""
+
+    name: str = ""
+
+    @property
+    def controller_name(self) -> str:
+        return self.name
+
+    @classmethod
+    def from_table(cls, table: "ControllerParams", block: dict) -> "Registered":
+        return cls()
+
+    def apply_to(self, table: "ControllerParams") -> "ControllerParams":
+        return table
+
+
+# Which controller a scenario runs, and how: a tagged union, like
+# manipulation/station.py's model drivers. None: SM-ATMPC with the table.
+ControllerChoice = SmAtmpc | Cmpc | Pd | Annc | ComputedTorque | Registered
+
+
+@dataclass
+class Scenario:
+    """One closed-loop experiment: the reference, the arm and its troubles.
+
+    ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
+    ``controller_params`` names the parameter file (in
+    ``drake_smpc/params``) used when none is given; empty means the paper's
+    3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
+    ``SimulatorConfig`` (integration scheme, accuracy, maximum step);
+    ``log_period_s`` the sampling period of every logger; ``divergence``
+    when a run stops as diverged. ``controller`` (a ``ControllerChoice``,
+    e.g. ``!Pd {kp: [...]}``) selects the controller the commands run by
+    default and overrides its sections of the table. A file without
+    ``name:`` is named after its stem.
+    """
+
+    name: str = "nominal"
+    description: str = ""
+    duration_s: float = 10.0
+    seed: int = 0
+    reference: ReferenceConfig = field(default_factory=Sinusoid)
+    initial_offset: list[float] = field(
+        default_factory=lambda: [0.15, -0.15, 0.15]
+    )
+    constraints: JointConstraints = field(default_factory=JointConstraints)
+    plant: PlantOptions = field(default_factory=PlantOptions)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    observation_noise: ObservationNoise = field(
+        default_factory=ObservationNoise
+    )
+    controller_params: str = ""
+    simulator_config: SimulatorConfig = field(
+        default_factory=lambda: default_simulator_config()
+    )
+    log_period_s: float = 0.01
+    divergence: DivergenceBounds = field(
+        default_factory=lambda: DivergenceBounds()
+    )
+    controller: ControllerChoice | None = None
+
+    def validate(self, num_joints: int) -> None:
+        """Sizes and signs for an arm of ``num_joints``."""
+        self.reference.validate(num_joints)
+        _require_length(self.initial_offset, num_joints, "initial_offset")
+        self.constraints.validate(num_joints)
+        _require_positive(self.duration_s, "duration_s")
+        _require_positive(
+            self.simulator_config.max_step_size,
+            "simulator_config.max_step_size",
+        )
+        _require_positive(
+            self.simulator_config.accuracy, "simulator_config.accuracy"
+        )
+        _require_positive(self.log_period_s, "log_period_s")
+        self.divergence.validate()
+        self.plant.validate()
+        self.disturbance.validate()
+        self.observation_noise.validate()
+
+
 # ------------------------------------------------------------------ loading
 def scenario_names() -> list[str]:
     """Names of the scenarios shipped with the package."""
@@ -658,9 +788,51 @@ def load_scenario_file(path: str | Path) -> "Scenario":
     ``name:`` the scenario is named after the file's stem."""
     path = Path(path)
     scenario, data = _load_with_data(Scenario, path)
-    if not (isinstance(data, dict) and "name" in data):
+    if not isinstance(data, dict):
+        return scenario
+    if "name" not in data:
         scenario.name = path.stem
+    if data.get("controller") is not None:
+        scenario.controller = _resolved_choice(
+            scenario, data["controller"], path
+        )
     return scenario
+
+
+def _resolved_choice(scenario: "Scenario", block, path: Path):
+    """The scenario's controller choice with every field the file leaves
+    out taken from the parameter table the scenario names."""
+    choice_type = type(scenario.controller)
+    block = _plain(block) if isinstance(block, dict) else {}
+    defaults = choice_type.from_table(
+        scenario_controller_params(scenario), block
+    )
+    try:
+        return yaml_load_typed(
+            schema=choice_type,
+            data=yaml.safe_dump(block),
+            defaults=defaults,
+        )
+    except RuntimeError as error:
+        first = str(error).strip().splitlines()[0]
+        raise ValueError(f"{path}: controller: {first}") from None
+
+
+def _plain(value):
+    """YAML data without the type tags (``_Tagged`` → dict)."""
+    if isinstance(value, dict):
+        return {key: _plain(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_plain(item) for item in value]
+    return value
+
+
+def selected_controller(scenario: "Scenario") -> str:
+    """The controller a scenario runs by default (its ``controller:``
+    choice, else SM-ATMPC)."""
+    if scenario.controller is None:
+        return "sm-atmpc"
+    return scenario.controller.controller_name
 
 
 def load_scenario_source(source: str) -> "Scenario":
@@ -705,9 +877,13 @@ def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
 def controller_params_for(
     scenario: "Scenario", params_file: str | Path | None = None
 ) -> "ControllerParams":
-    """``params_file`` over the scenario's own table (so the file states
-    only what differs), or that table alone."""
+    """The parameters a run of ``scenario`` uses: the table it names, its
+    ``controller:`` choice's sections over it, then ``params_file`` (the
+    command line's ``--params``) over those, each stating only what
+    differs."""
     table = scenario_controller_params(scenario)
+    if scenario.controller is not None:
+        table = scenario.controller.apply_to(table)
     if not params_file:
         return table
     return load_controller_params(params_file, defaults=table)
@@ -769,7 +945,7 @@ _TaggedLoader.add_multi_constructor("!", _construct_tagged)
 
 def _union_member(field_type, value, where: str, path: Path):
     """The class a (possibly tagged) mapping selects from a union type."""
-    members = typing.get_args(field_type)
+    members = [m for m in typing.get_args(field_type) if m is not type(None)]
     if not isinstance(value, _Tagged):
         return members[0]
     for member in members:

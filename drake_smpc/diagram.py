@@ -41,13 +41,13 @@ from drake_smpc.config import (
     ControllerParams,
     PlantOptions,
     Scenario,
+    selected_controller,
     validate_plant_options,
     validate_scenario,
 )
 from drake_smpc.controllers import (
     DIAGNOSTIC_PORTS,
     INPUT_PORTS,
-    SM_ATMPC,
     ControllerEntry,
     ControllerSetting,
     check_port_contract,
@@ -143,12 +143,13 @@ def _check_reference_inside_limits(
 def build_closed_loop(
     scenario: Scenario,
     params: ControllerParams,
-    controller: str = SM_ATMPC,
+    controller: str | None = None,
     meshcat: Meshcat | None = None,
     loggers: bool = True,
 ) -> ClosedLoop:
-    """Builds the closed loop of ``controller`` (default SM-ATMPC; any
-    name of ``controllers.controller_names``, registered ones included).
+    """Builds the closed loop of ``controller`` (default: the scenario's
+    ``controller:`` choice, else SM-ATMPC; any name of
+    ``controllers.controller_names``, registered ones included).
 
     With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
     there; see ``visualization.py``. ``loggers=False`` leaves out the
@@ -159,6 +160,7 @@ def build_closed_loop(
     the URDF's, a reference outside the constraints, a controller that
     breaks the port contract).
     """
+    controller = controller or selected_controller(scenario)
     entry = find_controller(controller, params)
     validate_plant_options(scenario.plant)
     builder = DiagramBuilder()

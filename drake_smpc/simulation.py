@@ -19,9 +19,8 @@ from pydrake.systems.framework import EventStatus
 from drake_smpc.config import (
     ControllerParams,
     Scenario,
-    scenario_controller_params,
+    controller_params_for,
 )
-from drake_smpc.controllers import SM_ATMPC
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
 from drake_smpc.metrics import compute_metrics, solve_time_summary
 from drake_smpc.mpc import STATISTICS_FIELDS
@@ -210,13 +209,15 @@ def simulate(
     scenario: Scenario,
     params: ControllerParams | None = None,
     duration_s: float | None = None,
-    controller: str = SM_ATMPC,
+    controller: str | None = None,
     progress: Callable[[float], None] | None = None,
     meshcat: Meshcat | None = None,
     realtime_rate: float = 0.0,
 ) -> SimulationResult:
     """Builds the closed loop of ``controller`` on ``scenario`` and
     simulates it (``simulate_closed_loop``); returns logs and metrics.
+    ``params`` / ``controller`` default to the scenario's (its table and
+    ``controller:`` choice; SM-ATMPC if it has none).
 
     ``progress(t)``, if given, is called with the simulated time after every
     integrator step (a Simulator monitor: it does not change the steps).
@@ -224,7 +225,7 @@ def simulate(
     publish events add step boundaries, so the numbers can differ in the
     last digits from a run without); ``realtime_rate`` > 0 paces it.
     """
-    params = params or scenario_controller_params(scenario)
+    params = params or controller_params_for(scenario)
     _duration(scenario, duration_s)  # a bad duration fails before building
     closed_loop = build_closed_loop(
         scenario, params, controller, meshcat=meshcat

@@ -10,9 +10,10 @@ from drake_smpc.config import (
     load_controller_params,
     load_scenario,
     load_scenario_file,
+    selected_controller,
 )
 from drake_smpc.diagram import build_closed_loop
-from drake_smpc.simulation import make_simulator
+from drake_smpc.simulation import make_simulator, simulate
 
 
 def test_a_scenario_file_without_name_is_named_after_its_stem(tmp_path):
@@ -77,3 +78,35 @@ def test_a_params_file_states_only_what_differs_from_the_scenarios(tmp_path):
         == table.auxiliary.f_network.learning_rate
     )
     assert set(params.cmpc) == {"cmpc", "cmpc-2", "cmpc-3"}
+
+
+def test_the_scenario_selects_and_parameterises_its_controller(tmp_path):
+    path = tmp_path / "pd-run.yaml"
+    path.write_text("controller: !Pd {kp: [30.0, 12.0, 18.0]}\n")
+    scenario = load_scenario_file(path)
+    assert selected_controller(scenario) == "pd"
+    params = controller_params_for(scenario)
+    assert params.pd.kp == [30.0, 12.0, 18.0]
+    assert params.pd.kq == load_controller_params().pd.kq  # from the table
+    result = simulate(scenario, duration_s=0.05)
+    assert result.metrics["controller"] == "pd"
+    assert result.metrics["scenario"] == "pd-run"
+    # The gains reached the block: τ = Kp z2 − z1 + Kq q̇ at t = 0.
+    logs = result.logs
+    z1 = logs["q_d"][:, 0] - logs["q"][:, 0]
+    k1 = 2.0 * (1.0 + 3.0 * np.exp(-5.0 * np.linalg.norm(z1)))
+    z2 = logs["v_d"][:, 0] + k1 * z1 - logs["v"][:, 0]
+    expected = np.array([30.0, 12.0, 18.0]) * z2 - z1
+    np.testing.assert_allclose(logs["tau"][:, 0], expected, rtol=1e-9)
+
+
+def test_a_cmpc_choice_keeps_its_variants_table_values(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "controller: !Cmpc {variant: cmpc-3, cost: {input_weight: 0.02}}\n"
+    )
+    scenario = load_scenario_file(path)
+    assert selected_controller(scenario) == "cmpc-3"
+    cost = controller_params_for(scenario).cmpc["cmpc-3"]
+    assert cost.input_weight == 0.02
+    assert cost.horizon_s == 0.08  # the table's cmpc-3 horizon, kept

@@ -77,6 +77,22 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
             "simulator_config.accuracy must be positive",
         ),
         (
+            "controller: !Lqr {}\n",
+            None,
+            "'controller' has the unknown type tag !Lqr; allowed: !SmAtmpc, "
+            "!Cmpc, !Pd, !Annc, !ComputedTorque, !Registered",
+        ),
+        (
+            "controller: !Pd {kp: [1.0, 2.0]}\n",
+            None,
+            "pd.kp has 2 entries; the arm has 3 joints",
+        ),
+        (
+            "controller: !Registered {name: nope}\n",
+            None,
+            "unknown controller 'nope'",
+        ),
+        (
             None,
             "cmpc: {cmpc3: {input_weight: 0.1}}\n",
             "unknown CMPC variant 'cmpc.cmpc3'; allowed: cmpc, cmpc-2, cmpc-3",
