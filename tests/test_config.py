@@ -1,5 +1,8 @@
 """Typed configuration: tagged unions, Drake's SimulatorConfig, defaults."""
 
+import re
+from pathlib import Path
+
 import numpy as np
 
 from drake_smpc.config import (
@@ -110,3 +113,16 @@ def test_a_cmpc_choice_keeps_its_variants_table_values(tmp_path):
     cost = controller_params_for(scenario).cmpc["cmpc-3"]
     assert cost.input_weight == 0.02
     assert cost.horizon_s == 0.08  # the table's cmpc-3 horizon, kept
+
+
+def test_the_readmes_scenario_file_loads_and_builds(tmp_path):
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = readme.split("Everything it can say:", 1)[1]
+    text = re.search(r"```yaml\n(.*?)```", section, re.DOTALL)[1]
+    path = tmp_path / "readme.yaml"
+    path.write_text(text)
+    scenario = load_scenario_file(path)
+    assert scenario.name == "my-run"
+    assert selected_controller(scenario) == "sm-atmpc"
+    assert controller_params_for(scenario).mpc.max_nominal_input == 10.0
+    build_closed_loop(scenario, controller_params_for(scenario))
