@@ -427,6 +427,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
         table_rows,
         write_figures,
     )
+    from drake_smpc.run_files import write_run
 
     if arguments.config:
         scenarios = [arguments.config]
@@ -449,6 +450,12 @@ def run_compare(arguments: argparse.Namespace) -> int:
     for scenario in scenarios:
         for controller in controllers:
             comparison.run(scenario, controller)
+    scenarios = list(comparison.results)  # by name (a --config's too)
+    for scenario_name, by_controller in comparison.results.items():
+        for controller, result in by_controller.items():
+            write_run(
+                result, out / "runs" / scenario_name / controller, figures=False
+            )
     figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
     write_figures(comparison, figure_scenario, controllers, out)
     metrics = comparison.metrics(scenarios)
@@ -461,7 +468,10 @@ def run_compare(arguments: argparse.Namespace) -> int:
     for scenario in scenarios:
         print(f"\nscenario '{scenario}'")
         print("\n".join(table_rows(metrics[scenario])))
-    print(f"\nwrote {out}/comparison.json, comparison.md and fig5–fig9")
+    print(
+        f"\nwrote {out}/comparison.json, comparison.md, the figures and "
+        "runs/<scenario>/<controller>/{metrics.json,log.npz}"
+    )
     return 0
 
 

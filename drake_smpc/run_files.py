@@ -3,8 +3,10 @@
 ``write_run(result, out_dir)`` writes one simulation's ``metrics.json``,
 ``log.npz`` (deterministic signals), ``solver_timing.npz`` (wall-clock
 solve times, only for controllers with an MPC) and ``tracking.png/.svg``
-(the paper's Fig. 3). The CLI's ``simulate`` calls it; Python users call
-it on the ``SimulationResult`` that ``simulate`` returns.
+(the paper's Fig. 3). The CLI's ``simulate`` calls it, ``compare`` for
+every run (``DIR/runs/<scenario>/<controller>/``, without figures); Python
+users call it on the ``SimulationResult`` that ``simulate`` returns. Sweep
+records (``sweep.py``) go through the same writer.
 
 Every file of the package (run files, sweep records, figures, reports) goes
 through ``write_atomically``: written to a temporary file in the target
@@ -69,12 +71,16 @@ def write_log(path: Path, logs: dict[str, np.ndarray]) -> None:
 
 
 def write_run(
-    result: SimulationResult, out_dir: str | Path, title: str | None = None
+    result: SimulationResult,
+    out_dir: str | Path,
+    title: str | None = None,
+    figures: bool = True,
 ) -> list[Path]:
     """Writes one run's files into ``out_dir`` (created if needed) and
     returns their paths. ``title`` heads the tracking figure (default:
-    "<controller>, scenario '<name>'"). A ``solver_timing.npz`` left by an
-    earlier run in the same folder is removed when this run has none."""
+    "<controller>, scenario '<name>'"); ``figures=False`` leaves it out. A
+    ``solver_timing.npz`` left by an earlier run in the same folder is
+    removed when this run has none."""
     from drake_smpc.plotting import plot_run
     from drake_smpc.simulation import joint_labels, split_timing
 
@@ -90,6 +96,8 @@ def write_run(
         written.append(out / TIMING_FILE)
     else:
         (out / TIMING_FILE).unlink(missing_ok=True)
+    if not figures:
+        return written
     constraints = result.scenario.constraints
     written += plot_run(
         result.logs,

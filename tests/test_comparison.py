@@ -43,6 +43,23 @@ def test_compare_writes_all_files(tmp_path, capsys):
         for suffix in (".png", ".svg"):
             assert (out / f"{stem}{suffix}").stat().st_size > 10_000
     assert "| sm-atmpc |" in capsys.readouterr().out
+    for name in controllers.split(","):  # every run's own files
+        run = out / "runs" / "nominal" / name
+        assert json.loads((run / "metrics.json").read_text()) == (
+            comparison["nominal"][name]
+        )
+        assert (run / "log.npz").stat().st_size > 1000
+
+
+def test_compare_takes_a_scenario_file_named_after_its_stem(tmp_path):
+    config = tmp_path / "slow-wave.yaml"
+    config.write_text("reference: {frequency_hz: 0.1}\n")
+    out = tmp_path / "compare"
+    arguments = ["compare", "--config", str(config), "--controllers", "pd"]
+    assert main([*arguments, "--duration", "0.2", "--out", str(out)]) == 0
+    comparison = json.loads((out / "comparison.json").read_text())
+    assert list(comparison) == ["slow-wave"]
+    assert comparison["slow-wave"]["pd"]["scenario"] == "slow-wave"
 
 
 def test_compare_rejects_an_unknown_controller(tmp_path, capsys):
