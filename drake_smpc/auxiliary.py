@@ -22,6 +22,7 @@ from pydrake.systems.framework import (
 
 from drake_smpc.checks import require_finite
 from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
+from drake_smpc.errors import ConfigError
 from drake_smpc.rbf import (
     gaussian_activations,
     new_center,
@@ -136,7 +137,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             ("b_network", self._b, b_centers),
         ):
             if network.capacity < len(initial):
-                raise ValueError(
+                raise ConfigError(
                     f"auxiliary.{name}.capacity ({network.capacity}) is below "
                     f"its {len(initial)} initial nodes"
                 )
@@ -482,7 +483,7 @@ def _joint_learning_rates(
     """Γ_j = Γ × scale_j for each output joint (scale 1 if none given)."""
     scale = network.joint_learning_rate_scale or [1.0] * num_joints
     if len(scale) != num_joints:
-        raise ValueError(
+        raise ConfigError(
             f"joint_learning_rate_scale needs {num_joints} entries, got "
             f"{len(scale)}"
         )
@@ -509,21 +510,21 @@ def _inertia_estimate(
         return np.diag(np.asarray(params.inertia_estimate_kg_m2, dtype=float))
     if given is None:
         if needs_inertia_model(params):
-            raise ValueError(
+            raise ConfigError(
                 "auxiliary: these choices need an inertia estimate M̂ "
                 "(auxiliary.inertia_estimate_kg_m2, or inertia_estimate=)"
             )
         return None
     inertia = np.asarray(given, dtype=float)
     if inertia.shape != (num_joints, num_joints):
-        raise ValueError(
+        raise ConfigError(
             f"auxiliary: inertia estimate of shape {inertia.shape}, expected "
             f"({num_joints}, {num_joints})"
         )
     if not np.allclose(inertia, inertia.T) or np.any(
         np.linalg.eigvalsh(inertia) <= 0.0
     ):
-        raise ValueError(
+        raise ConfigError(
             "auxiliary: the inertia estimate must be symmetric positive "
             "definite"
         )

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -23,10 +25,12 @@ from drake_smpc.config import (
     scenario_names,
     selected_controller,
 )
+from drake_smpc.errors import ConfigError
 from drake_smpc.run_files import write_atomically, write_json, write_text
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_INTERRUPTED = 130
 
 
 def _or_na(value: Any) -> str:
@@ -44,8 +48,13 @@ def _nodes(nodes: dict[str, int | None] | None) -> str:
 
 
 def _summary_lines(metrics: dict[str, Any]) -> list[str]:
-    def joints(values: list[float], digits: str) -> str:
+    def joints(values: list[float] | None, digits: str) -> str:
+        if values is None:
+            return "n/a"
         return "  ".join(format(v, digits) for v in values)
+
+    def violation(value: float | None, unit: str) -> str:
+        return "n/a" if value is None else f"{value:.3g} {unit}"
 
     rows = [
         (
@@ -61,8 +70,8 @@ def _summary_lines(metrics: dict[str, Any]) -> list[str]:
         ("max |τ| [N·m]", joints(metrics["max_abs_torque_nm"], "8.1f")),
         (
             "limit violation q / q̇",
-            f"{metrics['max_position_violation_rad']:.3g} rad / "
-            f"{metrics['max_velocity_violation_rad_s']:.3g} rad/s",
+            f"{violation(metrics['max_position_violation_rad'], 'rad')} / "
+            f"{violation(metrics['max_velocity_violation_rad_s'], 'rad/s')}",
         ),
         ("tube violation", _fraction(metrics["tube_violation_fraction"])),
         ("MPC failures", _or_na(metrics["mpc_failures"])),
@@ -105,7 +114,6 @@ def _finish_meshcat(arguments: argparse.Namespace, meshcat) -> None:
 
     if arguments.meshcat_html:
         path = Path(arguments.meshcat_html)
-        path.parent.mkdir(parents=True, exist_ok=True)
         write_static_html(meshcat, path)
         print(f"wrote the 3-D replay {path}")
     else:
@@ -113,6 +121,52 @@ def _finish_meshcat(arguments: argparse.Namespace, meshcat) -> None:
         meshcat.PublishRecording()
     if arguments.meshcat and sys.stdin.isatty():
         input(f"replay at {meshcat.web_url()}; press Enter to quit ")
+
+
+def output_folder(text: str, flag: str = "--out") -> Path:
+    """The folder ``text``, checked before any work (so a run never finds
+    an unwritable output only at its end): a folder or nothing yet, under
+    a folder we may write in. It is created when the first file is
+    written, so bad input leaves nothing behind."""
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"{flag} {path} exists and is not a folder")
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ConfigError(f"{flag} {path}: {existing} is not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ConfigError(f"{flag} {path}: cannot write in {existing}")
+    return path
+
+
+def output_file(text: str, flag: str = "--out") -> Path:
+    """The file ``text``: its folder created and checked writable, and the
+    path itself not a folder."""
+    path = Path(text)
+    if path.is_dir():
+        raise ConfigError(f"{flag} {path} is a folder; give a file name")
+    output_folder(str(path.parent), flag)
+    return path
+
+
+def _check_numbers(arguments: argparse.Namespace) -> None:
+    """The CLI's numbers, before anything runs: finite positive durations,
+    seeds ≥ 0, at least one worker, run, row or level."""
+    duration = getattr(arguments, "duration", None)
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise ConfigError(
+            f"--duration must be a finite number of seconds > 0, got "
+            f"{duration:g}"
+        )
+    seed = getattr(arguments, "seed", None)
+    if seed is not None and not 0 <= seed < 2**32:
+        raise ConfigError(f"--seed must be in [0, 2**32), got {seed}")
+    for flag in ("workers", "runs", "limit", "depth"):
+        value = getattr(arguments, flag, None)
+        if value is not None and value < 1:
+            raise ConfigError(f"--{flag} must be ≥ 1, got {value}")
 
 
 def run_simulate(arguments: argparse.Namespace) -> int:
@@ -124,6 +178,9 @@ def run_simulate(arguments: argparse.Namespace) -> int:
         scenario.seed = arguments.seed
     params = _params_for(arguments, scenario)
     controller = arguments.controller or selected_controller(scenario)
+    out = output_folder(arguments.out)
+    if arguments.meshcat_html:
+        output_file(arguments.meshcat_html, "--meshcat-html")
     duration = arguments.duration or scenario.duration_s
     bar = _progress_bar(arguments, duration, controller)
     meshcat = _start_meshcat(arguments)
@@ -139,7 +196,6 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     bar.close()
     if meshcat is not None:
         _finish_meshcat(arguments, meshcat)
-    out = Path(arguments.out)
     write_run(result, out)
     print("\n".join(_summary_lines(result.metrics)))
     print(f"wrote {out}/metrics.json, log.npz, tracking.png, tracking.svg")
@@ -169,7 +225,7 @@ def _parse_controllers(text: str | None, params) -> list[str]:
     chosen = [name.strip() for name in text.split(",") if name.strip()]
     unknown = [name for name in chosen if name not in known]
     if unknown:
-        raise ValueError(
+        raise ConfigError(
             f"unknown controller '{unknown[0]}'; choose from: "
             f"{', '.join(known)}"
         )
@@ -181,12 +237,11 @@ def run_diagram(arguments: argparse.Namespace) -> int:
     from drake_smpc.drawing import diagram_dot, render_svg
 
     if arguments.depth < 1:
-        raise ValueError(f"--depth must be ≥ 1, got {arguments.depth}")
+        raise ConfigError(f"--depth must be ≥ 1, got {arguments.depth}")
     scenario = _scenario_from(arguments)
     params = _params_for(arguments, scenario)
     controllers = _parse_controllers(arguments.controller, params)
-    out = Path(arguments.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(arguments.out)
     for controller in controllers:
         closed_loop = build_closed_loop(
             scenario, params, controller=controller, loggers=arguments.loggers
@@ -221,11 +276,11 @@ def _parse_times(text: str) -> list[float]:
     try:
         times = [float(item) for item in text.split(",") if item.strip()]
     except ValueError:
-        raise ValueError(
+        raise ConfigError(
             f"--times takes comma-separated seconds, got '{text}'"
         ) from None
     if not times or not all(np.isfinite(t) and t >= 0.0 for t in times):
-        raise ValueError(f"--times needs finite times ≥ 0, got '{text}'")
+        raise ConfigError(f"--times needs finite times ≥ 0, got '{text}'")
     return times
 
 
@@ -289,12 +344,12 @@ def run_modes(arguments: argparse.Namespace) -> int:
     params = _params_for(arguments, scenario)
     times = _parse_times(arguments.times)
     if max(times) > scenario.duration_s:
-        raise ValueError(
+        raise ConfigError(
             f"--times reach {max(times)} s, past the scenario's duration "
             f"{scenario.duration_s} s"
         )
     if arguments.limit < 1:
-        raise ValueError(f"--limit must be ≥ 1, got {arguments.limit}")
+        raise ConfigError(f"--limit must be ≥ 1, got {arguments.limit}")
     out = Path(arguments.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     controller = arguments.controller or selected_controller(scenario)
@@ -322,9 +377,8 @@ def run_modes(arguments: argparse.Namespace) -> int:
 def run_bench(arguments: argparse.Namespace) -> int:
     from drake_smpc.bench import run_benchmark, summary_lines
 
+    out = output_file(arguments.out)
     report = run_benchmark(quick=arguments.quick)
-    out = Path(arguments.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     write_json(out, report)
     print("\n".join(summary_lines(report)))
     print(f"wrote {out}")
@@ -355,8 +409,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         arguments.controller or selected_controller(scenario), params
     )
     model = UNCERTAINTY_MODELS[arguments.uncertainty]
-    out = Path(arguments.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(arguments.out)
     description = sweep_description(
         source,
         arguments.runs,
@@ -413,7 +466,7 @@ def _check_same_sweep(path: Path, description: dict[str, Any]) -> None:
     previous = json.loads(path.read_text())
     for key in ("scenario", "seed", "duration_s", "uncertainty_model"):
         if previous.get(key) != description[key]:
-            raise ValueError(
+            raise ConfigError(
                 f"{path.parent} holds a sweep with {key} = "
                 f"{previous.get(key)!r}, not {description[key]!r}; use "
                 "another --out"
@@ -438,8 +491,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
     first = load_scenario_source(scenarios[0])  # a clear error for a bad name
     params = _params_for(arguments, first)
     controllers = _parse_controllers(arguments.controllers, params)
-    out = Path(arguments.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(arguments.out)
     comparison = Comparison(
         params,
         arguments.duration,
@@ -677,6 +729,9 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Runs one command. Exit status: 0 done, 2 bad input (``ConfigError``,
+    one line), 3 a run diverged, 130 interrupted (Ctrl-C, one line); any
+    other exception is a bug and keeps its traceback (exit 1)."""
     arguments = make_parser().parse_args(argv)
     arguments.argv = argv
     try:
@@ -685,10 +740,17 @@ def main(argv: list[str] | None = None) -> int:
 
         for module in arguments.plugin:
             load_plugin(module)
+        _check_numbers(arguments)
         return arguments.run(arguments)
-    except ValueError as error:
+    except ConfigError as error:
         print(f"drake-smpc: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(
+            "drake-smpc: interrupted; finished results are kept",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

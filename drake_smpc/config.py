@@ -12,6 +12,7 @@ The paper's parameter table (docs/method.md §10) lives in
 import copy
 import dataclasses
 import math
+import re
 import types as types_module
 import typing
 from dataclasses import dataclass, field
@@ -20,6 +21,8 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
+
+from drake_smpc.errors import ConfigError
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parent
 SCENARIO_DIRECTORY = PACKAGE_DIRECTORY / "scenarios"
@@ -740,6 +743,10 @@ class Scenario:
 
     def validate(self, num_joints: int) -> None:
         """Sizes and signs for an arm of ``num_joints``."""
+        _require(
+            0 <= self.seed < 2**32,
+            f"seed must be a whole number in [0, 2**32), got {self.seed}",
+        )
         self.reference.validate(num_joints)
         _require_length(self.initial_offset, num_joints, "initial_offset")
         self.constraints.validate(num_joints)
@@ -777,7 +784,7 @@ def load_scenario(name: str) -> Scenario:
     """Loads a named scenario shipped in ``drake_smpc/scenarios``."""
     names = scenario_names()
     if name not in names:
-        raise ValueError(
+        raise ConfigError(
             f"unknown scenario '{name}'; choose one of: {', '.join(names)}"
         )
     return load_scenario_file(SCENARIO_DIRECTORY / f"{name}.yaml")
@@ -813,9 +820,9 @@ def _resolved_choice(scenario: "Scenario", block, path: Path):
             data=yaml.safe_dump(block),
             defaults=defaults,
         )
-    except RuntimeError as error:
+    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
         first = str(error).strip().splitlines()[0]
-        raise ValueError(f"{path}: controller: {first}") from None
+        raise ConfigError(f"{path}: controller: {first}") from None
 
 
 def _plain(value):
@@ -860,7 +867,7 @@ def load_controller_params(
     params = _load(ControllerParams, path, defaults)
     for variant in params.cmpc:
         if variant not in CMPC_VARIANTS:
-            raise ValueError(
+            raise ConfigError(
                 f"{path}: unknown CMPC variant 'cmpc.{variant}'; allowed: "
                 f"{', '.join(CMPC_VARIANTS)}"
             )
@@ -900,23 +907,27 @@ def _load_with_data(schema: type, path: Path, defaults=None):
     default: ``schema()``), the way ``yaml_load_typed(defaults=...)``
     merges them."""
     if not path.is_file():
-        raise ValueError(f"configuration file not found: {path}")
-    text = path.read_text()
+        raise ConfigError(f"configuration file not found: {path}")
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as error:
+        raise ConfigError(f"{path}: cannot read it: {error}") from None
     try:
         data = yaml.load(text, Loader=_TaggedLoader)
     except yaml.YAMLError as error:
         first = str(error).strip().splitlines()[0]
-        raise ValueError(f"{path}: not valid YAML: {first}") from None
-    _check_known_keys(schema, data, "", path)
+        raise ConfigError(f"{path}: not valid YAML: {first}") from None
+    if data is None:  # an empty file: every field keeps its default
+        data = {}
+    _check_schema(schema, data, "", path)
+    defaults = defaults if defaults is not None else schema()
+    if not data:
+        return copy.deepcopy(defaults), data
     try:
-        typed = yaml_load_typed(
-            schema=schema,
-            data=text,
-            defaults=defaults if defaults is not None else schema(),
-        )
-    except RuntimeError as error:
+        typed = yaml_load_typed(schema=schema, data=text, defaults=defaults)
+    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
         first = str(error).strip().splitlines()[0]
-        raise ValueError(f"{path}: {first}") from None
+        raise ConfigError(f"{path}: {first}") from None
     return typed, data
 
 
@@ -941,6 +952,20 @@ def _construct_tagged(loader: yaml.SafeLoader, suffix: str, node):
 
 
 _TaggedLoader.add_multi_constructor("!", _construct_tagged)
+# YAML 1.2 floats (1e6, 1.0e-4: PyYAML's YAML 1.1 reads them as strings;
+# Drake's loader, which types the file, reads them as numbers).
+_TaggedLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+][0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
 
 
 def _union_member(field_type, value, where: str, path: Path):
@@ -952,38 +977,90 @@ def _union_member(field_type, value, where: str, path: Path):
         if member.__name__ == value.tag:
             return member
     names = ", ".join(f"!{member.__name__}" for member in members)
-    raise ValueError(
+    raise ConfigError(
         f"{path}: '{where}' has the unknown type tag !{value.tag}; allowed: "
         f"{names}"
     )
 
 
-def _check_known_keys(schema: type, data, prefix: str, path: Path) -> None:
-    """Names an unknown key with its place and the allowed ones."""
-    if not isinstance(data, dict) or not dataclasses.is_dataclass(schema):
-        return
+def _check_schema(schema: type, data, prefix: str, path: Path) -> None:
+    """Checks the plain YAML ``data`` against the dataclass ``schema``
+    before the typed loader sees it, so every mistake names its field: an
+    unknown key (with the allowed ones), a mapping where a number belongs,
+    a number where a list belongs, a word where a number belongs."""
+    where = prefix.rstrip(".") or "the file"
+    if not isinstance(data, dict):
+        raise ConfigError(
+            f"{path}: {where} must be a mapping of fields "
+            f"({', '.join(f.name for f in dataclasses.fields(schema))}), "
+            f"got {_describe(data)}"
+        )
     types = {f.name: f.type for f in dataclasses.fields(schema)}
     for key, value in data.items():
-        where = f"{prefix}{key}"
+        field_where = f"{prefix}{key}"
         if key not in types:
-            raise ValueError(
-                f"{path}: unknown field '{where}'; allowed: {', '.join(types)}"
+            raise ConfigError(
+                f"{path}: unknown field '{field_where}'; allowed: "
+                f"{', '.join(types)}"
             )
-        field_type = types[key]
-        if isinstance(field_type, types_module.UnionType):
-            field_type = _union_member(field_type, value, where, path)
-        if dataclasses.is_dataclass(field_type):
-            _check_known_keys(field_type, value, f"{where}.", path)
-        elif typing.get_origin(field_type) is dict and isinstance(value, dict):
-            _, item_type = typing.get_args(field_type)
-            for name, item in value.items():
-                _check_known_keys(item_type, item, f"{where}.{name}.", path)
+        _check_value(types[key], value, field_where, path)
+
+
+def _check_value(field_type, value, where: str, path: Path) -> None:
+    if isinstance(field_type, types_module.UnionType):
+        if value is None and type(None) in typing.get_args(field_type):
+            return
+        field_type = _union_member(field_type, value, where, path)
+    origin = typing.get_origin(field_type)
+    if dataclasses.is_dataclass(field_type):
+        _check_schema(field_type, value, f"{where}.", path)
+    elif origin is dict:
+        _require_kind(isinstance(value, dict), "a mapping", value, where, path)
+        _, item_type = typing.get_args(field_type)
+        for name, item in value.items():
+            _check_value(item_type, item, f"{where}.{name}", path)
+    elif origin is list:
+        _require_kind(isinstance(value, list), "a list", value, where, path)
+        (item_type,) = typing.get_args(field_type)
+        for index, item in enumerate(value):
+            _check_value(item_type, item, f"{where}[{index}]", path)
+    elif field_type is float:
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        _require_kind(number, "a number", value, where, path)
+        _require_kind(math.isfinite(value), "finite", value, where, path)
+    elif field_type is int:
+        whole = isinstance(value, int) and not isinstance(value, bool)
+        _require_kind(whole, "a whole number", value, where, path)
+    elif field_type is bool:
+        is_bool = isinstance(value, bool)
+        _require_kind(is_bool, "true or false", value, where, path)
+    elif field_type is str:
+        _require_kind(isinstance(value, str), "a string", value, where, path)
+    else:  # a Drake config struct (SimulatorConfig): its loader checks it
+        _require_kind(isinstance(value, dict), "a mapping", value, where, path)
+
+
+def _require_kind(ok: bool, kind: str, value, where: str, path: Path) -> None:
+    if not ok:
+        raise ConfigError(
+            f"{path}: '{where}' must be {kind}, got {_describe(value)}"
+        )
+
+
+def _describe(value) -> str:
+    if value is None:
+        return "nothing"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list {value!r}"
+    return repr(value)
 
 
 # --------------------------------------------------------------- validation
 def _require(condition: bool, message: str) -> None:
     if not condition:
-        raise ValueError(message)
+        raise ConfigError(message)
 
 
 def _require_length(values: list[float], size: int, name: str) -> None:

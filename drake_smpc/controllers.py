@@ -58,6 +58,7 @@ from drake_smpc.auxiliary import (
 )
 from drake_smpc.baselines import AdaptiveNnController, PdController
 from drake_smpc.config import ControllerParams, Scenario, validate_controller
+from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.mpc import (
     ConstrainedMpcQp,
@@ -147,12 +148,12 @@ def register_controller(
     Registering the same name again replaces the entry; a built-in name is
     an error."""
     if not name or any(c.isspace() or c == "," for c in name):
-        raise ValueError(
+        raise ConfigError(
             f"controller name {name!r} must be non-empty, without spaces "
             "or commas"
         )
     if name in _built_in_names(ControllerParams()):
-        raise ValueError(f"'{name}' is a built-in controller; choose another")
+        raise ConfigError(f"'{name}' is a built-in controller; choose another")
     entry = ControllerEntry(name, build, models_gravity, validate, summary)
     _REGISTERED[name] = entry
     return entry
@@ -173,7 +174,7 @@ def load_plugin(module: str) -> None:
     try:
         importlib.import_module(module)
     except ImportError as error:
-        raise ValueError(
+        raise ConfigError(
             f"cannot import controller plugin '{module}': {error}"
         ) from None
 
@@ -195,7 +196,7 @@ def find_controller(name: str, params: ControllerParams) -> ControllerEntry:
     """The entry of ``name``; ValueError naming the known ones if none."""
     entries = controller_entries(params)
     if name not in entries:
-        raise ValueError(
+        raise ConfigError(
             f"unknown controller '{name}'; choose one of: "
             f"{', '.join(entries)}"
         )
@@ -206,21 +207,21 @@ def check_port_contract(system: System, name: str, num_joints: int) -> None:
     """ValueError unless ``system`` has the contract's ports and sizes."""
     for port_name in ("estimated_state",):
         if not system.HasInputPort(port_name):
-            raise ValueError(
+            raise ConfigError(
                 f"controller '{name}' has no input port '{port_name}'"
             )
     if not system.HasOutputPort("actuation"):
-        raise ValueError(f"controller '{name}' has no output port 'actuation'")
+        raise ConfigError(f"controller '{name}' has no output port 'actuation'")
     actuation = system.GetOutputPort("actuation")
     if actuation.size() != num_joints:
-        raise ValueError(
+        raise ConfigError(
             f"controller '{name}': 'actuation' has size {actuation.size()}; "
             f"the arm has {num_joints} actuated joints"
         )
     for index in range(system.num_input_ports()):
         port = system.get_input_port(index)
         if port.get_name() not in INPUT_PORTS:
-            raise ValueError(
+            raise ConfigError(
                 f"controller '{name}' has input port '{port.get_name()}', "
                 f"which the closed loop does not feed; the contract's inputs "
                 f"are: {', '.join(INPUT_PORTS)}"
@@ -228,14 +229,14 @@ def check_port_contract(system: System, name: str, num_joints: int) -> None:
         per_joint = INPUT_PORTS[port.get_name()]
         abstract = port.get_data_type() == PortDataType.kAbstractValued
         if per_joint is None and not abstract:
-            raise ValueError(
+            raise ConfigError(
                 f"controller '{name}': '{port.get_name()}' must be an "
                 "abstract (Trajectory-valued) input"
             )
         if per_joint is not None and (
             abstract or port.size() != per_joint * num_joints
         ):
-            raise ValueError(
+            raise ConfigError(
                 f"controller '{name}': input '{port.get_name()}' must be a "
                 f"vector of size {per_joint * num_joints}"
             )

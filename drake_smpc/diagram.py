@@ -53,6 +53,7 @@ from drake_smpc.controllers import (
     check_port_contract,
     find_controller,
 )
+from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.mpc import NominalMpc
 from drake_smpc.plant import (
@@ -62,7 +63,7 @@ from drake_smpc.plant import (
     apply_plant_options,
     joint_limits,
 )
-from drake_smpc.reference import make_reference
+from drake_smpc.reference import make_reference, sample_reference
 from drake_smpc.sensors import NoisyPositionSensor
 from drake_smpc.visualization import add_meshcat_visualizers
 
@@ -96,6 +97,25 @@ class ClosedLoop:
     def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
         return getattr(self.controller_system, "auxiliary", None)
 
+    def check_initial_state(self, scenario: Scenario) -> None:
+        """ConfigError unless q(0) is inside the constraints and, for an
+        MPC controller, inside its tightened limits (the QP would be
+        infeasible at t = 0 and the run would silently start on the
+        fallback)."""
+        n = self.plant.num_positions()
+        positions = np.abs(self.initial_state[:n])
+        limit = np.asarray(scenario.constraints.position_rad, dtype=float)
+        what = "constraints.position_rad"
+        if self.mpc is not None:
+            limit = self.mpc.qp.tightened_state_limit[:n]
+            what = "the MPC's tightened limits (constraints.position_rad − "
+            what += "mpc.position_margin_rad)"
+        if np.any(positions > limit):
+            raise ConfigError(
+                f"initial_offset puts |q(0)| = {_numbers(positions)} outside "
+                f"{what} {_numbers(limit)}"
+            )
+
     def create_context(self) -> Context:
         """A fresh root context with the scenario's initial conditions."""
         context = self.diagram.CreateDefaultContext()
@@ -124,19 +144,22 @@ def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
     return np.concatenate([positions, np.zeros_like(positions)])
 
 
+def _numbers(values) -> str:
+    """[1.5, 2.0] for a message (not [np.float64(1.5), ...])."""
+    return str([round(float(v), 4) for v in np.ravel(values)])
+
+
 def _check_reference_inside_limits(
-    reference: Trajectory, constraints: np.ndarray, scenario: Scenario
+    reference: Trajectory, constraints: np.ndarray, duration_s: float
 ) -> None:
-    times = np.linspace(0.0, scenario.duration_s, 2001)
-    peak = np.max(
-        np.abs(np.column_stack([reference.value(t)[:, 0] for t in times])),
-        axis=1,
-    )
+    """|q_d(t)| within the constraints over the whole simulated time."""
+    times = np.linspace(0.0, duration_s, max(2001, int(200 * duration_s)))
+    peak = np.max(np.abs(sample_reference(reference, times, 0)), axis=1)
     if np.any(peak > constraints):
-        raise ValueError(
-            f"the reference leaves the position constraints: peak |q_d| "
-            f"{np.round(peak, 3).tolist()} > constraints.position_rad "
-            f"{list(constraints)}"
+        raise ConfigError(
+            f"the reference leaves the position constraints within the "
+            f"{duration_s:g} s simulated: peak |q_d| {_numbers(peak)} > "
+            f"constraints.position_rad {_numbers(constraints)}"
         )
 
 
@@ -146,6 +169,7 @@ def build_closed_loop(
     controller: str | None = None,
     meshcat: Meshcat | None = None,
     loggers: bool = True,
+    duration_s: float | None = None,
 ) -> ClosedLoop:
     """Builds the closed loop of ``controller`` (default: the scenario's
     ``controller:`` choice, else SM-ATMPC; any name of
@@ -153,12 +177,15 @@ def build_closed_loop(
 
     With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
     there; see ``visualization.py``. ``loggers=False`` leaves out the
-    loggers (for drawings).
+    loggers (for drawings). ``duration_s`` (default: the scenario's) is
+    how long the loop will run: the reference must stay inside the
+    constraints that long.
 
-    Raises ValueError, before anything is simulated, for an unknown
+    Raises ConfigError, before anything is simulated, for an unknown
     controller or inconsistent configurations (sizes, signs, limits beyond
-    the URDF's, a reference outside the constraints, a controller that
-    breaks the port contract).
+    the URDF's, a reference outside the constraints, an initial state
+    outside the (MPC's tightened) limits, a controller that breaks the port
+    contract).
     """
     controller = controller or selected_controller(scenario)
     entry = find_controller(controller, params)
@@ -172,12 +199,16 @@ def build_closed_loop(
     limits = joint_limits(plant)
     position_limit = np.asarray(scenario.constraints.position_rad)
     if np.any(position_limit > limits.position_rad):
-        raise ValueError(
-            f"constraints.position_rad {list(position_limit)} exceed the URDF "
-            f"joint limits {limits.position_rad.tolist()}"
+        raise ConfigError(
+            f"constraints.position_rad {_numbers(position_limit)} exceed the "
+            f"URDF joint limits {_numbers(limits.position_rad)}"
         )
     reference = make_reference(scenario.reference)
-    _check_reference_inside_limits(reference, position_limit, scenario)
+    _check_reference_inside_limits(
+        reference,
+        position_limit,
+        scenario.duration_s if duration_s is None else duration_s,
+    )
     setting = ControllerSetting(scenario, params, reference, limits, n)
     controller_system = entry.build(setting)
     check_port_contract(controller_system, controller, n)
@@ -226,7 +257,7 @@ def build_closed_loop(
         )
     diagram = builder.Build()
     diagram.set_name("closed_loop")
-    return ClosedLoop(
+    closed_loop = ClosedLoop(
         diagram=diagram,
         plant=plant,
         controller=controller,
@@ -239,6 +270,8 @@ def build_closed_loop(
         plant_options=copy.deepcopy(scenario.plant),
         loggers=sinks,
     )
+    closed_loop.check_initial_state(scenario)
+    return closed_loop
 
 
 class DesiredTrajectory(Diagram):

@@ -17,6 +17,7 @@ import subprocess
 from pathlib import Path
 
 from drake_smpc.diagram import ClosedLoop
+from drake_smpc.errors import ConfigError
 
 DIAGRAMS_DIRECTORY = Path(__file__).resolve().parent.parent / "diagrams"
 GRAPHVIZ_OPTIONS = {"plant/split": "I/O"}
@@ -110,7 +111,7 @@ def render_svg(dot: str, path: Path) -> None:
     """Renders DOT text with graphviz's ``dot`` (Debian package graphviz)."""
     executable = shutil.which("dot")
     if executable is None:
-        raise ValueError(
+        raise ConfigError(
             "graphviz's 'dot' is not installed (apt-get install graphviz)"
         )
     completed = subprocess.run(
@@ -120,4 +121,4 @@ def render_svg(dot: str, path: Path) -> None:
         capture_output=True,
     )
     if completed.returncode != 0:
-        raise ValueError(f"dot failed: {completed.stderr.strip()}")
+        raise ConfigError(f"dot failed: {completed.stderr.strip()}")

@@ -12,6 +12,7 @@ from pydrake.systems.framework import Context, LeafSystem
 from scipy.linalg import expm
 
 from drake_smpc.checks import require_finite
+from drake_smpc.errors import ConfigError
 
 
 def hofa_state_space(
@@ -57,7 +58,7 @@ class HofaNominalModel(LeafSystem):
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
         if self._a0.shape != self._a1.shape or self._a0.ndim != 1:
-            raise ValueError(
+            raise ConfigError(
                 f"a0 and a1 must be vectors of one size, got "
                 f"{self._a0.shape} and {self._a1.shape}"
             )

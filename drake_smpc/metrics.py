@@ -6,7 +6,10 @@ the true joint positions, not the measured ones):
 * ``settling_time_s``: per joint, the last time |e_i| > 0.01 rad (0 if it
   never exceeds it, the duration if it still does at the end).
 * ``rmse_rad``: root mean square of e_i over the whole run;
-  ``rmse_steady_rad`` and ``max_abs_error_steady_rad`` over t ≥ 2 s.
+  ``rmse_steady_rad`` and ``max_abs_error_steady_rad`` over t ≥ 2 s
+  (``null`` when the run has no sample there: shorter or diverged runs).
+  A run with no sample at all (diverged at t = 0) has ``null`` for every
+  signal metric.
 * ``iae_rad_s``: ∫|e_i| dt (trapezoid).
 * ``max_abs_torque_nm``, ``torque_total_variation_nm``: max |τ_i| and
   Σ_k |τ_i(t_{k+1}) − τ_i(t_k)| of the controller's torque (without the
@@ -66,10 +69,10 @@ def compute_metrics(
 ) -> dict[str, Any]:
     """The metrics.json fields that depend on the signals."""
     time = logs["time"]
+    if time.size == 0:
+        return dict.fromkeys(SIGNAL_METRICS)
     error = logs["q"] - logs["q_d"]
     steady = time >= STEADY_STATE_START_S
-    if not np.any(steady):
-        steady = np.ones_like(time, dtype=bool)
     torque = logs["tau"]
     tube_violation = None
     if "xe" in logs:
@@ -78,15 +81,20 @@ def compute_metrics(
         )
         outside_tube |= logs["tube_clipped"] > 0.5
         tube_violation = float(np.mean(outside_tube))
+    has_steady = bool(np.any(steady))
     return {
         "settling_time_s": settling_times(time, error, duration),
         "rmse_rad": _rounded(np.sqrt(np.mean(error**2, axis=1))),
         "rmse_steady_rad": _rounded(
             np.sqrt(np.mean(error[:, steady] ** 2, axis=1))
-        ),
+        )
+        if has_steady
+        else None,
         "max_abs_error_steady_rad": _rounded(
             np.max(np.abs(error[:, steady]), axis=1)
-        ),
+        )
+        if has_steady
+        else None,
         "iae_rad_s": _rounded(np.trapezoid(np.abs(error), time, axis=1)),
         "max_abs_torque_nm": _rounded(np.max(np.abs(torque), axis=1)),
         "torque_total_variation_nm": _rounded(
@@ -96,6 +104,20 @@ def compute_metrics(
         "max_velocity_violation_rad_s": _violation(logs["v"], velocity_limit),
         "tube_violation_fraction": tube_violation,
     }
+
+
+SIGNAL_METRICS = (
+    "settling_time_s",
+    "rmse_rad",
+    "rmse_steady_rad",
+    "max_abs_error_steady_rad",
+    "iae_rad_s",
+    "max_abs_torque_nm",
+    "torque_total_variation_nm",
+    "max_position_violation_rad",
+    "max_velocity_violation_rad_s",
+    "tube_violation_fraction",
+)
 
 
 def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:

@@ -24,6 +24,7 @@ from scipy.linalg import solve_continuous_are
 
 from drake_smpc.checks import require_finite
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
+from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import zero_order_hold
 from drake_smpc.reference import sample_reference
 
@@ -118,7 +119,7 @@ class NominalMpcQp:
             ]
         )
         if np.any(tightened <= 0):
-            raise ValueError(
+            raise ConfigError(
                 "mpc position/velocity margins leave no room inside the "
                 f"joint limits (tightened limits {tightened})"
             )

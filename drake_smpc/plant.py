@@ -42,6 +42,7 @@ from drake_smpc.arm_description import (
     MODELS_DIRECTORY,
 )
 from drake_smpc.config import ARM_MODELS, PlantOptions
+from drake_smpc.errors import ConfigError
 
 PAYLOAD_BODY_NAME = "payload"
 # The payload is a small solid sphere centred on the flange.
@@ -65,12 +66,12 @@ def urdf_path(model: str) -> Path:
         path = MODELS_DIRECTORY / f"{model}.urdf"
     else:
         choices = ", ".join(ARM_MODELS)
-        raise ValueError(
+        raise ConfigError(
             f"unknown arm model '{model}'; choose one of: {choices}, or a "
             "path to a .urdf file"
         )
     if not path.is_file():
-        raise ValueError(f"plant.model: URDF not found: {path}")
+        raise ConfigError(f"plant.model: URDF not found: {path}")
     return path
 
 
@@ -114,11 +115,11 @@ def _populate(
             )
     except (RuntimeError, ElementTree.ParseError) as error:
         first_line = str(error).strip().splitlines()[0]
-        raise ValueError(
+        raise ConfigError(
             f"{path}: cannot parse the URDF: {first_line}"
         ) from None
     if not plant.HasFrameNamed(BASE_LINK_NAME, instance):
-        raise ValueError(
+        raise ConfigError(
             f"{path}: no link '{BASE_LINK_NAME}' to weld to the world"
         )
     plant.WeldFrames(
@@ -126,7 +127,7 @@ def _populate(
     )
     has_flange = plant.HasFrameNamed(FLANGE_LINK_NAME, instance)
     if payload_kg > 0.0 and not has_flange:
-        raise ValueError(
+        raise ConfigError(
             f"{path}: no link '{FLANGE_LINK_NAME}' to carry the payload"
         )
     if payload_kg > 0.0 or (payload_body and has_flange):
@@ -141,7 +142,7 @@ def _populate(
     if plant.num_actuators() == 0 or (
         plant.num_actuators() != plant.num_velocities()
     ):
-        raise ValueError(
+        raise ConfigError(
             f"{path}: {plant.num_actuators()} actuators for "
             f"{plant.num_velocities()} joints (every moving joint needs a "
             "<transmission>)"
@@ -186,7 +187,7 @@ def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     scene_graph.set_name("scene_graph")
     _populate(plant, options.model, 0.0, 1.0, payload_body=True)
     if options.payload_kg > 0.0 and not plant.HasBodyNamed(PAYLOAD_BODY_NAME):
-        raise ValueError(
+        raise ConfigError(
             f"plant.model {options.model}: no link '{FLANGE_LINK_NAME}' to "
             "carry the payload"
         )
@@ -263,7 +264,7 @@ def apply_plant_options(
     ``Joint.SetDampingVector``)."""
     has_payload = plant.HasBodyNamed(PAYLOAD_BODY_NAME)
     if options.payload_kg > 0.0 and not has_payload:
-        raise ValueError(
+        raise ConfigError(
             f"the arm has no link '{FLANGE_LINK_NAME}' to carry the payload"
         )
     inertials = urdf_inertials(options.model)

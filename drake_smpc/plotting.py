@@ -306,7 +306,10 @@ def plot_sweep_distributions(
             True,
         ),
     ):
-        data = [summary_runs[name][key] for name in names]
+        data = [
+            [value for value in summary_runs[name][key] if value is not None]
+            for name in names
+        ]
         boxes = axis.boxplot(
             data, tick_labels=names, patch_artist=True, showfliers=False
         )
@@ -327,7 +330,16 @@ def plot_sweep_distributions(
             )
         if key == "settling_time_s":
             axis.axhline(2.0, color="#555555", lw=0.8, ls="--")
-        if log:
+        if not any(data):
+            axis.text(
+                0.5,
+                0.5,
+                "no run has samples at t ≥ 2 s",
+                transform=axis.transAxes,
+                ha="center",
+                color="#555555",
+            )
+        elif log and any(v > 0 for values in data for v in values):
             axis.set_yscale("log")
         axis.set_ylabel(label)
         axis.tick_params(axis="x", rotation=30)

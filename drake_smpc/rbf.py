@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from drake_smpc.errors import ConfigError
+
 
 def gaussian_activations(
     point: np.ndarray, centers: np.ndarray, variance: float
@@ -44,7 +46,7 @@ def paper_f_network_centers(num_joints: int) -> np.ndarray:
     For more than three joints the extra coordinates are 0 too.
     """
     if num_joints < 2:
-        raise ValueError("the F-network center grid needs at least 2 joints")
+        raise ConfigError("the F-network center grid needs at least 2 joints")
     size = f_network_input_size(num_joints)
     corners = np.array(
         [[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)],

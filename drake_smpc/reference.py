@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.trajectories import Trajectory
 
 from drake_smpc.config import QuinticWaypoints, ReferenceConfig, Sinusoid
+from drake_smpc.errors import ConfigError
 
 
 class _AnalyticTrajectory(Trajectory):
@@ -145,7 +146,7 @@ class QuinticWaypointTrajectory(_AnalyticTrajectory):
         super().__init__()
         self._waypoints = np.atleast_2d(np.asarray(waypoints, dtype=float))
         if len(self._waypoints) < 1:
-            raise ValueError("a waypoint reference needs a waypoint")
+            raise ConfigError("a waypoint reference needs a waypoint")
         self._segment = float(segment_duration_s)
         self._derivative_order = int(derivative_order)
         self._rows = self._waypoints.shape[1]

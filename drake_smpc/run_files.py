@@ -36,9 +36,10 @@ TRACKING_FIGURE = "tracking"
 
 def write_atomically(path: Path, write: Callable[[Path], Any]) -> None:
     """Calls ``write(temporary)`` and renames the temporary file to
-    ``path``; an interrupted or failed write leaves neither a half-written
-    ``path`` nor the temporary file."""
+    ``path`` (its folder created if needed); an interrupted or failed write
+    leaves neither a half-written ``path`` nor the temporary file."""
     path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(
         dir=path.parent, prefix=f".tmp-{path.stem}-", suffix=path.suffix
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time as wall_clock
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,6 +23,7 @@ from drake_smpc.config import (
     controller_params_for,
 )
 from drake_smpc.diagram import ClosedLoop, build_closed_loop
+from drake_smpc.errors import ConfigError, DivergenceError
 from drake_smpc.metrics import compute_metrics, solve_time_summary
 from drake_smpc.mpc import STATISTICS_FIELDS
 from drake_smpc.visualization import RECORDING_FRAMES_PER_SECOND
@@ -100,6 +102,23 @@ def _finite_prefix(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         finite &= np.isfinite(values).reshape(-1, len(logs["time"])).all(axis=0)
     count = int(np.argmin(finite)) if not finite.all() else len(finite)
     return {name: values[..., :count] for name, values in logs.items()}
+
+
+# How Drake's integrators say they gave up (IntegratorBase): the only
+# RuntimeErrors of a run that are results rather than bugs.
+INTEGRATOR_FAILURE_MESSAGES = (
+    "smaller than minimum",
+    "step size",
+    "Integrator",
+    "integrator",
+)
+
+
+def is_integrator_failure(error: RuntimeError) -> bool:
+    text = str(error)
+    return type(error) is RuntimeError and any(
+        message in text for message in INTEGRATOR_FAILURE_MESSAGES
+    )
 
 
 def make_simulator(
@@ -226,9 +245,9 @@ def simulate(
     last digits from a run without); ``realtime_rate`` > 0 paces it.
     """
     params = params or controller_params_for(scenario)
-    _duration(scenario, duration_s)  # a bad duration fails before building
+    duration = _duration(scenario, duration_s)  # fails before building
     closed_loop = build_closed_loop(
-        scenario, params, controller, meshcat=meshcat
+        scenario, params, controller, meshcat=meshcat, duration_s=duration
     )
     return simulate_closed_loop(
         closed_loop,
@@ -244,8 +263,10 @@ def _duration(scenario: Scenario, duration_s: float | None) -> float:
     duration = float(
         duration_s if duration_s is not None else scenario.duration_s
     )
-    if not duration > 0:
-        raise ValueError(f"duration_s must be positive, got {duration}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigError(
+            f"duration_s must be positive and finite, got {duration:g}"
+        )
     return duration
 
 
@@ -287,8 +308,11 @@ def simulate_closed_loop(
         status = simulator.AdvanceTo(duration)
         if status.reason() == status.ReturnReason.kReachedTerminationCondition:
             divergence = status.message()
-    except (RuntimeError, ValueError) as error:
-        # A system raised (non-finite input) or the integrator gave up.
+    except DivergenceError as error:  # e.g. a system saw a non-finite input
+        divergence = str(error).strip().splitlines()[0]
+    except RuntimeError as error:
+        if not is_integrator_failure(error):
+            raise  # a bug, not a result
         divergence = str(error).strip().splitlines()[0]
     wall_time = wall_clock.perf_counter() - start
     context = simulator.get_context()
@@ -303,6 +327,7 @@ def simulate_closed_loop(
         "status": "ok" if divergence is None else "diverged",
         "duration_s": duration,
         "seed": scenario.seed,
+        "joints": joint_labels(closed_loop),
     }
     if divergence is not None:
         metrics["diverged_at_s"] = stopped_at

@@ -35,11 +35,13 @@ from drake_smpc.controllers import (
     register_controller,
     registered_controllers,
 )
+from drake_smpc.errors import ConfigError
 from drake_smpc.run_files import write_json
 
 if TYPE_CHECKING:
     from drake_smpc.diagram import ClosedLoop
 
+SCHEDULER_TIMEOUT_S = 5
 TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
 # The drawn plant quantities (RunSpec fields) the summary correlates the
@@ -106,7 +108,9 @@ def draw_runs(
 ) -> list[RunSpec]:
     """The sweep's runs, run index-major (each index for every controller)."""
     if runs < 1:
-        raise ValueError(f"--runs must be ≥ 1, got {runs}")
+        raise ConfigError(f"--runs must be ≥ 1, got {runs}")
+    if seed < 0:
+        raise ConfigError(f"--seed must be ≥ 0, got {seed}")
     model = model or UncertaintyModel()
     joints = len(load_scenario_source(scenario_name).initial_offset)
     specs = []
@@ -167,13 +171,16 @@ def run_one(
                 summary=entry.summary,
             )
     scenario = _drawn_scenario(spec)
-    built = _closed_loop(spec.scenario, spec.controller, spec.params_file)
+    built = _closed_loop(
+        spec.scenario, spec.controller, spec.params_file, spec.duration_s
+    )
     closed_loop = dataclasses.replace(
         built,
         initial_state=initial_state(scenario, built.reference),
         seed=scenario.seed,
         plant_options=scenario.plant,
     )
+    closed_loop.check_initial_state(scenario)
     result = simulate_closed_loop(
         closed_loop, scenario, duration_s=spec.duration_s
     )
@@ -195,14 +202,19 @@ def _drawn_scenario(spec: RunSpec) -> Scenario:
 
 @functools.lru_cache(maxsize=8)
 def _closed_loop(
-    scenario_source: str, controller: str, params_file: str | None
+    scenario_source: str,
+    controller: str,
+    params_file: str | None,
+    duration_s: float | None,
 ) -> ClosedLoop:
     """The closed loop a process builds once and reuses for every draw."""
     from drake_smpc.diagram import build_closed_loop
 
     scenario = load_scenario_source(scenario_source)
     params = controller_params_for(scenario, params_file)
-    return build_closed_loop(scenario, params, controller=controller)
+    return build_closed_loop(
+        scenario, params, controller=controller, duration_s=duration_s
+    )
 
 
 def result_path(out: Path, spec: RunSpec) -> Path:
@@ -249,7 +261,13 @@ def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler), None
+        try:
+            return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+        except (OSError, TimeoutError) as error:
+            raise ConfigError(
+                f"--scheduler {scheduler}: no Dask scheduler answered within "
+                f"{SCHEDULER_TIMEOUT_S} s ({type(error).__name__})"
+            ) from None
     cluster = LocalCluster(
         n_workers=workers,
         threads_per_worker=1,
@@ -317,7 +335,10 @@ def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in metrics.items() if k not in TIMING_METRICS}
 
 
-def _quantiles(values: list[float]) -> dict[str, float] | None:
+def _quantiles(values: list[float | None]) -> dict[str, float] | None:
+    """p05 / p50 / p95 / max of the runs that have the value (a run without
+    samples after 2 s has no steady RMSE)."""
+    values = [value for value in values if value is not None]
     if not values:
         return None
     array = np.asarray(values)
@@ -356,7 +377,7 @@ def worst_joint_values(
     run (what the summary's quantiles and the distribution plots show)."""
     return {
         controller: {
-            key: [max(m[key]) for m in runs]
+            key: [None if m[key] is None else max(m[key]) for m in runs]
             for key in ("settling_time_s", "rmse_steady_rad")
         }
         for controller, runs in metrics_by_controller(records).items()
@@ -373,17 +394,22 @@ def _correlation(first: list[float], second: list[float]) -> float | None:
 
 
 def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per controller: which joint settles last (counts by position among
-    the actuated joints, 0-based), Pearson's r of the worst joint's
+    """Per controller: which joint settles last (counts by joint name,
+    "joint 4"), Pearson's r of the worst joint's
     settling time with each drawn quantity, and how often and by how much
     the velocity limit was exceeded."""
     report = {}
     for controller, runs in records_by_controller(records).items():
+        runs = [r for r in runs if r["metrics"]["settling_time_s"] is not None]
+        if not runs:
+            continue
         settling = [r["metrics"]["settling_time_s"] for r in runs]
         worst = [max(values) for values in settling]
         slowest: dict[str, int] = {}
-        for values in settling:
-            joint = str(int(np.argmax(values)))
+        for run, values in zip(runs, settling, strict=True):
+            index = int(np.argmax(values))
+            names = run["metrics"].get("joints")
+            joint = names[index] if names else f"joint index {index}"
             slowest[joint] = slowest.get(joint, 0) + 1
         excess = [r["metrics"]["max_velocity_violation_rad_s"] for r in runs]
         report[controller] = {
@@ -415,7 +441,8 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
             "settled_by_2s": float(
                 np.mean(
                     [
-                        s <= SETTLE_BY_S
+                        s is not None
+                        and s <= SETTLE_BY_S
                         and s < m["duration_s"]
                         and m["status"] == "ok"
                         for s, m in zip(settling, runs, strict=True)
@@ -437,9 +464,15 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
             "diverged": int(sum(m["status"] != "ok" for m in runs)),
             "settling_time_s": _quantiles(settling),
             "rmse_steady_rad": _quantiles(rmse),
-            "sensitivity": sensitivities[controller],
+            "sensitivity": sensitivities.get(controller),
         }
     return summary
+
+
+def _quantile_text(quantiles: dict[str, float] | None, digits: str) -> str:
+    if quantiles is None:
+        return "–"
+    return " / ".join(format(value, digits) for value in quantiles.values())
 
 
 def summary_markdown(summary: dict[str, Any], command: str) -> str:
@@ -462,14 +495,14 @@ def summary_markdown(summary: dict[str, Any], command: str) -> str:
             f"| {entry['settled_by_2s']:.0%} | {entry['limits_kept']:.0%} "
             f"| {'–' if tube is None else f'{tube:.0%}'} "
             f"| {entry['diverged']} "
-            f"| {' / '.join(f'{v:.2f}' for v in settling.values())} "
-            f"| {' / '.join(f'{v:.1e}' for v in rmse.values())} |"
+            f"| {_quantile_text(settling, '.2f')} "
+            f"| {_quantile_text(rmse, '.1e')} |"
         )
     lines += [
         "",
         "What the worst settling time depends on: Pearson's r with each drawn",
         "quantity (– where it was not drawn), which joint settles last",
-        "(position among the actuated joints: count), and the runs that",
+        "(joint: count), and the runs that",
         "exceed the velocity limit.",
         "",
         "| controller | "
@@ -479,6 +512,8 @@ def summary_markdown(summary: dict[str, Any], command: str) -> str:
     ]
     for controller, entry in summary.items():
         found = entry["sensitivity"]
+        if found is None:
+            continue
         correlations = " | ".join(
             "–" if r is None else f"{r:+.2f}"
             for r in found["settling_correlation"].values()

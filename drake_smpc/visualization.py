@@ -26,6 +26,7 @@ from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
 from drake_smpc.arm_description import BASE_LINK_NAME
 from drake_smpc.plant import urdf_path
+from drake_smpc.run_files import write_text
 
 ACTUAL_PREFIX = "arm"
 NOMINAL_PREFIX = "nominal_arm"
@@ -85,4 +86,4 @@ def write_static_html(meshcat: Meshcat, path: Path) -> None:
     """Publishes the recording and writes the standalone HTML replay."""
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    path.write_text(meshcat.StaticHtml())
+    write_text(path, meshcat.StaticHtml())

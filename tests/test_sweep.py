@@ -150,6 +150,7 @@ def _record(mass_scale, payload_kg, settling, violation):
         "metrics": {
             "settling_time_s": settling,
             "max_velocity_violation_rad_s": violation,
+            "joints": ["joint 2", "joint 4", "joint 6"],
         },
     }
 
@@ -168,7 +169,7 @@ def test_sensitivity_finds_what_the_settling_time_follows():
     assert correlation["mass_scale"] == pytest.approx(1.0)
     assert correlation["payload_kg"] == pytest.approx(-1.0)
     assert correlation["damping_scale"] is None
-    assert found["slowest_joint_counts"] == {"0": 3, "1": 1}
+    assert found["slowest_joint_counts"] == {"joint 2": 3, "joint 4": 1}
     assert found["velocity_limit_exceeded_runs"] == 1
     assert found["max_velocity_violation_rad_s"] == pytest.approx(0.1)
 

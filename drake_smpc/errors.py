@@ -1,0 +1,25 @@
+"""The package's error types: what the user did, what the run did, and
+(everything else) what we did.
+
+- ``ConfigError``: bad input — a configuration file or field, a CLI value,
+  an output path. Raised before anything is simulated where possible,
+  naming the file, the field and what is allowed. The CLI prints it as one
+  line and exits 2.
+- ``DivergenceError``: a run that left the region where its numbers mean
+  anything (a non-finite signal, the arm far outside its limits, the
+  integrator giving up). ``simulate`` turns it into ``status: diverged``
+  with the logs so far; the CLI exits 3.
+- Anything else is a bug: the CLI lets its traceback through (exit 1).
+"""
+
+
+class ConfigError(ValueError):
+    """Bad input (a ValueError, so ``except ValueError`` still sees it)."""
+
+
+class DivergenceError(RuntimeError):
+    """A run diverged (see the module doc)."""
+
+
+class NonFiniteSignalError(DivergenceError, ValueError):
+    """A system received or produced NaN or infinity."""
