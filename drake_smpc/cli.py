@@ -131,24 +131,28 @@ def output_folder(text: str, flag: str = "--out") -> Path:
     path = Path(text)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{flag} {path} exists and is not a folder")
-    existing = path
+    _check_writable_place(path, path, flag)
+    return path
+
+
+def output_file(text: str, flag: str = "--out") -> Path:
+    """The file ``text``, checked like ``output_folder``: not a folder, in
+    a folder (or a place for one) we may write in."""
+    path = Path(text)
+    if path.is_dir():
+        raise ConfigError(f"{flag} {path} is a folder; give a file name")
+    _check_writable_place(path.parent, path, flag)
+    return path
+
+
+def _check_writable_place(folder: Path, path: Path, flag: str) -> None:
+    existing = folder
     while not existing.exists():
         existing = existing.parent
     if not existing.is_dir():
         raise ConfigError(f"{flag} {path}: {existing} is not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise ConfigError(f"{flag} {path}: cannot write in {existing}")
-    return path
-
-
-def output_file(text: str, flag: str = "--out") -> Path:
-    """The file ``text``: its folder created and checked writable, and the
-    path itself not a folder."""
-    path = Path(text)
-    if path.is_dir():
-        raise ConfigError(f"{flag} {path} is a folder; give a file name")
-    output_folder(str(path.parent), flag)
-    return path
 
 
 def _check_numbers(arguments: argparse.Namespace) -> None:
@@ -350,8 +354,7 @@ def run_modes(arguments: argparse.Namespace) -> int:
         )
     if arguments.limit < 1:
         raise ConfigError(f"--limit must be ≥ 1, got {arguments.limit}")
-    out = Path(arguments.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
+    out = output_file(arguments.out)
     controller = arguments.controller or selected_controller(scenario)
     report = modes_along_run(scenario, params, times, controller=controller)
     write_json(

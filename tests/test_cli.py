@@ -8,21 +8,14 @@ import numpy as np
 import pytest
 
 from drake_smpc.cli import main
+from drake_smpc.metrics import SIGNAL_METRICS
 
 REQUIRED_METRICS = {
     "controller",
     "scenario",
     "duration_s",
-    "settling_time_s",
-    "rmse_rad",
-    "rmse_steady_rad",
-    "max_abs_error_steady_rad",
-    "iae_rad_s",
-    "max_abs_torque_nm",
-    "torque_total_variation_nm",
-    "max_position_violation_rad",
-    "max_velocity_violation_rad_s",
-    "tube_violation_fraction",
+    "joints",
+    *SIGNAL_METRICS,
     "mpc_failures",
     "mpc_solve_time_s",
     "nn_nodes",

@@ -1,0 +1,270 @@
+"""Every bad input and output path gives one clear line (exit 2); bugs
+keep their traceback (exit 1); Ctrl-C is one line (exit 130).
+
+Each row of ``CASES`` is one line of the issue that asked for this: the
+files it writes, the command, and what stderr must say.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+SCENARIO = "scenario.yaml"
+PARAMS = "params.yaml"
+# Reaches 1.6 rad at 12 s: inside the constraints for the scenario's own
+# 10 s, outside them for a 20 s run.
+LATE_PEAK = """duration_s: 10.0
+reference: !QuinticWaypoints
+  waypoints: [[0.5, 0.3, -0.2], [0.5, 0.3, -0.2], [0.5, 0.3, -0.2],
+              [0.5, 0.3, -0.2], [0.5, 0.3, -0.2], [0.5, 0.3, -0.2],
+              [1.6, 0.3, -0.2]]
+"""
+BROKEN_PLUGIN = '''
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+from drake_smpc import register_controller
+
+
+class Broken(LeafSystem):
+    def __init__(self, n):
+        super().__init__()
+        self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self.DeclareVectorOutputPort("actuation", n, self._calc)
+
+    def _calc(self, context, output):
+        output.SetFromVector(np.ones(3) @ np.ones((4, 3)))  # a shape bug
+
+
+register_controller("broken", lambda setting: Broken(setting.num_joints))
+'''
+
+
+def _run(tmp_path, arguments, files=None, timeout=300):
+    for name, text in (files or {}).items():
+        (tmp_path / name).write_text(text)
+    environment = dict(os.environ, PYTHONPATH=str(tmp_path))
+    return subprocess.run(
+        [sys.executable, "-m", "drake_smpc", *arguments],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        env=environment,
+        timeout=timeout,
+    )
+
+
+def _simulate(*extra):
+    return ["simulate", "--quiet", "--duration", "0.05", "--out", "out", *extra]
+
+
+CASES = [
+    # Tracebacks that were (exit 1) are now one line.
+    (
+        "scalar for a list",
+        {SCENARIO: "initial_offset: 0.1\n"},
+        _simulate("--config", SCENARIO),
+        "'initial_offset' must be a list, got 0.1",
+    ),
+    (
+        "empty section",
+        {SCENARIO: "reference:\n"},
+        _simulate("--config", SCENARIO),
+        "reference must be a mapping of fields",
+    ),
+    (
+        "number for a section",
+        {SCENARIO: "plant: 1.5\n"},
+        _simulate("--config", SCENARIO),
+        "plant must be a mapping of fields (model, payload_kg",
+    ),
+    (
+        "scalar gain for a list",
+        {PARAMS: "pd: {kp: 25.0}\n"},
+        _simulate("--controller", "pd", "--params", PARAMS),
+        "'pd.kp' must be a list, got 25.0",
+    ),
+    ("negative seed", {}, _simulate("--seed", "-3"), "--seed must be in"),
+    (
+        "--out is a file (simulate)",
+        {"taken": "x"},
+        ["simulate", "--duration", "0.05", "--out", "taken"],
+        "--out taken exists and is not a folder",
+    ),
+    (
+        "--out under a file (compare)",
+        {"taken": "x"},
+        ["compare", "--duration", "0.05", "--out", "taken/compare"],
+        "--out taken/compare: taken is not a folder",
+    ),
+    (
+        "--out is a file (diagram)",
+        {"taken": "x"},
+        ["diagram", "--out", "taken"],
+        "--out taken exists and is not a folder",
+    ),
+    (
+        "--out is a file (sweep)",
+        {"taken": "x"},
+        ["sweep", "--runs", "1", "--duration", "0.05", "--out", "taken"],
+        "--out taken exists and is not a folder",
+    ),
+    (
+        "--out is a folder (modes)",
+        {},
+        ["modes", "--times", "0.1", "--out", "."],
+        "--out . is a folder; give a file name",
+    ),
+    (
+        "--out under a file (bench)",
+        {"taken": "x"},
+        ["bench", "--quick", "--out", "taken/bench.json"],
+        "taken is not a folder",
+    ),
+    (
+        "--meshcat-html is a folder",
+        {},
+        _simulate("--meshcat-html", "."),
+        "--meshcat-html . is a folder",
+    ),
+    (
+        "no scheduler answers",
+        {},
+        ["sweep", "--runs", "1", "--scheduler", "tcp://127.0.0.1:1"]
+        + ["--out", "sweep"],
+        "no Dask scheduler answered within 5 s",
+    ),
+    # Runs that never ended.
+    (
+        "no workers",
+        {},
+        ["sweep", "--runs", "1", "--workers", "0", "--out", "sweep"],
+        "--workers must be ≥ 1, got 0",
+    ),
+    (
+        "negative workers",
+        {},
+        ["sweep", "--runs", "1", "--workers", "-1", "--out", "sweep"],
+        "--workers must be ≥ 1, got -1",
+    ),
+    (
+        "infinite duration",
+        {},
+        ["simulate", "--duration", "inf", "--out", "out"],
+        "--duration must be a finite number of seconds > 0, got inf",
+    ),
+    # Messages that had no place.
+    (
+        "a word for a number",
+        {SCENARIO: "reference: {frequency_hz: fast}\n"},
+        _simulate("--config", SCENARIO),
+        f"{SCENARIO}: 'reference.frequency_hz' must be a number, got 'fast'",
+    ),
+    (
+        "a list for the file",
+        {SCENARIO: "- 1\n- 2\n"},
+        _simulate("--config", SCENARIO),
+        f"{SCENARIO}: the file must be a mapping of fields",
+    ),
+    (
+        "limits printed as numbers",
+        {SCENARIO: "constraints: {position_rad: [2.5, 2.0, 2.0]}\n"},
+        _simulate("--config", SCENARIO),
+        "constraints.position_rad [2.5, 2.0, 2.0] exceed the URDF joint "
+        "limits [2.",
+    ),
+    (
+        "a NaN payload",
+        {SCENARIO: "plant: {payload_kg: .nan}\n"},
+        _simulate("--config", SCENARIO),
+        "'plant.payload_kg' must be finite, got nan",
+    ),
+    # Silently wrong numbers.
+    (
+        "reference outside the limits only in the extra time",
+        {SCENARIO: LATE_PEAK},
+        ["simulate", "--config", SCENARIO, "--duration", "20", "--out", "o"],
+        "the reference leaves the position constraints within the 20 s "
+        "simulated",
+    ),
+    (
+        "initial state outside the tightened limits",
+        {SCENARIO: "initial_offset: [0.98, 0.0, 0.0]\n"},
+        _simulate("--config", SCENARIO),
+        "outside the MPC's tightened limits",
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    "files, arguments, message",
+    [case[1:] for case in CASES],
+    ids=[case[0] for case in CASES],
+)
+def test_bad_input_is_one_line_and_exit_2(tmp_path, files, arguments, message):
+    completed = _run(tmp_path, arguments, files)
+    lines = completed.stderr.strip().splitlines()
+    assert completed.returncode == 2, completed.stderr
+    assert len(lines) == 1, completed.stderr
+    assert lines[0].startswith("drake-smpc: error: ")
+    assert message in lines[0]
+    assert "np.float64" not in lines[0]
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_an_empty_scenario_file_means_the_defaults(tmp_path):
+    completed = _run(tmp_path, _simulate("--config", SCENARIO), {SCENARIO: ""})
+    assert completed.returncode == 0, completed.stderr
+    metrics = json.loads((tmp_path / "out/metrics.json").read_text())
+    assert metrics["scenario"] == "scenario"
+
+
+def test_a_bug_inside_a_controller_is_a_traceback_not_a_result(tmp_path):
+    completed = _run(
+        tmp_path,
+        _simulate("--plugin", "broken_plugin", "--controller", "broken"),
+        {"broken_plugin.py": BROKEN_PLUGIN},
+    )
+    assert completed.returncode == 1, completed.stderr
+    assert "Traceback" in completed.stderr
+    assert "ValueError" in completed.stderr
+    assert not (tmp_path / "out" / "metrics.json").exists()
+
+
+def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(tmp_path):
+    completed = _run(
+        tmp_path, ["simulate", "--quiet", "--duration", "1.0", "--out", "out"]
+    )
+    assert completed.returncode == 0, completed.stderr
+    metrics = json.loads((tmp_path / "out/metrics.json").read_text())
+    assert metrics["rmse_steady_rad"] is None
+    assert metrics["max_abs_error_steady_rad"] is None
+    assert len(metrics["rmse_rad"]) == 3
+    summary = completed.stdout.splitlines()
+    assert any(
+        line.startswith("RMSE t≥2 s") and line.endswith("n/a")
+        for line in summary
+    )
+
+
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "drake_smpc", "simulate", "--quiet"]
+        + ["--duration", "30", "--out", str(tmp_path / "out")],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(8.0)  # imports, build, and into the run
+    assert process.poll() is None, process.communicate()
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    lines = stderr.strip().splitlines()
+    assert lines == ["drake-smpc: interrupted; finished results are kept"]
+    assert not Path(tmp_path / "out" / "metrics.json").exists()
