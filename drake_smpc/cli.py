@@ -504,13 +504,14 @@ def run_compare(arguments: argparse.Namespace) -> int:
     )
     for scenario in scenarios:
         for controller in controllers:
-            comparison.run(scenario, controller)
-    scenarios = list(comparison.results)  # by name (a --config's too)
-    for scenario_name, by_controller in comparison.results.items():
-        for controller, result in by_controller.items():
+            result = comparison.run(scenario, controller)
+            # Written as each run ends: an interrupted comparison keeps them.
             write_run(
-                result, out / "runs" / scenario_name / controller, figures=False
+                result,
+                out / "runs" / result.metrics["scenario"] / controller,
+                figures=False,
             )
+    scenarios = list(comparison.results)  # by name (a --config's too)
     figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
     write_figures(comparison, figure_scenario, controllers, out)
     metrics = comparison.metrics(scenarios)

@@ -1,6 +1,9 @@
 """Monte Carlo sweeps on Dask: same results as serial, resumable."""
 
 import json
+import os
+import signal
+import stat
 
 import pytest
 from dask.distributed import LocalCluster
@@ -128,6 +131,63 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path, scheduler):
         assert result_path(tmp_path, spec).stat().st_mtime_ns == mtime
     files = sorted(p.name for p in (tmp_path / "runs" / "sm-atmpc").iterdir())
     assert files == [f"run-{i:04d}.json" for i in range(4)]
+
+
+def test_a_worker_killed_mid_sweep_loses_and_repeats_nothing(tmp_path):
+    """SIGKILL one of two worker processes after the first result: Dask
+    reschedules its runs, every run ends with exactly one record, and a
+    rerun computes nothing."""
+    from dask.distributed import Client
+
+    cluster = LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+    )
+    try:
+        with Client(cluster.scheduler_address) as client:
+            pids = sorted(client.run(os.getpid).values())
+        specs = _specs(6)
+        killed = []
+
+        def kill_a_worker(spec):
+            if not killed:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(spec.name)
+
+        computed = run_sweep(
+            specs,
+            tmp_path,
+            scheduler=cluster.scheduler_address,
+            on_result=kill_a_worker,
+        )
+        assert killed
+        assert sorted(computed) == sorted(spec.name for spec in specs)
+        files = sorted((tmp_path / "runs" / "sm-atmpc").iterdir())
+        assert [p.name for p in files] == [
+            f"run-{i:04d}.json" for i in range(6)
+        ]
+        for spec in specs:
+            record = json.loads(result_path(tmp_path, spec).read_text())
+            assert record["run"]["index"] == spec.index
+            assert record["metrics"]["status"] == "ok"
+        assert (
+            run_sweep(specs, tmp_path, scheduler=cluster.scheduler_address)
+            == []
+        )
+    finally:
+        cluster.close()
+
+
+def test_sweep_records_have_the_usual_permissions(tmp_path, scheduler):
+    specs = _specs(1)
+    run_sweep(specs, tmp_path, scheduler=scheduler)
+    umask = os.umask(0)
+    os.umask(umask)
+    mode = stat.S_IMODE(result_path(tmp_path, specs[0]).stat().st_mode)
+    assert mode == 0o666 & ~umask
+    assert not list((tmp_path / "runs" / "sm-atmpc").glob(".tmp-*"))
 
 
 def test_summary_counts():
