@@ -1,5 +1,6 @@
-"""Property-based tests: random configurations and random inputs give
-finite results or a clear ValueError, never a crash or a NaN."""
+"""Property-based tests: valid random configurations build and run; one
+corrupted field is rejected naming that field; random inputs to the
+systems give finite results or a clear error, never a crash or a NaN."""
 
 import copy
 
@@ -11,6 +12,8 @@ from pydrake.common.value import AbstractValue
 
 from drake_smpc.config import load_controller_params, load_scenario
 from drake_smpc.diagram import build_closed_loop
+from drake_smpc.errors import ConfigError
+from drake_smpc.simulation import simulate
 
 PARAMS = load_controller_params()
 SETTINGS = settings(
@@ -27,61 +30,118 @@ def vectors(size, elements=finite):
 
 
 @st.composite
-def scenarios(draw):
+def valid_scenarios(draw):
+    """Scenarios inside every rule: 3 joints, the reference and q(0) well
+    inside the (tightened) limits, positive periods and rates."""
     scenario = load_scenario("nominal")
-    size = draw(st.sampled_from([3, 3, 3, 2, 4]))
-    small = st.floats(-3.0, 3.0, allow_nan=False)
-    scenario.reference.offset = draw(
-        st.lists(small, min_size=size, max_size=size)
-    )
+    joint = st.floats(-0.5, 0.5)
+    scenario.reference.offset = draw(st.lists(joint, min_size=3, max_size=3))
     scenario.reference.amplitude = draw(
-        st.lists(st.floats(0.0, 1.0), min_size=3, max_size=3)
+        st.lists(st.floats(0.0, 0.5), min_size=3, max_size=3)
     )
-    scenario.reference.frequency_hz = draw(st.floats(-0.5, 2.0))
-    scenario.initial_offset = draw(st.lists(small, min_size=3, max_size=3))
+    scenario.reference.frequency_hz = draw(st.floats(0.05, 1.0))
+    scenario.initial_offset = draw(
+        st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3)
+    )
     scenario.constraints.velocity_rad_s = draw(
-        st.lists(st.floats(-1.0, 3.0), min_size=3, max_size=3)
+        st.lists(st.floats(1.0, 3.0), min_size=3, max_size=3)
     )
-    scenario.plant.gravity_compensation = draw(st.floats(-0.5, 1.5))
-    scenario.plant.payload_kg = draw(st.floats(-1.0, 3.0))
-    scenario.duration_s = draw(st.floats(-1.0, 10.0))
+    scenario.plant.gravity_compensation = draw(st.floats(0.0, 1.0))
+    scenario.plant.payload_kg = draw(st.floats(0.0, 2.0))
+    scenario.plant.mass_scale = draw(st.floats(0.7, 1.3))
+    scenario.seed = draw(st.integers(0, 2**31))
     return scenario
 
 
 @st.composite
-def controller_params(draw):
+def valid_params(draw):
     params = copy.deepcopy(PARAMS)
-    params.mpc.period_s = draw(st.sampled_from([0.01, 0.02, 0.0, -0.01]))
-    params.mpc.horizon_s = draw(st.sampled_from([0.05, 0.04, 0.055, 0.1]))
-    params.mpc.position_margin_rad = draw(st.floats(-0.1, 2.5))
-    params.auxiliary.k2 = draw(
-        st.lists(st.floats(-5.0, 30.0), min_size=2, max_size=4)
+    params.mpc.period_s, params.mpc.horizon_s = draw(
+        st.sampled_from([(0.01, 0.05), (0.01, 0.03), (0.02, 0.04)])
     )
-    params.auxiliary.f_network.capacity = draw(st.integers(0, 50))
-    params.auxiliary.b_network.growth_threshold = draw(st.floats(-0.5, 1.5))
+    params.mpc.position_margin_rad = draw(st.floats(0.0, 0.3))
+    params.auxiliary.k2 = draw(
+        st.lists(st.floats(1.0, 30.0), min_size=3, max_size=3)
+    )
+    params.auxiliary.f_network.capacity = draw(st.integers(8, 50))
+    params.auxiliary.b_network.growth_threshold = draw(st.floats(0.1, 0.95))
+    params.pd.kp = draw(st.lists(st.floats(1.0, 40.0), min_size=3, max_size=3))
     return params
+
+
+CONTROLLERS = st.sampled_from(["sm-atmpc", "pd", "annc", "cmpc-3"])
 
 
 @SETTINGS
 @given(
-    scenario=scenarios(),
-    params=controller_params(),
-    controller=st.sampled_from(["sm-atmpc", "pd", "annc", "cmpc-3"]),
+    scenario=valid_scenarios(), params=valid_params(), controller=CONTROLLERS
 )
-def test_random_configurations_build_or_raise_value_error(
-    scenario, params, controller
-):
-    try:
-        closed_loop = build_closed_loop(scenario, params, controller=controller)
-    except ValueError as error:
-        message = str(error)
-        assert message and "\n" not in message
-        return
-    context = closed_loop.create_context()
-    state = closed_loop.plant.GetPositionsAndVelocities(
-        closed_loop.plant.GetMyContextFromRoot(context)
-    )
-    assert np.all(np.isfinite(state))
+def test_valid_configurations_build_and_run(scenario, params, controller):
+    result = simulate(scenario, params, duration_s=0.05, controller=controller)
+    assert result.metrics["status"] == "ok", result.metrics
+    for name in ("q", "v", "tau"):
+        assert np.all(np.isfinite(result.logs[name]))
+
+
+# (what to corrupt, the bad value, the field the message must name, the
+# controller whose parameters are checked)
+CORRUPTIONS = [
+    ("reference.frequency_hz", -0.1, "reference.frequency_hz", "pd"),
+    ("reference.offset", [0.1, 0.2], "reference.offset", "pd"),
+    ("initial_offset", [0.1, 0.2, 0.3, 0.4], "initial_offset", "pd"),
+    (
+        "constraints.velocity_rad_s",
+        [-1.0, 1.0, 1.0],
+        "constraints.velocity_rad_s",
+        "pd",
+    ),
+    ("plant.gravity_compensation", 1.5, "plant.gravity_compensation", "pd"),
+    ("plant.payload_kg", -1.0, "plant.payload_kg", "pd"),
+    ("plant.mass_scale", 0.0, "plant.mass_scale", "pd"),
+    ("duration_s", -1.0, "duration_s", "pd"),
+    ("seed", -1, "seed", "pd"),
+    ("mpc.period_s", 0.0, "mpc.period_s", "sm-atmpc"),
+    ("mpc.horizon_s", 0.055, "mpc.horizon_s", "sm-atmpc"),
+    ("auxiliary.k2", [25.0, 6.0], "auxiliary.k2", "sm-atmpc"),
+    (
+        "auxiliary.f_network.capacity",
+        3,
+        "auxiliary.f_network.capacity",
+        "cmpc-3",
+    ),
+    (
+        "auxiliary.b_network.growth_threshold",
+        1.5,
+        "auxiliary.b_network.growth_threshold",
+        "sm-atmpc",
+    ),
+    ("pd.kp", [25.0, 10.0], "pd.kp", "pd"),
+    ("annc.variance", -1.0, "annc.variance", "annc"),
+]
+
+
+def _set(config, dotted: str, value) -> None:
+    *path, name = dotted.split(".")
+    for part in path:
+        config = getattr(config, part)
+    setattr(config, name, value)
+
+
+@SETTINGS
+@given(
+    scenario=valid_scenarios(),
+    params=valid_params(),
+    corruption=st.sampled_from(CORRUPTIONS),
+)
+def test_one_corrupted_field_is_rejected_by_name(scenario, params, corruption):
+    dotted, value, field, controller = corruption
+    target = scenario if dotted.split(".")[0] in vars(scenario) else params
+    _set(target, dotted, value)
+    with pytest.raises(ConfigError) as raised:
+        build_closed_loop(scenario, params, controller=controller)
+    message = str(raised.value)
+    assert field in message, message
+    assert "\n" not in message
 
 
 def _systems():
