@@ -480,7 +480,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
     from drake_smpc.comparison import (
         Comparison,
         markdown_report,
-        table_rows,
+        terminal_rows,
         write_figures,
     )
     from drake_smpc.run_files import write_run
@@ -513,7 +513,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
             )
     scenarios = list(comparison.results)  # by name (a --config's too)
     figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
-    write_figures(comparison, figure_scenario, controllers, out)
+    figures = write_figures(comparison, figure_scenario, controllers, out)
     metrics = comparison.metrics(scenarios)
     write_json(out / "comparison.json", metrics)
     command = "drake-smpc " + " ".join(
@@ -523,9 +523,11 @@ def run_compare(arguments: argparse.Namespace) -> int:
     write_text(out / "comparison.md", report)
     for scenario in scenarios:
         print(f"\nscenario '{scenario}'")
-        print("\n".join(table_rows(metrics[scenario])))
+        print("\n".join(terminal_rows(metrics[scenario])))
+    stems = sorted({path.stem for path in figures})
     print(
-        f"\nwrote {out}/comparison.json, comparison.md, the figures and "
+        f"\nwrote {out}/comparison.json, comparison.md, "
+        f"{', '.join(stems)} (PNG and SVG) and "
         "runs/<scenario>/<controller>/{metrics.json,log.npz}"
     )
     return 0
@@ -539,8 +541,7 @@ def _add_scenario_source(
     source.add_argument(
         "--scenario",
         default="nominal",
-        help=f"named scenario{extra}: {', '.join(scenario_names())} "
-        "(default: nominal)",
+        help=f"named scenario{extra}: {', '.join(scenario_names())}",
     )
     source.add_argument(
         "--config",
@@ -575,20 +576,61 @@ def _add_common(command: argparse.ArgumentParser) -> None:
     )
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Adds "(default: X)" where an option has a real default and its help
+    does not already say what the default is."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" not in text
+            and not (default is None or default is False or default == [])
+            and default is not argparse.SUPPRESS
+            and action.option_strings
+        ):
+            text += " (default: %(default)s)"
+        return text
+
+
+HELP_FORMAT = HelpFormatter
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("drake_smpc")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-smpc",
+        formatter_class=HELP_FORMAT,
         description="Sliding mode-based adaptive tube MPC on a Drake arm.",
+    )
+    parser.add_argument(
+        "--version", action="version", version=f"drake-smpc {_version()}"
     )
     commands = parser.add_subparsers(dest="command", required=True)
     simulate = commands.add_parser(
-        "simulate", help="run one scenario and write metrics, log and figure"
+        "simulate",
+        formatter_class=HELP_FORMAT,
+        help="run one scenario and write metrics, log and figure",
     )
     _add_scenario_source(simulate)
     _add_common(simulate)
     simulate.add_argument("--controller", help=CONTROLLER_HELP)
-    simulate.add_argument("--duration", type=float, help="seconds to simulate")
-    simulate.add_argument("--seed", type=int, help="random seed")
+    simulate.add_argument(
+        "--duration",
+        type=float,
+        help="seconds to simulate (default: the scenario's duration_s)",
+    )
+    simulate.add_argument(
+        "--seed", type=int, help="random seed (default: the scenario's)"
+    )
     simulate.add_argument("--out", required=True, help="output folder")
     simulate.add_argument(
         "--quiet", action="store_true", help="no progress bar"
@@ -607,6 +649,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     compare = commands.add_parser(
         "compare",
+        formatter_class=HELP_FORMAT,
         help="run every controller on a scenario; write the Table-1 "
         "analogue and Fig. 5-9",
     )
@@ -628,20 +671,22 @@ def make_parser() -> argparse.ArgumentParser:
     compare.set_defaults(run=run_compare)
 
     diagram = commands.add_parser(
-        "diagram", help="write the block diagrams as DOT and SVG (graphviz)"
+        "diagram",
+        formatter_class=HELP_FORMAT,
+        help="write the block diagrams as DOT and SVG (graphviz)",
     )
     _add_scenario_source(diagram)
     _add_common(diagram)
     diagram.add_argument(
         "--controller",
         default="all",
-        help="controller name, comma-separated names, or 'all' (default)",
+        help="controller name, comma-separated names, or 'all'",
     )
     diagram.add_argument(
         "--depth",
         type=int,
         default=1,
-        help="1 (default): the controller as one block; 2: its inside too",
+        help="1: the controller as one block; 2: its inside too",
     )
     diagram.add_argument(
         "--loggers",
@@ -652,7 +697,9 @@ def make_parser() -> argparse.ArgumentParser:
     diagram.set_defaults(run=run_diagram)
 
     sweep = commands.add_parser(
-        "sweep", help="Monte Carlo robustness sweep on Dask distributed"
+        "sweep",
+        formatter_class=HELP_FORMAT,
+        help="Monte Carlo robustness sweep on Dask distributed",
     )
     _add_scenario_source(sweep)
     _add_common(sweep)
@@ -681,14 +728,14 @@ def make_parser() -> argparse.ArgumentParser:
         choices=("full", "mass"),
         default="full",
         help="uncertainty model: full (mass ±30 %%, payload 0-2 kg, "
-        "friction ×0.5-1.5, initial offsets; default) or mass (link masses "
-        "±30 %% only)",
+        "friction ×0.5-1.5, initial offsets) or mass (link masses ±30 %% "
+        "only)",
     )
     sweep.add_argument(
         "--workers",
         type=int,
         default=2,
-        help="LocalCluster worker processes (default 2)",
+        help="LocalCluster worker processes",
     )
     sweep.add_argument(
         "--duration", type=float, help="seconds to simulate each run"
@@ -699,6 +746,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     modes = commands.add_parser(
         "modes",
+        formatter_class=HELP_FORMAT,
         help="every mode of the linearised closed loop at times of one run",
     )
     _add_scenario_source(modes)
@@ -716,7 +764,9 @@ def make_parser() -> argparse.ArgumentParser:
     modes.set_defaults(run=run_modes)
 
     bench = commands.add_parser(
-        "bench", help="measure MPC latency, controller cost, closed-loop speed"
+        "bench",
+        formatter_class=HELP_FORMAT,
+        help="measure MPC latency, controller cost, closed-loop speed",
     )
     bench.add_argument(
         "--quick", action="store_true", help="short version (< 1 minute)"
@@ -725,7 +775,9 @@ def make_parser() -> argparse.ArgumentParser:
     bench.set_defaults(run=run_bench, plugin=[])
 
     listing = commands.add_parser(
-        "controllers", help="list every controller name (plugins included)"
+        "controllers",
+        formatter_class=HELP_FORMAT,
+        help="list every controller name (plugins included)",
     )
     _add_common(listing)
     listing.set_defaults(run=run_controllers)

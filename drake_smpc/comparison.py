@@ -122,6 +122,21 @@ def table_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
     return rows
 
 
+def joint_header(metrics: dict[str, dict[str, Any]]) -> str:
+    """Which joint each per-joint value belongs to ("joint 2 / joint 4 /
+    joint 6")."""
+    first = next(iter(metrics.values()))
+    names = first.get("joints") or []
+    return "Per-joint values: " + " / ".join(names) + "."
+
+
+def terminal_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
+    """The same table for a terminal: the joint header, no Markdown
+    escapes."""
+    rows = [row.replace("\\|", "|") for row in table_rows(metrics)]
+    return [joint_header(metrics), *rows]
+
+
 def markdown_report(
     metrics: dict[str, dict[str, dict[str, Any]]], command: str
 ) -> str:
@@ -129,11 +144,12 @@ def markdown_report(
     lines = [
         "# Controller comparison (the paper's Table 1)",
         "",
-        f"Produced by `{command}`. Per-joint values are joints 2 / 4 / 6;",
-        "settling = last time |q − q_d| > 0.01 rad; “–” = not applicable.",
+        f"Produced by `{command}`. Settling = last time |q − q_d| > 0.01 "
+        "rad; “–” = not applicable.",
     ]
     for scenario, by_controller in metrics.items():
         lines += ["", f"## Scenario `{scenario}`", ""]
+        lines += [joint_header(by_controller), ""]
         lines += table_rows(by_controller)
     return "\n".join(lines) + "\n"
 

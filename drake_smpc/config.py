@@ -103,7 +103,8 @@ class PlantOptions:
     Args:
         model: URDF stem in ``models/`` (``xmate7pro_like_3dof`` drives
             joints 2, 4, 6; ``xmate7pro_like`` all seven), or the path of
-            a user's ``.urdf`` (links ``base_link`` and, for a payload,
+            a user's ``.urdf`` (a relative path is taken from the
+            scenario file's folder) (links ``base_link`` and, for a payload,
             ``flange``; a ``<transmission>`` per moving joint).
         payload_kg: unmodelled point mass at the flange.
         gravity_compensation: fraction of the arm's own gravity torque that
@@ -799,6 +800,10 @@ def load_scenario_file(path: str | Path) -> "Scenario":
         return scenario
     if "name" not in data:
         scenario.name = path.stem
+    model = Path(scenario.plant.model)
+    if scenario.plant.model.endswith(".urdf") and not model.is_absolute():
+        # A relative URDF path means: next to the scenario file.
+        scenario.plant.model = str((path.parent / model).resolve())
     if data.get("controller") is not None:
         scenario.controller = _resolved_choice(
             scenario, data["controller"], path

@@ -75,11 +75,16 @@ def add_meshcat_visualizers(
         builder,
         ghost_scene_graph,
         meshcat,
-        MeshcatVisualizerParams(role=Role.kIllustration, prefix=NOMINAL_PREFIX),
+        MeshcatVisualizerParams(
+            role=Role.kIllustration,
+            prefix=NOMINAL_PREFIX,
+            # Applied by the visualizer after it adds the geometry, so the
+            # ghost is translucent in a recorded replay too (a property
+            # set at build time is lost there).
+            enable_alpha_slider=True,
+            initial_alpha_slider_value=GHOST_OPACITY,
+        ),
     ).set_name("nominal_meshcat_visualizer")
-    meshcat.SetProperty(
-        f"/drake/{NOMINAL_PREFIX}", "modulated_opacity", GHOST_OPACITY
-    )
 
 
 def write_static_html(meshcat: Meshcat, path: Path) -> None:

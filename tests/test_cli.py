@@ -143,3 +143,47 @@ def test_wrong_vector_length_is_rejected_before_simulation(tmp_path):
         "drake-smpc: error: initial_offset has 2 entries; the arm has 3 joints"
     )
     assert not (tmp_path / "out").exists()
+
+
+def test_version_and_help_with_defaults(capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0
+    assert capsys.readouterr().out.startswith("drake-smpc 0.")
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "LocalCluster worker processes (default: 2)" in text
+    assert "(default: nominal)" in text
+    assert "(default: None)" not in text
+
+
+def test_terminal_tables_name_the_joints_without_markdown(tmp_path, capsys):
+    out = tmp_path / "compare"
+    arguments = ["compare", "--controllers", "pd", "--duration", "0.1"]
+    assert main([*arguments, "--quiet", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "Per-joint values: joint 2 / joint 4 / joint 6." in printed
+    assert "\\|" not in printed and "max |e| t≥2 s" in printed
+    assert "fig5_tracking_errors (PNG and SVG)" in printed
+    assert "fig6" not in printed  # only what was written is claimed
+
+
+def test_a_relative_urdf_path_is_taken_from_the_scenario_file(
+    tmp_path, monkeypatch
+):
+    from drake_smpc.config import load_scenario_file
+    from drake_smpc.plant import urdf_path
+
+    folder = tmp_path / "my-arm"
+    folder.mkdir()
+    (folder / "arm.urdf").write_text(
+        urdf_path("xmate7pro_like_3dof").read_text()
+    )
+    (folder / "scenario.yaml").write_text("plant: {model: arm.urdf}\n")
+    monkeypatch.chdir(tmp_path)  # not the scenario's folder
+    scenario = load_scenario_file("my-arm/scenario.yaml")
+    assert scenario.plant.model == str(folder / "arm.urdf")
+    out = tmp_path / "out"
+    arguments = ["simulate", "--config", "my-arm/scenario.yaml"]
+    assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0

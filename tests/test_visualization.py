@@ -1,6 +1,9 @@
 """The 3-D replay: a standalone HTML file that draws the arm."""
 
+import base64
+import re
 import shutil
+import struct
 import subprocess
 import tempfile
 
@@ -12,6 +15,7 @@ from pydrake.geometry import Meshcat
 from drake_smpc.cli import main
 from drake_smpc.config import load_scenario
 from drake_smpc.simulation import simulate
+from drake_smpc.visualization import GHOST_OPACITY
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
@@ -31,6 +35,29 @@ def test_meshcat_html_is_written(replay):
     text = replay.read_text()
     assert text.startswith("<!DOCTYPE html>")
     assert len(text) > 1_000_000  # the viewer is inlined: plays offline
+
+
+def _replay_opacities(html: str) -> dict[str, set[float]]:
+    """The modulated_opacity each arm's geometry gets in the replay (the
+    HTML embeds Meshcat's msgpack commands as base64)."""
+    opacities: dict[str, set[float]] = {}
+    for match in re.finditer(r"base64,([A-Za-z0-9+/=]+)", html):
+        raw = base64.b64decode(match.group(1))
+        if b"modulated_opacity" not in raw:
+            continue
+        path = re.findall(rb"/drake/[a-z_]+", raw)[0].decode()
+        value = raw[raw.find(b"value") + 5 :]
+        number = (
+            struct.unpack(">d", value[1:9])[0] if value[0] == 0xCB else value[0]
+        )
+        opacities.setdefault(path, set()).add(number)
+    return opacities
+
+
+def test_the_replay_draws_the_nominal_arm_translucent(replay):
+    opacities = _replay_opacities(replay.read_text())
+    assert opacities["/drake/arm"] == {1.0}
+    assert opacities["/drake/nominal_arm"] == {GHOST_OPACITY}
 
 
 def test_the_nominal_arm_is_drawn_as_a_ghost():
