@@ -10,6 +10,7 @@ import json
 import math
 import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -151,8 +152,14 @@ def _check_writable_place(folder: Path, path: Path, flag: str) -> None:
         existing = existing.parent
     if not existing.is_dir():
         raise ConfigError(f"{flag} {path}: {existing} is not a folder")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise ConfigError(f"{flag} {path}: cannot write in {existing}")
+    try:  # a real write (permission bits do not stop root; mounts do)
+        handle, probe = tempfile.mkstemp(dir=existing, prefix=".probe-")
+        os.close(handle)
+        os.remove(probe)
+    except OSError as error:
+        raise ConfigError(
+            f"{flag} {path}: cannot write in {existing} ({error.strerror})"
+        ) from None
 
 
 def _check_numbers(arguments: argparse.Namespace) -> None:

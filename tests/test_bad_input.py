@@ -127,6 +127,12 @@ CASES = [
         "taken is not a folder",
     ),
     (
+        "--out in a place nobody may write",
+        {},
+        ["simulate", "--duration", "0.05", "--out", "/proc/drake-smpc"],
+        "--out /proc/drake-smpc: cannot write in /proc",
+    ),
+    (
         "--meshcat-html is a folder",
         {},
         _simulate("--meshcat-html", "."),

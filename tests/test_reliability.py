@@ -314,3 +314,14 @@ def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
         write_atomically(target, half_write)
     assert not target.exists()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_run_without_samples_has_null_metrics_not_an_error():
+    from drake_smpc.metrics import SIGNAL_METRICS, compute_metrics
+
+    empty = {name: np.zeros((3, 0)) for name in ("q", "v", "q_d", "tau")}
+    empty["time"] = np.zeros(0)
+    metrics = compute_metrics(
+        empty, np.full(3, 1.5), np.full(3, 1.5), duration=1.0
+    )
+    assert metrics == dict.fromkeys(SIGNAL_METRICS)
