@@ -9,7 +9,8 @@ does not load Drake):
 - ``register_controller``, ``ControllerSetting``: your own controller
   (``controllers.py``);
 - ``load_scenario``, ``load_scenario_file``, ``load_controller_params``:
-  the configuration (``config.py``).
+  the configuration (``config.py``);
+- ``ConfigError``, ``DivergenceError``: the error types (``errors.py``).
 """
 
 from importlib import import_module
@@ -25,6 +26,8 @@ _PUBLIC = {
     "load_scenario": "drake_smpc.config",
     "load_scenario_file": "drake_smpc.config",
     "load_controller_params": "drake_smpc.config",
+    "ConfigError": "drake_smpc.errors",
+    "DivergenceError": "drake_smpc.errors",
 }
 __all__ = sorted(_PUBLIC)
 

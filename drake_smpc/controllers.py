@@ -118,8 +118,10 @@ class ControllerEntry:
         build: ``build(setting) -> System`` following the port contract.
         models_gravity: the controller compensates gravity itself, so the
             firmware's gravity feed-forward is off in its loop.
-        validate: ``validate(params, num_joints)`` raises ValueError for
-            parameters it cannot use (called before anything is built).
+        validate: ``validate(params, num_joints)`` raises
+            ``drake_smpc.errors.ConfigError`` for parameters it cannot use
+            (called before anything is built; the CLI prints it as one
+            line, exit 2).
         summary: one line for ``--help`` and the README table.
     """
 
@@ -193,7 +195,7 @@ def controller_names(params: ControllerParams) -> list[str]:
 
 
 def find_controller(name: str, params: ControllerParams) -> ControllerEntry:
-    """The entry of ``name``; ValueError naming the known ones if none."""
+    """The entry of ``name``; ConfigError naming the known ones if none."""
     entries = controller_entries(params)
     if name not in entries:
         raise ConfigError(
@@ -204,7 +206,7 @@ def find_controller(name: str, params: ControllerParams) -> ControllerEntry:
 
 
 def check_port_contract(system: System, name: str, num_joints: int) -> None:
-    """ValueError unless ``system`` has the contract's ports and sizes."""
+    """ConfigError unless ``system`` has the contract's ports and sizes."""
     for port_name in ("estimated_state",):
         if not system.HasInputPort(port_name):
             raise ConfigError(
