@@ -1,0 +1,111 @@
+"""Integration schemes for the 1 ms sample-and-hold scenarios (for the
+simulation-speed issue): each candidate ``SimulatorConfig`` against a
+tight-accuracy reference run, on ``disturbance`` and ``noise``.
+
+Prints one Markdown row per (scenario, candidate): wall time, real-time
+factor, steps, the largest settling-time difference from the reference
+[s] and the largest relative steady-RMSE difference [%].
+
+    .venv/bin/python docs/experiments/integrators.py [DURATION_S]
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_smpc.config import load_scenario
+from drake_smpc.simulation import simulate
+
+SCENARIOS = ("disturbance", "noise")
+REFERENCE = SimulatorConfig(
+    integration_scheme="runge_kutta3",
+    max_step_size=0.001,
+    accuracy=1e-7,
+    use_error_control=True,
+)
+CANDIDATES = {
+    "rk3, accuracy 1e-4, h ≤ 10 ms (today)": SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.01,
+        accuracy=1e-4,
+        use_error_control=True,
+    ),
+    "rk3, accuracy 1e-4, h ≤ 1 ms": SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.001,
+        accuracy=1e-4,
+        use_error_control=True,
+    ),
+    "rk3, accuracy 1e-3, h ≤ 1 ms": SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.001,
+        accuracy=1e-3,
+        use_error_control=True,
+    ),
+    "rk2 fixed 1 ms": SimulatorConfig(
+        integration_scheme="runge_kutta2",
+        max_step_size=0.001,
+        use_error_control=False,
+    ),
+    "rk3 fixed 1 ms": SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.001,
+        use_error_control=False,
+    ),
+    "rk2 fixed 0.5 ms": SimulatorConfig(
+        integration_scheme="runge_kutta2",
+        max_step_size=0.0005,
+        use_error_control=False,
+    ),
+}
+
+
+def _run(name: str, config: SimulatorConfig, duration: float) -> dict:
+    scenario = load_scenario(name)
+    scenario.simulator_config = copy.deepcopy(config)
+    return simulate(scenario, duration_s=duration).metrics
+
+
+def _row(name: str, label: str, metrics: dict, reference: dict) -> str:
+    settling = max(
+        abs(a - b)
+        for a, b in zip(
+            metrics["settling_time_s"],
+            reference["settling_time_s"],
+            strict=True,
+        )
+    )
+    rmse = "–"
+    if metrics["rmse_steady_rad"] is not None:
+        pairs = zip(
+            metrics["rmse_steady_rad"],
+            reference["rmse_steady_rad"],
+            strict=True,
+        )
+        rmse = f"{100 * max(abs(a - b) / b for a, b in pairs):.1f}"
+    return (
+        f"| {name} | {label} | {metrics['wall_time_s']:.1f} "
+        f"| {metrics['realtime_factor']:.2f} | {metrics['integrator_steps']} "
+        f"| {settling:.3f} | {rmse} | {metrics['status']} |"
+    )
+
+
+def main() -> None:
+    duration = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
+    print(
+        "| scenario | scheme | wall [s] | real-time | steps "
+        "| Δ settling [s] | Δ steady RMSE [%] | status |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+    for name in SCENARIOS:
+        reference = _run(name, REFERENCE, duration)
+        print(_row(name, "reference: rk3 1e-7, h ≤ 1 ms", reference, reference))
+        for label, config in CANDIDATES.items():
+            print(_row(name, label, _run(name, config, duration), reference))
+
+
+if __name__ == "__main__":
+    main()
