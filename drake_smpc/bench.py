@@ -21,6 +21,7 @@ from drake_smpc.config import (
     Scenario,
     controller_params_for,
     load_scenario,
+    scenario_names,
 )
 from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.diagram import build_closed_loop
@@ -268,6 +269,12 @@ def run_benchmark(
             "wall_time_ratio": ours["wall_time_s"] / theirs["wall_time_s"],
         }
     report["closed_loop"] = loops
+    # Every named scenario, each with its own SimulatorConfig (the 1 ms
+    # sample-and-hold ones integrate at fixed steps).
+    report["scenarios"] = {
+        name: closed_loop_speed(name, SM_ATMPC, duration)
+        for name in scenario_names()
+    }
     report["integrators_3_joints"] = integrator_comparison(
         THREE_JOINT_SCENARIO, duration / 2.5
     )
@@ -341,6 +348,14 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                 f"{ours['realtime_factor']:5.1f}x real time, "
                 f"{ours['integrator_steps']} steps "
                 f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
+            )
+        )
+    for name, entry in report["scenarios"].items():
+        rows.append(
+            (
+                f"scenario {name}",
+                f"{entry['realtime_factor']:5.1f}x real time, "
+                f"{entry['integrator_steps']} steps",
             )
         )
     for label, entry in report["integrators_3_joints"].items():

@@ -68,6 +68,10 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             assert 0 < entry["time_s"] <= 0.3
             assert mode["rk3_step_bound_s"] > 0 and mode["states"]
     assert report["mpc_update"]["7_joints"]["in_place"]["horizon_steps"] == 8
+    scenarios = report["scenarios"]
+    assert {"nominal", "disturbance", "noise", "seven-joint"} <= set(scenarios)
+    # The sample-and-hold scenarios step exactly at their 1 ms hold period.
+    assert scenarios["disturbance"]["integrator_steps"] == 300
     schemes = report["integrators_3_joints"]
     assert {"runge_kutta3@0.0001", "implicit_euler@0.01", "radau3@0.01"} <= (
         schemes.keys()
