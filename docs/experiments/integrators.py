@@ -20,46 +20,31 @@ from drake_smpc.config import load_scenario
 from drake_smpc.simulation import simulate
 
 SCENARIOS = ("disturbance", "noise")
-REFERENCE = SimulatorConfig(
-    integration_scheme="runge_kutta3",
-    max_step_size=0.001,
-    accuracy=1e-7,
-    use_error_control=True,
-)
+def _config(
+    scheme: str, max_step_s: float, accuracy: float | None = None
+) -> SimulatorConfig:
+    """Error-controlled at ``accuracy``, or fixed steps of ``max_step_s``
+    if no accuracy is given."""
+    config = SimulatorConfig(
+        integration_scheme=scheme,
+        max_step_size=max_step_s,
+        use_error_control=accuracy is not None,
+    )
+    if accuracy is not None:
+        config.accuracy = accuracy
+    return config
+
+
+REFERENCE = _config("runge_kutta3", 0.001, 1e-7)
 CANDIDATES = {
-    "rk3, accuracy 1e-4, h ≤ 10 ms (today)": SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        max_step_size=0.01,
-        accuracy=1e-4,
-        use_error_control=True,
+    "rk3, accuracy 1e-4, h ≤ 10 ms (default)": _config(
+        "runge_kutta3", 0.01, 1e-4
     ),
-    "rk3, accuracy 1e-4, h ≤ 1 ms": SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        max_step_size=0.001,
-        accuracy=1e-4,
-        use_error_control=True,
-    ),
-    "rk3, accuracy 1e-3, h ≤ 1 ms": SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        max_step_size=0.001,
-        accuracy=1e-3,
-        use_error_control=True,
-    ),
-    "rk2 fixed 1 ms": SimulatorConfig(
-        integration_scheme="runge_kutta2",
-        max_step_size=0.001,
-        use_error_control=False,
-    ),
-    "rk3 fixed 1 ms": SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        max_step_size=0.001,
-        use_error_control=False,
-    ),
-    "rk2 fixed 0.5 ms": SimulatorConfig(
-        integration_scheme="runge_kutta2",
-        max_step_size=0.0005,
-        use_error_control=False,
-    ),
+    "rk3, accuracy 1e-4, h ≤ 1 ms": _config("runge_kutta3", 0.001, 1e-4),
+    "rk3, accuracy 1e-3, h ≤ 1 ms": _config("runge_kutta3", 0.001, 1e-3),
+    "rk2 fixed 1 ms": _config("runge_kutta2", 0.001),
+    "rk3 fixed 1 ms": _config("runge_kutta3", 0.001),
+    "rk2 fixed 0.5 ms": _config("runge_kutta2", 0.0005),
 }
 
 
