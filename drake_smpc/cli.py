@@ -612,6 +612,26 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+def _command(
+    commands,
+    name: str,
+    summary: str,
+    scenario: str | None = "",
+    common: bool = True,
+) -> argparse.ArgumentParser:
+    """A subcommand with the shared help format; --scenario/--config unless
+    ``scenario`` is None (else its extra help for --scenario), and
+    --params/--plugin if ``common``."""
+    command = commands.add_parser(
+        name, formatter_class=HELP_FORMAT, help=summary
+    )
+    if scenario is not None:
+        _add_scenario_source(command, scenario)
+    if common:
+        _add_common(command)
+    return command
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-smpc",
@@ -622,13 +642,11 @@ def make_parser() -> argparse.ArgumentParser:
         "--version", action="version", version=f"drake-smpc {_version()}"
     )
     commands = parser.add_subparsers(dest="command", required=True)
-    simulate = commands.add_parser(
+    simulate = _command(
+        commands,
         "simulate",
-        formatter_class=HELP_FORMAT,
-        help="run one scenario and write metrics, log and figure",
+        "run one scenario and write metrics, log and figure",
     )
-    _add_scenario_source(simulate)
-    _add_common(simulate)
     simulate.add_argument("--controller", help=CONTROLLER_HELP)
     simulate.add_argument(
         "--duration",
@@ -654,16 +672,13 @@ def make_parser() -> argparse.ArgumentParser:
     )
     simulate.set_defaults(run=run_simulate)
 
-    compare = commands.add_parser(
+    compare = _command(
+        commands,
         "compare",
-        formatter_class=HELP_FORMAT,
-        help="run every controller on a scenario; write the Table-1 "
-        "analogue and Fig. 5-9",
+        "run every controller on a scenario; write the Table-1 analogue "
+        "and Fig. 5-9",
+        ", or 'all' (every scenario of the paper's 3-joint arm)",
     )
-    _add_scenario_source(
-        compare, ", or 'all' (every scenario of the paper's 3-joint arm)"
-    )
-    _add_common(compare)
     compare.add_argument(
         "--controllers",
         help="comma-separated names (default: all): " + CONTROLLER_HELP,
@@ -677,13 +692,11 @@ def make_parser() -> argparse.ArgumentParser:
     )
     compare.set_defaults(run=run_compare)
 
-    diagram = commands.add_parser(
+    diagram = _command(
+        commands,
         "diagram",
-        formatter_class=HELP_FORMAT,
-        help="write the block diagrams as DOT and SVG (graphviz)",
+        "write the block diagrams as DOT and SVG (graphviz)",
     )
-    _add_scenario_source(diagram)
-    _add_common(diagram)
     diagram.add_argument(
         "--controller",
         default="all",
@@ -703,13 +716,9 @@ def make_parser() -> argparse.ArgumentParser:
     diagram.add_argument("--out", required=True, help="output folder")
     diagram.set_defaults(run=run_diagram)
 
-    sweep = commands.add_parser(
-        "sweep",
-        formatter_class=HELP_FORMAT,
-        help="Monte Carlo robustness sweep on Dask distributed",
+    sweep = _command(
+        commands, "sweep", "Monte Carlo robustness sweep on Dask distributed"
     )
-    _add_scenario_source(sweep)
-    _add_common(sweep)
     sweep.add_argument(
         "--runs", type=int, required=True, help="number of arm draws"
     )
@@ -751,13 +760,11 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--quiet", action="store_true", help="no progress")
     sweep.set_defaults(run=run_sweep_command)
 
-    modes = commands.add_parser(
+    modes = _command(
+        commands,
         "modes",
-        formatter_class=HELP_FORMAT,
-        help="every mode of the linearised closed loop at times of one run",
+        "every mode of the linearised closed loop at times of one run",
     )
-    _add_scenario_source(modes)
-    _add_common(modes)
     modes.add_argument("--controller", help=CONTROLLER_HELP)
     modes.add_argument(
         "--times",
@@ -770,10 +777,12 @@ def make_parser() -> argparse.ArgumentParser:
     modes.add_argument("--out", required=True, help="output JSON file")
     modes.set_defaults(run=run_modes)
 
-    bench = commands.add_parser(
+    bench = _command(
+        commands,
         "bench",
-        formatter_class=HELP_FORMAT,
-        help="measure MPC latency, controller cost, closed-loop speed",
+        "measure MPC latency, controller cost, closed-loop speed",
+        None,
+        common=False,
     )
     bench.add_argument(
         "--quick", action="store_true", help="short version (< 1 minute)"
@@ -781,12 +790,12 @@ def make_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", required=True, help="output JSON file")
     bench.set_defaults(run=run_bench, plugin=[])
 
-    listing = commands.add_parser(
+    listing = _command(
+        commands,
         "controllers",
-        formatter_class=HELP_FORMAT,
-        help="list every controller name (plugins included)",
+        "list every controller name (plugins included)",
+        None,
     )
-    _add_common(listing)
     listing.set_defaults(run=run_controllers)
     return parser
 

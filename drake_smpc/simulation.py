@@ -200,9 +200,7 @@ def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
     return logs
 
 
-def controller_metrics(
-    logs: dict[str, np.ndarray], closed_loop: ClosedLoop
-) -> dict[str, Any]:
+def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
     """MPC and network fields of metrics.json (None where they do not
     apply to the controller)."""
     metrics: dict[str, Any] = {
@@ -340,7 +338,7 @@ def simulate_closed_loop(
             duration,
         )
     )
-    metrics.update(controller_metrics(logs, closed_loop))
+    metrics.update(controller_metrics(logs))
     integrator = simulator.get_integrator()
     steps = integrator.get_num_steps_taken()
     metrics["integrator_steps"] = int(steps)
