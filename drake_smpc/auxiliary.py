@@ -20,6 +20,23 @@ from pydrake.systems.framework import (
     ValueProducer,
 )
 
+from drake_smpc.auxiliary_law import (
+    A0,
+    A1,
+    B_RATES,
+    EFFORT_LIMIT,
+    ESTIMATED_STATE_NOT_FINITE,
+    F_RATES,
+    FINITE,
+    K1,
+    K2,
+    NOMINAL_INPUT_NOT_FINITE,
+    NOMINAL_STATE_NOT_FINITE,
+    evaluate_law,
+    output_size,
+    output_slices,
+    pack_constants,
+)
 from drake_smpc.checks import require_finite
 from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
 from drake_smpc.errors import ConfigError
@@ -50,13 +67,19 @@ class TubeShape:
 
 @dataclass
 class AuxiliaryTerms:
-    """Everything one evaluation of the control law produces."""
+    """One evaluation of the control law: ``auxiliary_law.evaluate_law``'s
+    buffer [τ | ẋ_c | x_e | γ | clipped], updated in place."""
 
-    torque: np.ndarray
-    weight_derivatives: np.ndarray
-    deviation: np.ndarray
-    tube_radius: float
-    tube_clipped: bool
+    values: np.ndarray
+
+
+@dataclass
+class ActiveCenters:
+    """The active rows of the F̂ and B̂ center tables (changes only when a
+    node grows)."""
+
+    f_network: np.ndarray
+    b_network: np.ndarray
 
 
 class NodeAdaptiveAuxiliaryController(LeafSystem):
@@ -115,21 +138,13 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
         self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
-        self._k1 = np.asarray(params.k1, dtype=float)
-        self._k2 = np.asarray(params.k2, dtype=float)
         self._tube = TubeShape(
             params.tube_amplitude, params.tube_decay_rate, params.tube_floor
         )
         self._f = params.f_network
         self._b = params.b_network
-        self._has_hofa_terms = bool(np.any(self._a0) or np.any(self._a1))
-        self._acceleration_feedback = params.feedback_units == "acceleration"
-        self._inertia_prior = params.inertia_prior
         self._predicts = params.adaptation_error == "prediction"
-        self._inertia = _inertia_estimate(params, inertia_estimate, n)
-        self._inverse_inertia = (
-            np.linalg.inv(self._inertia) if self._inertia is not None else None
-        )
+        inertia = _inertia_estimate(params, inertia_estimate, n)
         f_centers = paper_f_network_centers(n)
         b_centers = paper_b_network_centers(n)
         for name, network, initial in (
@@ -143,9 +158,24 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 )
         self._f_weight_size = self._f.capacity * n
         self._b_weight_size = self._b.capacity * n * n
-        # Γ per output joint (the columns of Ŵ_f and Ŵ_B).
-        self._f_rates = _joint_learning_rates(self._f, n)
-        self._b_rates = _joint_learning_rates(self._b, n)
+        self._weight_size = self._f_weight_size + self._b_weight_size
+        self._constants = pack_constants(
+            params,
+            {
+                K1: params.k1,
+                K2: params.k2,
+                A0: self._a0,
+                A1: self._a1,
+                EFFORT_LIMIT: self._effort_limit,
+                # Γ per output joint (the columns of Ŵ_f and Ŵ_B).
+                F_RATES: _joint_learning_rates(self._f, n),
+                B_RATES: _joint_learning_rates(self._b, n),
+            },
+            inertia,
+            (self._f_weight_size, self._weight_size),
+        )
+        state_size = self._weight_size + (n if self._predicts else 0)
+        self._slices = output_slices(n, state_size)
 
         self._estimated_state_port = self.DeclareVectorInputPort(
             "estimated_state", 2 * n
@@ -156,10 +186,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._nominal_input_port = self.DeclareVectorInputPort(
             "nominal_input", n
         )
-        self._weight_size = self._f_weight_size + self._b_weight_size
-        self.DeclareContinuousState(
-            self._weight_size + (n if self._predicts else 0)
-        )
+        self.DeclareContinuousState(state_size)
         self._f_centers_index = self.DeclareDiscreteState(
             _padded(f_centers, self._f.capacity).reshape(-1)
         )
@@ -174,20 +201,28 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             offset_sec=0.0,
             update=self._grow_nodes,
         )
+        self._active_centers_cache = self.DeclareCacheEntry(
+            description="active RBF centers",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(
+                    ActiveCenters(np.zeros((0, 0)), np.zeros((0, 0)))
+                ).Clone,
+                calc=self._calc_active_centers,
+            ),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
         self._terms_cache = self.DeclareCacheEntry(
             description="auxiliary control terms",
             value_producer=ValueProducer(
                 allocate=AbstractValue.Make(
-                    AuxiliaryTerms(
-                        np.zeros(n), np.zeros(0), np.zeros(2 * n), 0.0, False
-                    )
+                    AuxiliaryTerms(np.zeros(output_size(n, state_size)))
                 ).Clone,
                 calc=self._calc_terms,
             ),
             prerequisites_of_calc={
                 self.time_ticket(),
                 self.xc_ticket(),
-                self.xd_ticket(),
+                self._active_centers_cache.ticket(),
                 self._estimated_state_port.ticket(),
                 self._nominal_state_port.ticket(),
                 self._nominal_input_port.ticket(),
@@ -291,190 +326,116 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         return f_centers[:l_f], b_centers[:l_b]
 
     # -------------------------------------------------------------- law
-    def _states(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        """(measured x, nominal x̄), both checked finite."""
-        name = "auxiliary_controller"
-        state = require_finite(
-            self._estimated_state_port.Eval(context), "estimated_state", name
-        )
-        nominal = require_finite(
-            self._nominal_state_port.Eval(context), "nominal_state", name
-        )
-        return state, nominal
-
-    @staticmethod
-    def _network_input(
-        state: np.ndarray, deviation: np.ndarray, radius: float
-    ) -> np.ndarray:
-        """X = [q; q̇; x_e1; x_e2; γ] (docs/method.md §5.1)."""
-        return np.concatenate([state, deviation, [radius]])
+    def _calc_active_centers(
+        self, context: Context, value: AbstractValue
+    ) -> None:
+        f_centers, b_centers = self._centers(context)
+        value.set_value(ActiveCenters(f_centers.copy(), b_centers.copy()))
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
-        # Written for speed (it runs at every integrator stage): few numpy
-        # calls on small arrays, the cached object updated in place.
-        n = self._num_joints
-        state, nominal = self._states(context)
-        nominal_input = require_finite(
-            self._nominal_input_port.Eval(context),
-            "nominal_input",
-            "auxiliary_controller",
+        # It runs at every integrator stage: the law is one compiled call
+        # (auxiliary_law.py) that writes into the cached buffer.
+        centers = self._active_centers_cache.Eval(context)
+        constants = self._constants
+        status = evaluate_law(
+            context.get_time(),
+            self._estimated_state_port.EvalBasicVector(context).value(),
+            self._nominal_state_port.EvalBasicVector(context).value(),
+            self._nominal_input_port.EvalBasicVector(context).value(),
+            context.get_continuous_state_vector().CopyToVector(),
+            centers.f_network,
+            centers.b_network,
+            constants.joint_gains,
+            constants.inertia,
+            constants.inverse_inertia,
+            constants.scalars,
+            constants.layout,
+            value.get_mutable_value().values,
         )
-        radius, radius_rate = self._tube.radius_and_rate(context.get_time())
-        deviation = state - nominal
-        ratio = deviation / radius
-        limit = 1.0 - self._params.tube_clip
-        clipped = bool(np.abs(ratio).max() > limit)
-        if clipped:
-            ratio = np.clip(ratio, -limit, limit)
-        chi = np.arctanh(ratio)  # (28)
-        chi1, chi2 = chi[:n], chi[n:]
-        gain = 1.0 / (radius * (1.0 - ratio * ratio))  # a_j (32)
-        # β2 = γ tanh(χ2)/χ2 = γ ρ2/χ2, and γ where χ2 = 0 (35).
-        zero = chi2 == 0.0
-        beta2 = radius * np.where(
-            zero, 1.0, ratio[n:] / np.where(zero, 1.0, chi2)
-        )
-        # α1 = −K1 χ1 + (γ̇/γ) tanh χ1, and tanh χ1 = ρ1 (37).
-        alpha1 = (radius_rate / radius) * ratio[:n] - self._k1 * chi1
-        z2 = chi2 - alpha1  # (33)
-        nominal_acceleration = nominal_input
-        if self._has_hofa_terms:
-            nominal_acceleration = (
-                nominal_input - self._a1 * nominal[n:] - self._a0 * nominal[:n]
-            )
+        if status != FINITE:
+            self._raise_not_finite(context, status)
 
-        f_centers, b_centers = self._centers(context)
-        l_f, l_b = len(f_centers), len(b_centers)
-        weights = context.get_continuous_state_vector().CopyToVector()
-        active_f = weights[: l_f * n].reshape(l_f, n)
-        b_start = self._f_weight_size
-        active_b = weights[b_start : b_start + l_b * n * n].reshape(-1, n)
-
-        phi_f = gaussian_activations(
-            self._network_input(state, deviation, radius),
-            f_centers,
-            self._f.variance,
-        )
-        phi_b = gaussian_activations(state[:n], b_centers, self._b.variance)
-        b_features = (phi_b[:, None] * nominal_acceleration).reshape(-1)
-        learned = phi_f @ active_f + b_features @ active_b
-        feedback = self._k2 * z2 + gain[:n] * beta2 * chi1
-        if self._predicts:
-            # The identifier's correction L e_p is fed back too, so that the
-            # arm follows the commanded acceleration up to a type-2 residual.
-            prediction_error = state[n:] - weights[self._weight_size :]
-            feedback = feedback + self._params.prediction_gain * (
-                prediction_error
-            )
-        if self._acceleration_feedback:
-            feedback = self._inertia @ feedback
-        torque = learned - feedback  # (48)
-        if self._inertia_prior:
-            torque = torque + self._inertia @ nominal_acceleration
-        torque = np.minimum(
-            np.maximum(torque, -self._effort_limit), self._effort_limit
+    def _raise_not_finite(self, context: Context, status: int) -> None:
+        port = {
+            ESTIMATED_STATE_NOT_FINITE: self._estimated_state_port,
+            NOMINAL_STATE_NOT_FINITE: self._nominal_state_port,
+            NOMINAL_INPUT_NOT_FINITE: self._nominal_input_port,
+        }[status]
+        require_finite(
+            port.Eval(context), port.get_name(), "auxiliary_controller"
         )
 
-        rates = np.zeros_like(weights)
-        f_rates, b_rates = self._f_rates, self._b_rates
-        if self._predicts:
-            error_signal = self._inertia @ prediction_error  # e_a = M̂ e_p
-            f_rates = f_rates / (1.0 + phi_f @ phi_f)
-            b_rates = b_rates / (1.0 + b_features @ b_features)
-            rates[self._weight_size :] = (
-                self._inverse_inertia @ (torque - learned)
-                + self._params.prediction_gain * prediction_error
-            )  # the identifier's v̂̇
-        else:
-            error_signal = gain[n:] * z2  # e_a = a2 z
-        rates[: l_f * n] = (
-            -f_rates
-            * (
-                phi_f[:, None] * error_signal
-                + self._f.sigma_modification * active_f
-            )
-        ).reshape(-1)  # (50)
-        rates[b_start : b_start + l_b * n * n] = (
-            -b_rates
-            * (
-                b_features[:, None] * error_signal
-                + self._b.sigma_modification * active_b
-            )
-        ).reshape(-1)  # (51)
-        terms = value.get_mutable_value()
-        terms.torque = torque
-        terms.weight_derivatives = rates
-        terms.deviation = deviation
-        terms.tube_radius = radius
-        terms.tube_clipped = clipped
-
-    def _terms(self, context: Context) -> AuxiliaryTerms:
-        return self._terms_cache.Eval(context)
+    def _terms(self, context: Context) -> np.ndarray:
+        return self._terms_cache.Eval(context).values
 
     def _calc_actuation(self, context: Context, output) -> None:
-        output.SetFromVector(self._terms(context).torque)
+        output.SetFromVector(self._terms(context)[self._slices["torque"]])
 
     def _calc_deviation(self, context: Context, output) -> None:
-        output.SetFromVector(self._terms(context).deviation)
+        output.SetFromVector(self._terms(context)[self._slices["deviation"]])
 
     def _calc_tube_radius(self, context: Context, output) -> None:
         output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
 
     def _calc_tube_clipped(self, context: Context, output) -> None:
-        output.SetAtIndex(0, float(self._terms(context).tube_clipped))
+        output.SetFromVector(
+            self._terms(context)[self._slices["tube_clipped"]]
+        )
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(
-            self._terms(context).weight_derivatives
+            self._terms(context)[self._slices["state_derivatives"]]
         )
 
     # ----------------------------------------------------------- growth
     def _grow_nodes(
         self, context: Context, discrete_state: DiscreteValues
     ) -> None:
-        """Adds at most one node per network (44)–(46); new weights are 0."""
-        state, nominal = self._states(context)
-        radius = self._tube.radius(context.get_time())
-        network_input = self._network_input(state, state - nominal, radius)
-        positions = state[: self._num_joints]
-        f_centers, b_centers = self._centers(context)
-        counts = [len(f_centers), len(b_centers)]
-        for slot, (network, centers, point, index) in enumerate(
-            (
-                (self._f, f_centers, network_input, self._f_centers_index),
-                (self._b, b_centers, positions, self._b_centers_index),
-            )
-        ):
-            grown = _grown_center(network, centers, point)
-            if grown is None:
+        """Adds at most one node per network (44)–(46); new weights are 0.
+
+        The growth test max φ < Φ reads the activations of the law's own
+        evaluation at this time; only a growing network computes more.
+        """
+        terms = self._terms(context)
+        max_activations = terms[self._slices["max_activations"]]
+        counts = list(self.node_counts(context))
+        networks = (self._f, self._b)
+        growing = [
+            counts[slot] < network.capacity
+            and max_activations[slot] < network.growth_threshold
+            for slot, network in enumerate(networks)
+        ]
+        if not any(growing):
+            return
+        state = self._estimated_state_port.Eval(context)
+        radius = terms[self._slices["tube_radius"]]
+        points = (
+            np.concatenate([state, terms[self._slices["deviation"]], radius]),
+            state[: self._num_joints],
+        )
+        indices = (self._f_centers_index, self._b_centers_index)
+        for slot, centers in enumerate(self._centers(context)):
+            if not growing[slot]:
                 continue
-            row = counts[slot]
-            stored = discrete_state.get_mutable_vector(index)
+            network, point = networks[slot], points[slot]
+            activations = gaussian_activations(
+                point, centers, network.variance
+            )
+            grown = new_center(
+                point,
+                centers,
+                activations,
+                network.growth_neighbours,
+                network.center_memory,
+            )
+            stored = discrete_state.get_mutable_vector(indices[slot])
             width = len(point)
             for column in range(width):
-                stored.SetAtIndex(row * width + column, grown[column])
+                stored.SetAtIndex(counts[slot] * width + column, grown[column])
             counts[slot] += 1
         discrete_state.get_mutable_vector(
             self._node_counts_index
         ).SetFromVector(np.array(counts, dtype=float))
-
-
-def _grown_center(
-    network: RbfNetworkParams, centers: np.ndarray, point: np.ndarray
-) -> np.ndarray | None:
-    """The new center if the growth test max φ < Φ fires and room is left."""
-    if len(centers) >= network.capacity:
-        return None
-    activations = gaussian_activations(point, centers, network.variance)
-    if activations.max() >= network.growth_threshold:
-        return None
-    return new_center(
-        point,
-        centers,
-        activations,
-        network.growth_neighbours,
-        network.center_memory,
-    )
 
 
 def _joint_learning_rates(

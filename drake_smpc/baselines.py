@@ -17,10 +17,11 @@ from pydrake.systems.framework import Context, LeafSystem
 
 from drake_smpc.checks import require_finite
 from drake_smpc.config import AnncParams, PdParams
+from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 from drake_smpc.rbf import gaussian_activations
 
 
-class PdController(LeafSystem):
+class PdController(LeafSystemWithoutContinuousState):
     """Backstepping-style PD (docs/method.md §7.1, gains as printed).
 
     z1 = q_d − q, α1 = q̇_d + K1 z1, z2 = α1 − q̇, K1 = k1 K1f I with

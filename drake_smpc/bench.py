@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import copy
 import statistics
+import tempfile
 import time as wall_clock
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -212,20 +214,60 @@ def closed_loop_stiffness(
     )
 
 
+SWEEP_WORKERS = 2
+
+
+def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
+    """Wall time of ``drake-smpc sweep --runs RUNS --controller all`` on
+    ``SWEEP_WORKERS`` local Dask workers (cluster start included), and
+    each controller's mean wall time per run."""
+    from drake_smpc.controllers import controller_names
+    from drake_smpc.sweep import draw_runs, load_records, run_sweep
+
+    scenario = load_scenario(THREE_JOINT_SCENARIO)
+    controllers = controller_names(controller_params_for(scenario))
+    specs = draw_runs(
+        THREE_JOINT_SCENARIO, runs, 0, controllers, duration_s=duration_s
+    )
+    with tempfile.TemporaryDirectory() as folder:
+        start = wall_clock.perf_counter()
+        run_sweep(specs, Path(folder), workers=SWEEP_WORKERS)
+        wall_time = wall_clock.perf_counter() - start
+        records = load_records(Path(folder), specs)
+    per_run: dict[str, list[float]] = {}
+    for spec, record in zip(specs, records, strict=True):
+        per_run.setdefault(spec.controller, []).append(
+            record["metrics"]["wall_time_s"]
+        )
+    return {
+        "runs_per_controller": runs,
+        "runs": len(specs),
+        "duration_s": duration_s,
+        "workers": SWEEP_WORKERS,
+        "wall_time_s": wall_time,
+        "mean_run_wall_time_s": {
+            name: float(np.mean(times)) for name, times in per_run.items()
+        },
+    }
+
+
 def run_benchmark(
     quick: bool,
     updates: int | None = None,
     duration_s: float | None = None,
     repeats: int | None = None,
+    sweep_runs: int | None = None,
 ) -> dict[str, Any]:
     """Every figure of the benchmark, in one dictionary.
 
-    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops);
-    the explicit sizes override both (for tests).
+    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops,
+    a 2-draw sweep); the explicit sizes override them (for tests). The full
+    run's sweep is the issue's ``sweep --runs 50 --controller all``.
     """
     updates = updates or (150 if quick else 1000)
     duration = duration_s or (2.0 if quick else 10.0)
     repeats = repeats or (300 if quick else 2000)
+    sweep_runs = sweep_runs or (2 if quick else 50)
     report: dict[str, Any] = {
         "quick": quick,
         "updates": updates,
@@ -275,6 +317,7 @@ def run_benchmark(
         name: closed_loop_speed(name, SM_ATMPC, duration)
         for name in scenario_names()
     }
+    report["sweep"] = sweep_speed(sweep_runs, duration)
     report["integrators_3_joints"] = integrator_comparison(
         THREE_JOINT_SCENARIO, duration / 2.5
     )
@@ -350,6 +393,14 @@ def summary_lines(report: dict[str, Any]) -> list[str]:
                 f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
             )
         )
+    sweep = report["sweep"]
+    rows.append(
+        (
+            f"sweep --runs {sweep['runs_per_controller']} --controller all",
+            f"{sweep['wall_time_s']:5.1f} s wall for {sweep['runs']} runs "
+            f"of {sweep['duration_s']:g} s on {sweep['workers']} workers",
+        )
+    )
     for name, entry in report["scenarios"].items():
         rows.append(
             (

@@ -280,10 +280,10 @@ class TubeMpcController(Diagram):
         self.auxiliary = builder.AddNamedSystem(
             "auxiliary_controller", auxiliary
         )
-        nominal_state = hofa_model.GetOutputPort("nominal_state")
+        nominal_state = hofa_model.get_output_port()
         nominal_input = mpc.GetOutputPort("nominal_input")
         builder.Connect(nominal_state, mpc.GetInputPort("nominal_state"))
-        builder.Connect(nominal_input, hofa_model.GetInputPort("nominal_input"))
+        builder.Connect(nominal_input, hofa_model.get_input_port())
         builder.Connect(nominal_input, auxiliary.GetInputPort("nominal_input"))
         builder.Connect(nominal_state, auxiliary.GetInputPort("nominal_state"))
         builder.ExportInput(

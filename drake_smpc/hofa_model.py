@@ -8,10 +8,10 @@ x̄̇ = Ā x̄ + B̄ τ̄ (7) with x̄ = [q̄; q̄̇], Ā = [0 I; −A0 −A1], 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.systems.framework import Context
+from pydrake.systems.primitives import LinearSystem
 from scipy.linalg import expm
 
-from drake_smpc.checks import require_finite
 from drake_smpc.errors import ConfigError
 
 
@@ -41,35 +41,37 @@ def zero_order_hold(
     return exponential[:states, :states], exponential[:states, states:]
 
 
-class HofaNominalModel(LeafSystem):
-    """The nominal arm q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (docs/method.md eq 6).
+class HofaNominalModel(LinearSystem):
+    """The nominal arm q̄̈ + A1 q̄̇ + A0 q̄ = τ̄ (docs/method.md eq 6), as
+    Drake's ``LinearSystem`` (evaluated in C++) with C = I, D = 0.
 
     Inputs:
-        nominal_input: τ̄, the HOFA virtual input, size n [rad/s²].
+        u0: τ̄, the HOFA virtual input, size n [rad/s²]
+            (``get_input_port()``; the SM-ATMPC block names it
+            ``nominal_input`` where it exports it).
     Outputs:
-        nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
+        y0: x̄ = [q̄; q̄̇], size 2n [rad, rad/s] (``get_output_port()``;
+            exported as ``nominal_state``).
     State:
         continuous x̄ = [q̄; q̄̇], size 2n. Set it to the arm's initial state
         (x̄(0) = x(0), docs/method.md §4.1) with ``set_initial_state``.
     """
 
     def __init__(self, a0: np.ndarray, a1: np.ndarray) -> None:
-        super().__init__()
-        self._a0 = np.asarray(a0, dtype=float)
-        self._a1 = np.asarray(a1, dtype=float)
-        if self._a0.shape != self._a1.shape or self._a0.ndim != 1:
+        a0 = np.asarray(a0, dtype=float)
+        a1 = np.asarray(a1, dtype=float)
+        if a0.shape != a1.shape or a0.ndim != 1:
             raise ConfigError(
                 f"a0 and a1 must be vectors of one size, got "
-                f"{self._a0.shape} and {self._a1.shape}"
+                f"{a0.shape} and {a1.shape}"
             )
-        self._num_joints = len(self._a0)
-        self._nominal_input_port = self.DeclareVectorInputPort(
-            "nominal_input", self._num_joints
+        a_bar, b_bar = hofa_state_space(a0, a1)
+        states, inputs = b_bar.shape
+        super().__init__(
+            a_bar, b_bar, np.eye(states), np.zeros((states, inputs))
         )
-        state_index = self.DeclareContinuousState(
-            self._num_joints, self._num_joints, 0
-        )
-        self.DeclareStateOutputPort("nominal_state", state_index)
+        self._a0, self._a1 = a0, a1
+        self._num_joints = inputs
 
     @property
     def num_joints(self) -> int:
@@ -84,19 +86,3 @@ class HofaNominalModel(LeafSystem):
     ) -> None:
         """Sets x̄ in this system's context."""
         context.SetContinuousState(np.asarray(nominal_state, dtype=float))
-
-    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
-        state = context.get_continuous_state_vector().CopyToVector()
-        positions = state[: self._num_joints]
-        velocities = state[self._num_joints :]
-        nominal_input = require_finite(
-            self._nominal_input_port.Eval(context),
-            "nominal_input",
-            "hofa_nominal_model",
-        )
-        acceleration = (
-            nominal_input - self._a1 * velocities - self._a0 * positions
-        )
-        derivatives.get_mutable_vector().SetFromVector(
-            np.concatenate([velocities, acceleration])
-        )

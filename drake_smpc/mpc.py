@@ -18,7 +18,7 @@ from pydrake.solvers import (
     OsqpSolver,
     SolverOptions,
 )
-from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
+from pydrake.systems.framework import Context, DiscreteValues
 from pydrake.trajectories import Trajectory
 from scipy.linalg import solve_continuous_are
 
@@ -26,7 +26,8 @@ from drake_smpc.checks import require_finite
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
 from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import zero_order_hold
-from drake_smpc.reference import sample_reference
+from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
+from drake_smpc.reference import sample_reference_derivatives
 
 # Layout of the solver_statistics output port.
 STATISTICS_FIELDS = (
@@ -71,9 +72,7 @@ def preview_reference(
     τ_r = q̈_d + A1 q̇_d + A0 q_d is the reference feed-forward of eq (8).
     """
     times = time + period_s * np.arange(num_steps + 1)
-    q = sample_reference(trajectory, times, 0)
-    qd = sample_reference(trajectory, times, 1)
-    qdd = sample_reference(trajectory, times, 2)
+    q, qd, qdd = sample_reference_derivatives(trajectory, times, (0, 1, 2))
     feedforward = qdd + a1[:, None] * qd + a0[:, None] * q
     states = np.vstack([q, qd])
     return ReferencePreview(
@@ -338,7 +337,7 @@ class NominalMpcQp:
         result = self._solver.Solve(self.program, guess, self._solver_options)
         elapsed = wall_clock.perf_counter() - start
         details = result.get_solver_details()
-        inputs = result.GetSolution(self.input_variables)
+        inputs = result.get_x_val()[: self.num_inputs]  # U comes first
         success = bool(result.is_success()) and bool(
             np.all(np.isfinite(inputs))
         )
@@ -597,7 +596,7 @@ def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-class NominalMpc(LeafSystem):
+class NominalMpc(LeafSystemWithoutContinuousState):
     """Nominal MPC solved every Δt (docs/method.md §3): the sliding-mode MPC
     with a ``SlidingModeQp``, the CMPC baselines with a ``ConstrainedMpcQp``.
 

@@ -108,14 +108,21 @@ class SinusoidTrajectory(_AnalyticTrajectory):
 
     def sample(self, times: np.ndarray, order: int) -> np.ndarray:
         """The ``order``-th derivative at ``times``, shape (rows, len)."""
-        order += self._derivative_order
+        return self.sample_derivatives(times, (order,))[0]
+
+    def sample_derivatives(
+        self, times: np.ndarray, orders: tuple[int, ...]
+    ) -> np.ndarray:
+        """The derivatives ``orders`` at ``times``, shape (len(orders),
+        rows, len(times)), in one vectorised evaluation."""
+        orders_array = np.asarray(orders) + self._derivative_order
         omega = 2.0 * np.pi * self._frequency_hz
-        values = (self._amplitude * omega**order)[:, None] * np.sin(
-            omega * np.asarray(times)[None, :]
-            + (self._phase + order * np.pi / 2.0)[:, None]
+        scale = self._amplitude[None, :] * omega ** orders_array[:, None]
+        phase = self._phase[None, :] + orders_array[:, None] * np.pi / 2.0
+        values = scale[:, :, None] * np.sin(
+            omega * np.asarray(times)[None, None, :] + phase[:, :, None]
         )
-        if order == 0:
-            values += self._offset[:, None]
+        values[orders_array == 0] += self._offset[:, None]
         return values
 
     def _derivative(self, order: int) -> SinusoidTrajectory:
@@ -169,8 +176,31 @@ class QuinticWaypointTrajectory(_AnalyticTrajectory):
 
     def sample(self, times: np.ndarray, order: int) -> np.ndarray:
         """The ``order``-th derivative at ``times``, shape (rows, len)."""
-        order += self._derivative_order
-        return np.column_stack([self._evaluate(t, order)[:, 0] for t in times])
+        return self.sample_derivatives(times, (order,))[0]
+
+    def sample_derivatives(
+        self, times: np.ndarray, orders: tuple[int, ...]
+    ) -> np.ndarray:
+        """The derivatives ``orders`` at ``times``, shape (len(orders),
+        rows, len(times)), vectorised over the times."""
+        times = np.asarray(times, dtype=float)
+        segments = len(self._waypoints) - 1
+        index = np.clip(np.floor(times / self._segment), 0, segments)
+        index = index.astype(int)
+        moving = index < segments
+        segment = np.minimum(index, max(segments - 1, 0))
+        tau = np.clip(times / self._segment - segment, 0.0, 1.0)
+        start = self._waypoints[segment].T  # rows × len(times)
+        step = self._waypoints[np.minimum(segment + 1, segments)].T - start
+        values = np.empty((len(orders), self._rows, len(times)))
+        for slot, order in enumerate(orders):
+            order += self._derivative_order
+            profile = _QUINTIC.deriv(order)(tau) if order else _QUINTIC(tau)
+            profile = profile / self._segment**order
+            held = self._waypoints[-1][:, None] if order == 0 else 0.0
+            value = (start if order == 0 else 0.0) + step * profile
+            values[slot] = np.where(moving[None, :], value, held)
+        return values
 
     def _derivative(self, order: int) -> QuinticWaypointTrajectory:
         return QuinticWaypointTrajectory(
@@ -194,6 +224,20 @@ def make_reference(config: ReferenceConfig) -> Trajectory:
             np.asarray(config.waypoints), config.segment_duration_s
         )
     return SinusoidTrajectory.from_config(config)
+
+
+def sample_reference_derivatives(
+    trajectory: Trajectory, times: np.ndarray, orders: tuple[int, ...]
+) -> np.ndarray:
+    """The derivatives ``orders`` at ``times``: shape (len(orders), rows,
+    len(times)), by the trajectory's vectorised ``sample_derivatives``
+    where it has one (ours do), else Drake's ``EvalDerivative``."""
+    sample = getattr(trajectory, "sample_derivatives", None)
+    if sample is not None:
+        return sample(times, orders)
+    return np.stack(
+        [sample_reference(trajectory, times, order) for order in orders]
+    )
 
 
 def sample_reference(

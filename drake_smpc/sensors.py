@@ -3,12 +3,13 @@ test 2)."""
 
 from __future__ import annotations
 
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.systems.framework import Context
 
 from drake_smpc.checks import require_finite
+from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 
 
-class NoisyPositionSensor(LeafSystem):
+class NoisyPositionSensor(LeafSystemWithoutContinuousState):
     """q_meas = q ⊙ (1 + relative ξ); the velocity is passed through.
 
     Inputs:

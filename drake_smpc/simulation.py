@@ -61,12 +61,18 @@ class DivergenceGuard:
         self._velocity_bound = bounds.velocity_factor * np.asarray(
             scenario.constraints.velocity_rad_s
         )
+        self._state_bound = np.concatenate(
+            [self._position_bound, self._velocity_bound]
+        )
 
     def check(self, root_context) -> str | None:
         plant = self._plant
         state = plant.GetPositionsAndVelocities(
             plant.GetMyContextFromRoot(root_context)
         )
+        # Every step: one comparison (False for NaN too) in the usual case.
+        if (np.abs(state) <= self._state_bound).all():
+            return None
         n = plant.num_positions()
         time = root_context.get_time()
         if not np.isfinite(state).all():

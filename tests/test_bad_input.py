@@ -261,7 +261,7 @@ def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(tmp_path):
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "drake_smpc", "simulate", "--quiet"]
-        + ["--duration", "30", "--out", str(tmp_path / "out")],
+        + ["--duration", "600", "--out", str(tmp_path / "out")],
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,

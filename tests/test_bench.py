@@ -35,7 +35,7 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
         bench,
         "run_benchmark",
         lambda quick: original(
-            quick=True, updates=20, duration_s=0.3, repeats=20
+            quick=True, updates=20, duration_s=0.3, repeats=20, sweep_runs=1
         ),
     )
     out = tmp_path / "bench.json"
@@ -72,6 +72,9 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     assert {"nominal", "disturbance", "noise", "seven-joint"} <= set(scenarios)
     # The sample-and-hold scenarios step exactly at their 1 ms hold period.
     assert scenarios["disturbance"]["integrator_steps"] == 300
+    sweep = report["sweep"]
+    assert sweep["runs"] == 7 * sweep["runs_per_controller"] == 7
+    assert sweep["wall_time_s"] > max(sweep["mean_run_wall_time_s"].values())
     schemes = report["integrators_3_joints"]
     assert {"runge_kutta3@0.0001", "implicit_euler@0.01", "radau3@0.01"} <= (
         schemes.keys()

@@ -73,7 +73,7 @@ def test_the_reference_flows_into_the_controller_through_ports():
     hofa = controller.GetSubsystemByName("hofa_nominal_model")
     assert inner[(mpc, mpc.GetInputPort("nominal_state").get_index())] == (
         hofa,
-        hofa.GetOutputPort("nominal_state").get_index(),
+        hofa.get_output_port().get_index(),
     )
 
 

@@ -80,30 +80,16 @@ def test_sm_atmpc_diagram_shows_the_papers_blocks_and_wiring():
     for connection in expected:
         assert connection in wired, connection
     expected_inside = [
-        (
-            "hofa_nominal_model",
-            "nominal_state",
-            "sliding_mode_mpc",
-            "nominal_state",
-        ),
-        (
-            "sliding_mode_mpc",
-            "nominal_input",
-            "hofa_nominal_model",
-            "nominal_input",
-        ),
+        # The HOFA model is Drake's LinearSystem: ports u0 (τ̄), y0 (x̄).
+        ("hofa_nominal_model", "y0", "sliding_mode_mpc", "nominal_state"),
+        ("sliding_mode_mpc", "nominal_input", "hofa_nominal_model", "u0"),
         (
             "sliding_mode_mpc",
             "nominal_input",
             "auxiliary_controller",
             "nominal_input",
         ),
-        (
-            "hofa_nominal_model",
-            "nominal_state",
-            "auxiliary_controller",
-            "nominal_state",
-        ),
+        ("hofa_nominal_model", "y0", "auxiliary_controller", "nominal_state"),
     ]
     wired_inside = _wiring(closed_loop.controller_system)
     for connection in expected_inside:

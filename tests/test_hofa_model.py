@@ -18,12 +18,12 @@ def test_simulated_nominal_state_matches_matrix_exponential(a0, a1):
     initial = np.array([0.3, -0.2, 0.1, 0.5, 0.0, -0.4])
     model.set_initial_state(context, initial)
     nominal_input = np.array([1.5, -2.0, 0.7])
-    model.GetInputPort("nominal_input").FixValue(context, nominal_input)
+    model.get_input_port().FixValue(context, nominal_input)
     simulator = Simulator(model, context)
     simulator.get_mutable_integrator().set_target_accuracy(1e-10)
     duration = 0.7
     simulator.AdvanceTo(duration)
-    simulated = model.GetOutputPort("nominal_state").Eval(context)
+    simulated = model.get_output_port().Eval(context)
 
     # x(t) = e^{Āt} x0 + ∫₀ᵗ e^{Ās} ds B̄ u via one augmented exponential.
     n = 3

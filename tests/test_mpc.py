@@ -21,7 +21,12 @@ from drake_smpc.mpc import (
     ReferencePreview,
     SlidingModeQp,
 )
-from drake_smpc.reference import make_reference
+from drake_smpc.reference import (
+    QuinticWaypointTrajectory,
+    SinusoidTrajectory,
+    make_reference,
+    sample_reference_derivatives,
+)
 
 POSITION_LIMIT = np.array([1.5, 2.0, 2.0])
 VELOCITY_LIMIT = np.array([1.5, 1.5, 1.5])
@@ -312,3 +317,35 @@ def test_mpc_output_is_a_zero_order_hold_of_the_solution():
     np.testing.assert_allclose(
         mpc.GetOutputPort("nominal_input").Eval(context), expected, atol=1e-9
     )
+
+
+@pytest.mark.parametrize(
+    "trajectory",
+    [
+        SinusoidTrajectory(
+            np.array([0.2, -0.1, 0.3]),
+            np.array([0.3, 0.2, 0.1]),
+            0.5,
+            np.array([0.0, 1.0, 2.0]),
+        ),
+        QuinticWaypointTrajectory(
+            np.array([[0.0, 0.0, 0.0], [1.0, -1.0, 0.5], [0.2, 0.3, 0.4]]),
+            1.5,
+        ),
+    ],
+    ids=["sinusoid", "quintic"],
+)
+def test_vectorised_reference_samples_equal_drakes_pointwise_values(
+    trajectory,
+):
+    """The MPC previews q_d, q̇_d, q̈_d in one vectorised call; each value
+    equals the Trajectory's own EvalDerivative (segment ends, holds)."""
+    times = np.concatenate([np.linspace(0.0, 5.0, 41), [1.5, 3.0, 3.0001]])
+    sampled = sample_reference_derivatives(trajectory, times, (0, 1, 2))
+    for order in (0, 1, 2):
+        pointwise = np.column_stack(
+            [trajectory.EvalDerivative(t, order)[:, 0] for t in times]
+        )
+        np.testing.assert_allclose(
+            sampled[order], pointwise, rtol=1e-12, atol=1e-12
+        )

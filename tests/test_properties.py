@@ -230,16 +230,23 @@ def test_mpc_update_is_finite(nominal, time):
 
 
 @SETTINGS
-@given(nominal_input=vectors(3, anything), state=vectors(6))
-def test_hofa_model_derivatives_are_finite(nominal_input, state):
+@given(nominal_input=vectors(3), state=vectors(6))
+def test_hofa_model_derivatives_are_its_state_space_model(
+    nominal_input, state
+):
+    """The HOFA model is Drake's LinearSystem, which checks nothing: a
+    non-finite x̄ or τ̄ is refused by the systems that read them (the
+    auxiliary controller and the MPC, tests above)."""
     system = CLOSED_LOOP.hofa_model
     context = system.CreateDefaultContext()
     system.set_initial_state(context, state)
-    system.GetInputPort("nominal_input").FixValue(context, nominal_input)
-    values = _outputs_or_value_error(
-        lambda: (system.EvalTimeDerivatives(context).CopyToVector(),)
-    )
-    assert (values is None) == (not np.all(np.isfinite(nominal_input)))
+    system.get_input_port().FixValue(context, nominal_input)
+    derivatives = system.EvalTimeDerivatives(context).CopyToVector()
+    a_bar, b_bar = system.state_space()
+    np.testing.assert_allclose(
+        derivatives, a_bar @ state + b_bar @ nominal_input, rtol=1e-12,
+        atol=1e-9,
+    )  # fmt: skip
 
 
 @pytest.mark.parametrize("loop", [PD_LOOP, ANNC_LOOP], ids=["pd", "annc"])

@@ -1,0 +1,325 @@
+"""The auxiliary control law (docs/method.md eqs 27–51), compiled.
+
+One call of ``evaluate_law`` is one evaluation of the tube controller: τ,
+the weight (and identifier) derivatives, x_e, γ and the clip flag, written
+into one preallocated buffer. It runs at every integrator stage, where
+numpy's per-call overhead on 3–7 joints and ≤ 40 nodes costs far more than
+the arithmetic, so it is a loop kernel compiled by numba (``cache=True``:
+compiled once per machine, then loaded). The same function runs uncompiled
+as ``evaluate_law.py_func`` (tests).
+
+Everything but the signals is packed once at construction
+(``pack_constants``); the named indices below say where each value sits.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from drake_smpc.config import AuxiliaryParams
+
+# Rows of the joint-gain table (one column per joint).
+K1, K2, A0, A1, EFFORT_LIMIT, F_RATES, B_RATES = range(7)
+JOINT_GAIN_ROWS = 7
+
+# Entries of the scalar table.
+(
+    TUBE_AMPLITUDE,
+    TUBE_DECAY_RATE,
+    TUBE_FLOOR,
+    TUBE_CLIP,
+    F_VARIANCE,
+    B_VARIANCE,
+    F_SIGMA,
+    B_SIGMA,
+    PREDICTION_GAIN,
+) = range(9)
+SCALARS = 9
+
+# Entries of the layout table (integers).
+F_WEIGHT_SIZE, WEIGHT_SIZE, HAS_HOFA_TERMS, ACCELERATION_FEEDBACK = range(4)
+INERTIA_PRIOR, PREDICTS = 4, 5
+LAYOUT = 6
+
+# evaluate_law's status: 0, or which input was not finite.
+FINITE, ESTIMATED_STATE_NOT_FINITE, NOMINAL_STATE_NOT_FINITE = 0, 1, 2
+NOMINAL_INPUT_NOT_FINITE = 3
+
+
+def output_size(num_joints: int, state_size: int) -> int:
+    """[τ (n) | ẋ_c (state_size) | x_e (2n) | γ | clipped | max φ_f |
+    max φ_B]."""
+    return num_joints + state_size + 2 * num_joints + 4
+
+
+def output_slices(num_joints: int, state_size: int) -> dict[str, slice]:
+    """Where each result sits in ``evaluate_law``'s output buffer."""
+    n = num_joints
+    deviation = n + state_size
+    return {
+        "torque": slice(0, n),
+        "state_derivatives": slice(n, deviation),
+        "deviation": slice(deviation, deviation + 2 * n),
+        "tube_radius": slice(deviation + 2 * n, deviation + 2 * n + 1),
+        "tube_clipped": slice(deviation + 2 * n + 1, deviation + 2 * n + 2),
+        # The growth test's max φ of each network (44).
+        "max_activations": slice(deviation + 2 * n + 2, deviation + 2 * n + 4),
+    }
+
+
+@njit(cache=True)
+def _all_finite(values: np.ndarray) -> bool:
+    for value in values:
+        if not math.isfinite(value):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """matrix @ vector, summed left to right."""
+    product = np.zeros(matrix.shape[0])
+    for row in range(matrix.shape[0]):
+        for column in range(matrix.shape[1]):
+            product[row] += matrix[row, column] * vector[column]
+    return product
+
+
+@njit(cache=True)
+def evaluate_law(
+    time: float,
+    state: np.ndarray,
+    nominal: np.ndarray,
+    nominal_input: np.ndarray,
+    continuous_state: np.ndarray,
+    f_centers: np.ndarray,
+    b_centers: np.ndarray,
+    joint_gains: np.ndarray,
+    inertia: np.ndarray,
+    inverse_inertia: np.ndarray,
+    scalars: np.ndarray,
+    layout: np.ndarray,
+    out: np.ndarray,
+) -> int:
+    """Writes [τ | ẋ_c | x_e | γ | clipped | max φ_f | max φ_B] into
+    ``out``; returns FINITE or the first input that is not finite (``out``
+    is then untouched)."""
+    if not _all_finite(state):
+        return ESTIMATED_STATE_NOT_FINITE
+    if not _all_finite(nominal):
+        return NOMINAL_STATE_NOT_FINITE
+    if not _all_finite(nominal_input):
+        return NOMINAL_INPUT_NOT_FINITE
+    n = nominal_input.shape[0]
+    f_weight_size = layout[F_WEIGHT_SIZE]
+    weight_size = layout[WEIGHT_SIZE]
+    predicts = layout[PREDICTS] != 0
+    l_f = f_centers.shape[0]
+    l_b = b_centers.shape[0]
+    rates_start = n
+    deviation_start = n + continuous_state.shape[0]
+
+    # γ = amplitude e^{−rate t} + floor, γ̇ (27).
+    decay = scalars[TUBE_AMPLITUDE] * math.exp(-scalars[TUBE_DECAY_RATE] * time)
+    radius = decay + scalars[TUBE_FLOOR]
+    radius_rate = -scalars[TUBE_DECAY_RATE] * decay
+
+    # ρ = x_e / γ, clipped to 1 − tube_clip if |x_e| reached γ.
+    limit = 1.0 - scalars[TUBE_CLIP]
+    ratio = np.empty(2 * n)
+    clipped = False
+    for i in range(2 * n):
+        deviation = state[i] - nominal[i]
+        out[deviation_start + i] = deviation
+        ratio[i] = deviation / radius
+        if abs(ratio[i]) > limit:
+            clipped = True
+    if clipped:
+        for i in range(2 * n):
+            ratio[i] = min(max(ratio[i], -limit), limit)
+
+    # Backstepping (28)–(41), per joint; the F̂ input X = [q; q̇; x_e; γ].
+    z2 = np.empty(n)
+    feedback = np.empty(n)
+    nominal_acceleration = np.empty(n)
+    error_signal = np.empty(n)
+    prediction_error = np.empty(n)
+    for j in range(n):
+        chi1 = math.atanh(ratio[j])  # (28)
+        chi2 = math.atanh(ratio[n + j])
+        gain1 = 1.0 / (radius * (1.0 - ratio[j] * ratio[j]))  # a_j (32)
+        gain2 = 1.0 / (radius * (1.0 - ratio[n + j] * ratio[n + j]))
+        # β2 = γ tanh(χ2)/χ2 = γ ρ2/χ2, and γ where χ2 = 0 (35).
+        beta2 = radius * (1.0 if chi2 == 0.0 else ratio[n + j] / chi2)
+        # α1 = −K1 χ1 + (γ̇/γ) tanh χ1, and tanh χ1 = ρ1 (37).
+        alpha1 = (radius_rate / radius) * ratio[j] - joint_gains[K1, j] * chi1
+        z2[j] = chi2 - alpha1  # (33)
+        feedback[j] = joint_gains[K2, j] * z2[j] + gain1 * beta2 * chi1
+        error_signal[j] = gain2 * z2[j]  # e_a = a2 z (tube error)
+        nominal_acceleration[j] = nominal_input[j]
+        if layout[HAS_HOFA_TERMS] != 0:
+            nominal_acceleration[j] = (
+                nominal_input[j]
+                - joint_gains[A1, j] * nominal[n + j]
+                - joint_gains[A0, j] * nominal[j]
+            )
+        if predicts:
+            prediction_error[j] = state[n + j] - continuous_state[
+                weight_size + j
+            ]
+            feedback[j] = (
+                feedback[j] + scalars[PREDICTION_GAIN] * prediction_error[j]
+            )
+
+    # Activations φ_f(X), φ_B(q) and the B̂ regressor φ_B ⊗ q̄̈.
+    phi_f = np.empty(l_f)
+    f_norm = 0.0
+    f_max = 0.0
+    for k in range(l_f):
+        distance = 0.0
+        for i in range(f_centers.shape[1]):
+            if i < 2 * n:
+                point = state[i]
+            elif i < 4 * n:
+                point = out[deviation_start + i - 2 * n]
+            else:
+                point = radius
+            offset = f_centers[k, i] - point
+            distance += offset * offset
+        phi_f[k] = math.exp(-distance / (2.0 * scalars[F_VARIANCE]))
+        f_norm += phi_f[k] * phi_f[k]
+        f_max = max(f_max, phi_f[k])
+    b_features = np.empty(l_b * n)
+    b_norm = 0.0
+    b_max = 0.0
+    for k in range(l_b):
+        distance = 0.0
+        for i in range(n):
+            offset = b_centers[k, i] - state[i]
+            distance += offset * offset
+        activation = math.exp(-distance / (2.0 * scalars[B_VARIANCE]))
+        b_max = max(b_max, activation)
+        for i in range(n):
+            feature = activation * nominal_acceleration[i]
+            b_features[k * n + i] = feature
+            b_norm += feature * feature
+
+    # τ = F̂ + B̂ q̄̈ − τ_fb (48), saturated.
+    learned = np.zeros(n)
+    for j in range(n):
+        for k in range(l_f):
+            learned[j] += phi_f[k] * continuous_state[k * n + j]
+        for r in range(l_b * n):
+            learned[j] += (
+                b_features[r] * continuous_state[f_weight_size + r * n + j]
+            )
+    if layout[ACCELERATION_FEEDBACK] != 0:
+        feedback = _multiply(inertia, feedback)
+    for j in range(n):
+        torque = learned[j] - feedback[j]
+        if layout[INERTIA_PRIOR] != 0:
+            prior = 0.0
+            for i in range(n):
+                prior += inertia[j, i] * nominal_acceleration[i]
+            torque += prior
+        out[j] = min(
+            max(torque, -joint_gains[EFFORT_LIMIT, j]),
+            joint_gains[EFFORT_LIMIT, j],
+        )
+
+    # Adaptive laws (50)–(51); the identifier's v̂̇ (52).
+    for i in range(continuous_state.shape[0]):
+        out[rates_start + i] = 0.0
+    f_scale = 1.0
+    b_scale = 1.0
+    if predicts:
+        error_signal = _multiply(inertia, prediction_error)  # e_a = M̂ e_p
+        f_scale = 1.0 + f_norm
+        b_scale = 1.0 + b_norm
+        residual = np.empty(n)
+        for j in range(n):
+            residual[j] = out[j] - learned[j]
+        identifier = _multiply(inverse_inertia, residual)
+        for j in range(n):
+            out[rates_start + weight_size + j] = (
+                identifier[j] + scalars[PREDICTION_GAIN] * prediction_error[j]
+            )
+    for j in range(n):
+        f_rate = joint_gains[F_RATES, j] / f_scale
+        b_rate = joint_gains[B_RATES, j] / b_scale
+        for k in range(l_f):
+            index = k * n + j
+            out[rates_start + index] = -f_rate * (
+                phi_f[k] * error_signal[j]
+                + scalars[F_SIGMA] * continuous_state[index]
+            )  # (50)
+        for r in range(l_b * n):
+            index = f_weight_size + r * n + j
+            out[rates_start + index] = -b_rate * (
+                b_features[r] * error_signal[j]
+                + scalars[B_SIGMA] * continuous_state[index]
+            )  # (51)
+    tube = deviation_start + 2 * n
+    out[tube] = radius
+    out[tube + 1] = 1.0 if clipped else 0.0
+    out[tube + 2] = f_max
+    out[tube + 3] = b_max
+    return FINITE
+
+
+
+class LawConstants(NamedTuple):
+    """The tables ``evaluate_law`` reads besides the signals."""
+
+    joint_gains: np.ndarray  # JOINT_GAIN_ROWS × n
+    inertia: np.ndarray  # M̂, n × n (zeros if no choice uses it)
+    inverse_inertia: np.ndarray  # M̂⁻¹, n × n (zeros likewise)
+    scalars: np.ndarray  # SCALARS
+    layout: np.ndarray  # LAYOUT integers
+
+
+def pack_constants(
+    params: AuxiliaryParams,
+    joint_tables: dict[int, np.ndarray],
+    inertia: np.ndarray | None,
+    weight_sizes: tuple[int, int],
+) -> LawConstants:
+    """``joint_tables`` maps each joint-gain row (K1, K2, ...) to its n
+    values; ``weight_sizes`` is (size of Ŵ_f, size of Ŵ_f and Ŵ_B)."""
+    n = len(joint_tables[K1])
+    joint_gains = np.zeros((JOINT_GAIN_ROWS, n))
+    for row, values in joint_tables.items():
+        joint_gains[row] = values
+    scalars = np.zeros(SCALARS)
+    scalars[TUBE_AMPLITUDE] = params.tube_amplitude
+    scalars[TUBE_DECAY_RATE] = params.tube_decay_rate
+    scalars[TUBE_FLOOR] = params.tube_floor
+    scalars[TUBE_CLIP] = params.tube_clip
+    scalars[F_VARIANCE] = params.f_network.variance
+    scalars[B_VARIANCE] = params.b_network.variance
+    scalars[F_SIGMA] = params.f_network.sigma_modification
+    scalars[B_SIGMA] = params.b_network.sigma_modification
+    scalars[PREDICTION_GAIN] = params.prediction_gain
+    layout = np.zeros(LAYOUT, dtype=np.int64)
+    layout[F_WEIGHT_SIZE], layout[WEIGHT_SIZE] = weight_sizes
+    layout[HAS_HOFA_TERMS] = bool(
+        np.any(joint_tables[A0]) or np.any(joint_tables[A1])
+    )
+    layout[ACCELERATION_FEEDBACK] = params.feedback_units == "acceleration"
+    layout[INERTIA_PRIOR] = params.inertia_prior
+    layout[PREDICTS] = params.adaptation_error == "prediction"
+    if inertia is None:
+        inertia = inverse_inertia = np.zeros((n, n))
+    else:
+        inverse_inertia = np.linalg.inv(inertia)
+    return LawConstants(
+        joint_gains,
+        np.ascontiguousarray(inertia, dtype=float),
+        np.ascontiguousarray(inverse_inertia, dtype=float),
+        scalars,
+        layout,
+    )
