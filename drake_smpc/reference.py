@@ -88,6 +88,7 @@ class SinusoidTrajectory(_AnalyticTrajectory):
         self._phase = np.asarray(phase, dtype=float)
         self._derivative_order = int(derivative_order)
         self._rows = len(self._offset)
+        self._sampling_cache: dict[tuple[int, ...], tuple] = {}
 
     @classmethod
     def from_config(cls, config: Sinusoid) -> SinusoidTrajectory:
@@ -115,15 +116,30 @@ class SinusoidTrajectory(_AnalyticTrajectory):
     ) -> np.ndarray:
         """The derivatives ``orders`` at ``times``, shape (len(orders),
         rows, len(times)), in one vectorised evaluation."""
-        orders_array = np.asarray(orders) + self._derivative_order
+        scale, phase, offset = self._sampling_constants(tuple(orders))
         omega = 2.0 * np.pi * self._frequency_hz
-        scale = self._amplitude[None, :] * omega ** orders_array[:, None]
-        phase = self._phase[None, :] + orders_array[:, None] * np.pi / 2.0
-        values = scale[:, :, None] * np.sin(
-            omega * np.asarray(times)[None, None, :] + phase[:, :, None]
-        )
-        values[orders_array == 0] += self._offset[:, None]
-        return values
+        return scale * np.sin(omega * np.asarray(times) + phase) + offset
+
+    def _sampling_constants(
+        self, orders: tuple[int, ...]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A_i ω^k, φ_i + kπ/2 and the offset (k = 0 only) for each order k,
+        shaped (len(orders), rows, 1); computed once per ``orders``."""
+        cache = self._sampling_cache
+        if orders not in cache:
+            total = np.asarray(orders) + self._derivative_order
+            omega = 2.0 * np.pi * self._frequency_hz
+            scale = self._amplitude[None, :] * omega ** total[:, None]
+            phase = self._phase[None, :] + total[:, None] * np.pi / 2.0
+            offset = np.where(
+                (total == 0)[:, None], self._offset[None, :], 0.0
+            )
+            cache[orders] = (
+                scale[:, :, None],
+                phase[:, :, None],
+                offset[:, :, None],
+            )
+        return cache[orders]
 
     def _derivative(self, order: int) -> SinusoidTrajectory:
         return SinusoidTrajectory(
