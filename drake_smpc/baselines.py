@@ -11,14 +11,16 @@ computed-torque baseline wraps Drake's ``InverseDynamicsController``
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
 
 import numpy as np
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
+from drake_smpc import annc_law
 from drake_smpc.checks import require_finite
 from drake_smpc.config import AnncParams, PdParams
 from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
-from drake_smpc.rbf import gaussian_activations
 
 
 class PdController(LeafSystemWithoutContinuousState):
@@ -104,6 +106,13 @@ def annc_centers(num_joints: int) -> np.ndarray:
     return np.array(centers)
 
 
+@dataclass
+class LawValues:
+    """One evaluation of the ANNC law: [τ | Ŵ̇], updated in place."""
+
+    values: np.ndarray
+
+
 class AdaptiveNnController(LeafSystem):
     """Adaptive neural-network control, ANNC (docs/method.md §7.2).
 
@@ -142,16 +151,34 @@ class AdaptiveNnController(LeafSystem):
             "desired_acceleration", n
         )
         self.DeclareContinuousState(len(self._centers) * n)
-        inputs = {
-            self._estimated_state_port.ticket(),
-            self._desired_state_port.ticket(),
-            self._desired_acceleration_port.ticket(),
-        }
+        self._scalars = np.zeros(annc_law.SCALARS)
+        self._scalars[annc_law.POSITION_ERROR_SIGN] = (
+            params.position_error_sign
+        )
+        self._scalars[annc_law.VARIANCE] = params.variance
+        self._scalars[annc_law.LEARNING_RATE] = params.learning_rate
+        self._scalars[annc_law.SIGMA_MODIFICATION] = params.sigma_modification
+        # [τ | Ŵ̇] of one evaluation of the law (annc_law.evaluate_annc).
+        self._law_cache = self.DeclareCacheEntry(
+            description="ANNC torque and weight derivatives",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(
+                    LawValues(np.zeros(n + len(self._centers) * n))
+                ).Clone,
+                calc=self._calc_law,
+            ),
+            prerequisites_of_calc={
+                self.xc_ticket(),
+                self._estimated_state_port.ticket(),
+                self._desired_state_port.ticket(),
+                self._desired_acceleration_port.ticket(),
+            },
+        )
         self.DeclareVectorOutputPort(
             "actuation",
             n,
             self._calc_actuation,
-            prerequisites_of_calc=inputs | {self.xc_ticket()},
+            prerequisites_of_calc={self._law_cache.ticket()},
         )
         self.DeclareVectorOutputPort(
             "node_counts",
@@ -167,56 +194,34 @@ class AdaptiveNnController(LeafSystem):
     def num_nodes(self) -> int:
         return len(self._centers)
 
-    def _features(
-        self, context: Context
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(φ(Z), z1, z2)."""
-        n = self._num_joints
-        name = "annc_controller"
-        state = require_finite(
-            self._estimated_state_port.Eval(context), "estimated_state", name
+    def _calc_law(self, context: Context, value: AbstractValue) -> None:
+        ports = (
+            self._estimated_state_port,
+            self._desired_state_port,
+            self._desired_acceleration_port,
         )
-        desired = require_finite(
-            self._desired_state_port.Eval(context), "desired_state", name
+        status = annc_law.evaluate_annc(
+            *(port.EvalBasicVector(context).value() for port in ports),
+            context.get_continuous_state_vector().CopyToVector(),
+            self._centers,
+            self._k1,
+            self._kp,
+            self._effort_limit,
+            self._scalars,
+            value.get_mutable_value().values,
         )
-        acceleration = require_finite(
-            self._desired_acceleration_port.Eval(context),
-            "desired_acceleration",
-            name,
-        )
-        z1 = desired[:n] - state[:n]
-        alpha1 = desired[n:] + self._k1 * z1
-        alpha1_rate = acceleration + self._k1 * (desired[n:] - state[n:])
-        z2 = alpha1 - state[n:]
-        network_input = np.concatenate([state, alpha1, alpha1_rate])
-        phi = gaussian_activations(
-            network_input, self._centers, self._params.variance
-        )
-        return phi, z1, z2
-
-    def _weights(self, context: Context) -> np.ndarray:
-        return (
-            context.get_continuous_state_vector()
-            .CopyToVector()
-            .reshape(-1, self._num_joints)
-        )
+        if status != annc_law.FINITE:
+            port = ports[status - 1]
+            require_finite(
+                port.Eval(context), port.get_name(), "annc_controller"
+            )
 
     def _calc_actuation(self, context: Context, output) -> None:
-        phi, z1, z2 = self._features(context)
-        torque = (
-            self._params.position_error_sign * z1
-            + self._kp * z2
-            + self._weights(context).T @ phi
-        )
-        output.SetFromVector(
-            np.clip(torque, -self._effort_limit, self._effort_limit)
-        )
+        values = self._law_cache.Eval(context).values
+        output.SetFromVector(values[: self._num_joints])
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
-        phi, _, z2 = self._features(context)
-        params = self._params
-        rate = params.learning_rate * (
-            np.outer(phi, z2)
-            - params.sigma_modification * self._weights(context)
+        values = self._law_cache.Eval(context).values
+        derivatives.get_mutable_vector().SetFromVector(
+            values[self._num_joints :]
         )
-        derivatives.get_mutable_vector().SetFromVector(rate.reshape(-1))
