@@ -342,7 +342,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             self._estimated_state_port.EvalBasicVector(context).value(),
             self._nominal_state_port.EvalBasicVector(context).value(),
             self._nominal_input_port.EvalBasicVector(context).value(),
-            context.get_continuous_state_vector().CopyToVector(),
+            context.get_continuous_state_vector().value(),  # a view; read only
             centers.f_network,
             centers.b_network,
             constants.joint_gains,

@@ -202,7 +202,7 @@ class AdaptiveNnController(LeafSystem):
         )
         status = annc_law.evaluate_annc(
             *(port.EvalBasicVector(context).value() for port in ports),
-            context.get_continuous_state_vector().CopyToVector(),
+            context.get_continuous_state_vector().value(),  # a view; read only
             self._centers,
             self._k1,
             self._kp,
