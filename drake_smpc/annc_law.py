@@ -90,3 +90,21 @@ def evaluate_annc(
                 phi[k] * z2[j] - sigma * weights[index]
             )
     return FINITE
+
+
+def load_compiled_law(num_joints: int, nodes: int) -> None:
+    """Compiles ``evaluate_annc`` (or loads it from numba's cache) with the
+    simulation's argument types, before the first integrator stage."""
+    n = num_joints
+    evaluate_annc(
+        np.zeros(2 * n),
+        np.zeros(2 * n),
+        np.zeros(n),
+        np.zeros(nodes * n),
+        np.zeros((nodes, 4 * n)),
+        np.zeros(n),
+        np.zeros(n),
+        np.ones(n),
+        np.ones(SCALARS),
+        np.zeros(n + nodes * n),
+    )

@@ -33,6 +33,7 @@ from drake_smpc.auxiliary_law import (
     NOMINAL_INPUT_NOT_FINITE,
     NOMINAL_STATE_NOT_FINITE,
     evaluate_law,
+    load_compiled_law,
     output_size,
     output_slices,
     pack_constants,
@@ -176,6 +177,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         )
         state_size = self._weight_size + (n if self._predicts else 0)
         self._slices = output_slices(n, state_size)
+        load_compiled_law(self._constants, state_size)
 
         self._estimated_state_port = self.DeclareVectorInputPort(
             "estimated_state", 2 * n

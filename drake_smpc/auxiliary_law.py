@@ -323,3 +323,21 @@ def pack_constants(
         scalars,
         layout,
     )
+
+
+def load_compiled_law(constants: LawConstants, state_size: int) -> None:
+    """Compiles ``evaluate_law`` (or loads it from numba's cache, ~0.3 s
+    once per process) with the argument types of the simulation, so that
+    its first integrator stage does not pay for it."""
+    n = constants.joint_gains.shape[1]
+    evaluate_law(
+        0.0,
+        np.zeros(2 * n),
+        np.zeros(2 * n),
+        np.zeros(n),
+        np.zeros(state_size),
+        np.zeros((1, 4 * n + 1)),
+        np.zeros((1, n)),
+        *constants,
+        np.zeros(output_size(n, state_size)),
+    )

@@ -158,6 +158,7 @@ class AdaptiveNnController(LeafSystem):
         self._scalars[annc_law.VARIANCE] = params.variance
         self._scalars[annc_law.LEARNING_RATE] = params.learning_rate
         self._scalars[annc_law.SIGMA_MODIFICATION] = params.sigma_modification
+        annc_law.load_compiled_law(n, len(self._centers))
         # [τ | Ŵ̇] of one evaluation of the law (annc_law.evaluate_annc).
         self._law_cache = self.DeclareCacheEntry(
             description="ANNC torque and weight derivatives",

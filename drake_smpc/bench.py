@@ -27,7 +27,7 @@ from drake_smpc.config import (
 )
 from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.diagram import build_closed_loop
-from drake_smpc.simulation import simulate
+from drake_smpc.simulation import simulate_closed_loop
 from drake_smpc.stiffness import stiffness_along_run
 
 THREE_JOINT_SCENARIO = "nominal"
@@ -151,29 +151,44 @@ def auxiliary_cost(scenario_name: str, repeats: int) -> dict[str, float]:
     return {"median_s": float(statistics.median(samples)), "repeats": repeats}
 
 
+# Closed-loop wall times vary by ±15 % from run to run on the shared 2-core
+# VMs; each figure is the median of this many runs of one built diagram.
+CLOSED_LOOP_REPEATS = 3
+
+
 def closed_loop_speed(
     scenario_name: str,
     controller: str,
     duration_s: float,
     simulator_config: SimulatorConfig | None = None,
+    repeats: int = 1,
 ) -> dict[str, Any]:
-    """Wall time, real-time factor and integrator work of one run (with
-    the scenario's ``simulator_config`` unless one is given)."""
+    """Wall time, real-time factor and integrator work of a run (with the
+    scenario's ``simulator_config`` unless one is given): the median wall
+    time of ``repeats`` runs of one built diagram, after an untimed 0.2 s
+    run that loads what the first run of a process would pay for."""
     scenario = load_scenario(scenario_name)
     if simulator_config is not None:
         scenario.simulator_config = simulator_config
-    result = simulate(
-        scenario,
-        controller_params_for(scenario),
-        duration_s=duration_s,
-        controller=controller,
+    params = controller_params_for(scenario)
+    closed_loop = build_closed_loop(
+        scenario, params, controller=controller, duration_s=duration_s
     )
+    simulate_closed_loop(closed_loop, scenario, duration_s=0.2)
+    results = [
+        simulate_closed_loop(closed_loop, scenario, duration_s=duration_s)
+        for _ in range(repeats)
+    ]
+    walls = [result.metrics["wall_time_s"] for result in results]
+    result = results[0]
+    wall_time = float(statistics.median(walls))
     return {
         "controller": controller,
         "scenario": scenario_name,
         "duration_s": duration_s,
-        "wall_time_s": result.metrics["wall_time_s"],
-        "realtime_factor": result.metrics["realtime_factor"],
+        "wall_time_s": wall_time,
+        "wall_times_s": walls,
+        "realtime_factor": duration_s / wall_time,
         "integrator_steps": result.integrator_steps,
         "derivative_evaluations": result.metrics["derivative_evaluations"],
         "settling_time_s": result.metrics["settling_time_s"],
@@ -303,8 +318,12 @@ def run_benchmark(
         ("3_joints", THREE_JOINT_SCENARIO),
         ("7_joints", SEVEN_JOINT_SCENARIO),
     ):
-        ours = closed_loop_speed(scenario, SM_ATMPC, duration)
-        theirs = closed_loop_speed(scenario, COMPUTED_TORQUE, duration)
+        ours = closed_loop_speed(
+            scenario, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
+        )
+        theirs = closed_loop_speed(
+            scenario, COMPUTED_TORQUE, duration, repeats=CLOSED_LOOP_REPEATS
+        )
         loops[label] = {
             "sm_atmpc": ours,
             "drake_inverse_dynamics_controller": theirs,
@@ -314,7 +333,9 @@ def run_benchmark(
     # Every named scenario, each with its own SimulatorConfig (the 1 ms
     # sample-and-hold ones integrate at fixed steps).
     report["scenarios"] = {
-        name: closed_loop_speed(name, SM_ATMPC, duration)
+        name: closed_loop_speed(
+            name, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
+        )
         for name in scenario_names()
     }
     report["sweep"] = sweep_speed(sweep_runs, duration)
