@@ -28,7 +28,6 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
     Adder,
     AffineSystem,
-    ConstantValueSource,
     LogVectorOutput,
     RandomSource,
     TrajectorySource,
@@ -55,6 +54,7 @@ from drake_smpc.controllers import (
 )
 from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import HofaNominalModel
+from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 from drake_smpc.mpc import NominalMpc
 from drake_smpc.plant import (
     JointLimits,
@@ -274,6 +274,33 @@ def build_closed_loop(
     return closed_loop
 
 
+class TrajectoryValueSource(LeafSystemWithoutContinuousState):
+    """Outputs one ``Trajectory`` object, computed once per Context.
+
+    Drake's ``ConstantValueSource`` recomputes its output whenever time
+    changes (its output depends on all sources), and for a Python object
+    that is a deep copy: a new trajectory at every MPC update. Here the
+    output depends on nothing, so the MPC reads the same object for the
+    whole run (and its preview table stays valid).
+
+    Outputs:
+        reference_trajectory: the trajectory (abstract).
+    """
+
+    def __init__(self, trajectory: Trajectory) -> None:
+        super().__init__()
+        self._trajectory = trajectory
+        self.DeclareAbstractOutputPort(
+            "reference_trajectory",
+            lambda: AbstractValue.Make(trajectory),
+            self._calc_trajectory,
+            prerequisites_of_calc={self.nothing_ticket()},
+        )
+
+    def _calc_trajectory(self, context: Context, value: AbstractValue) -> None:
+        value.set_value(self._trajectory)
+
+
 class DesiredTrajectory(Diagram):
     """The reference q_d(t), in every form a controller may read.
 
@@ -296,8 +323,7 @@ class DesiredTrajectory(Diagram):
             TrajectorySource(reference.MakeDerivative(2)),
         )
         trajectory = builder.AddNamedSystem(
-            "reference_trajectory",
-            ConstantValueSource(AbstractValue.Make(reference)),
+            "reference_trajectory", TrajectoryValueSource(reference)
         )
         for source in (state, acceleration, trajectory):
             builder.ExportOutput(source.get_output_port(), source.get_name())

@@ -12,6 +12,7 @@ import time as wall_clock
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from pydrake.common.value import Value
 from pydrake.solvers import (
     MathematicalProgram,
@@ -52,11 +53,21 @@ class QpSolution:
 
 @dataclass(frozen=True)
 class ReferencePreview:
-    """x_d(t_k + jΔt), j = 1..N (2n × N) and τ_r(t_k + jΔt), j = 0..N−1."""
+    """x_d(t_k + jΔt), j = 1..N (2n × N) and τ_r(t_k + jΔt), j = 0..N−1;
+    ``stacked`` is [x_d,1; …; x_d,N; τ_r,0; …; τ_r,N−1] (3nN), the layout
+    the QP's linear term reads (computed from the others if not given)."""
 
     states: np.ndarray
     feedforward: np.ndarray
     current_state: np.ndarray
+    stacked: np.ndarray | None = None
+
+    def stacked_data(self) -> np.ndarray:
+        if self.stacked is not None:
+            return self.stacked
+        return np.concatenate(
+            [self.states.T.reshape(-1), self.feedforward.T.reshape(-1)]
+        )
 
 
 def preview_reference(
@@ -80,6 +91,70 @@ def preview_reference(
         feedforward=feedforward[:, :-1],
         current_state=states[:, 0],
     )
+
+
+class PreviewTable:
+    """The reference previews on the MPC's grid t_k = kΔt, sampled
+    ``CHUNK_STEPS`` updates at a time (one vectorised call per chunk
+    instead of one per update, which inside the running loop costs ~100 µs
+    of cold numpy calls). A memo of a pure function of (trajectory, k): it
+    holds no run state, so a fresh Context still means a fresh run; times
+    off the grid are sampled directly (``preview_reference``)."""
+
+    CHUNK_STEPS = 100
+
+    def __init__(
+        self,
+        period_s: float,
+        num_steps: int,
+        a0: np.ndarray,
+        a1: np.ndarray,
+    ) -> None:
+        self._period = period_s
+        self._steps = num_steps
+        self._a0, self._a1 = a0, a1
+        self._trajectory: Trajectory | None = None
+        self._first = 0
+        self._count = 0
+
+    def preview(self, trajectory: Trajectory, time: float) -> ReferencePreview:
+        index = round(time / self._period)
+        if index < 0 or time != index * self._period:
+            return preview_reference(
+                trajectory, time, self._period, self._steps, self._a0,
+                self._a1,
+            )  # fmt: skip
+        if trajectory is not self._trajectory or not (
+            self._first <= index < self._first + self._count
+        ):
+            self._fill(trajectory, index)
+        row = index - self._first
+        steps = self._steps
+        return ReferencePreview(
+            states=self._states[:, row + 1 : row + steps + 1],
+            feedforward=self._feedforward[:, row : row + steps],
+            current_state=self._states[:, row],
+            stacked=self._stacked[row],
+        )
+
+    def _fill(self, trajectory: Trajectory, first: int) -> None:
+        """Samples t_k, k = first … first + CHUNK_STEPS + N."""
+        count, steps = self.CHUNK_STEPS, self._steps
+        times = self._period * np.arange(first, first + count + steps + 1)
+        q, qd, qdd = sample_reference_derivatives(trajectory, times, (0, 1, 2))
+        feedforward = qdd + self._a1[:, None] * qd + self._a0[:, None] * q
+        states = np.vstack([q, qd])
+        # Row r: x_d at k+1 … k+N, then τ_r at k … k+N−1 (k = first + r).
+        future = sliding_window_view(states[:, 1:], steps, axis=1)[:, :count]
+        inputs = sliding_window_view(feedforward, steps, axis=1)[:, :count]
+        self._stacked = np.hstack(
+            [
+                future.transpose(1, 2, 0).reshape(count, -1),
+                inputs.transpose(1, 2, 0).reshape(count, -1),
+            ]
+        )
+        self._states, self._feedforward = states, feedforward
+        self._trajectory, self._first, self._count = trajectory, first, count
 
 
 class NominalMpcQp:
@@ -139,6 +214,7 @@ class NominalMpcQp:
         )
         self.prediction_free, self.prediction_forced = self._prediction()
         self.hessian = self._hessian()
+        self._linear_map = None  # made on the first in-place update
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
@@ -289,12 +365,54 @@ class NominalMpcQp:
         virtual_state: np.ndarray,
         reference: ReferencePreview,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(f, lower, upper): linear cost on U and state-row bounds."""
+        """(f, lower, upper): linear cost on U and state-row bounds.
+
+        In place, f is one product with the linear term's matrix
+        (``linear_map``); a rebuilding MPC computes it term by term.
+        """
         free_response = self.prediction_free @ nominal_state
-        linear = self._linear_term(free_response, virtual_state, reference)
+        if self.rebuild_each_step is None:
+            linear_map, offset = self.linear_map()
+            linear = (
+                linear_map
+                @ np.concatenate(
+                    [nominal_state, virtual_state, reference.stacked_data()]
+                )
+                + offset
+            )
+        else:
+            linear = self._linear_term(free_response, virtual_state, reference)
         lower = -self._stacked_limit - free_response
         upper = self._stacked_limit - free_response
         return linear, lower, upper
+
+    def linear_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """(M, f0) with f = M [x̄; ϑ; x_d,1..N; τ_r,0..N−1] + f0.
+
+        f is affine in these data, so M's columns are its values on unit
+        vectors less its value f0 at zero (the subclass's own formula,
+        evaluated once per transcription).
+        """
+        if self._linear_map is None:
+            n, steps = self.num_joints, self.num_steps
+            sizes = [2 * n, 2 * n, 2 * n * steps, n * steps]
+            splits = np.cumsum(sizes)[:-1]
+
+            def term(data: np.ndarray) -> np.ndarray:
+                state, virtual, future, inputs = np.split(data, splits)
+                reference = ReferencePreview(
+                    states=future.reshape(steps, 2 * n).T,
+                    feedforward=inputs.reshape(steps, n).T,
+                    current_state=np.zeros(2 * n),
+                )
+                return self._linear_term(
+                    self.prediction_free @ state, virtual, reference
+                )
+
+            offset = term(np.zeros(sum(sizes)))
+            columns = [term(unit) - offset for unit in np.eye(sum(sizes))]
+            self._linear_map = (np.column_stack(columns), offset)
+        return self._linear_map
 
     def update(
         self,
@@ -629,6 +747,9 @@ class NominalMpc(LeafSystemWithoutContinuousState):
         self._qp = qp
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
+        self._previews = PreviewTable(
+            qp.period_s, qp.num_steps, self._a0, self._a1
+        )
         n = qp.num_joints
         self._nominal_state_port = self.DeclareVectorInputPort(
             "nominal_state", 2 * n
@@ -657,13 +778,9 @@ class NominalMpc(LeafSystemWithoutContinuousState):
     ) -> ReferencePreview:
         """The reference input over the horizon starting at ``time``
         (default: the context's time)."""
-        return preview_reference(
+        return self._previews.preview(
             self._reference_port.Eval(context),
             context.get_time() if time is None else time,
-            self._qp.period_s,
-            self._qp.num_steps,
-            self._a0,
-            self._a1,
         )
 
     def _solve_step(

@@ -12,14 +12,19 @@ from scipy.signal import cont2discrete
 from drake_smpc.config import (
     PARAMS_DIRECTORY,
     Sinusoid,
+    controller_params_for,
     load_controller_params,
+    load_scenario,
 )
+from drake_smpc.diagram import build_closed_loop
 from drake_smpc.hofa_model import hofa_state_space
 from drake_smpc.mpc import (
     STATISTICS_FIELDS,
     NominalMpc,
+    PreviewTable,
     ReferencePreview,
     SlidingModeQp,
+    preview_reference,
 )
 from drake_smpc.reference import (
     QuinticWaypointTrajectory,
@@ -348,4 +353,63 @@ def test_vectorised_reference_samples_equal_drakes_pointwise_values(
         )
         np.testing.assert_allclose(
             sampled[order], pointwise, rtol=1e-12, atol=1e-12
+        )
+
+
+@pytest.mark.parametrize("scenario", ["nominal", "reference-change"])
+def test_preview_table_equals_direct_sampling(scenario):
+    """The MPC samples the reference a chunk of updates at a time; every
+    preview (chunk starts and ends, a restart, a time off the grid) equals
+    the direct sample to rounding."""
+    loaded = load_scenario(scenario)
+    closed_loop = build_closed_loop(loaded, controller_params_for(loaded))
+    mpc, qp = closed_loop.mpc, closed_loop.mpc.qp
+    context = mpc.GetMyContextFromRoot(
+        closed_loop.diagram.CreateDefaultContext()
+    )
+    chunk = PreviewTable.CHUNK_STEPS
+    steps = [0, 1, chunk - 1, chunk, chunk + 1, 3 * chunk + 7, 2, 999]
+    times = [k * qp.period_s for k in steps] + [0.123456]
+    for time in times:
+        table = mpc.preview(context, time)
+        direct = preview_reference(
+            closed_loop.reference, time, qp.period_s, qp.num_steps,
+            mpc._a0, mpc._a1,
+        )  # fmt: skip
+        for field in ("states", "feedforward", "current_state"):
+            np.testing.assert_allclose(
+                getattr(table, field), getattr(direct, field),
+                rtol=1e-13, atol=1e-13,
+            )  # fmt: skip
+        np.testing.assert_allclose(
+            table.stacked_data(), direct.stacked_data(), rtol=1e-13,
+            atol=1e-13,
+        )  # fmt: skip
+
+
+@pytest.mark.parametrize("controller", ["sm-atmpc", "cmpc", "cmpc-3"])
+def test_linear_map_equals_the_term_by_term_linear_cost(controller):
+    """In place, f = M [x̄; ϑ; x_d; τ_r] + f0; it equals the subclass's
+    own formula (what a rebuilding MPC evaluates)."""
+    loaded = load_scenario("nominal")
+    closed_loop = build_closed_loop(
+        loaded, controller_params_for(loaded), controller=controller
+    )
+    qp = closed_loop.mpc.qp
+    generator = np.random.default_rng(3)
+    n, steps = qp.num_joints, qp.num_steps
+    for _ in range(10):
+        state = generator.normal(size=2 * n)
+        virtual = generator.normal(0.0, 0.05, 2 * n)
+        reference = ReferencePreview(
+            states=generator.normal(size=(2 * n, steps)),
+            feedforward=generator.normal(size=(n, steps)),
+            current_state=generator.normal(size=2 * n),
+        )
+        in_place = qp.problem_data(state, virtual, reference)
+        direct = qp._linear_term(
+            qp.prediction_free @ state, virtual, reference
+        )
+        np.testing.assert_allclose(
+            in_place[0], direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max()
         )
