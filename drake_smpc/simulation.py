@@ -45,6 +45,11 @@ class SimulationResult:
         return self.metrics["integrator_steps"]
 
 
+# How often a run checks for divergence (and reports progress): the MPC's
+# period, so a diverged run stops within one update of leaving the bounds.
+DIVERGENCE_CHECK_PERIOD_S = 0.01
+
+
 class DivergenceGuard:
     """Says why a run must stop: a non-finite arm state, or one far outside
     its limits (|q_i| beyond the URDF limit + the scenario's
@@ -296,10 +301,17 @@ def simulate_closed_loop(
             RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
         )
     guard = DivergenceGuard(closed_loop, scenario)
+    next_check = [0.0]
 
     def monitor(context) -> EventStatus:
+        # Called after every step (10 000 per run at 1 ms): the guard and
+        # the progress report run once per DIVERGENCE_CHECK_PERIOD_S.
+        time = context.get_time()
+        if time < next_check[0]:
+            return EventStatus.Succeeded()
+        next_check[0] = time + DIVERGENCE_CHECK_PERIOD_S
         if progress is not None:
-            progress(context.get_time())
+            progress(time)
         reason = guard.check(context)
         if reason is not None:
             return EventStatus.ReachedTermination(closed_loop.diagram, reason)

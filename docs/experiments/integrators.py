@@ -1,12 +1,15 @@
-"""Integration schemes for the 1 ms sample-and-hold scenarios (for the
-simulation-speed issue): each candidate ``SimulatorConfig`` against a
-tight-accuracy reference run, on ``disturbance`` and ``noise``.
+"""Integration schemes (for the simulation-speed issue): each candidate
+``SimulatorConfig`` against a tight-accuracy reference run, on the 1 ms
+sample-and-hold scenarios ``disturbance`` and ``noise`` or, with
+``smooth``, on ``nominal`` and ``payload`` (looser error control only:
+their steps are bounded by the MPC's 10 ms events and the loop's fastest
+mode, not by accuracy).
 
 Prints one Markdown row per (scenario, candidate): wall time, real-time
 factor, steps, the largest settling-time difference from the reference
 [s] and the largest relative steady-RMSE difference [%].
 
-    .venv/bin/python docs/experiments/integrators.py [DURATION_S]
+    .venv/bin/python docs/experiments/integrators.py [smooth] [DURATION_S]
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from drake_smpc.config import load_scenario
 from drake_smpc.simulation import simulate
 
 SCENARIOS = ("disturbance", "noise")
+SMOOTH_SCENARIOS = ("nominal", "payload")
 def _config(
     scheme: str, max_step_s: float, accuracy: float | None = None
 ) -> SimulatorConfig:
@@ -45,6 +49,15 @@ CANDIDATES = {
     "rk2 fixed 1 ms": _config("runge_kutta2", 0.001),
     "rk3 fixed 1 ms": _config("runge_kutta3", 0.001),
     "rk2 fixed 0.5 ms": _config("runge_kutta2", 0.0005),
+    "semi-explicit Euler fixed 1 ms": _config("semi_explicit_euler", 0.001),
+    "explicit Euler fixed 1 ms": _config("explicit_euler", 0.001),
+}
+SMOOTH_CANDIDATES = {
+    "rk3, accuracy 1e-4, h ≤ 10 ms (default)": _config(
+        "runge_kutta3", 0.01, 1e-4
+    ),
+    "rk3, accuracy 1e-3, h ≤ 10 ms": _config("runge_kutta3", 0.01, 1e-3),
+    "rk3, accuracy 1e-2, h ≤ 10 ms": _config("runge_kutta3", 0.01, 1e-2),
 }
 
 
@@ -70,7 +83,7 @@ def _row(name: str, label: str, metrics: dict, reference: dict) -> str:
             reference["rmse_steady_rad"],
             strict=True,
         )
-        rmse = f"{100 * max(abs(a - b) / b for a, b in pairs):.1f}"
+        rmse = f"{100 * max(abs(a - b) / b for a, b in pairs):.2f}"
     return (
         f"| {name} | {label} | {metrics['wall_time_s']:.1f} "
         f"| {metrics['realtime_factor']:.2f} | {metrics['integrator_steps']} "
@@ -79,16 +92,22 @@ def _row(name: str, label: str, metrics: dict, reference: dict) -> str:
 
 
 def main() -> None:
-    duration = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
+    arguments = sys.argv[1:]
+    smooth = bool(arguments) and arguments[0] == "smooth"
+    if smooth:
+        arguments = arguments[1:]
+    duration = float(arguments[0]) if arguments else 10.0
+    scenarios = SMOOTH_SCENARIOS if smooth else SCENARIOS
+    candidates = SMOOTH_CANDIDATES if smooth else CANDIDATES
     print(
         "| scenario | scheme | wall [s] | real-time | steps "
         "| Δ settling [s] | Δ steady RMSE [%] | status |"
     )
     print("|---|---|---|---|---|---|---|---|")
-    for name in SCENARIOS:
+    for name in scenarios:
         reference = _run(name, REFERENCE, duration)
         print(_row(name, "reference: rk3 1e-7, h ≤ 1 ms", reference, reference))
-        for label, config in CANDIDATES.items():
+        for label, config in candidates.items():
             print(_row(name, label, _run(name, config, duration), reference))
 
 
