@@ -27,6 +27,7 @@ from drake_smpc.config import (
 )
 from drake_smpc.controllers import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.diagram import build_closed_loop
+from drake_smpc.plant import make_arm_plant
 from drake_smpc.simulation import simulate_closed_loop
 from drake_smpc.stiffness import stiffness_along_run
 
@@ -232,6 +233,32 @@ def closed_loop_stiffness(
 SWEEP_WORKERS = 2
 
 
+def machine_speed(repeats: int = 5000) -> dict[str, float]:
+    """Two fixed workloads that involve none of this library's code, to
+    compare bench runs across machines and moments (the shared VMs' speed
+    varies up to 2x within an hour): one MultibodyPlant derivative
+    evaluation of the 3-joint arm (C++, after a state change) and one small
+    numpy expression (Python's per-call overhead)."""
+    plant = make_arm_plant(load_scenario(THREE_JOINT_SCENARIO).plant.model)
+    context = plant.CreateDefaultContext()
+    plant.get_actuation_input_port().FixValue(
+        context, np.zeros(plant.num_actuators())
+    )
+    state = plant.GetPositionsAndVelocities(context)
+    start = wall_clock.perf_counter()
+    for index in range(repeats):
+        state[0] = 1e-6 * index
+        plant.SetPositionsAndVelocities(context, state)
+        plant.EvalTimeDerivatives(context)
+    plant_cost = (wall_clock.perf_counter() - start) / repeats
+    values = np.linspace(0.0, 1.0, 6)
+    start = wall_clock.perf_counter()
+    for _ in range(repeats):
+        np.sin(values * 2.0 + 1.0)
+    numpy_cost = (wall_clock.perf_counter() - start) / repeats
+    return {"plant_derivative_s": plant_cost, "numpy_expression_s": numpy_cost}
+
+
 def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
     """Wall time of ``drake-smpc sweep --runs RUNS --controller all`` on
     ``SWEEP_WORKERS`` local Dask workers (cluster start included), and
@@ -287,6 +314,7 @@ def run_benchmark(
         "quick": quick,
         "updates": updates,
         "closed_loop_duration_s": duration,
+        "machine_speed_at_start": machine_speed(),
     }
     latency = {}
     # The issue's two headline cases: 3 joints with N = 5, 7 joints N = 8.
@@ -375,6 +403,7 @@ def run_benchmark(
             key: run["osqp_setup_time_median_s"] for key, run in runs.items()
         }
     report["mpc_scaling_median_s"] = scaling
+    report["machine_speed_at_end"] = machine_speed()
     report["mpc_scaling_osqp_iterations_median"] = iterations
     report["mpc_scaling_osqp_setup_time_median_s"] = setups
     return report
@@ -383,6 +412,15 @@ def run_benchmark(
 def summary_lines(report: dict[str, Any]) -> list[str]:
     """A short aligned table of the headline figures."""
     rows = []
+    for moment in ("start", "end"):
+        speed = report[f"machine_speed_at_{moment}"]
+        rows.append(
+            (
+                f"machine speed at the {moment}",
+                f"plant derivative {speed['plant_derivative_s'] * 1e6:5.1f} "
+                f"µs, numpy call {speed['numpy_expression_s'] * 1e6:4.1f} µs",
+            )
+        )
     for label, entry in report["mpc_update"].items():
         in_place = entry["in_place"]
         rows.append(

@@ -72,6 +72,9 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     assert {"nominal", "disturbance", "noise", "seven-joint"} <= set(scenarios)
     # The sample-and-hold scenarios step exactly at their 1 ms hold period.
     assert scenarios["disturbance"]["integrator_steps"] == 300
+    for moment in ("start", "end"):
+        speed = report[f"machine_speed_at_{moment}"]
+        assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]
     sweep = report["sweep"]
     assert sweep["runs"] == 7 * sweep["runs_per_controller"] == 7
     assert sweep["wall_time_s"] > max(sweep["mean_run_wall_time_s"].values())
