@@ -16,6 +16,7 @@ import time
 from collections import defaultdict
 
 from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
+from drake_smpc.bench import machine_speed
 from drake_smpc.config import controller_params_for, load_scenario
 from drake_smpc.controllers import COMPUTED_TORQUE
 from drake_smpc.diagram import build_closed_loop
@@ -121,5 +122,11 @@ def budget(name: str) -> None:
 
 
 if __name__ == "__main__":
+    speed = machine_speed()
+    print(
+        f"machine speed (as in drake-smpc bench): plant derivative "
+        f"{speed['plant_derivative_s'] * 1e6:.1f} µs, numpy call "
+        f"{speed['numpy_expression_s'] * 1e6:.1f} µs"
+    )
     for scenario_name in sys.argv[1:] or ["nominal", "disturbance"]:
         budget(scenario_name)
