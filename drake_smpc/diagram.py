@@ -127,6 +127,17 @@ class ClosedLoop:
         and damping (``plant_options``), sets x(0) and lets the controller
         start from it (``set_initial_state``, if it has one)."""
         self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
+        # The scenario's disturbance and noise are then seeded again from a
+        # generator of their own, so that their realization depends on the
+        # seed only, not on what else draws from the shared one (Drake's
+        # LinearSystem, for one, draws its random initial state there): every
+        # controller meets the same disturbance.
+        sources = RandomGenerator(self.seed)
+        for system in self.diagram.GetSystems():
+            if isinstance(system, RandomSource):
+                system.SetRandomContext(
+                    system.GetMyMutableContextFromRoot(context), sources
+                )
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         apply_plant_options(self.plant, plant_context, self.plant_options)
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)

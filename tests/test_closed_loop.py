@@ -104,3 +104,35 @@ def test_payload_settles_by_two_seconds(scenario_run):
 
 def test_payload_keeps_limits_and_tube(scenario_run):
     _assert_limits_and_tube(scenario_run("payload"))
+
+
+def _random_signals(controller):
+    """The disturbance and noise sources' first samples in a fresh
+    context of a scenario with both, for ``controller``."""
+    from drake_smpc.config import controller_params_for
+    from drake_smpc.diagram import build_closed_loop
+
+    scenario = load_scenario("disturbance")
+    scenario.observation_noise.relative = 0.02
+    closed_loop = build_closed_loop(
+        scenario, controller_params_for(scenario), controller=controller
+    )
+    context = closed_loop.create_context()
+    samples = {}
+    for name in ("disturbance_source", "observation_noise_source"):
+        source = closed_loop.diagram.GetSubsystemByName(name)
+        samples[name] = source.get_output_port().Eval(
+            source.GetMyContextFromRoot(context)
+        )
+    return samples
+
+
+def test_every_controller_meets_the_same_disturbance_and_noise():
+    """The sources are seeded from the scenario's seed alone: a controller
+    that draws random numbers of its own (the SM-ATMPC block's
+    LinearSystem does) does not change their realization."""
+    reference = _random_signals("pd")
+    for controller in ("sm-atmpc", "cmpc", "annc", "computed-torque"):
+        samples = _random_signals(controller)
+        for name, values in reference.items():
+            np.testing.assert_array_equal(samples[name], values, err_msg=name)
