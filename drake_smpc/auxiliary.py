@@ -69,7 +69,8 @@ class TubeShape:
 @dataclass
 class AuxiliaryTerms:
     """One evaluation of the control law: ``auxiliary_law.evaluate_law``'s
-    buffer [τ | ẋ_c | x_e | γ | clipped], updated in place."""
+    buffer [τ | ẋ_c | x_e | γ | clipped | max φ_f | max φ_B], updated in
+    place (``auxiliary_law.output_slices`` names its parts)."""
 
     values: np.ndarray
 

@@ -17,7 +17,7 @@ observation_noise: {relative: 0.0}      # q_meas = q (1 + relative ξ), ξ ~ U(-
 # redraw anyway: fixed-step RK2 at the hold period, the fastest candidate
 # within the tolerances (settling time ±0.01 s, steady RMSE ±5 %) of a
 # 1e-7-accuracy reference run, moves them by 0.000 s and ≤ 0.3 % at a
-# quarter of the error-controlled default's cost; RK3 (0.02 %) costs 1.2–1.5×
+# quarter of the error-controlled default's cost; RK3 (0.02 %) costs 1.5×
 # more, Euler breaks the RMSE tolerance (docs/experiments/integrators.py;
 # table in the README, "Performance").
 simulator_config:
