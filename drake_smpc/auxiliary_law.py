@@ -1,12 +1,13 @@
 """The auxiliary control law (docs/method.md eqs 27–51), compiled.
 
 One call of ``evaluate_law`` is one evaluation of the tube controller: τ,
-the weight (and identifier) derivatives, x_e, γ and the clip flag, written
-into one preallocated buffer. It runs at every integrator stage, where
-numpy's per-call overhead on 3–7 joints and ≤ 40 nodes costs far more than
-the arithmetic, so it is a loop kernel compiled by numba (``cache=True``:
-compiled once per machine, then loaded). The same function runs uncompiled
-as ``evaluate_law.py_func`` (tests).
+the weight (and identifier) derivatives, x_e, γ, the clip flag and the
+growth test's largest activations, written into one preallocated buffer.
+It runs at every integrator stage, where numpy's per-call overhead on 3–7
+joints and ≤ 40 nodes costs far more than the arithmetic, so it is a loop
+kernel compiled by numba (``cache=True``: compiled once per checkout, then
+loaded from the cache beside this module). The same function runs
+uncompiled, for a debugger, as ``evaluate_law.py_func``.
 
 Everything but the signals is packed once at construction
 (``pack_constants``); the named indices below say where each value sits.

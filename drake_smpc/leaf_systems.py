@@ -4,10 +4,11 @@ At every derivative evaluation a Diagram asks each of its subsystems for
 its time derivatives. For a Python LeafSystem that does not override
 ``DoCalcTimeDerivatives``, pydrake's trampoline finds no Python override
 and falls back to the C++ base through a raised and caught exception:
-about 6 µs per call on the 2-core VMs, against under 1 µs for a Python
+3.5–6 µs per call on the 2-core VMs, against under 0.5 µs for a Python
 no-op (``docs/experiments/trampolines.py`` measures both). The closed
 loop's discrete and direct-feedthrough blocks (the MPC, the PD baseline,
-the encoder model) derive from this class instead.
+the encoder model, the reference's trajectory source) derive from this
+class instead.
 """
 
 from __future__ import annotations
