@@ -11,23 +11,16 @@ import math
 import numpy as np
 from numba import njit
 
-from drake_smpc.auxiliary_law import FINITE
+from drake_smpc.auxiliary_law import FINITE, all_finite
 
 # Entries of the scalar table.
 POSITION_ERROR_SIGN, VARIANCE, LEARNING_RATE, SIGMA_MODIFICATION = range(4)
 SCALARS = 4
 
-# evaluate_annc's status: FINITE, or which input was not finite.
+# evaluate_annc's status: FINITE, or k when its k-th input (1-based) was not
+# finite.
 ESTIMATED_STATE_NOT_FINITE, DESIRED_STATE_NOT_FINITE = 1, 2
 DESIRED_ACCELERATION_NOT_FINITE = 3
-
-
-@njit(cache=True)
-def _all_finite(values: np.ndarray) -> bool:
-    for value in values:
-        if not math.isfinite(value):
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -45,11 +38,11 @@ def evaluate_annc(
 ) -> int:
     """Writes [τ (n) | Ŵ̇ (nodes × n, row-major)] into ``out``; returns
     FINITE or the first input that is not finite."""
-    if not _all_finite(state):
+    if not all_finite(state):
         return ESTIMATED_STATE_NOT_FINITE
-    if not _all_finite(desired):
+    if not all_finite(desired):
         return DESIRED_STATE_NOT_FINITE
-    if not _all_finite(acceleration):
+    if not all_finite(acceleration):
         return DESIRED_ACCELERATION_NOT_FINITE
     n = acceleration.shape[0]
     nodes = centers.shape[0]

@@ -25,20 +25,16 @@ from drake_smpc.auxiliary_law import (
     A1,
     B_RATES,
     EFFORT_LIMIT,
-    ESTIMATED_STATE_NOT_FINITE,
     F_RATES,
-    FINITE,
     K1,
     K2,
-    NOMINAL_INPUT_NOT_FINITE,
-    NOMINAL_STATE_NOT_FINITE,
     evaluate_law,
     load_compiled_law,
     output_size,
     output_slices,
     pack_constants,
 )
-from drake_smpc.checks import require_finite
+from drake_smpc.checks import require_finite_ports
 from drake_smpc.config import AuxiliaryParams, RbfNetworkParams
 from drake_smpc.errors import ConfigError
 from drake_smpc.rbf import (
@@ -355,17 +351,15 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             constants.layout,
             value.get_mutable_value().values,
         )
-        if status != FINITE:
-            self._raise_not_finite(context, status)
-
-    def _raise_not_finite(self, context: Context, status: int) -> None:
-        port = {
-            ESTIMATED_STATE_NOT_FINITE: self._estimated_state_port,
-            NOMINAL_STATE_NOT_FINITE: self._nominal_state_port,
-            NOMINAL_INPUT_NOT_FINITE: self._nominal_input_port,
-        }[status]
-        require_finite(
-            port.Eval(context), port.get_name(), "auxiliary_controller"
+        require_finite_ports(
+            status,
+            (
+                self._estimated_state_port,
+                self._nominal_state_port,
+                self._nominal_input_port,
+            ),
+            context,
+            "auxiliary_controller",
         )
 
     def _terms(self, context: Context) -> np.ndarray:

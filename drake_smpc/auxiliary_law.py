@@ -46,7 +46,8 @@ F_WEIGHT_SIZE, WEIGHT_SIZE, HAS_HOFA_TERMS, ACCELERATION_FEEDBACK = range(4)
 INERTIA_PRIOR, PREDICTS = 4, 5
 LAYOUT = 6
 
-# evaluate_law's status: 0, or which input was not finite.
+# evaluate_law's status: 0, or k when its k-th input (1-based, in argument
+# order) was not finite (checks.require_finite_ports turns it into the error).
 FINITE, ESTIMATED_STATE_NOT_FINITE, NOMINAL_STATE_NOT_FINITE = 0, 1, 2
 NOMINAL_INPUT_NOT_FINITE = 3
 
@@ -73,7 +74,8 @@ def output_slices(num_joints: int, state_size: int) -> dict[str, slice]:
 
 
 @njit(cache=True)
-def _all_finite(values: np.ndarray) -> bool:
+def all_finite(values: np.ndarray) -> bool:
+    """No NaN or infinity in ``values`` (shared by the compiled laws)."""
     for value in values:
         if not math.isfinite(value):
             return False
@@ -109,11 +111,11 @@ def evaluate_law(
     """Writes [τ | ẋ_c | x_e | γ | clipped | max φ_f | max φ_B] into
     ``out``; returns FINITE or the first input that is not finite (``out``
     is then untouched)."""
-    if not _all_finite(state):
+    if not all_finite(state):
         return ESTIMATED_STATE_NOT_FINITE
-    if not _all_finite(nominal):
+    if not all_finite(nominal):
         return NOMINAL_STATE_NOT_FINITE
-    if not _all_finite(nominal_input):
+    if not all_finite(nominal_input):
         return NOMINAL_INPUT_NOT_FINITE
     n = nominal_input.shape[0]
     f_weight_size = layout[F_WEIGHT_SIZE]

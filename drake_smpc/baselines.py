@@ -18,7 +18,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
 from drake_smpc import annc_law
-from drake_smpc.checks import require_finite
+from drake_smpc.checks import require_finite, require_finite_ports
 from drake_smpc.config import AnncParams, PdParams
 from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 
@@ -211,11 +211,7 @@ class AdaptiveNnController(LeafSystem):
             self._scalars,
             value.get_mutable_value().values,
         )
-        if status != annc_law.FINITE:
-            port = ports[status - 1]
-            require_finite(
-                port.Eval(context), port.get_name(), "annc_controller"
-            )
+        require_finite_ports(status, ports, context, "annc_controller")
 
     def _calc_actuation(self, context: Context, output) -> None:
         values = self._law_cache.Eval(context).values

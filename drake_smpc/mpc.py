@@ -70,6 +70,16 @@ class ReferencePreview:
         )
 
 
+def reference_samples(
+    trajectory: Trajectory, times: np.ndarray, a0: np.ndarray, a1: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """x_d = [q_d; q̇_d] (2n × len) and τ_r = q̈_d + A1 q̇_d + A0 q_d
+    (n × len), the reference feed-forward of eq (8), at ``times``."""
+    q, qd, qdd = sample_reference_derivatives(trajectory, times, (0, 1, 2))
+    feedforward = qdd + a1[:, None] * qd + a0[:, None] * q
+    return np.vstack([q, qd]), feedforward
+
+
 def preview_reference(
     trajectory: Trajectory,
     time: float,
@@ -78,14 +88,10 @@ def preview_reference(
     a0: np.ndarray,
     a1: np.ndarray,
 ) -> ReferencePreview:
-    """Samples q_d and its derivatives over the horizon (docs/method.md §3.4).
-
-    τ_r = q̈_d + A1 q̇_d + A0 q_d is the reference feed-forward of eq (8).
-    """
+    """Samples q_d and its derivatives over the horizon (docs/method.md §3.4)
+    starting at ``time``."""
     times = time + period_s * np.arange(num_steps + 1)
-    q, qd, qdd = sample_reference_derivatives(trajectory, times, (0, 1, 2))
-    feedforward = qdd + a1[:, None] * qd + a0[:, None] * q
-    states = np.vstack([q, qd])
+    states, feedforward = reference_samples(trajectory, times, a0, a1)
     return ReferencePreview(
         states=states[:, 1:],
         feedforward=feedforward[:, :-1],
@@ -141,9 +147,9 @@ class PreviewTable:
         """Samples t_k, k = first … first + CHUNK_STEPS + N."""
         count, steps = self.CHUNK_STEPS, self._steps
         times = self._period * np.arange(first, first + count + steps + 1)
-        q, qd, qdd = sample_reference_derivatives(trajectory, times, (0, 1, 2))
-        feedforward = qdd + self._a1[:, None] * qd + self._a0[:, None] * q
-        states = np.vstack([q, qd])
+        states, feedforward = reference_samples(
+            trajectory, times, self._a0, self._a1
+        )
         # Row r: x_d at k+1 … k+N, then τ_r at k … k+N−1 (k = first + r).
         future = sliding_window_view(states[:, 1:], steps, axis=1)[:, :count]
         inputs = sliding_window_view(feedforward, steps, axis=1)[:, :count]
