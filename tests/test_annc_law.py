@@ -33,7 +33,7 @@ def numpy_annc(params, effort, state, desired, acceleration, weights):
 
 
 @pytest.mark.parametrize("scale", [0.1, 3.0])
-def test_compiled_annc_equals_the_numpy_law(scale):
+def test_compiled_annc_equals_the_numpy_law(scale, assert_law_equals):
     params = load_controller_params().annc
     effort = np.array([150.0, 80.0, 40.0])
     controller = AdaptiveNnController(params, effort)
@@ -55,14 +55,7 @@ def test_compiled_annc_equals_the_numpy_law(scale):
         ):
             controller.GetInputPort(name).FixValue(context, value)
         torque, rates = numpy_annc(params, effort, *signals, weights)
-        np.testing.assert_allclose(
-            controller.GetOutputPort("actuation").Eval(context),
-            torque, rtol=1e-12, atol=1e-12,
-        )  # fmt: skip
-        np.testing.assert_allclose(
-            controller.EvalTimeDerivatives(context).CopyToVector(),
-            rates, rtol=1e-12, atol=1e-12,
-        )  # fmt: skip
+        assert_law_equals(controller, context, torque, rates)
         saturated += bool(np.any(np.abs(torque) == effort))
     # Large signals reach the effort limits, small ones do not.
     assert (saturated > 0) == (scale > 1.0)

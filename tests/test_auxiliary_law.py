@@ -160,7 +160,9 @@ def _random_case(generator, version, num_joints, tube_scale):
 @pytest.mark.parametrize("version", ["v1", "v2"])
 @pytest.mark.parametrize("num_joints", [3, 7])
 @pytest.mark.parametrize("tube_scale", [0.9, 1.5])
-def test_compiled_law_equals_the_numpy_law(version, num_joints, tube_scale):
+def test_compiled_law_equals_the_numpy_law(
+    version, num_joints, tube_scale, assert_law_equals
+):
     generator = np.random.default_rng(num_joints * 10 + int(tube_scale))
     clipped_cases = 0
     for _ in range(25):
@@ -168,14 +170,7 @@ def test_compiled_law_equals_the_numpy_law(version, num_joints, tube_scale):
             generator, version, num_joints, tube_scale
         )
         torque, rates, deviation, clipped = reference
-        np.testing.assert_allclose(
-            controller.GetOutputPort("actuation").Eval(context),
-            torque, rtol=1e-12, atol=1e-12,
-        )  # fmt: skip
-        np.testing.assert_allclose(
-            controller.EvalTimeDerivatives(context).CopyToVector(),
-            rates, rtol=1e-12, atol=1e-12,
-        )  # fmt: skip
+        assert_law_equals(controller, context, torque, rates)
         np.testing.assert_array_equal(
             controller.GetOutputPort("deviation").Eval(context), deviation
         )
