@@ -28,6 +28,8 @@ from drake_smpc.auxiliary_law import (
     F_RATES,
     K1,
     K2,
+    POSITION_BOUND,
+    VELOCITY_BOUND,
     evaluate_law,
     load_compiled_law,
     output_size,
@@ -97,10 +99,19 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     Γ / (1 + ‖regressor‖²) (``adaptation_error: prediction``), or e_a = a2 z
     (``tube``). M̂ is the constant inertia estimate given at construction.
 
+    With ``constraint_layer.enabled`` (docs/method.md §14.5) the commanded
+    acceleration q̄̈ − M̂⁻¹τ_fb is kept inside control barriers of the
+    measured state (joint position and velocity limits less the layer's
+    margins) and τ is allocated, joints coupled through M̂, inside the
+    effort range left by ``feedforward_torque``.
+
     Inputs:
         estimated_state: measured x = [q; q̇], size 2n [rad, rad/s].
         nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
         nominal_input: τ̄ from the MPC, size n [rad/s²].
+        feedforward_torque: torque added to τ downstream (the robot
+            firmware's gravity feed-forward), size n [N·m]; the effort
+            limits hold for the sum. Optional: unconnected means zero.
     Outputs:
         actuation: τ, size n [N·m].
         deviation: x_e = x − x̄, size 2n [rad, rad/s].
@@ -125,10 +136,14 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         a1: np.ndarray,
         effort_limit_nm: np.ndarray,
         inertia_estimate: np.ndarray | None = None,
+        position_limit_rad: np.ndarray | None = None,
+        velocity_limit_rad_s: np.ndarray | None = None,
     ) -> None:
         """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
         ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
-        (torque feedback, no prior, tube error) use none."""
+        (torque feedback, no prior, tube error) use none.
+        ``position_limit_rad``, ``velocity_limit_rad_s``: the joint
+        constraints (n each), needed by the constraint layer."""
         super().__init__()
         n = len(effort_limit_nm)
         self._num_joints = n
@@ -157,6 +172,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._f_weight_size = self._f.capacity * n
         self._b_weight_size = self._b.capacity * n * n
         self._weight_size = self._f_weight_size + self._b_weight_size
+        bounds = _barrier_limits(
+            params, position_limit_rad, velocity_limit_rad_s, n
+        )
         self._constants = pack_constants(
             params,
             {
@@ -168,6 +186,8 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 # Γ per output joint (the columns of Ŵ_f and Ŵ_B).
                 F_RATES: _joint_learning_rates(self._f, n),
                 B_RATES: _joint_learning_rates(self._b, n),
+                POSITION_BOUND: bounds[0],
+                VELOCITY_BOUND: bounds[1],
             },
             inertia,
             (self._f_weight_size, self._weight_size),
@@ -185,6 +205,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._nominal_input_port = self.DeclareVectorInputPort(
             "nominal_input", n
         )
+        self._feedforward_port = self.DeclareVectorInputPort(
+            "feedforward_torque", n
+        )
+        self._no_feedforward = np.zeros(n)
         self.DeclareContinuousState(state_size)
         self._f_centers_index = self.DeclareDiscreteState(
             _padded(f_centers, self._f.capacity).reshape(-1)
@@ -225,6 +249,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 self._estimated_state_port.ticket(),
                 self._nominal_state_port.ticket(),
                 self._nominal_input_port.ticket(),
+                self._feedforward_port.ticket(),
             },
         )
         self.DeclareVectorOutputPort(
@@ -341,6 +366,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             self._estimated_state_port.EvalBasicVector(context).value(),
             self._nominal_state_port.EvalBasicVector(context).value(),
             self._nominal_input_port.EvalBasicVector(context).value(),
+            self._feedforward(context),
             context.get_continuous_state_vector().value(),  # a view; read only
             centers.f_network,
             centers.b_network,
@@ -357,10 +383,16 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 self._estimated_state_port,
                 self._nominal_state_port,
                 self._nominal_input_port,
+                self._feedforward_port,
             ),
             context,
             "auxiliary_controller",
         )
+
+    def _feedforward(self, context: Context) -> np.ndarray:
+        if not self._feedforward_port.HasValue(context):
+            return self._no_feedforward
+        return self._feedforward_port.EvalBasicVector(context).value()
 
     def _terms(self, context: Context) -> np.ndarray:
         return self._terms_cache.Eval(context).values
@@ -375,9 +407,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
 
     def _calc_tube_clipped(self, context: Context, output) -> None:
-        output.SetFromVector(
-            self._terms(context)[self._slices["tube_clipped"]]
-        )
+        output.SetFromVector(self._terms(context)[self._slices["tube_clipped"]])
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(
@@ -415,9 +445,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             if not growing[slot]:
                 continue
             network, point = networks[slot], points[slot]
-            activations = gaussian_activations(
-                point, centers, network.variance
-            )
+            activations = gaussian_activations(point, centers, network.variance)
             grown = new_center(
                 point,
                 centers,
@@ -487,6 +515,35 @@ def _inertia_estimate(
             "definite"
         )
     return inertia
+
+
+def _barrier_limits(
+    params: AuxiliaryParams,
+    position_limit: np.ndarray | None,
+    velocity_limit: np.ndarray | None,
+    num_joints: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The constraint layer's (position, velocity) limits: the constraints
+    less its margins (zeros when the layer is off)."""
+    layer = params.constraint_layer
+    if not layer.enabled:
+        return np.zeros(num_joints), np.zeros(num_joints)
+    if position_limit is None or velocity_limit is None:
+        raise ConfigError(
+            "auxiliary.constraint_layer needs the joint limits "
+            "(position_limit_rad=, velocity_limit_rad_s=)"
+        )
+    bounds = (
+        np.asarray(position_limit, dtype=float) - layer.position_margin_rad,
+        np.asarray(velocity_limit, dtype=float) - layer.velocity_margin_rad_s,
+    )
+    for values, name in zip(bounds, ("position", "velocity"), strict=True):
+        if values.shape != (num_joints,) or np.any(values <= 0.0):
+            raise ConfigError(
+                f"auxiliary.constraint_layer: the {name} limits less the "
+                f"margin must be {num_joints} positive values, got {values}"
+            )
+    return bounds
 
 
 def _padded(centers: np.ndarray, capacity: int) -> np.ndarray:

@@ -23,9 +23,12 @@ from numba import njit
 
 from drake_smpc.config import AuxiliaryParams
 
-# Rows of the joint-gain table (one column per joint).
+# Rows of the joint-gain table (one column per joint). POSITION_BOUND and
+# VELOCITY_BOUND are the constraint layer's limits (the constraints less
+# its margins, docs/method.md §14.5).
 K1, K2, A0, A1, EFFORT_LIMIT, F_RATES, B_RATES = range(7)
-JOINT_GAIN_ROWS = 7
+POSITION_BOUND, VELOCITY_BOUND = 7, 8
+JOINT_GAIN_ROWS = 9
 
 # Entries of the scalar table.
 (
@@ -38,18 +41,20 @@ JOINT_GAIN_ROWS = 7
     F_SIGMA,
     B_SIGMA,
     PREDICTION_GAIN,
-) = range(9)
-SCALARS = 9
+    VELOCITY_BARRIER_RATE,
+    POSITION_BARRIER_RATE,
+) = range(11)
+SCALARS = 11
 
 # Entries of the layout table (integers).
 F_WEIGHT_SIZE, WEIGHT_SIZE, HAS_HOFA_TERMS, ACCELERATION_FEEDBACK = range(4)
-INERTIA_PRIOR, PREDICTS = 4, 5
-LAYOUT = 6
+INERTIA_PRIOR, PREDICTS, CONSTRAINT_LAYER = 4, 5, 6
+LAYOUT = 7
 
 # evaluate_law's status: 0, or k when its k-th input (1-based, in argument
 # order) was not finite (checks.require_finite_ports turns it into the error).
 FINITE, ESTIMATED_STATE_NOT_FINITE, NOMINAL_STATE_NOT_FINITE = 0, 1, 2
-NOMINAL_INPUT_NOT_FINITE = 3
+NOMINAL_INPUT_NOT_FINITE, FEEDFORWARD_TORQUE_NOT_FINITE = 3, 4
 
 
 def output_size(num_joints: int, state_size: int) -> int:
@@ -93,11 +98,103 @@ def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def barrier_bounds(
+    position: float,
+    velocity: float,
+    position_bound: float,
+    velocity_bound: float,
+    velocity_rate: float,
+    position_rate: float,
+) -> tuple[float, float]:
+    """(lower, upper) on one joint's commanded acceleration [rad/s²] that
+    keep |q̇| ≤ velocity_bound and |q| ≤ position_bound (docs/method.md
+    §14.5): the velocity barrier h_v = v̄ ∓ q̇ with ḣ_v ≥ −κ_v h_v, and the
+    second-order position barrier h_p = q̄ ∓ q, ψ = ḣ_p + κ_p h_p,
+    ψ̇ ≥ −κ_p ψ. Where they conflict (beyond both limits at once), the
+    position barrier alone."""
+    upper_velocity = velocity_rate * (velocity_bound - velocity)
+    lower_velocity = -velocity_rate * (velocity_bound + velocity)
+    squared = position_rate * position_rate
+    damping = 2.0 * position_rate * velocity
+    upper_position = squared * (position_bound - position) - damping
+    lower_position = -squared * (position_bound + position) - damping
+    lower = max(lower_velocity, lower_position)
+    upper = min(upper_velocity, upper_position)
+    if lower > upper:
+        return lower_position, upper_position
+    return lower, upper
+
+
+@njit(cache=True)
+def allocate_torque(
+    acceleration: np.ndarray,
+    learned: np.ndarray,
+    inertia: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """τ = learned + M̂ a within [lower, upper], joints coupled through M̂.
+
+    Where a joint's torque leaves its range it is held at the bound and its
+    own acceleration a_S solves M̂_SS a_S = τ_S − learned_S − M̂_SF a_F, so
+    the joints still inside their range keep the commanded a_F (clipping
+    each torque alone would drive them for motion the saturated joints do
+    not make). Repeated until no further joint leaves its range."""
+    n = acceleration.shape[0]
+    saturated = np.zeros(n, dtype=np.bool_)
+    held = np.zeros(n)
+    target = acceleration.copy()
+    torque = learned + _multiply(inertia, target)
+    for _ in range(n):
+        grown = False
+        for j in range(n):
+            if not saturated[j] and (
+                torque[j] > upper[j] or torque[j] < lower[j]
+            ):
+                saturated[j] = True
+                held[j] = min(max(torque[j], lower[j]), upper[j])
+                grown = True
+        if not grown:
+            break
+        count = 0
+        for j in range(n):
+            if saturated[j]:
+                count += 1
+        rows = np.empty(count, dtype=np.int64)
+        k = 0
+        for j in range(n):
+            if saturated[j]:
+                rows[k] = j
+                k += 1
+        block = np.empty((count, count))
+        right = np.empty(count)
+        for a in range(count):
+            i = rows[a]
+            right[a] = held[i] - learned[i]
+            for j in range(n):
+                if not saturated[j]:
+                    right[a] -= inertia[i, j] * target[j]
+            for b in range(count):
+                block[a, b] = inertia[i, rows[b]]
+        solved = np.linalg.solve(block, right)
+        for a in range(count):
+            target[rows[a]] = solved[a]
+        torque = learned + _multiply(inertia, target)
+        for j in range(n):
+            if saturated[j]:
+                torque[j] = held[j]
+    for j in range(n):
+        out[j] = min(max(torque[j], lower[j]), upper[j])
+
+
+@njit(cache=True)
 def evaluate_law(
     time: float,
     state: np.ndarray,
     nominal: np.ndarray,
     nominal_input: np.ndarray,
+    feedforward_torque: np.ndarray,
     continuous_state: np.ndarray,
     f_centers: np.ndarray,
     b_centers: np.ndarray,
@@ -117,6 +214,8 @@ def evaluate_law(
         return NOMINAL_STATE_NOT_FINITE
     if not all_finite(nominal_input):
         return NOMINAL_INPUT_NOT_FINITE
+    if not all_finite(feedforward_torque):
+        return FEEDFORWARD_TORQUE_NOT_FINITE
     n = nominal_input.shape[0]
     f_weight_size = layout[F_WEIGHT_SIZE]
     weight_size = layout[WEIGHT_SIZE]
@@ -151,6 +250,7 @@ def evaluate_law(
     nominal_acceleration = np.empty(n)
     error_signal = np.empty(n)
     prediction_error = np.empty(n)
+    correction = np.empty(n)  # the identifier's L e_p [rad/s²]
     for j in range(n):
         chi1 = math.atanh(ratio[j])  # (28)
         chi2 = math.atanh(ratio[n + j])
@@ -170,13 +270,13 @@ def evaluate_law(
                 - joint_gains[A1, j] * nominal[n + j]
                 - joint_gains[A0, j] * nominal[j]
             )
+        correction[j] = 0.0
         if predicts:
-            prediction_error[j] = state[n + j] - continuous_state[
-                weight_size + j
-            ]
-            feedback[j] = (
-                feedback[j] + scalars[PREDICTION_GAIN] * prediction_error[j]
+            prediction_error[j] = (
+                state[n + j] - continuous_state[weight_size + j]
             )
+            correction[j] = scalars[PREDICTION_GAIN] * prediction_error[j]
+            feedback[j] = feedback[j] + correction[j]
 
     # Activations φ_f(X), φ_B(q) and the B̂ regressor φ_B ⊗ q̄̈.
     phi_f = np.empty(l_f)
@@ -220,19 +320,44 @@ def evaluate_law(
             learned[j] += (
                 b_features[r] * continuous_state[f_weight_size + r * n + j]
             )
-    if layout[ACCELERATION_FEEDBACK] != 0:
-        feedback = _multiply(inertia, feedback)
-    for j in range(n):
-        torque = learned[j] - feedback[j]
-        if layout[INERTIA_PRIOR] != 0:
-            prior = 0.0
-            for i in range(n):
-                prior += inertia[j, i] * nominal_acceleration[i]
-            torque += prior
-        out[j] = min(
-            max(torque, -joint_gains[EFFORT_LIMIT, j]),
-            joint_gains[EFFORT_LIMIT, j],
-        )
+    if layout[CONSTRAINT_LAYER] != 0:
+        # τ = F̂ + B̂_net q̄̈ + M̂ (a − L e_p): the tube's acceleration
+        # a = q̄̈ − (K2 z + â1 χ1) kept inside the barriers of the measured
+        # state (§14.5); the identifier's −L e_p stays outside the clamp, so
+        # it still cancels what the networks have not learned and the arm
+        # realises a. Then allocated within the effort range that the
+        # feed-forward downstream leaves.
+        commanded = np.empty(n)
+        lower = np.empty(n)
+        upper = np.empty(n)
+        for j in range(n):
+            low, high = barrier_bounds(
+                state[j],
+                state[n + j],
+                joint_gains[POSITION_BOUND, j],
+                joint_gains[VELOCITY_BOUND, j],
+                scalars[VELOCITY_BARRIER_RATE],
+                scalars[POSITION_BARRIER_RATE],
+            )
+            wanted = nominal_acceleration[j] - feedback[j] + correction[j]
+            commanded[j] = min(max(wanted, low), high) - correction[j]
+            lower[j] = -joint_gains[EFFORT_LIMIT, j] - feedforward_torque[j]
+            upper[j] = joint_gains[EFFORT_LIMIT, j] - feedforward_torque[j]
+        allocate_torque(commanded, learned, inertia, lower, upper, out)
+    else:
+        if layout[ACCELERATION_FEEDBACK] != 0:
+            feedback = _multiply(inertia, feedback)
+        for j in range(n):
+            torque = learned[j] - feedback[j]
+            if layout[INERTIA_PRIOR] != 0:
+                prior = 0.0
+                for i in range(n):
+                    prior += inertia[j, i] * nominal_acceleration[i]
+                torque += prior
+            out[j] = min(
+                max(torque, -joint_gains[EFFORT_LIMIT, j]),
+                joint_gains[EFFORT_LIMIT, j],
+            )
 
     # Adaptive laws (50)–(51); the identifier's v̂̇ (52).
     for i in range(continuous_state.shape[0]):
@@ -274,7 +399,6 @@ def evaluate_law(
     return FINITE
 
 
-
 class LawConstants(NamedTuple):
     """The tables ``evaluate_law`` reads besides the signals."""
 
@@ -292,7 +416,8 @@ def pack_constants(
     weight_sizes: tuple[int, int],
 ) -> LawConstants:
     """``joint_tables`` maps each joint-gain row (K1, K2, ...) to its n
-    values; ``weight_sizes`` is (size of Ŵ_f, size of Ŵ_f and Ŵ_B)."""
+    values (POSITION_BOUND and VELOCITY_BOUND only with the constraint
+    layer); ``weight_sizes`` is (size of Ŵ_f, size of Ŵ_f and Ŵ_B)."""
     n = len(joint_tables[K1])
     joint_gains = np.zeros((JOINT_GAIN_ROWS, n))
     for row, values in joint_tables.items():
@@ -307,6 +432,9 @@ def pack_constants(
     scalars[F_SIGMA] = params.f_network.sigma_modification
     scalars[B_SIGMA] = params.b_network.sigma_modification
     scalars[PREDICTION_GAIN] = params.prediction_gain
+    layer = params.constraint_layer
+    scalars[VELOCITY_BARRIER_RATE] = layer.velocity_rate
+    scalars[POSITION_BARRIER_RATE] = layer.position_rate
     layout = np.zeros(LAYOUT, dtype=np.int64)
     layout[F_WEIGHT_SIZE], layout[WEIGHT_SIZE] = weight_sizes
     layout[HAS_HOFA_TERMS] = bool(
@@ -315,6 +443,7 @@ def pack_constants(
     layout[ACCELERATION_FEEDBACK] = params.feedback_units == "acceleration"
     layout[INERTIA_PRIOR] = params.inertia_prior
     layout[PREDICTS] = params.adaptation_error == "prediction"
+    layout[CONSTRAINT_LAYER] = layer.enabled
     if inertia is None:
         inertia = inverse_inertia = np.zeros((n, n))
     else:
@@ -337,6 +466,7 @@ def load_compiled_law(constants: LawConstants, state_size: int) -> None:
         0.0,
         np.zeros(2 * n),
         np.zeros(2 * n),
+        np.zeros(n),
         np.zeros(n),
         np.zeros(state_size),
         np.zeros((1, 4 * n + 1)),

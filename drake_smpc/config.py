@@ -145,9 +145,7 @@ class Disturbance:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        _require(
-            self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0"
-        )
+        _require(self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0")
         _require_positive(self.period_s, "disturbance.period_s")
 
 
@@ -159,9 +157,7 @@ class ObservationNoise:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        _require(
-            self.relative >= 0, "observation_noise.relative must be ≥ 0"
-        )
+        _require(self.relative >= 0, "observation_noise.relative must be ≥ 0")
         _require_positive(self.period_s, "observation_noise.period_s")
 
 
@@ -265,6 +261,13 @@ class SlidingModeMpcParams:
         input_regularization: ρ, weight of ‖U − U_ref‖² (×Δt).
         position_margin_rad / velocity_margin_rad_s: δ_q, δ_v tightening.
         max_nominal_input: ū, bound on |τ̄| [rad/s²].
+        braking_rows: also keep |q̄_j + (q̇̄_max / ū) q̄̇_j| ≤ q̄_max at every
+            predicted step (docs/method.md §14.5): the nominal can then
+            always brake within its tightened limits with |τ̄| ≤ ū, so the
+            QP stays feasible for any reference (recursive feasibility).
+        velocity_approach_rate: κ [1/s] of the rows |q̄̇_j − ρ q̄̇_{j−1}| ≤
+            (1 − ρ) q̄̇_max, ρ = e^{−κΔt} (§14.5): the nominal nears its speed
+            limit exponentially; 0 turns them off.
         soft_constraints: add slacks to the state rows (§3.4).
         slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
     """
@@ -278,8 +281,10 @@ class SlidingModeMpcParams:
     terminal_weight_margin: float = 0.05
     input_regularization: float = 1e-2
     position_margin_rad: float = 0.05
-    velocity_margin_rad_s: float = 0.05
+    velocity_margin_rad_s: float = 0.15
     max_nominal_input: float = 10.0
+    braking_rows: bool = True
+    velocity_approach_rate: float = 10.0
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -304,6 +309,10 @@ class SlidingModeMpcParams:
         ):
             _require_positive(getattr(self, name), f"mpc.{name}")
         _require(self.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
+        _require(
+            self.velocity_approach_rate >= 0,
+            "mpc.velocity_approach_rate must be ≥ 0 (0: off)",
+        )
         _require(
             self.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0"
         )
@@ -362,6 +371,70 @@ class RbfNetworkParams:
 
 
 @dataclass
+class ConstraintLayerParams:
+    """The constraint layer of the auxiliary torque (docs/method.md §14.5,
+    PROPOSED): it keeps the *measured* state inside the joint limits,
+    whatever the deviation from the nominal.
+
+    The commanded acceleration a = q̄̈ − (K2 z + â1 χ1 + L e_p) is kept, per
+    joint, inside two control barriers on the measured q, q̇, whose limits
+    are the constraints less ``position_margin_rad`` and
+    ``velocity_margin_rad_s``:
+
+    * velocity, first order: a ≤ κ_v (q̇̄ − q̇) and a ≥ −κ_v (q̇̄ + q̇);
+    * position, second order: a ≤ κ_p² (q̄ − q) − 2κ_p q̇ (and the mirror),
+      which brakes the joint critically damped onto its limit.
+
+    τ = F̂ + B̂_net q̄̈ + M̂ a is then allocated inside the effort range
+    that the feed-forward added downstream leaves (the firmware's gravity
+    torque, input ``feedforward_torque``), with the joints that saturate
+    taking the acceleration their bound allows and the others keeping
+    theirs (``auxiliary_law.allocate_torque``).
+
+    Args:
+        enabled: the layer is on (needs ``feedback_units: acceleration`` and
+            ``inertia_prior: true``, which give the commanded acceleration).
+        velocity_rate: κ_v [1/s]; ≥ position_rate, so the two barriers
+            agree at the corner (q at its limit, q̇ at its limit).
+        position_rate: κ_p [1/s]; the MPC's braking rows
+            (``mpc.braking_rows``) keep the nominal where q̇ ≤ (q̄ − q)ū/q̇̄,
+            inside the barrier's ψ ≥ 0 when κ_p ≥ ū/q̇̄.
+        position_margin_rad, velocity_margin_rad_s: how far inside the
+            constraints the barriers hold the arm (room for what the inner
+            loop does not realise of a).
+    """
+
+    enabled: bool = True
+    velocity_rate: float = 30.0
+    position_rate: float = 20.0
+    position_margin_rad: float = 0.01
+    velocity_margin_rad_s: float = 0.05
+
+    def validate(self, params: "AuxiliaryParams") -> None:
+        if not self.enabled:
+            return
+        _require_positive(
+            [self.velocity_rate, self.position_rate],
+            "auxiliary.constraint_layer velocity_rate, position_rate",
+        )
+        _require(
+            self.velocity_rate >= self.position_rate,
+            "auxiliary.constraint_layer.velocity_rate must be ≥ "
+            "position_rate (the barriers would conflict at the limits)",
+        )
+        _require(
+            self.position_margin_rad >= 0 and self.velocity_margin_rad_s >= 0,
+            "auxiliary.constraint_layer margins must be ≥ 0",
+        )
+        _require(
+            params.feedback_units == "acceleration" and params.inertia_prior,
+            "auxiliary.constraint_layer needs feedback_units: acceleration "
+            "and inertia_prior: true (it bounds the commanded acceleration);"
+            " set constraint_layer.enabled: false for these choices",
+        )
+
+
+@dataclass
 class AuxiliaryParams:
     """Node-adaptive RBF auxiliary controller, docs/method.md §4–§5.
 
@@ -391,6 +464,8 @@ class AuxiliaryParams:
             identifier's squared bandwidth ω² [1/s²]); ``"tube"``: e_a = a2
             z, the gradient surrogate of docs/method.md §4.5.
         prediction_gain: L of the identifier [1/s] (ζ = L / (2ω)).
+        constraint_layer: keeps the measured state inside the limits
+            (``ConstraintLayerParams``).
     """
 
     tube_amplitude: float = 3.0
@@ -419,6 +494,9 @@ class AuxiliaryParams:
             learning_rate=100.0,
             sigma_modification=1e-3,
         )
+    )
+    constraint_layer: ConstraintLayerParams = field(
+        default_factory=ConstraintLayerParams
     )
 
     def validate(self, num_joints: int) -> None:
@@ -450,6 +528,7 @@ class AuxiliaryParams:
             _require_positive(self.inertia_estimate_kg_m2, label)
         self.f_network.validate("f_network", num_joints)
         self.b_network.validate("b_network", num_joints)
+        self.constraint_layer.validate(self)
 
 
 @dataclass

@@ -9,6 +9,9 @@ loop connects each one it finds:
             [rad, rad/s] (required).
         desired_state: [q_d; q̇_d], size 2n.
         desired_acceleration: q̈_d, size n [rad/s²].
+        feedforward_torque: torque the loop adds to ``actuation`` before
+            the plant (the firmware's gravity feed-forward), size n [N·m];
+            the plant's effort limits hold for the sum.
         reference_trajectory: q_d(t) itself, a Drake ``Trajectory``
             (abstract), for controllers that preview it (the MPCs).
     Outputs:
@@ -82,6 +85,7 @@ INPUT_PORTS = {
     "estimated_state": 2,
     "desired_state": 2,
     "desired_acceleration": 1,
+    "feedforward_torque": 1,
     "reference_trajectory": None,
 }
 DIAGNOSTIC_PORTS = (
@@ -199,8 +203,7 @@ def find_controller(name: str, params: ControllerParams) -> ControllerEntry:
     entries = controller_entries(params)
     if name not in entries:
         raise ConfigError(
-            f"unknown controller '{name}'; choose one of: "
-            f"{', '.join(entries)}"
+            f"unknown controller '{name}'; choose one of: {', '.join(entries)}"
         )
     return entries[name]
 
@@ -253,6 +256,8 @@ class TubeMpcController(Diagram):
         estimated_state: measured [q; q̇], size 2n [rad, rad/s].
         reference_trajectory: q_d(t) (abstract ``Trajectory``), previewed
             over the horizon at every MPC update.
+        feedforward_torque: torque added downstream (firmware gravity),
+            size n [N·m]; optional (unconnected: zero).
     Outputs:
         actuation: τ, size n [N·m].
         nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
@@ -291,6 +296,9 @@ class TubeMpcController(Diagram):
         )
         builder.ExportInput(
             mpc.GetInputPort("reference_trajectory"), "reference_trajectory"
+        )
+        builder.ExportInput(
+            auxiliary.GetInputPort("feedforward_torque"), "feedforward_torque"
         )
         builder.ExportOutput(auxiliary.GetOutputPort("actuation"), "actuation")
         builder.ExportOutput(nominal_state, "nominal_state")
@@ -352,6 +360,8 @@ def _tube_mpc(
         a1,
         setting.limits.effort_nm,
         inertia_estimate=inertia,
+        position_limit_rad=_constraints(setting)[0],
+        velocity_limit_rad_s=_constraints(setting)[1],
     )
     return TubeMpcController(
         NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name
@@ -492,4 +502,3 @@ def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
         )
     )
     return {entry.name: entry for entry in entries}
-

@@ -17,6 +17,7 @@ after the paper's blocks, so the drawing reads like the block diagram.
 from __future__ import annotations
 
 import copy
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -66,6 +67,10 @@ from drake_smpc.plant import (
 from drake_smpc.reference import make_reference, sample_reference
 from drake_smpc.sensors import NoisyPositionSensor
 from drake_smpc.visualization import add_meshcat_visualizers
+
+# Contract inputs the loop itself feeds (the others come from the
+# reference): the measured state, and the firmware's feed-forward.
+LOOP_INPUTS = ("estimated_state", "feedforward_torque")
 
 
 @dataclass
@@ -160,17 +165,48 @@ def _numbers(values) -> str:
     return str([round(float(v), 4) for v in np.ravel(values)])
 
 
-def _check_reference_inside_limits(
-    reference: Trajectory, constraints: np.ndarray, duration_s: float
+def reference_outside_limits_s(
+    reference: Trajectory,
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+    duration_s: float,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """(how long, peak |q_d|, peak |q̇_d|): the time within ``duration_s``
+    during which the reference leaves the position or velocity constraints
+    (sampled every 5 ms, at least 2001 samples), and its peaks."""
+    samples = max(2001, int(200 * duration_s))
+    times = np.linspace(0.0, duration_s, samples)
+    positions = np.abs(sample_reference(reference, times, 0))
+    velocities = np.abs(sample_reference(reference, times, 1))
+    outside = np.any(positions > position_limit[:, None], axis=0) | np.any(
+        velocities > velocity_limit[:, None], axis=0
+    )
+    return (
+        float(np.count_nonzero(outside) * duration_s / (samples - 1)),
+        positions.max(axis=1),
+        velocities.max(axis=1),
+    )
+
+
+def _warn_if_reference_outside_limits(
+    scenario: Scenario, reference: Trajectory, duration_s: float
 ) -> None:
-    """|q_d(t)| within the constraints over the whole simulated time."""
-    times = np.linspace(0.0, duration_s, max(2001, int(200 * duration_s)))
-    peak = np.max(np.abs(sample_reference(reference, times, 0)), axis=1)
-    if np.any(peak > constraints):
-        raise ConfigError(
-            f"the reference leaves the position constraints within the "
-            f"{duration_s:g} s simulated: peak |q_d| {_numbers(peak)} > "
-            f"constraints.position_rad {_numbers(constraints)}"
+    """One warning line when q_d or q̇_d leaves the constraints: a normal
+    use of the MPCs, which keep the limits and follow the feasible part
+    (docs/method.md §14.5); metrics.json's ``reference_outside_limits_s``
+    says for how long."""
+    position_limit = np.asarray(scenario.constraints.position_rad)
+    velocity_limit = np.asarray(scenario.constraints.velocity_rad_s)
+    outside, positions, velocities = reference_outside_limits_s(
+        reference, position_limit, velocity_limit, duration_s
+    )
+    if outside > 0.0:
+        print(
+            f"warning: scenario '{scenario.name}': the reference leaves the "
+            f"constraints for {outside:.2f} s of {duration_s:g} s (peak |q_d| "
+            f"{_numbers(positions)}, |q̇_d| {_numbers(velocities)}); the "
+            "limits are kept and the feasible part followed",
+            file=sys.stderr,
         )
 
 
@@ -189,12 +225,13 @@ def build_closed_loop(
     With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
     there; see ``visualization.py``. ``loggers=False`` leaves out the
     loggers (for drawings). ``duration_s`` (default: the scenario's) is
-    how long the loop will run: the reference must stay inside the
-    constraints that long.
+    how long the loop will run: a reference that leaves the constraints
+    within it gets one warning line on stderr (it is accepted: the MPCs
+    keep the limits and follow its feasible part).
 
     Raises ConfigError, before anything is simulated, for an unknown
     controller or inconsistent configurations (sizes, signs, limits beyond
-    the URDF's, a reference outside the constraints, an initial state
+    the URDF's, an initial state
     outside the (MPC's tightened) limits, a controller that breaks the port
     contract).
     """
@@ -215,9 +252,9 @@ def build_closed_loop(
             f"URDF joint limits {_numbers(limits.position_rad)}"
         )
     reference = make_reference(scenario.reference)
-    _check_reference_inside_limits(
+    _warn_if_reference_outside_limits(
+        scenario,
         reference,
-        position_limit,
         scenario.duration_s if duration_s is None else duration_s,
     )
     setting = ControllerSetting(scenario, params, reference, limits, n)
@@ -229,17 +266,25 @@ def build_closed_loop(
         "desired_trajectory", DesiredTrajectory(reference)
     )
     for name in INPUT_PORTS:
-        if name != "estimated_state" and controller_system.HasInputPort(name):
-            builder.Connect(
-                desired.GetOutputPort(name),
-                controller_system.GetInputPort(name),
-            )
+        if name in LOOP_INPUTS or not controller_system.HasInputPort(name):
+            continue
+        builder.Connect(
+            desired.GetOutputPort(name), controller_system.GetInputPort(name)
+        )
     measured_state = _add_position_sensor(builder, plant, scenario)
     builder.Connect(
         measured_state, controller_system.GetInputPort("estimated_state")
     )
     actuation = controller_system.GetOutputPort("actuation")
-    _add_actuation(builder, plant, scenario, actuation, entry.models_gravity)
+    feedforward = _add_actuation(
+        builder, plant, scenario, actuation, entry.models_gravity
+    )
+    if feedforward is not None and controller_system.HasInputPort(
+        "feedforward_torque"
+    ):
+        builder.Connect(
+            feedforward, controller_system.GetInputPort("feedforward_torque")
+        )
     _add_disturbance(builder, plant, scenario)
 
     if meshcat is not None:
@@ -384,8 +429,9 @@ def _add_actuation(
     scenario: Scenario,
     actuation,
     models_gravity: bool,
-) -> None:
-    """Controller torque (+ the firmware's gravity feed-forward) → plant.
+):
+    """Controller torque (+ the firmware's gravity feed-forward) → plant;
+    returns the feed-forward's output port (None without one).
 
     A controller that models gravity itself (computed torque) runs with the
     firmware's feed-forward off.
@@ -393,7 +439,7 @@ def _add_actuation(
     fraction = scenario.plant.gravity_compensation
     if fraction == 0.0 or models_gravity:
         builder.Connect(actuation, plant.get_actuation_input_port())
-        return
+        return None
     gravity = add_firmware_gravity_compensation(
         builder, scenario.plant.model, fraction, plant.get_state_output_port()
     )
@@ -403,6 +449,7 @@ def _add_actuation(
     builder.Connect(actuation, total.get_input_port(0))
     builder.Connect(gravity, total.get_input_port(1))
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
+    return gravity
 
 
 def _add_disturbance(

@@ -17,6 +17,9 @@ the true joint positions, not the measured ones):
 * ``max_position_violation_rad`` / ``max_velocity_violation_rad_s``: the
   largest amount by which any |q_i| / |q̇_i| exceeded its constraint (0
   when the limits hold).
+* ``reference_outside_limits_s``: how long (samples × log period) the
+  reference itself was outside the position or velocity constraints (0 for
+  a feasible reference; docs/method.md §14.5).
 * ``tube_violation_fraction``: share of samples with some |x_e| ≥ γ (or
   with the artanh ratio clipped); None for controllers without a tube.
 * ``mpc_failures``: solves that fell back to the terminal controller.
@@ -55,6 +58,25 @@ def settling_times(
 def _violation(values: np.ndarray, limits: np.ndarray) -> float:
     excess = np.abs(values) - np.asarray(limits)[:, None]
     return float(max(0.0, excess.max()))
+
+
+def _outside_time(
+    time: np.ndarray,
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+) -> float:
+    """Samples where |q_d| or |q̇_d| exceeds its constraint × the sample
+    period."""
+    if time.size < 2:
+        return 0.0
+    outside = np.any(
+        np.abs(positions) > np.asarray(position_limit)[:, None], axis=0
+    ) | np.any(np.abs(velocities) > np.asarray(velocity_limit)[:, None], axis=0)
+    return float(
+        np.count_nonzero(outside) * (time[-1] - time[0]) / (time.size - 1)
+    )
 
 
 def _rounded(values: np.ndarray) -> list[float]:
@@ -102,6 +124,9 @@ def compute_metrics(
         ),
         "max_position_violation_rad": _violation(logs["q"], position_limit),
         "max_velocity_violation_rad_s": _violation(logs["v"], velocity_limit),
+        "reference_outside_limits_s": _outside_time(
+            time, logs["q_d"], logs["v_d"], position_limit, velocity_limit
+        ),
         "tube_violation_fraction": tube_violation,
     }
 
@@ -116,6 +141,7 @@ SIGNAL_METRICS = (
     "torque_total_variation_nm",
     "max_position_violation_rad",
     "max_velocity_violation_rad_s",
+    "reference_outside_limits_s",
     "tube_violation_fraction",
 )
 

@@ -204,7 +204,9 @@ class NominalMpcQp:
                 f"joint limits (tightened limits {tightened})"
             )
         self.tightened_state_limit = tightened
-        self._stacked_limit = np.tile(tightened, self.num_steps)
+        self._row_map, self._start_map, self._stacked_limit = (
+            self._constraint_rows(tightened)
+        )
         self._solver = OsqpSolver()
         self._solver_options = self._make_solver_options()
         # Benchmark only: "program" rebuilds the MathematicalProgram every
@@ -213,12 +215,74 @@ class NominalMpcQp:
         self.rebuild_each_step: str | None = None
         self._transcribe()
 
+    def _constraint_rows(
+        self, tightened: np.ndarray
+    ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
+        """(R, R0, limit): the constraint rows are
+        |R [x̄_1; …; x̄_N] + R0 x̄_k| ≤ limit.
+
+        R is None for the state box alone (eq 11). Each step j = 1..N adds
+        (docs/method.md §14.5), where chosen:
+
+        * ``braking_rows``: |q̄_j + c q̄̇_j| ≤ q̄_max, c = q̄̇_max / ū per
+          joint. From any state of the set, braking with u = −ū sign(q̄̇)
+          keeps it, so the QP that was feasible once stays feasible
+          whatever the reference does.
+        * ``velocity_approach_rate`` κ > 0: |q̄̇_j − ρ q̄̇_{j−1}| ≤ (1 − ρ)
+          q̄̇_max, ρ = e^{−κΔt}: the nominal nears its speed limit
+          exponentially instead of at full ū, so the arm's acceleration
+          changes smoothly there (and the constraint layer's velocity
+          barrier, at least as fast, never binds on a nominal motion).
+        """
+        n, steps = self.num_joints, self.num_steps
+        stacked = np.tile(tightened, steps)
+        approach = self.params.velocity_approach_rate
+        if not self.params.braking_rows and approach <= 0.0:
+            return None, None, stacked
+        position, velocity = tightened[:n], tightened[n:]
+        states = 2 * n
+        blocks = [np.eye(states)]
+        limits = [tightened]
+        if self.params.braking_rows:
+            braking = velocity / self.params.max_nominal_input
+            blocks.append(np.hstack([np.eye(n), np.diag(braking)]))
+            limits.append(position)
+        if approach > 0.0:
+            blocks.append(np.hstack([np.zeros((n, n)), np.eye(n)]))
+            limits.append(velocity)
+        step_rows = np.vstack(blocks)
+        rows_per_step = step_rows.shape[0]
+        row_map = np.kron(np.eye(steps), step_rows)
+        start_map = np.zeros((rows_per_step * steps, states))
+        limit = np.tile(np.concatenate(limits), steps)
+        if approach > 0.0:
+            decay = float(np.exp(-approach * self.period_s))
+            previous = np.hstack([np.zeros((n, n)), -decay * np.eye(n)])
+            first = rows_per_step - n  # the approach rows of each step
+            for j in range(steps):
+                rows = slice(j * rows_per_step + first, (j + 1) * rows_per_step)
+                if j == 0:
+                    start_map[rows] = previous
+                else:
+                    row_map[rows, (j - 1) * states : j * states] = previous
+                limit[rows] = (1.0 - decay) * velocity
+        return row_map, start_map, limit
+
     def _transcribe(self) -> None:
         """ZOH discretisation, prediction matrices, H, and the program."""
         self.phi, self.gamma = zero_order_hold(
             self.a_bar, self.b_bar, self.period_s
         )
         self.prediction_free, self.prediction_forced = self._prediction()
+        # The constraint rows as maps of U and of x̄_k.
+        if self._row_map is None:
+            self.row_forced = self.prediction_forced
+            self.row_free = self.prediction_free
+        else:
+            self.row_forced = self._row_map @ self.prediction_forced
+            self.row_free = (
+                self._row_map @ self.prediction_free + self._start_map
+            )
         self.hessian = self._hessian()
         self._linear_map = None  # made on the first in-place update
         self._build_program()
@@ -316,15 +380,17 @@ class NominalMpcQp:
 
     @property
     def num_slacks(self) -> int:
-        """One slack per state row (2n per step), if soft constraints."""
-        return 2 * self.num_inputs if self.params.soft_constraints else 0
+        """One slack per constraint row, if soft constraints."""
+        if not self.params.soft_constraints:
+            return 0
+        return len(self._stacked_limit)
 
     def _build_program(self) -> None:
         """Writes the program once; data are updated by ``update``."""
         params = self.params
         prog = MathematicalProgram()
         inputs = prog.NewContinuousVariables(self.num_inputs, "U")
-        rows = self.prediction_forced
+        rows = self.row_forced
         zeros = np.zeros(rows.shape[0])
         limit = params.max_nominal_input * np.ones(self.num_inputs)
         prog.AddBoundingBoxConstraint(-limit, limit, inputs)
@@ -388,8 +454,13 @@ class NominalMpcQp:
             )
         else:
             linear = self._linear_term(free_response, virtual_state, reference)
-        lower = -self._stacked_limit - free_response
-        upper = self._stacked_limit - free_response
+        free_rows = (
+            free_response
+            if self._row_map is None
+            else self.row_free @ nominal_state
+        )
+        lower = -self._stacked_limit - free_rows
+        upper = self._stacked_limit - free_rows
         return linear, lower, upper
 
     def linear_map(self) -> tuple[np.ndarray, np.ndarray]:
@@ -502,10 +573,10 @@ class NominalMpcQp:
         """The box U_k of eqs (12)–(14): constant inputs that keep x̄_j, j =
         1..N, inside the tightened limits, intersected with |u| ≤ ū."""
         n = self.num_joints
-        hold = self.prediction_forced @ np.kron(
+        hold = self.row_forced @ np.kron(
             np.ones((self.num_steps, 1)), np.eye(n)
         )
-        free = self.prediction_free @ nominal_state
+        free = self.row_free @ nominal_state
         lower = np.full(n, -self.params.max_nominal_input)
         upper = np.full(n, self.params.max_nominal_input)
         for row in range(hold.shape[0]):

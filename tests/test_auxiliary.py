@@ -24,6 +24,9 @@ def _controller(version: str = "v1", **changes):
     params = load_controller_params(
         V1_PARAMS if version == "v1" else None
     ).auxiliary
+    # The law alone: the constraint layer has tests of its own
+    # (test_constraints.py).
+    params.constraint_layer.enabled = False
     for key, value in changes.items():
         setattr(params, key, value)
     controller = NodeAdaptiveAuxiliaryController(
@@ -86,9 +89,7 @@ def test_default_law_acts_through_the_inertia_estimate():
     predicted_velocity = np.array([0.15, 0.1, -0.3])
     state = context.get_mutable_continuous_state_vector()
     for joint in range(3):
-        state.SetAtIndex(
-            state.size() - 3 + joint, predicted_velocity[joint]
-        )
+        state.SetAtIndex(state.size() - 3 + joint, predicted_velocity[joint])
     _fix_inputs(
         controller, context, nominal + deviation, nominal, nominal_input
     )

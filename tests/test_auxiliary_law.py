@@ -95,12 +95,16 @@ def numpy_law(params, a0, a1, effort, inertia, time, state, nominal,
 
 def _params(version, num_joints):
     """The shipped table for ``num_joints``; "v1" takes the v1 choices
-    (there is no seven-joint v1 table)."""
+    (there is no seven-joint v1 table). The numpy law predates the
+    constraint layer, so it is off here (test_constraints.py tests it)."""
     if num_joints == 3:
         v1 = PARAMS_DIRECTORY / "reconstruction-v1.yaml"
-        return load_controller_params(v1 if version == "v1" else None).auxiliary
+        params = load_controller_params(v1 if version == "v1" else None)
+        params.auxiliary.constraint_layer.enabled = False
+        return params.auxiliary
     table = PARAMS_DIRECTORY / "controllers_7dof.yaml"
     params = load_controller_params(table).auxiliary
+    params.constraint_layer.enabled = False
     if version == "v1":
         params.feedback_units = "torque"
         params.inertia_prior = False
@@ -180,4 +184,3 @@ def test_compiled_law_equals_the_numpy_law(
         clipped_cases += clipped
     # The cases outside the tube exercise the clip, the others do not.
     assert (clipped_cases > 0) == (tube_scale > 1.0)
-

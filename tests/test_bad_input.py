@@ -17,14 +17,6 @@ import pytest
 
 SCENARIO = "scenario.yaml"
 PARAMS = "params.yaml"
-# Reaches 1.6 rad at 12 s: inside the constraints for the scenario's own
-# 10 s, outside them for a 20 s run.
-LATE_PEAK = """duration_s: 10.0
-reference: !QuinticWaypoints
-  waypoints: [[0.5, 0.3, -0.2], [0.5, 0.3, -0.2], [0.5, 0.3, -0.2],
-              [0.5, 0.3, -0.2], [0.5, 0.3, -0.2], [0.5, 0.3, -0.2],
-              [1.6, 0.3, -0.2]]
-"""
 BROKEN_PLUGIN = '''
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -191,13 +183,6 @@ CASES = [
         "'plant.payload_kg' must be finite, got nan",
     ),
     # Silently wrong numbers.
-    (
-        "reference outside the limits only in the extra time",
-        {SCENARIO: LATE_PEAK},
-        ["simulate", "--config", SCENARIO, "--duration", "20", "--out", "o"],
-        "the reference leaves the position constraints within the 20 s "
-        "simulated",
-    ),
     (
         "initial state outside the tightened limits",
         {SCENARIO: "initial_offset: [0.98, 0.0, 0.0]\n"},

@@ -105,10 +105,6 @@ def test_controllers_break_the_loop_where_drake_needs_it():
     "change, message",
     [
         (
-            lambda s: setattr(s.reference, "amplitude", [1.4, 0.5, 0.4]),
-            "the reference leaves the position constraints",
-        ),
-        (
             lambda s: setattr(s.constraints, "position_rad", [2.5, 2.0, 2.0]),
             "exceed the URDF joint limits",
         ),

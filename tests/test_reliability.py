@@ -122,11 +122,6 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
             "mpc.horizon_s (0.045) must be a whole number of mpc.period_s",
         ),
         (
-            "reference: {amplitude: [1.2, 0.5, 0.4]}\n",
-            None,
-            "the reference leaves the position constraints",
-        ),
-        (
             "plant: {model: /no/such/arm.urdf}\n",
             None,
             "plant.model: URDF not found: /no/such/arm.urdf",

@@ -13,8 +13,10 @@ mpc:
   terminal_weight_margin: 0.05   # PROPOSED: ε in P, condition (17)
   input_regularization: 0.01     # PROPOSED: ρ
   position_margin_rad: 0.05      # PROPOSED: δ_q
-  velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
+  velocity_margin_rad_s: 0.15    # PROPOSED: δ_v (v2 before §14.5: 0.05); room for the arm's lead, §14.5
   max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
+  braking_rows: true        # PROPOSED (§14.5): |q̄ + (q̄̇max/ū) q̄̇| ≤ q̄max, feasible for any reference
+  velocity_approach_rate: 10.0   # PROPOSED (§14.5): κ_n [1/s], the nominal nears q̄̇max exponentially
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
@@ -48,6 +50,12 @@ auxiliary:
   inertia_estimate_kg_m2: []      # empty: the nominal arm's M(q_d(0))
   adaptation_error: prediction
   prediction_gain: 300.0          # L [1/s]: ζ = 1.5 at ω = 100 rad/s
+  constraint_layer:         # PROPOSED (docs/method.md §14.5): barriers on the measured state
+    enabled: true
+    velocity_rate: 30.0     # κ_v [1/s] ≥ κ_n: never binds on a nominal motion
+    position_rate: 20.0     # κ_p [1/s] ≥ 2ū/q̄̇max and √(ū/Δq): likewise (§14.5)
+    position_margin_rad: 0.01
+    velocity_margin_rad_s: 0.05   # barrier at 1.45 rad/s, the nominal at 1.35
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER

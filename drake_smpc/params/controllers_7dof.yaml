@@ -16,7 +16,7 @@ mpc:
   terminal_weight_margin: 0.05   # PROPOSED: ε in P, condition (17)
   input_regularization: 0.01     # PROPOSED: ρ
   position_margin_rad: 0.05      # PROPOSED: δ_q
-  velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
+  velocity_margin_rad_s: 0.15    # PROPOSED: δ_v, as controllers.yaml (§14.5)
   max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6

@@ -20,6 +20,9 @@ mpc:
   position_margin_rad: 0.05      # PROPOSED: δ_q
   velocity_margin_rad_s: 0.05    # PROPOSED: δ_v
   max_nominal_input: 30.0        # PROPOSED: ū [rad/s²]
+  braking_rows: false       # v1: the state box alone (docs/method.md §14.5)
+  velocity_approach_rate: 0.0
+  velocity_approach_rate: 0.0
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
@@ -44,6 +47,7 @@ auxiliary:
   inertia_estimate_kg_m2: []
   adaptation_error: tube    # RECON (docs/method.md §4.5): e_a = a2 z
   prediction_gain: 84.0     # unused with the tube error
+  constraint_layer: {enabled: false}   # v1 has no commanded acceleration
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER

@@ -1,0 +1,12 @@
+# The v2 design before the constraint guarantee (main at 2acde94), kept so
+# that its figures can be rerun side by side with the default:
+#   drake-smpc sweep --params drake_smpc/params/v2-unguarded.yaml ...
+# The pieces of docs/method.md §14.5 are off (and δ_v is back at 0.05): the MPC's braking
+# and velocity-approach rows, and the auxiliary controller's constraint layer. Every other value
+# is controllers.yaml's.
+mpc:
+  velocity_margin_rad_s: 0.05
+  braking_rows: false
+  velocity_approach_rate: 0.0
+auxiliary:
+  constraint_layer: {enabled: false}

@@ -1,0 +1,179 @@
+"""The constraint guarantee (docs/method.md §14.5): its premise (the
+nominal stays feasible inside its tightened limits, the barriers and the
+torque allocation do what they claim) and its conclusion (the real arm
+keeps its limits), on short runs with a reference faster than the limits
+and a payload; the policy for references outside the limits."""
+
+import numpy as np
+import pytest
+
+from drake_smpc.auxiliary_law import allocate_torque, barrier_bounds
+from drake_smpc.config import (
+    PARAMS_DIRECTORY,
+    Sinusoid,
+    controller_params_for,
+    load_controller_params,
+    load_scenario,
+    validate_controller,
+)
+from drake_smpc.diagram import build_closed_loop
+from drake_smpc.errors import ConfigError
+from drake_smpc.simulation import simulate
+
+UNGUARDED = PARAMS_DIRECTORY / "v2-unguarded.yaml"
+INERTIA = np.array(
+    [[4.19, 1.779, 0.406], [1.779, 0.933, 0.236], [0.406, 0.236, 0.08]]
+)
+
+
+def test_velocity_barrier_brakes_past_its_limit():
+    # At the barrier's limit the arm may not accelerate outwards; beyond it,
+    # it must brake at κ_v times the excess.
+    low, high = barrier_bounds(0.0, 1.45, 1.49, 1.45, 30.0, 20.0)
+    assert high == pytest.approx(0.0) and low == pytest.approx(-87.0)
+    _, high = barrier_bounds(0.0, 1.55, 1.49, 1.45, 30.0, 20.0)
+    assert high == pytest.approx(-3.0)
+
+
+def test_position_barrier_is_critically_damped_onto_the_limit():
+    # a ≤ κ²(q̄ − q) − 2κ q̇ with κ = 20: at 0.1 rad from the limit and
+    # 0.5 rad/s outwards the bound is 400·0.1 − 40·0.5 = 20 rad/s².
+    _, high = barrier_bounds(1.39, 0.5, 1.49, 10.0, 30.0, 20.0)
+    assert high == pytest.approx(20.0)
+    low, _ = barrier_bounds(-1.39, -0.5, 1.49, 10.0, 30.0, 20.0)
+    assert low == pytest.approx(-20.0)
+
+
+def test_barriers_admit_every_nominal_motion():
+    # The nominal (braking rows, approach rows, |τ̄| ≤ ū) never asks for
+    # more than the barriers allow, so the layer does not bind while the
+    # arm follows it (§14.5): sample the nominal's feasible set.
+    params = load_controller_params()
+    mpc, layer = params.mpc, params.auxiliary.constraint_layer
+    q_nominal, v_nominal = (
+        1.5 - mpc.position_margin_rad,
+        1.5 - (mpc.velocity_margin_rad_s),
+    )
+    q_bar, v_bar = (
+        1.5 - layer.position_margin_rad,
+        1.5 - (layer.velocity_margin_rad_s),
+    )
+    slope = v_nominal / mpc.max_nominal_input
+    generator = np.random.default_rng(0)
+    for _ in range(2000):
+        v = generator.uniform(-v_nominal, v_nominal)
+        q = generator.uniform(-q_nominal, q_nominal - max(slope * v, 0.0))
+        allowed = min(
+            mpc.max_nominal_input,
+            mpc.velocity_approach_rate * (v_nominal - v),
+        )
+        _, high = barrier_bounds(
+            q, v, q_bar, v_bar, layer.velocity_rate, layer.position_rate
+        )
+        # Inside, the nominal accelerates by at most min(ū, κ_n(q̄̇ − q̇));
+        # on the braking boundary q + c q̇ = q̄ it brakes at −q̇/c.
+        if v > 0 and q + slope * v >= q_nominal - 1e-6:
+            allowed = -v / slope
+        assert high >= allowed - 1e-9
+
+
+def test_allocation_keeps_the_free_joints_acceleration():
+    acceleration = np.array([40.0, 5.0, -3.0])  # the shoulder asks too much
+    learned = np.array([10.0, 2.0, 0.5])
+    lower, upper = -np.array([150.0, 80.0, 40.0]), np.array([150, 80, 40.0])
+    torque = np.zeros(3)
+    allocate_torque(acceleration, learned, INERTIA, lower, upper, torque)
+    assert torque[0] == pytest.approx(150.0)
+    realised = np.linalg.solve(INERTIA, torque - learned)
+    np.testing.assert_allclose(realised[1:], acceleration[1:], atol=1e-9)
+    # Clipping the shoulder alone would have driven the others.
+    clipped = np.clip(learned + INERTIA @ acceleration, lower, upper)
+    alone = np.linalg.solve(INERTIA, clipped - learned)
+    assert np.max(np.abs(alone[1:] - acceleration[1:])) > 1.0
+    # Inside the range nothing changes.
+    allocate_torque(acceleration / 10, learned, INERTIA, lower, upper, torque)
+    np.testing.assert_allclose(
+        torque, learned + INERTIA @ (acceleration / 10), atol=1e-12
+    )
+
+
+def _fast_scenario(speed_ratio: float = 1.3):
+    """A reference faster than the velocity limits (the speed-ratio peak
+    on every joint), a 1.5 kg payload, start offsets; 1 s at 1 ms logs."""
+    scenario = load_scenario("nominal")
+    scenario.duration_s = 1.0
+    scenario.log_period_s = 0.001
+    frequency = 0.37
+    velocity = np.asarray(scenario.constraints.velocity_rad_s)
+    amplitude = speed_ratio * velocity / (2 * np.pi * frequency)
+    scenario.reference = Sinusoid(
+        offset=[0.5, -0.13, -0.02],
+        amplitude=amplitude.tolist(),
+        frequency_hz=frequency,
+        phase=[0.66, 1.11, 0.03],
+    )
+    scenario.initial_offset = [-0.14, -0.23, -0.05]
+    scenario.plant.payload_kg = 1.5
+    return scenario
+
+
+def test_fast_reference_with_payload_keeps_the_limits():
+    scenario = _fast_scenario()
+    result = simulate(scenario)
+    logs, metrics = result.logs, result.metrics
+    qp = result.closed_loop.mpc.qp
+    n = 3
+    # Premise: the nominal never leaves its tightened limits.
+    assert metrics["mpc_failures"] == 0
+    tight = qp.tightened_state_limit
+    assert np.all(np.abs(logs["v_nominal"]) <= tight[n:, None] + 1e-6)
+    assert np.all(np.abs(logs["q_nominal"]) <= tight[:n, None] + 1e-6)
+    # Conclusion: neither does the arm leave its own.
+    assert metrics["max_velocity_violation_rad_s"] <= 1e-3
+    assert metrics["max_position_violation_rad"] <= 1e-3
+    assert metrics["reference_outside_limits_s"] > 0.5
+    effort = result.closed_loop.limits.effort_nm[:, None]
+    assert np.all(np.abs(logs["tau"]) <= effort + 1e-9)
+
+
+def test_the_same_run_without_the_guarantee_breaks_the_velocity_limit():
+    scenario = _fast_scenario()
+    result = simulate(
+        scenario, params=controller_params_for(scenario, UNGUARDED)
+    )
+    assert result.metrics["max_velocity_violation_rad_s"] > 0.05
+
+
+def test_reference_outside_the_limits_is_accepted_with_one_warning(capsys):
+    scenario = load_scenario("nominal")
+    scenario.reference.amplitude = [1.4, 0.5, 0.4]  # |q_d| up to 1.9 > 1.5
+    scenario.duration_s = 0.3
+    build_closed_loop(scenario, load_controller_params())
+    warning = capsys.readouterr().err.strip().splitlines()
+    assert len(warning) == 1
+    assert "leaves the constraints" in warning[0]
+    assert warning[0].startswith("warning: scenario 'nominal'")
+
+
+def test_feasible_reference_gets_no_warning_and_zero_outside_time(capsys):
+    result = simulate(load_scenario("nominal"), duration_s=0.2)
+    assert capsys.readouterr().err == ""
+    assert result.metrics["reference_outside_limits_s"] == 0.0
+
+
+def test_ill_posed_problems_are_still_rejected():
+    scenario = load_scenario("nominal")
+    scenario.initial_offset = [0.98, 0.0, 0.0]
+    with pytest.raises(ConfigError, match="tightened limits"):
+        build_closed_loop(scenario, load_controller_params())
+    params = load_controller_params()
+    params.mpc.velocity_margin_rad_s = 1.6
+    with pytest.raises(ConfigError, match="margins leave no room"):
+        build_closed_loop(load_scenario("nominal"), params)
+
+
+def test_constraint_layer_needs_the_acceleration_choices():
+    params = load_controller_params()
+    params.auxiliary.feedback_units = "torque"
+    with pytest.raises(ConfigError, match="constraint_layer needs"):
+        validate_controller(params, 3)
