@@ -407,7 +407,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
 
     def _calc_tube_clipped(self, context: Context, output) -> None:
-        output.SetFromVector(self._terms(context)[self._slices["tube_clipped"]])
+        output.SetFromVector(
+            self._terms(context)[self._slices["tube_clipped"]]
+        )
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
         derivatives.get_mutable_vector().SetFromVector(
@@ -445,7 +447,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             if not growing[slot]:
                 continue
             network, point = networks[slot], points[slot]
-            activations = gaussian_activations(point, centers, network.variance)
+            activations = gaussian_activations(
+                point, centers, network.variance
+            )
             grown = new_center(
                 point,
                 centers,

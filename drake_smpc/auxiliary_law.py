@@ -157,16 +157,8 @@ def allocate_torque(
                 grown = True
         if not grown:
             break
-        count = 0
-        for j in range(n):
-            if saturated[j]:
-                count += 1
-        rows = np.empty(count, dtype=np.int64)
-        k = 0
-        for j in range(n):
-            if saturated[j]:
-                rows[k] = j
-                k += 1
+        rows = np.flatnonzero(saturated)
+        count = rows.shape[0]
         block = np.empty((count, count))
         right = np.empty(count)
         for a in range(count):

@@ -203,7 +203,8 @@ def find_controller(name: str, params: ControllerParams) -> ControllerEntry:
     entries = controller_entries(params)
     if name not in entries:
         raise ConfigError(
-            f"unknown controller '{name}'; choose one of: {', '.join(entries)}"
+            f"unknown controller '{name}'; choose one of: "
+            f"{', '.join(entries)}"
         )
     return entries[name]
 
@@ -354,14 +355,15 @@ def _tube_mpc(
         inertia = nominal_mass_matrix(
             setting.scenario.plant.model, setting.reference.value(0.0)[:, 0]
         )
+    position_limit, velocity_limit = _constraints(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         setting.params.auxiliary,
         a0,
         a1,
         setting.limits.effort_nm,
         inertia_estimate=inertia,
-        position_limit_rad=_constraints(setting)[0],
-        velocity_limit_rad_s=_constraints(setting)[1],
+        position_limit_rad=position_limit,
+        velocity_limit_rad_s=velocity_limit,
     )
     return TubeMpcController(
         NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name

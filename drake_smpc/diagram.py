@@ -56,6 +56,7 @@ from drake_smpc.controllers import (
 from drake_smpc.errors import ConfigError
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
+from drake_smpc.metrics import outside_limits
 from drake_smpc.mpc import NominalMpc
 from drake_smpc.plant import (
     JointLimits,
@@ -176,15 +177,15 @@ def reference_outside_limits_s(
     (sampled every 5 ms, at least 2001 samples), and its peaks."""
     samples = max(2001, int(200 * duration_s))
     times = np.linspace(0.0, duration_s, samples)
-    positions = np.abs(sample_reference(reference, times, 0))
-    velocities = np.abs(sample_reference(reference, times, 1))
-    outside = np.any(positions > position_limit[:, None], axis=0) | np.any(
-        velocities > velocity_limit[:, None], axis=0
+    positions = sample_reference(reference, times, 0)
+    velocities = sample_reference(reference, times, 1)
+    outside = outside_limits(
+        positions, velocities, position_limit, velocity_limit
     )
     return (
         float(np.count_nonzero(outside) * duration_s / (samples - 1)),
-        positions.max(axis=1),
-        velocities.max(axis=1),
+        np.abs(positions).max(axis=1),
+        np.abs(velocities).max(axis=1),
     )
 
 

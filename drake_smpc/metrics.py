@@ -60,6 +60,21 @@ def _violation(values: np.ndarray, limits: np.ndarray) -> float:
     return float(max(0.0, excess.max()))
 
 
+def outside_limits(
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+) -> np.ndarray:
+    """Per sample (columns), whether some |q_i| or |q̇_i| exceeds its
+    constraint."""
+    position_limit = np.asarray(position_limit)[:, None]
+    velocity_limit = np.asarray(velocity_limit)[:, None]
+    return np.any(np.abs(positions) > position_limit, axis=0) | np.any(
+        np.abs(velocities) > velocity_limit, axis=0
+    )
+
+
 def _outside_time(
     time: np.ndarray,
     positions: np.ndarray,
@@ -71,9 +86,9 @@ def _outside_time(
     period."""
     if time.size < 2:
         return 0.0
-    outside = np.any(
-        np.abs(positions) > np.asarray(position_limit)[:, None], axis=0
-    ) | np.any(np.abs(velocities) > np.asarray(velocity_limit)[:, None], axis=0)
+    outside = outside_limits(
+        positions, velocities, position_limit, velocity_limit
+    )
     return float(
         np.count_nonzero(outside) * (time[-1] - time[0]) / (time.size - 1)
     )

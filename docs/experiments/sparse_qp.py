@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sparse
 from pydrake.solvers import MathematicalProgram, OsqpSolver
 
-from drake_smpc.config import load_controller_params
+from drake_smpc.config import PARAMS_DIRECTORY, load_controller_params
 from drake_smpc.hofa_model import hofa_state_space
 from drake_smpc.mpc import ReferencePreview, SlidingModeQp
 
@@ -33,7 +33,10 @@ INPUT_SCALES = (1.0, 100.0)
 
 
 def condensed_qp(steps: int) -> SlidingModeQp:
-    params = copy.deepcopy(load_controller_params().mpc)
+    # The QP as the README measured it: the state box (11) alone, δ_v =
+    # 0.05 (without the rows and margin of docs/method.md §14.5).
+    unguarded = load_controller_params(PARAMS_DIRECTORY / "v2-unguarded.yaml")
+    params = copy.deepcopy(unguarded.mpc)
     params.horizon_s = steps * params.period_s
     a_bar, b_bar = hofa_state_space(np.zeros(NUM_JOINTS), np.zeros(NUM_JOINTS))
     return SlidingModeQp(
