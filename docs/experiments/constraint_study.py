@@ -143,8 +143,8 @@ def plot(records: list[dict], path: Path) -> None:
     controllers = list(dict.fromkeys(r["controller"] for r in records))
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
     for axis, key, label in (
-        (axes[0], "velocity_violation_rad_s", "max |q̇| − limit [rad/s]"),
-        (axes[1], "position_violation_rad", "max |q| − limit [rad]"),
+        (axes[0], "velocity_violation_rad_s", "velocity excess [rad/s]"),
+        (axes[1], "position_violation_rad", "position excess [rad]"),
     ):
         values = [
             [max(r[key], 1e-6) for r in records if r["controller"] == c]
