@@ -99,11 +99,12 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     Γ / (1 + ‖regressor‖²) (``adaptation_error: prediction``), or e_a = a2 z
     (``tube``). M̂ is the constant inertia estimate given at construction.
 
-    With ``constraint_layer.enabled`` (docs/method.md §14.5) the commanded
-    acceleration q̄̈ − M̂⁻¹τ_fb is kept inside control barriers of the
-    measured state (joint position and velocity limits less the layer's
-    margins) and τ is allocated, joints coupled through M̂, inside the
-    effort range left by ``feedforward_torque``.
+    With ``constraint_layer.enabled`` (docs/method.md §14.5) the tube's
+    commanded acceleration q̄̈ − (K2 z + â1 χ1) is kept inside control
+    barriers of the measured state (joint position and velocity limits less
+    the layer's margins), the identifier's −L e_p is added outside them,
+    and τ is allocated, joints coupled through M̂, inside the effort range
+    left by ``feedforward_torque``.
 
     Inputs:
         estimated_state: measured x = [q; q̇], size 2n [rad, rad/s].

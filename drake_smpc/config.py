@@ -145,7 +145,9 @@ class Disturbance:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        _require(self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0")
+        _require(
+            self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0"
+        )
         _require_positive(self.period_s, "disturbance.period_s")
 
 
@@ -157,7 +159,9 @@ class ObservationNoise:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        _require(self.relative >= 0, "observation_noise.relative must be ≥ 0")
+        _require(
+            self.relative >= 0, "observation_noise.relative must be ≥ 0"
+        )
         _require_positive(self.period_s, "observation_noise.period_s")
 
 
@@ -376,16 +380,18 @@ class ConstraintLayerParams:
     PROPOSED): it keeps the *measured* state inside the joint limits,
     whatever the deviation from the nominal.
 
-    The commanded acceleration a = q̄̈ − (K2 z + â1 χ1 + L e_p) is kept, per
+    The tube's commanded acceleration a = q̄̈ − (K2 z + â1 χ1) is kept, per
     joint, inside two control barriers on the measured q, q̇, whose limits
-    are the constraints less ``position_margin_rad`` and
+    q_b, v_b are the constraints less ``position_margin_rad`` and
     ``velocity_margin_rad_s``:
 
-    * velocity, first order: a ≤ κ_v (q̇̄ − q̇) and a ≥ −κ_v (q̇̄ + q̇);
-    * position, second order: a ≤ κ_p² (q̄ − q) − 2κ_p q̇ (and the mirror),
+    * velocity, first order: a ≤ κ_v (v_b − q̇) and a ≥ −κ_v (v_b + q̇);
+    * position, second order: a ≤ κ_p² (q_b − q) − 2κ_p q̇ (and the mirror),
       which brakes the joint critically damped onto its limit.
 
-    τ = F̂ + B̂_net q̄̈ + M̂ a is then allocated inside the effort range
+    The identifier's correction stays outside the clamp:
+    τ = F̂ + B̂_net q̄̈ + M̂ (sat(a) − L e_p) is then allocated inside the
+    effort range
     that the feed-forward added downstream leaves (the firmware's gravity
     torque, input ``feedforward_torque``), with the joints that saturate
     taking the acceleration their bound allows and the others keeping
@@ -395,10 +401,13 @@ class ConstraintLayerParams:
         enabled: the layer is on (needs ``feedback_units: acceleration`` and
             ``inertia_prior: true``, which give the commanded acceleration).
         velocity_rate: κ_v [1/s]; ≥ position_rate, so the two barriers
-            agree at the corner (q at its limit, q̇ at its limit).
-        position_rate: κ_p [1/s]; the MPC's braking rows
-            (``mpc.braking_rows``) keep the nominal where q̇ ≤ (q̄ − q)ū/q̇̄,
-            inside the barrier's ψ ≥ 0 when κ_p ≥ ū/q̇̄.
+            agree at the corner (q at its limit, q̇ at its limit), and ≥
+            ``mpc.velocity_approach_rate``, so it never binds on a nominal
+            motion (docs/method.md §14.5).
+        position_rate: κ_p [1/s]; it does not bind on a nominal motion
+            (braking rows, ``mpc.braking_rows``) when κ_p ≥ 2ū/q̇_max and
+            κ_p² (q_b − q̄_max) ≥ ū, q̄_max the MPC's tightened limit
+            (§14.5).
         position_margin_rad, velocity_margin_rad_s: how far inside the
             constraints the barriers hold the arm (room for what the inner
             loop does not realise of a).

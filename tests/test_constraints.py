@@ -50,19 +50,17 @@ def test_barriers_admit_every_nominal_motion():
     # arm follows it (§14.5): sample the nominal's feasible set.
     params = load_controller_params()
     mpc, layer = params.mpc, params.auxiliary.constraint_layer
-    q_nominal, v_nominal = (
-        1.5 - mpc.position_margin_rad,
-        1.5 - (mpc.velocity_margin_rad_s),
-    )
-    q_bar, v_bar = (
-        1.5 - layer.position_margin_rad,
-        1.5 - (layer.velocity_margin_rad_s),
-    )
+    q_nominal = 1.5 - mpc.position_margin_rad
+    v_nominal = 1.5 - mpc.velocity_margin_rad_s
+    q_bar = 1.5 - layer.position_margin_rad
+    v_bar = 1.5 - layer.velocity_margin_rad_s
     slope = v_nominal / mpc.max_nominal_input
     generator = np.random.default_rng(0)
-    for _ in range(2000):
+    for sample in range(2000):
         v = generator.uniform(-v_nominal, v_nominal)
         q = generator.uniform(-q_nominal, q_nominal - max(slope * v, 0.0))
+        if sample % 2 and v > 0:  # on the braking boundary itself
+            q = q_nominal - slope * v
         allowed = min(
             mpc.max_nominal_input,
             mpc.velocity_approach_rate * (v_nominal - v),
