@@ -99,12 +99,16 @@ def test_headless_chromium_draws_the_arm(tmp_path, replay):
             "--disable-sync",
             f"--user-data-dir={tempfile.mkdtemp()}",
             "--window-size=900,700",
-            "--virtual-time-budget=8000",
+            # A real-time wait: with --virtual-time-budget this Chromium
+            # (156, software WebGL) never wrote the screenshot in 2 of 5
+            # runs and hung until killed.
+            "--timeout=6000",
             f"--screenshot={screenshot}",
             html.as_uri(),
         ],
         check=True,
         capture_output=True,
+        stdin=subprocess.DEVNULL,
         timeout=120,
     )
     image = matplotlib.image.imread(screenshot)[..., :3]
