@@ -396,9 +396,9 @@ def run_bench(arguments: argparse.Namespace) -> int:
 
 
 def run_sweep_command(arguments: argparse.Namespace) -> int:
+    from drake_smpc.draw_model import load_draw_model
     from drake_smpc.plotting import plot_sweep_distributions
     from drake_smpc.sweep import (
-        UNCERTAINTY_MODELS,
         draw_runs,
         load_records,
         run_sweep,
@@ -418,7 +418,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     controllers = _parse_controllers(
         arguments.controller or selected_controller(scenario), params
     )
-    model = UNCERTAINTY_MODELS[arguments.uncertainty]
+    model = load_draw_model(arguments.uncertainty)
     out = output_folder(arguments.out)
     description = sweep_description(
         source,
@@ -470,17 +470,22 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
 
 def _check_same_sweep(path: Path, description: dict[str, Any]) -> None:
     """A folder holds one sweep: more runs or controllers may be added, but
-    the scenario, seed, duration and uncertainty model must match."""
+    the scenario, seed, duration and draw model must match."""
     if not path.is_file():
         return
     previous = json.loads(path.read_text())
-    for key in ("scenario", "seed", "duration_s", "uncertainty_model"):
+    for key in ("scenario", "seed", "duration_s"):
         if previous.get(key) != description[key]:
             raise ConfigError(
                 f"{path.parent} holds a sweep with {key} = "
                 f"{previous.get(key)!r}, not {description[key]!r}; use "
                 "another --out"
             )
+    if previous.get("draw_model") != description["draw_model"]:
+        raise ConfigError(
+            f"{path.parent} holds a sweep of another draw model (its "
+            "sweep.json has it); use another --out"
+        )
 
 
 def run_compare(arguments: argparse.Namespace) -> int:
@@ -741,11 +746,13 @@ def make_parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument(
         "--uncertainty",
-        choices=("full", "mass"),
         default="full",
-        help="uncertainty model: full (mass ±30 %%, payload 0-2 kg, "
-        "friction ×0.5-1.5, initial offsets) or mass (link masses ±30 %% "
-        "only)",
+        metavar="MODEL",
+        help="draw model: a shipped one (full: link masses ±30 %%, payload "
+        "0-2 kg, friction ×0.5-1.5, initial offsets; mass: link masses "
+        "only; reference: full, gravity compensation 0.8-1.0 and a drawn "
+        "reference up to 130 %% of the speed limits) or a YAML file of "
+        "drake_smpc.draw_model.DrawModel",
     )
     sweep.add_argument(
         "--workers",

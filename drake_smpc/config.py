@@ -914,7 +914,7 @@ def _resolved_choice(scenario: "Scenario", block, path: Path):
             defaults=defaults,
         )
     except (RuntimeError, ValueError, TypeError, AssertionError) as error:
-        first = str(error).strip().splitlines()[0]
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise ConfigError(f"{path}: controller: {first}") from None
 
 
@@ -993,6 +993,13 @@ def _load(schema: type, path: Path, defaults=None):
     return _load_with_data(schema, path, defaults)[0]
 
 
+def load_typed_file(schema: type, path: str | Path):
+    """A YAML file typed as the dataclass ``schema`` (fields it does not
+    state keep their defaults); ConfigError naming the file and the field
+    for any mistake."""
+    return _load(schema, Path(path))
+
+
 def _load_with_data(schema: type, path: Path, defaults=None):
     """(the typed object, the plain YAML data) of one file, read once.
 
@@ -1008,7 +1015,7 @@ def _load_with_data(schema: type, path: Path, defaults=None):
     try:
         data = yaml.load(text, Loader=_TaggedLoader)
     except yaml.YAMLError as error:
-        first = str(error).strip().splitlines()[0]
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise ConfigError(f"{path}: not valid YAML: {first}") from None
     if data is None:  # an empty file: every field keeps its default
         data = {}
@@ -1019,7 +1026,7 @@ def _load_with_data(schema: type, path: Path, defaults=None):
     try:
         typed = yaml_load_typed(schema=schema, data=text, defaults=defaults)
     except (RuntimeError, ValueError, TypeError, AssertionError) as error:
-        first = str(error).strip().splitlines()[0]
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise ConfigError(f"{path}: {first}") from None
     return typed, data
 

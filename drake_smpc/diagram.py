@@ -218,6 +218,7 @@ def build_closed_loop(
     meshcat: Meshcat | None = None,
     loggers: bool = True,
     duration_s: float | None = None,
+    warn_infeasible_reference: bool = True,
 ) -> ClosedLoop:
     """Builds the closed loop of ``controller`` (default: the scenario's
     ``controller:`` choice, else SM-ATMPC; any name of
@@ -228,7 +229,9 @@ def build_closed_loop(
     loggers (for drawings). ``duration_s`` (default: the scenario's) is
     how long the loop will run: a reference that leaves the constraints
     within it gets one warning line on stderr (it is accepted: the MPCs
-    keep the limits and follow its feasible part).
+    keep the limits and follow its feasible part), unless
+    ``warn_infeasible_reference=False`` (sweeps, whose draws do it on
+    purpose).
 
     Raises ConfigError, before anything is simulated, for an unknown
     controller or inconsistent configurations (sizes, signs, limits beyond
@@ -253,11 +256,12 @@ def build_closed_loop(
             f"URDF joint limits {_numbers(limits.position_rad)}"
         )
     reference = make_reference(scenario.reference)
-    _warn_if_reference_outside_limits(
-        scenario,
-        reference,
-        scenario.duration_s if duration_s is None else duration_s,
-    )
+    if warn_infeasible_reference:
+        _warn_if_reference_outside_limits(
+            scenario,
+            reference,
+            scenario.duration_s if duration_s is None else duration_s,
+        )
     setting = ControllerSetting(scenario, params, reference, limits, n)
     controller_system = entry.build(setting)
     check_port_contract(controller_system, controller, n)

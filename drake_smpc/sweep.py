@@ -1,6 +1,7 @@
 """Monte Carlo robustness sweeps on Dask distributed.
 
-``draw_runs`` draws N arms from the uncertainty model; run i is fully
+``draw_runs`` draws N arms (and, if the draw model says so, references)
+from a draw model (``draw_model.py``, typed YAML); run i is fully
 determined by (seed, i): its plant draw and its own seed for the random
 disturbance and noise. Every controller meets the same N arms (paired
 comparison). Each run is a small, picklable ``RunSpec``; the worker that
@@ -23,9 +24,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
 
 from drake_smpc.config import (
     Scenario,
+    Sinusoid,
     controller_params_for,
     load_scenario_source,
     validate_plant_options,
@@ -34,6 +37,15 @@ from drake_smpc.controllers import (
     ControllerEntry,
     register_controller,
     registered_controllers,
+)
+from drake_smpc.draw_model import (
+    DrawModel,
+    DrawnSinusoid,
+    draw_reference,
+    load_draw_model,
+    sample,
+    sample_scalar,
+    start_offset_inside,
 )
 from drake_smpc.errors import ConfigError
 from drake_smpc.run_files import write_json
@@ -46,40 +58,19 @@ TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
 # The drawn plant quantities (RunSpec fields) the summary correlates the
 # worst joint's settling time with.
-DRAWN_QUANTITIES = ("mass_scale", "payload_kg", "damping_scale")
-
-
-@dataclass(frozen=True)
-class UncertaintyModel:
-    """How far the simulated arm may be from the one the controllers know.
-
-    Each run draws, uniformly: one scale for every link mass (and inertia),
-    a payload at the flange, one scale for every joint's damping (the
-    unmodelled friction), and each joint's initial offset q(0) − q_d(0);
-    plus its own seed for the disturbance and noise sources.
-    """
-
-    mass_scale: tuple[float, float] = (0.7, 1.3)
-    payload_kg: tuple[float, float] = (0.0, 2.0)
-    damping_scale: tuple[float, float] = (0.5, 1.5)
-    initial_offset_rad: float = 0.15
-
-
-# Named uncertainty models: "full" varies everything above; "mass" only
-# the link masses (payload 0, nominal friction, the scenario's offset).
-UNCERTAINTY_MODELS = {
-    "full": UncertaintyModel(),
-    "mass": UncertaintyModel(
-        payload_kg=(0.0, 0.0),
-        damping_scale=(1.0, 1.0),
-        initial_offset_rad=0.0,
-    ),
-}
+DRAWN_QUANTITIES = (
+    "mass_scale",
+    "payload_kg",
+    "damping_scale",
+    "gravity_compensation",
+)
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """Everything one run needs (small and picklable)."""
+    """Everything one run needs (small and picklable). ``reference``,
+    ``gravity_compensation`` and ``initial_offset`` None keep the
+    scenario's."""
 
     index: int
     controller: str
@@ -91,6 +82,8 @@ class RunSpec:
     initial_offset: tuple[float, ...] | None
     duration_s: float | None = None
     params_file: str | None = None
+    gravity_compensation: float | None = None
+    reference: DrawnSinusoid | None = None
 
     @property
     def name(self) -> str:
@@ -102,37 +95,26 @@ def draw_runs(
     runs: int,
     seed: int,
     controllers: list[str],
-    model: UncertaintyModel | None = None,
+    model: DrawModel | None = None,
     duration_s: float | None = None,
     params_file: str | None = None,
 ) -> list[RunSpec]:
-    """The sweep's runs, run index-major (each index for every controller)."""
+    """The sweep's runs, run index-major (each index for every controller).
+
+    Run i draws from the generator seeded [seed, i], in this order: mass
+    scale, payload, damping scale, each joint's initial offset, the run's
+    seed, then (where the model has them) the gravity compensation and the
+    reference (draw_model's module docstring says why this order keeps old
+    sweeps' draws)."""
     if runs < 1:
         raise ConfigError(f"--runs must be ≥ 1, got {runs}")
     if seed < 0:
         raise ConfigError(f"--seed must be ≥ 0, got {seed}")
-    model = model or UncertaintyModel()
-    joints = len(load_scenario_source(scenario_name).initial_offset)
+    model = model or load_draw_model("full")
+    scenario = load_scenario_source(scenario_name)
     specs = []
     for index in range(runs):
-        generator = np.random.default_rng([seed, index])
-        draw = {
-            "mass_scale": float(generator.uniform(*model.mass_scale)),
-            "payload_kg": float(generator.uniform(*model.payload_kg)),
-            "damping_scale": float(generator.uniform(*model.damping_scale)),
-            # None keeps the scenario's own initial offset.
-            "initial_offset": None
-            if model.initial_offset_rad == 0.0
-            else tuple(
-                float(v)
-                for v in generator.uniform(
-                    -model.initial_offset_rad,
-                    model.initial_offset_rad,
-                    joints,
-                )
-            ),
-            "seed": int(generator.integers(0, 2**31 - 1)),
-        }
+        draw = _draw(model, scenario, np.random.default_rng([seed, index]))
         for controller in controllers:
             specs.append(
                 RunSpec(
@@ -145,6 +127,43 @@ def draw_runs(
                 )
             )
     return specs
+
+
+def _draw(
+    model: DrawModel, scenario: Scenario, generator: np.random.Generator
+) -> dict[str, Any]:
+    """One run's draw (RunSpec's fields) from its own generator."""
+    joints = len(scenario.initial_offset)
+    draw: dict[str, Any] = {
+        "mass_scale": sample_scalar(model.mass_scale, generator),
+        "payload_kg": sample_scalar(model.payload_kg, generator),
+        "damping_scale": sample_scalar(model.damping_scale, generator),
+    }
+    offset = None
+    if model.initial_offset_rad is not None:
+        offset = sample(model.initial_offset_rad, generator, joints)
+    draw["seed"] = int(generator.integers(0, 2**31 - 1))
+    if model.gravity_compensation is not None:
+        draw["gravity_compensation"] = sample_scalar(
+            model.gravity_compensation, generator
+        )
+    if model.reference is not None:
+        position = np.asarray(scenario.constraints.position_rad, dtype=float)
+        velocity = np.asarray(scenario.constraints.velocity_rad_s, dtype=float)
+        reference = draw_reference(
+            model.reference, generator, position, velocity
+        )
+        draw["reference"] = reference
+        offset = start_offset_inside(
+            reference,
+            np.zeros(joints) if offset is None else offset,
+            position,
+            model.reference.start_inside_limits_rad,
+        )
+    draw["initial_offset"] = (
+        None if offset is None else tuple(float(v) for v in offset)
+    )
+    return draw
 
 
 def run_one(
@@ -171,9 +190,14 @@ def run_one(
                 summary=entry.summary,
             )
     scenario = _drawn_scenario(spec)
-    built = _closed_loop(
-        spec.scenario, spec.controller, spec.params_file, spec.duration_s
-    )
+    if spec.reference is None:
+        built = _closed_loop(
+            spec.scenario, spec.controller, spec.params_file, spec.duration_s
+        )
+    else:  # the reference is part of the diagram: a build of its own
+        built = _build(
+            scenario, spec.controller, spec.params_file, spec.duration_s
+        )
     closed_loop = dataclasses.replace(
         built,
         initial_state=initial_state(scenario, built.reference),
@@ -194,8 +218,17 @@ def _drawn_scenario(spec: RunSpec) -> Scenario:
     scenario.plant.mass_scale = spec.mass_scale
     scenario.plant.payload_kg = spec.payload_kg
     scenario.plant.damping_scale = spec.damping_scale
+    if spec.gravity_compensation is not None:
+        scenario.plant.gravity_compensation = spec.gravity_compensation
     if spec.initial_offset is not None:
         scenario.initial_offset = list(spec.initial_offset)
+    if spec.reference is not None:
+        scenario.reference = Sinusoid(
+            offset=list(spec.reference.offset),
+            amplitude=list(spec.reference.amplitude),
+            frequency_hz=spec.reference.frequency_hz,
+            phase=list(spec.reference.phase),
+        )
     validate_plant_options(scenario.plant)
     return scenario
 
@@ -207,13 +240,30 @@ def _closed_loop(
     params_file: str | None,
     duration_s: float | None,
 ) -> ClosedLoop:
-    """The closed loop a process builds once and reuses for every draw."""
+    """The closed loop a process builds once and reuses for every draw
+    (of a model that keeps the scenario's reference)."""
+    scenario = load_scenario_source(scenario_source)
+    return _build(scenario, controller, params_file, duration_s)
+
+
+def _build(
+    scenario: Scenario,
+    controller: str,
+    params_file: str | None,
+    duration_s: float | None,
+) -> ClosedLoop:
+    """A sweep's closed loop. A reference outside the limits is one of the
+    draws, not news: no warning line per run (metrics.json's
+    ``reference_outside_limits_s`` records it)."""
     from drake_smpc.diagram import build_closed_loop
 
-    scenario = load_scenario_source(scenario_source)
     params = controller_params_for(scenario, params_file)
     return build_closed_loop(
-        scenario, params, controller=controller, duration_s=duration_s
+        scenario,
+        params,
+        controller=controller,
+        duration_s=duration_s,
+        warn_infeasible_reference=False,
     )
 
 
@@ -387,6 +437,8 @@ def worst_joint_values(
 def _correlation(first: list[float], second: list[float]) -> float | None:
     """Pearson's r; None where it is undefined (fewer than 3 runs, or a
     quantity that was not drawn and so does not vary)."""
+    if any(value is None for value in first):
+        return None
     x, y = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
     if len(x) < 3 or np.ptp(x) == 0.0 or np.ptp(y) == 0.0:
         return None
@@ -415,7 +467,7 @@ def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
         report[controller] = {
             "slowest_joint_counts": dict(sorted(slowest.items())),
             "settling_correlation": {
-                name: _correlation([r["run"][name] for r in runs], worst)
+                name: _correlation([r["run"].get(name) for r in runs], worst)
                 for name in DRAWN_QUANTITIES
             },
             "velocity_limit_exceeded_runs": int(sum(e > 0 for e in excess)),
@@ -462,6 +514,10 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
             if tubes[0] is None
             else float(np.mean([t == 0.0 for t in tubes])),
             "diverged": int(sum(m["status"] != "ok" for m in runs)),
+            # Runs whose reference left the limits (a drawn one may).
+            "reference_outside_limits_runs": int(
+                sum(m.get("reference_outside_limits_s", 0.0) > 0 for m in runs)
+            ),
             "settling_time_s": _quantiles(settling),
             "rmse_steady_rad": _quantiles(rmse),
             "sensitivity": sensitivities.get(controller),
@@ -536,7 +592,7 @@ def sweep_description(
     seed: int,
     controllers: list[str],
     duration_s: float | None,
-    model: UncertaintyModel,
+    model: DrawModel,
 ) -> dict[str, Any]:
     """What identifies a sweep (stored as sweep.json, checked on resume),
     in its JSON form (tuples as lists) so it compares with a stored one."""
@@ -546,6 +602,6 @@ def sweep_description(
         "seed": seed,
         "controllers": controllers,
         "duration_s": duration_s,
-        "uncertainty_model": asdict(model),
+        "draw_model": yaml_dump_typed(model),
     }
     return json.loads(json.dumps(description))

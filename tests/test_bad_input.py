@@ -137,6 +137,19 @@ CASES = [
         + ["--out", "sweep"],
         "no Dask scheduler answered within 5 s",
     ),
+    (
+        "unknown draw model",
+        {},
+        ["sweep", "--runs", "1", "--uncertainty", "fulll", "--out", "sweep"],
+        "unknown draw model 'fulll'; known: full, mass, reference",
+    ),
+    (
+        "draw model that may draw a negative payload",
+        {"draws.yaml": "payload_kg: !Gaussian {mean: 1.0, stddev: 0.5}\n"},
+        ["sweep", "--runs", "1", "--uncertainty", "draws.yaml"]
+        + ["--out", "sweep"],
+        "draws.yaml: 'payload_kg' may draw values outside [0.0, inf]",
+    ),
     # Runs that never ended.
     (
         "no workers",

@@ -5,13 +5,15 @@ import os
 import signal
 import stat
 
+import numpy as np
 import pytest
 from dask.distributed import LocalCluster
 
 from drake_smpc.cli import main
+from drake_smpc.draw_model import DrawnSinusoid, load_draw_model
+from drake_smpc.errors import ConfigError
 from drake_smpc.simulation import simulate
 from drake_smpc.sweep import (
-    UNCERTAINTY_MODELS,
     _closed_loop,
     _drawn_scenario,
     comparable,
@@ -65,12 +67,104 @@ def test_mass_only_model_varies_only_the_masses():
         3,
         0,
         ["sm-atmpc"],
-        UNCERTAINTY_MODELS["mass"],
+        load_draw_model("mass"),
         duration_s=DURATION_S,
     )
     assert all(s.payload_kg == 0.0 and s.damping_scale == 1.0 for s in specs)
     assert all(s.initial_offset is None for s in specs)
     assert len({s.mass_scale for s in specs}) == 3
+
+
+def test_the_shipped_yaml_models_draw_what_the_hard_coded_ones_drew():
+    """full.yaml and mass.yaml replaced two hard-coded models; run i of an
+    old sweep must stay run i (values printed by the hard-coded models of
+    main at 67d8ef5)."""
+    full = draw_runs("noise", 2, 3, ["sm-atmpc"])
+    assert (full[1].mass_scale, full[1].payload_kg) == (
+        0.8519518467101588,
+        0.8143943825639897,
+    )
+    assert full[1].damping_scale == 0.8413675820391235
+    assert full[1].initial_offset == (
+        -0.021766387800396858,
+        0.011628406134773506,
+        0.12196253735309706,
+    )
+    assert full[1].seed == 356624384
+    mass = draw_runs("nominal", 2, 0, ["sm-atmpc"], load_draw_model("mass"))
+    assert (mass[1].mass_scale, mass[1].seed) == (1.2338432747668806, 491113666)
+
+
+USER_DRAW_MODEL = """
+mass_scale: !Gaussian {mean: 1.0, stddev: 0.0}
+payload_kg: !UniformDiscrete {values: [0.5, 1.5]}
+damping_scale: 1.0
+initial_offset_rad: !Uniform {min: -0.2, max: 0.2}
+gravity_compensation: !Deterministic {value: 0.85}
+reference:
+  frequency_hz: !UniformDiscrete {values: [0.4]}
+  peak_speed_ratio: !Uniform {min: 1.2, max: 1.3}
+"""
+
+
+def test_a_users_yaml_draw_model_draws_arms_and_references(tmp_path):
+    path = tmp_path / "my_draws.yaml"
+    path.write_text(USER_DRAW_MODEL)
+    specs = draw_runs("nominal", 6, 1, ["sm-atmpc"], load_draw_model(str(path)))
+    assert {s.mass_scale for s in specs} == {1.0}
+    assert {s.payload_kg for s in specs} == {0.5, 1.5}
+    assert {s.gravity_compensation for s in specs} == {0.85}
+    for spec in specs:
+        reference = spec.reference
+        assert isinstance(reference, DrawnSinusoid)
+        assert reference.frequency_hz == 0.4
+        peak_speed = np.asarray(reference.amplitude) * 2 * np.pi * 0.4
+        assert np.all((peak_speed >= 1.2 * 1.5) & (peak_speed <= 1.3 * 1.5))
+        # q(0) is held 0.07 rad inside the position limits.
+        start = reference.start() + np.asarray(spec.initial_offset)
+        assert np.all(np.abs(start) <= np.array([1.5, 2.0, 2.0]) - 0.07 + 1e-12)
+        assert np.all(np.abs(spec.initial_offset) <= 0.2 + 1e-12)
+
+
+def test_a_drawn_reference_is_the_runs_reference(tmp_path):
+    """run_one builds the drawn reference into the loop: its metrics equal
+    a fresh simulate of the drawn scenario, and the reference (peak speed
+    ≥ 120 % of the limit) is recorded as outside the limits."""
+    path = tmp_path / "my_draws.yaml"
+    path.write_text(USER_DRAW_MODEL)
+    (spec,) = draw_runs(
+        "nominal", 1, 2, ["sm-atmpc"], load_draw_model(str(path)), 0.5
+    )
+    record = run_one(spec)
+    scenario = _drawn_scenario(spec)
+    assert scenario.reference.amplitude == list(spec.reference.amplitude)
+    assert scenario.plant.gravity_compensation == 0.85
+    fresh = simulate(scenario, duration_s=0.5, controller="sm-atmpc")
+    assert comparable(record["metrics"]) == comparable(fresh.metrics)
+    assert record["metrics"]["reference_outside_limits_s"] > 0.0
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("payload_kg: !Uniform {min: -1.0, max: 1.0}", "'payload_kg' may draw"),
+        ("mass_scale: !Gaussian {mean: 1, stddev: 0.1}", "'mass_scale' may"),
+        ("mass_scale: !Beta {a: 1}", "unknown type tag !Beta"),
+        ("masses: 1.0", "unknown field 'masses'"),
+        ("reference: {frequency_hz: 0.0}", "'reference.frequency_hz' may"),
+        ("damping_scale: !UniformDiscrete {values: []}", "no values"),
+    ],
+)
+def test_a_bad_draw_model_names_its_field(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text + "\n")
+    with pytest.raises(ConfigError, match=message):
+        load_draw_model(str(path))
+
+
+def test_an_unknown_draw_model_lists_the_known_ones():
+    with pytest.raises(ConfigError, match="known: full, mass, reference"):
+        load_draw_model("fulll")
 
 
 def test_a_reused_diagram_gives_exactly_a_freshly_built_runs_metrics():
@@ -240,9 +334,9 @@ def test_summary_markdown_has_the_sensitivity_table():
     assert "r(mass_scale)" in text
     rows = [line for line in text.splitlines() if "| sm-atmpc |" in line]
     # One row in the main table, one in the sensitivity table: controller,
-    # three correlations, last joint, velocity-limit runs.
+    # four correlations, last joint, velocity-limit runs.
     assert len(rows) == 2
-    assert rows[1].count("|") == 7
+    assert rows[1].count("|") == 8
 
 
 def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):

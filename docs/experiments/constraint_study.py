@@ -1,16 +1,24 @@
 """The constraint study of docs/method.md §14.5: random references that
 push the speed limits, on random arms of the sweep's uncertainty class.
 
-Each draw i (numpy generator seeded [seed, i]): a sinusoid of frequency
-U(0.15, 0.5) Hz whose peak speed is U(0.6, 1.3) × the velocity limit on
-each joint (amplitudes beyond the position limits are kept: those
+The draws are the sweep's (``drake_smpc.sweep.draw_runs``) with the shipped
+draw model ``reference`` (drake_smpc/draws/reference.yaml): a sinusoid of
+frequency U(0.15, 0.5) Hz whose peak speed is U(0.6, 1.3) × the velocity
+limit on each joint (amplitudes beyond the position limits are kept: those
 references leave the limits, which the controllers must then keep), phases
 U(0, 2π), offsets inside the room the amplitude leaves; start offsets
 U(−0.25, 0.25) rad (pulled inside the MPC's tightened limits); link masses
 ×U(0.7, 1.3), payload U(0, 2) kg, friction ×U(0.5, 1.5), gravity
-compensation U(0.8, 1.0). 4 s each, logged at 1 ms.
+compensation U(0.8, 1.0). 4 s each, logged at 1 ms (the base scenario
+docs/experiments/constraint-study.yaml). The same draws, without this
+script's tolerance view and figure, come from
 
-    .venv/bin/python docs/experiments/constraint_study.py --draws 200 \\
+    drake-smpc sweep --config docs/experiments/constraint-study.yaml \
+        --uncertainty reference --runs 200 --seed 7 --controller all ...
+
+This script:
+
+    .venv/bin/python docs/experiments/constraint_study.py --draws 200 \
         --out out/constraint_study [--params FILE] [--controllers a,b]
 
 writes ``records.jsonl`` (one line per run, resumable), ``summary.json``
@@ -29,69 +37,66 @@ import numpy as np
 
 CONTROLLERS = ("sm-atmpc", "cmpc", "annc", "pd", "computed-torque")
 TOLERANCE = 1e-3  # rad, rad/s: what counts as a violation
+BASE_SCENARIO = str(Path(__file__).with_name("constraint-study.yaml"))
+DRAW_MODEL = "reference"
 
 
-def drawn_scenario(index: int, seed: int, duration_s: float):
-    from drake_smpc.config import Sinusoid, load_scenario
+def specs(draws: int, seed: int, controllers: list[str], params_file):
+    from drake_smpc.draw_model import load_draw_model
+    from drake_smpc.sweep import draw_runs
 
-    scenario = load_scenario("nominal")
-    scenario.name = f"constraint-study-{index:04d}"
-    scenario.duration_s = duration_s
-    scenario.log_period_s = 0.001
-    position = np.asarray(scenario.constraints.position_rad)
-    velocity = np.asarray(scenario.constraints.velocity_rad_s)
-    generator = np.random.default_rng([seed, index])
-    frequency = generator.uniform(0.15, 0.5)
-    speed_ratio = generator.uniform(0.6, 1.3, len(position))
-    amplitude = speed_ratio * velocity / (2.0 * np.pi * frequency)
-    room = np.maximum(position - 0.1 - amplitude, 0.0)
-    offset = generator.uniform(-1.0, 1.0, len(position)) * room
-    phase = generator.uniform(0.0, 2.0 * np.pi, len(position))
-    scenario.reference = Sinusoid(
-        offset=offset.tolist(),
-        amplitude=amplitude.tolist(),
-        frequency_hz=float(frequency),
-        phase=phase.tolist(),
+    return draw_runs(
+        BASE_SCENARIO,
+        draws,
+        seed,
+        controllers,
+        load_draw_model(DRAW_MODEL),
+        params_file=params_file,
     )
-    start = offset + amplitude * np.sin(phase)
-    initial = start + generator.uniform(-0.25, 0.25, len(position))
-    inside = position - 0.07  # inside the MPC's tightened position limits
-    scenario.initial_offset = (
-        np.clip(initial, -inside, inside) - start
-    ).tolist()
-    scenario.plant.mass_scale = float(generator.uniform(0.7, 1.3))
-    scenario.plant.payload_kg = float(generator.uniform(0.0, 2.0))
-    scenario.plant.damping_scale = float(generator.uniform(0.5, 1.5))
-    scenario.plant.gravity_compensation = float(generator.uniform(0.8, 1.0))
-    draw = {
-        "frequency_hz": float(frequency),
-        "peak_speed_ratio": speed_ratio.tolist(),
-        "mass_scale": scenario.plant.mass_scale,
-        "payload_kg": scenario.plant.payload_kg,
-        "damping_scale": scenario.plant.damping_scale,
-        "gravity_compensation": scenario.plant.gravity_compensation,
-    }
-    return scenario, draw
 
 
-def run(job: tuple) -> dict:
-    index, controller, seed, duration_s, params_file = job
-    from drake_smpc.config import controller_params_for
-    from drake_smpc.simulation import simulate
+def effort_limit_nm() -> np.ndarray:
+    from pydrake.systems.framework import DiagramBuilder
 
-    scenario, draw = drawn_scenario(index, seed, duration_s)
-    params = controller_params_for(scenario, params_file)
-    result = simulate(scenario, params=params, controller=controller)
-    metrics = result.metrics
-    logs = result.logs
+    from drake_smpc.config import load_scenario_source
+    from drake_smpc.plant import add_arm, joint_limits
+
+    plant = add_arm(DiagramBuilder(), load_scenario_source(BASE_SCENARIO).plant)
+    return joint_limits(plant).effort_nm
+
+
+def velocity_limit_rad_s() -> np.ndarray:
+    from drake_smpc.config import load_scenario_source
+
+    scenario = load_scenario_source(BASE_SCENARIO)
+    return np.asarray(scenario.constraints.velocity_rad_s)
+
+
+def run(spec) -> dict:
+    from drake_smpc.sweep import run_one
+
+    metrics = run_one(spec)["metrics"]
+    torque = metrics["max_abs_torque_nm"]
     torque_excess = 0.0
-    if "tau" in logs:
-        limit = result.closed_loop.limits.effort_nm[:, None]
-        torque_excess = float(max(0.0, (np.abs(logs["tau"]) - limit).max()))
+    if torque is not None:
+        excess = np.asarray(torque) - effort_limit_nm()
+        torque_excess = float(max(0.0, excess.max()))
+    reference = spec.reference
     return {
-        "index": index,
-        "controller": controller,
-        "draw": draw,
+        "index": spec.index,
+        "controller": spec.controller,
+        "draw": {
+            "frequency_hz": reference.frequency_hz,
+            "peak_speed_ratio": (
+                np.asarray(reference.amplitude)
+                * (2.0 * np.pi * reference.frequency_hz)
+                / velocity_limit_rad_s()
+            ).tolist(),
+            "mass_scale": spec.mass_scale,
+            "payload_kg": spec.payload_kg,
+            "damping_scale": spec.damping_scale,
+            "gravity_compensation": spec.gravity_compensation,
+        },
         "status": metrics["status"],
         "position_violation_rad": metrics["max_position_violation_rad"],
         "velocity_violation_rad_s": metrics["max_velocity_violation_rad_s"],
@@ -183,10 +188,11 @@ def main(argv: list[str] | None = None) -> int:
             record = json.loads(line)
             done[(record["index"], record["controller"])] = record
     jobs = [
-        (index, controller, args.seed, args.duration, args.params)
-        for index in range(args.draws)
-        for controller in args.controllers.split(",")
-        if (index, controller) not in done
+        spec
+        for spec in specs(
+            args.draws, args.seed, args.controllers.split(","), args.params
+        )
+        if (spec.index, spec.controller) not in done
     ]
     with store.open("a") as sink, multiprocessing.Pool(args.workers) as pool:
         for record in pool.imap_unordered(run, jobs):
