@@ -43,8 +43,10 @@ JOINT_GAIN_ROWS = 9
     PREDICTION_GAIN,
     VELOCITY_BARRIER_RATE,
     POSITION_BARRIER_RATE,
-) = range(11)
-SCALARS = 11
+    LIMIT_PREDICTION_GAIN,
+    PREDICTION_GAIN_BAND,
+) = range(13)
+SCALARS = 13
 
 # Entries of the layout table (integers).
 F_WEIGHT_SIZE, WEIGHT_SIZE, HAS_HOFA_TERMS, ACCELERATION_FEEDBACK = range(4)
@@ -95,6 +97,22 @@ def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
         for column in range(matrix.shape[1]):
             product[row] += matrix[row, column] * vector[column]
     return product
+
+
+@njit(cache=True)
+def scheduled_prediction_gain(
+    velocity: float,
+    velocity_bound: float,
+    gain: float,
+    limit_gain: float,
+    band: float,
+) -> float:
+    """The identifier's L on a joint (docs/method.md §14.5): ``gain`` below
+    |q̇| = v_b − 2w, ``limit_gain`` from v_b − w on, linear in between
+    (v_b the layer's speed limit, w = ``band``)."""
+    share = (abs(velocity) - (velocity_bound - 2.0 * band)) / band
+    share = min(max(share, 0.0), 1.0)
+    return gain + share * (limit_gain - gain)
 
 
 @njit(cache=True)
@@ -267,7 +285,16 @@ def evaluate_law(
             prediction_error[j] = (
                 state[n + j] - continuous_state[weight_size + j]
             )
-            correction[j] = scalars[PREDICTION_GAIN] * prediction_error[j]
+            gain = scalars[PREDICTION_GAIN]
+            if layout[CONSTRAINT_LAYER] != 0:
+                gain = scheduled_prediction_gain(
+                    state[n + j],
+                    joint_gains[VELOCITY_BOUND, j],
+                    gain,
+                    scalars[LIMIT_PREDICTION_GAIN],
+                    scalars[PREDICTION_GAIN_BAND],
+                )
+            correction[j] = gain * prediction_error[j]
             feedback[j] = feedback[j] + correction[j]
 
     # Activations φ_f(X), φ_B(q) and the B̂ regressor φ_B ⊗ q̄̈.
@@ -366,8 +393,8 @@ def evaluate_law(
         identifier = _multiply(inverse_inertia, residual)
         for j in range(n):
             out[rates_start + weight_size + j] = (
-                identifier[j] + scalars[PREDICTION_GAIN] * prediction_error[j]
-            )
+                identifier[j] + correction[j]
+            )  # (52), with the gain of this joint (L, or scheduled)
     for j in range(n):
         f_rate = joint_gains[F_RATES, j] / f_scale
         b_rate = joint_gains[B_RATES, j] / b_scale
@@ -427,6 +454,8 @@ def pack_constants(
     layer = params.constraint_layer
     scalars[VELOCITY_BARRIER_RATE] = layer.velocity_rate
     scalars[POSITION_BARRIER_RATE] = layer.position_rate
+    scalars[LIMIT_PREDICTION_GAIN] = layer.prediction_gain
+    scalars[PREDICTION_GAIN_BAND] = layer.prediction_gain_band_rad_s
     layout = np.zeros(LAYOUT, dtype=np.int64)
     layout[F_WEIGHT_SIZE], layout[WEIGHT_SIZE] = weight_sizes
     layout[HAS_HOFA_TERMS] = bool(

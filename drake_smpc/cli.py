@@ -26,7 +26,7 @@ from drake_smpc.config import (
     scenario_names,
     selected_controller,
 )
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, IllPosedProblemError
 from drake_smpc.run_files import write_atomically, write_json, write_text
 
 EXIT_BAD_INPUT = 2
@@ -807,6 +807,18 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _file_of(arguments: argparse.Namespace, source: str) -> str:
+    """The file that holds an ill-posed field: the scenario (--config, or
+    the shipped one named by --scenario) or the parameters (--params, or
+    the table the scenario names)."""
+    config = getattr(arguments, "config", None)
+    scenario = config or getattr(arguments, "scenario", None) or "nominal"
+    if source == "scenario":
+        return config or f"scenario '{scenario}'"
+    params = getattr(arguments, "params", None)
+    return params or f"the parameter table of scenario '{scenario}'"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Runs one command. Exit status: 0 done, 2 bad input (``ConfigError``,
     one line), 3 a run diverged, 130 interrupted (Ctrl-C, one line); any
@@ -821,6 +833,10 @@ def main(argv: list[str] | None = None) -> int:
             load_plugin(module)
         _check_numbers(arguments)
         return arguments.run(arguments)
+    except IllPosedProblemError as error:
+        where = _file_of(arguments, error.source)
+        print(f"drake-smpc: error: {where}: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except ConfigError as error:
         print(f"drake-smpc: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT

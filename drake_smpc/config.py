@@ -411,6 +411,16 @@ class ConstraintLayerParams:
         position_margin_rad, velocity_margin_rad_s: how far inside the
             constraints the barriers hold the arm (room for what the inner
             loop does not realise of a).
+        prediction_gain: L_c [1/s], the identifier's gain on a joint near
+            its speed limit: L_j rises linearly from ``auxiliary.
+            prediction_gain`` to L_c as |q̇_j| goes from v_b − 2w to v_b − w
+            (w = ``prediction_gain_band_rad_s``). After a step d in the
+            acceleration the networks have not learned (the coupling of
+            another joint's braking through M ≠ M̂), the arm runs ahead of
+            the commanded motion by ≈ d / (λ L_j), λ = λ_min(M⁻¹M̂); L_c is
+            sized so that this fits under the physical limit (§14.5).
+            Equal to ``auxiliary.prediction_gain``: no scheduling.
+        prediction_gain_band_rad_s: w [rad/s].
     """
 
     enabled: bool = True
@@ -418,6 +428,8 @@ class ConstraintLayerParams:
     position_rate: float = 20.0
     position_margin_rad: float = 0.01
     velocity_margin_rad_s: float = 0.05
+    prediction_gain: float = 1000.0
+    prediction_gain_band_rad_s: float = 0.2
 
     def validate(self, params: "AuxiliaryParams") -> None:
         if not self.enabled:
@@ -434,6 +446,15 @@ class ConstraintLayerParams:
         _require(
             self.position_margin_rad >= 0 and self.velocity_margin_rad_s >= 0,
             "auxiliary.constraint_layer margins must be ≥ 0",
+        )
+        _require(
+            self.prediction_gain >= params.prediction_gain,
+            "auxiliary.constraint_layer.prediction_gain must be ≥ "
+            "auxiliary.prediction_gain (the gain near the limits rises)",
+        )
+        _require_positive(
+            self.prediction_gain_band_rad_s,
+            "auxiliary.constraint_layer.prediction_gain_band_rad_s",
         )
         _require(
             params.feedback_units == "acceleration" and params.inertia_prior,

@@ -53,7 +53,7 @@ from drake_smpc.controllers import (
     check_port_contract,
     find_controller,
 )
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, IllPosedProblemError
 from drake_smpc.hofa_model import HofaNominalModel
 from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 from drake_smpc.metrics import outside_limits
@@ -117,9 +117,10 @@ class ClosedLoop:
             what = "the MPC's tightened limits (constraints.position_rad − "
             what += "mpc.position_margin_rad)"
         if np.any(positions > limit):
-            raise ConfigError(
+            raise IllPosedProblemError(
                 f"initial_offset puts |q(0)| = {_numbers(positions)} outside "
-                f"{what} {_numbers(limit)}"
+                f"{what} {_numbers(limit)}",
+                "scenario",
             )
 
     def create_context(self) -> Context:

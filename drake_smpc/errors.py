@@ -17,6 +17,17 @@ class ConfigError(ValueError):
     """Bad input (a ValueError, so ``except ValueError`` still sees it)."""
 
 
+class IllPosedProblemError(ConfigError):
+    """A configuration that loads but poses no solvable problem (q(0)
+    outside the limits, margins wider than the limits). ``source`` names
+    the file that holds the field: "scenario" or "parameters"; the CLI
+    puts that file in front of the message."""
+
+    def __init__(self, message: str, source: str) -> None:
+        super().__init__(message)
+        self.source = source
+
+
 class DivergenceError(RuntimeError):
     """A run diverged (see the module doc)."""
 

@@ -25,7 +25,7 @@ from scipy.linalg import solve_continuous_are
 
 from drake_smpc.checks import require_finite
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import IllPosedProblemError
 from drake_smpc.hofa_model import zero_order_hold
 from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
 from drake_smpc.reference import sample_reference_derivatives
@@ -199,9 +199,11 @@ class NominalMpcQp:
             ]
         )
         if np.any(tightened <= 0):
-            raise ConfigError(
-                "mpc position/velocity margins leave no room inside the "
-                f"joint limits (tightened limits {tightened})"
+            raise IllPosedProblemError(
+                "mpc.position_margin_rad / mpc.velocity_margin_rad_s leave "
+                "no room inside the joint limits (tightened limits "
+                f"{np.round(tightened, 4).tolist()})",
+                "parameters",
             )
         self.tightened_state_limit = tightened
         self._row_map, self._start_map, self._stacked_limit = (
@@ -241,8 +243,16 @@ class NominalMpcQp:
             return None, None, stacked
         position, velocity = tightened[:n], tightened[n:]
         states = 2 * n
-        blocks = [np.eye(states)]
-        limits = [tightened]
+        if approach > 0.0:
+            # The approach rows imply |q̄̇_j| ≤ q̄̇_max (by induction from
+            # |q̄̇_k| ≤ q̄̇_max); with the velocity box too, both are active
+            # at the speed limit: a degenerate active set on which OSQP
+            # ran out of iterations (0.003 rad/s² from the optimum).
+            blocks = [np.hstack([np.eye(n), np.zeros((n, n))])]
+            limits = [position]
+        else:
+            blocks = [np.eye(states)]
+            limits = [tightened]
         if self.params.braking_rows:
             braking = velocity / self.params.max_nominal_input
             blocks.append(np.hstack([np.eye(n), np.diag(braking)]))

@@ -200,7 +200,14 @@ CASES = [
         "initial state outside the tightened limits",
         {SCENARIO: "initial_offset: [0.98, 0.0, 0.0]\n"},
         _simulate("--config", SCENARIO),
-        "outside the MPC's tightened limits",
+        f"{SCENARIO}: initial_offset puts |q(0)|",
+    ),
+    (
+        "margins wider than the limits",
+        {PARAMS: "mpc: {velocity_margin_rad_s: 1.6}\n"},
+        _simulate("--params", PARAMS),
+        f"{PARAMS}: mpc.position_margin_rad / mpc.velocity_margin_rad_s "
+        "leave no room",
     ),
 ]
 

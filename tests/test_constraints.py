@@ -4,10 +4,16 @@ torque allocation do what they claim) and its conclusion (the real arm
 keeps its limits), on short runs with a reference faster than the limits
 and a payload; the policy for references outside the limits."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from drake_smpc.auxiliary_law import allocate_torque, barrier_bounds
+from drake_smpc.auxiliary_law import (
+    allocate_torque,
+    barrier_bounds,
+    scheduled_prediction_gain,
+)
 from drake_smpc.config import (
     PARAMS_DIRECTORY,
     Sinusoid,
@@ -19,8 +25,13 @@ from drake_smpc.config import (
 from drake_smpc.diagram import build_closed_loop
 from drake_smpc.errors import ConfigError
 from drake_smpc.simulation import simulate
+from drake_smpc.sweep import _drawn_scenario, draw_runs
 
 UNGUARDED = PARAMS_DIRECTORY / "v2-unguarded.yaml"
+LOW_GAIN_LAYER = PARAMS_DIRECTORY / "v2-guarded-L300.yaml"
+STUDY_SCENARIO = str(
+    Path(__file__).parents[1] / "docs" / "experiments" / "constraint-study.yaml"
+)
 INERTIA = np.array(
     [[4.19, 1.779, 0.406], [1.779, 0.933, 0.236], [0.406, 0.236, 0.08]]
 )
@@ -159,6 +170,46 @@ def test_feasible_reference_gets_no_warning_and_zero_outside_time(capsys):
     assert result.metrics["reference_outside_limits_s"] == 0.0
 
 
+def test_identifier_gain_rises_only_near_the_speed_limit():
+    # v_b = 1.45, w = 0.2: L = 300 up to 1.05 rad/s, 1000 from 1.25 on.
+    def gain(v):
+        return scheduled_prediction_gain(v, 1.45, 300.0, 1000.0, 0.2)
+
+    assert gain(0.6) == 300.0 and gain(-1.05) == pytest.approx(300.0)
+    assert gain(1.15) == pytest.approx(650.0)
+    assert gain(-1.25) == pytest.approx(1000.0) and gain(1.6) == 1000.0
+
+
+def _study_draw(index: int):
+    """Draw ``index`` of the constraint study (seed 7, draw model
+    ``reference``), as docs/experiments/constraint_study.py runs it."""
+    from drake_smpc.draw_model import load_draw_model
+
+    specs = draw_runs(
+        STUDY_SCENARIO, index + 1, 7, ["sm-atmpc"], load_draw_model("reference")
+    )
+    return _drawn_scenario(specs[index])
+
+
+def test_a_coupling_transient_keeps_the_limit_with_the_raised_gain():
+    """The study's draw 74 (1.64 kg payload, masses ×0.73): at 3.65 s the
+    shoulder brakes at ū while the wrist runs at its nominal speed limit;
+    M ≠ M̂ couples the braking into the wrist. With L = 300 everywhere
+    (params/v2-guarded-L300.yaml) the wrist ran 0.185 rad/s over its limit;
+    with the identifier's gain raised near the limit it keeps it."""
+    scenario = _study_draw(74)
+    assert scenario.plant.payload_kg == pytest.approx(1.639, abs=1e-3)
+    guarded = simulate(scenario)
+    assert guarded.metrics["max_velocity_violation_rad_s"] <= 1e-3
+    assert guarded.metrics["max_position_violation_rad"] <= 1e-3
+    assert guarded.metrics["mpc_failures"] == 0
+    low_gain = simulate(
+        scenario,
+        params=controller_params_for(scenario, LOW_GAIN_LAYER),
+    )
+    assert low_gain.metrics["max_velocity_violation_rad_s"] > 0.1
+
+
 def test_ill_posed_problems_are_still_rejected():
     scenario = load_scenario("nominal")
     scenario.initial_offset = [0.98, 0.0, 0.0]
@@ -166,7 +217,7 @@ def test_ill_posed_problems_are_still_rejected():
         build_closed_loop(scenario, load_controller_params())
     params = load_controller_params()
     params.mpc.velocity_margin_rad_s = 1.6
-    with pytest.raises(ConfigError, match="margins leave no room"):
+    with pytest.raises(ConfigError, match="leave no room inside the joint"):
         build_closed_loop(load_scenario("nominal"), params)
 
 

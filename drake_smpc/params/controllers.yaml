@@ -56,6 +56,17 @@ auxiliary:
     position_rate: 20.0     # κ_p [1/s] ≥ 2ū/q̄̇max and √(ū/Δq): likewise (§14.5)
     position_margin_rad: 0.01
     velocity_margin_rad_s: 0.05   # barrier at 1.45 rad/s, the nominal at 1.35
+    # L_c [1/s] near the speed limit (§14.5): after a step d in the unlearned
+    # acceleration (another joint braking, coupled through M ≠ M̂) the arm
+    # runs ahead by ≈ d/(λ L), λ = λ_min(M⁻¹M̂) = 0.18 over the sweep's arms;
+    # d ≈ ‖M⁻¹M̂ − I‖ ū ≈ 14 rad/s² must fit in the 0.15 rad/s between the
+    # nominal's speed limit and the arm's: L ≥ 520, twice that. L = 300 left
+    # 0.19 rad/s over (params/v2-guarded-L300.yaml).
+    prediction_gain: 1000.0
+    # w: L rises from 300 at |q̇| = 1.05 to L_c at 1.25 rad/s (the nominal's
+    # limit less the arm's 0.1 rad/s lag), so the loop away from the limits
+    # keeps its modes (< 500 1/s, tests/test_stiffness.py).
+    prediction_gain_band_rad_s: 0.2
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER

@@ -53,6 +53,11 @@ auxiliary:
   # L = 84 it takes 6314 (same settling, limits and tube). This scenario
   # carries no payload, so it does not need the wider damping margin.
   prediction_gain: 84.0
+  constraint_layer:
+    # No raised identifier gain near the limits: L_c λ would reach ~16 000
+    # 1/s on the roll joints with the constant M̂ (λ up to ~16); not sized
+    # for this arm yet (a configuration-dependent M̂ first).
+    prediction_gain: 84.0
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
     variance: 25.0          # PAPER
