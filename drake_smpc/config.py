@@ -683,6 +683,37 @@ class ControllerParams:
         self.hofa.validate(num_joints)
         self.mpc.validate(num_joints)
         self.auxiliary.validate(num_joints)
+        self._validate_non_interference()
+
+    def _validate_non_interference(self) -> None:
+        """The constraint layer must admit every motion of the nominal
+        (docs/method.md §14.5, "Non-interference"), or it makes a deviation
+        the slow tube loop keeps for seconds: κ_v ≥ κ_n, the layer's speed
+        limit at or beyond the nominal's, and κ_p² (δ_q − layer margin) ≥ ū
+        (the rule κ_p ≥ 2ū/q̄̇_max needs the limits: the builder's)."""
+        layer, mpc = self.auxiliary.constraint_layer, self.mpc
+        if not layer.enabled:
+            return
+        _require(
+            layer.velocity_rate >= mpc.velocity_approach_rate,
+            "auxiliary.constraint_layer.velocity_rate must be ≥ "
+            "mpc.velocity_approach_rate (else it binds on nominal motions)",
+        )
+        _require(
+            layer.velocity_margin_rad_s <= mpc.velocity_margin_rad_s,
+            "auxiliary.constraint_layer.velocity_margin_rad_s must be ≤ "
+            "mpc.velocity_margin_rad_s (else it binds on nominal motions)",
+        )
+        gap = mpc.position_margin_rad - layer.position_margin_rad
+        if mpc.braking_rows:
+            braking = layer.position_rate**2 * gap
+            _require(
+                gap > 0 and braking >= mpc.max_nominal_input,
+                "auxiliary.constraint_layer: position_rate² × "
+                "(mpc.position_margin_rad − position_margin_rad) must be ≥ "
+                "mpc.max_nominal_input (else the position barrier binds on "
+                "the nominal's braking)",
+            )
 
 
 # ------------------------------------------------- the scenario's controller

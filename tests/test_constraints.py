@@ -226,3 +226,26 @@ def test_constraint_layer_needs_the_acceleration_choices():
     params.auxiliary.feedback_units = "torque"
     with pytest.raises(ConfigError, match="constraint_layer needs"):
         validate_controller(params, 3)
+
+
+@pytest.mark.parametrize(
+    "section, field, value, message",
+    [
+        ("mpc", "velocity_approach_rate", 40.0, "≥ mpc.velocity_approach_rate"),
+        ("layer", "velocity_margin_rad_s", 0.2, "must be ≤ mpc.velocity_marg"),
+        ("layer", "position_rate", 10.0, "binds on the nominal's braking"),
+        ("mpc", "position_margin_rad", 0.01, "binds on the nominal's braking"),
+    ],
+)
+def test_a_layer_that_would_bind_on_nominal_motions_is_refused(
+    section, field, value, message
+):
+    """The non-interference rules of docs/method.md §14.5, at load time
+    (κ_p = 10 is the value the admit-every-nominal-motion test fails for)."""
+    params = load_controller_params()
+    target = params.auxiliary.constraint_layer if section == "layer" else (
+        params.mpc
+    )
+    setattr(target, field, value)
+    with pytest.raises(ConfigError, match=message):
+        validate_controller(params, 3)
