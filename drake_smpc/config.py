@@ -683,37 +683,41 @@ class ControllerParams:
         self.hofa.validate(num_joints)
         self.mpc.validate(num_joints)
         self.auxiliary.validate(num_joints)
-        self._validate_non_interference()
 
-    def _validate_non_interference(self) -> None:
-        """The constraint layer must admit every motion of the nominal
-        (docs/method.md §14.5, "Non-interference"), or it makes a deviation
-        the slow tube loop keeps for seconds: κ_v ≥ κ_n, the layer's speed
-        limit at or beyond the nominal's, and κ_p² (δ_q − layer margin) ≥ ū
-        (the rule κ_p ≥ 2ū/q̄̇_max needs the limits: the builder's)."""
+    def non_interference_warnings(self) -> list[str]:
+        """Where the constraint layer would bind on the nominal's own
+        motions (docs/method.md §14.5, "Non-interference"): it then makes a
+        deviation the slow tube loop keeps for seconds. The limits still
+        hold, so these are warnings, not errors. Checked: κ_v ≥ κ_n, the
+        layer's speed limit at or beyond the nominal's, and κ_p² (δ_q −
+        layer margin) ≥ ū (κ_p ≥ 2ū/q̄̇_max needs the limits)."""
         layer, mpc = self.auxiliary.constraint_layer, self.mpc
         if not layer.enabled:
-            return
-        _require(
-            layer.velocity_rate >= mpc.velocity_approach_rate,
-            "auxiliary.constraint_layer.velocity_rate must be ≥ "
-            "mpc.velocity_approach_rate (else it binds on nominal motions)",
-        )
-        _require(
-            layer.velocity_margin_rad_s <= mpc.velocity_margin_rad_s,
-            "auxiliary.constraint_layer.velocity_margin_rad_s must be ≤ "
-            "mpc.velocity_margin_rad_s (else it binds on nominal motions)",
-        )
-        gap = mpc.position_margin_rad - layer.position_margin_rad
-        if mpc.braking_rows:
-            braking = layer.position_rate**2 * gap
-            _require(
-                gap > 0 and braking >= mpc.max_nominal_input,
-                "auxiliary.constraint_layer: position_rate² × "
-                "(mpc.position_margin_rad − position_margin_rad) must be ≥ "
-                "mpc.max_nominal_input (else the position barrier binds on "
-                "the nominal's braking)",
+            return []
+        found = []
+        if layer.velocity_rate < mpc.velocity_approach_rate:
+            found.append(
+                "auxiliary.constraint_layer.velocity_rate < "
+                "mpc.velocity_approach_rate: the velocity barrier binds on "
+                "the nominal's approach to its speed limit"
             )
+        if layer.velocity_margin_rad_s > mpc.velocity_margin_rad_s:
+            found.append(
+                "auxiliary.constraint_layer.velocity_margin_rad_s > "
+                "mpc.velocity_margin_rad_s: the velocity barrier binds "
+                "below the nominal's speed limit"
+            )
+        gap = mpc.position_margin_rad - layer.position_margin_rad
+        if mpc.braking_rows and layer.position_rate**2 * gap < (
+            mpc.max_nominal_input
+        ):
+            found.append(
+                "auxiliary.constraint_layer.position_rate² × "
+                "(mpc.position_margin_rad − position_margin_rad) < "
+                "mpc.max_nominal_input: the position barrier binds on the "
+                "nominal's braking"
+            )
+        return found
 
 
 # ------------------------------------------------- the scenario's controller

@@ -249,6 +249,9 @@ def build_closed_loop(
     validate_scenario(scenario, n)
     if entry.validate is not None:
         entry.validate(params, n)
+    if controller == "sm-atmpc" or controller in params.cmpc:
+        for message in params.non_interference_warnings():
+            print(f"warning: {message}", file=sys.stderr)
     limits = joint_limits(plant)
     position_limit = np.asarray(scenario.constraints.position_rad)
     if np.any(position_limit > limits.position_rad):

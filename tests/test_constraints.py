@@ -231,21 +231,27 @@ def test_constraint_layer_needs_the_acceleration_choices():
 @pytest.mark.parametrize(
     "section, field, value, message",
     [
-        ("mpc", "velocity_approach_rate", 40.0, "≥ mpc.velocity_approach_rate"),
-        ("layer", "velocity_margin_rad_s", 0.2, "must be ≤ mpc.velocity_marg"),
+        ("mpc", "velocity_approach_rate", 40.0, "< mpc.velocity_approach_rate"),
+        ("layer", "velocity_margin_rad_s", 0.2, "> mpc.velocity_margin_rad_s"),
         ("layer", "position_rate", 10.0, "binds on the nominal's braking"),
         ("mpc", "position_margin_rad", 0.01, "binds on the nominal's braking"),
     ],
 )
-def test_a_layer_that_would_bind_on_nominal_motions_is_refused(
-    section, field, value, message
+def test_a_layer_that_would_bind_on_nominal_motions_gets_a_warning(
+    section, field, value, message, capsys
 ):
-    """The non-interference rules of docs/method.md §14.5, at load time
-    (κ_p = 10 is the value the admit-every-nominal-motion test fails for)."""
+    """The non-interference rules of docs/method.md §14.5 (κ_p = 10 is the
+    value the admit-every-nominal-motion test fails for): one warning line
+    at build time; the limits still hold, so the loop is built."""
+    assert load_controller_params().non_interference_warnings() == []
     params = load_controller_params()
     target = params.auxiliary.constraint_layer if section == "layer" else (
         params.mpc
     )
     setattr(target, field, value)
-    with pytest.raises(ConfigError, match=message):
-        validate_controller(params, 3)
+    (found,) = params.non_interference_warnings()
+    assert message in found
+    scenario = load_scenario("nominal")
+    build_closed_loop(scenario, params)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines == [f"warning: {found}"]

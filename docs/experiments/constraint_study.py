@@ -37,6 +37,7 @@ import numpy as np
 
 CONTROLLERS = ("sm-atmpc", "cmpc", "annc", "pd", "computed-torque")
 TOLERANCE = 1e-3  # rad, rad/s: what counts as a violation
+FLOOR = 1e-6  # where the figure draws a draw without excess
 BASE_SCENARIO = str(Path(__file__).with_name("constraint-study.yaml"))
 DRAW_MODEL = "reference"
 
@@ -146,23 +147,36 @@ def plot(records: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     controllers = list(dict.fromkeys(r["controller"] for r in records))
-    figure, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    jitter = np.random.default_rng(0)
     for axis, key, label in (
         (axes[0], "velocity_violation_rad_s", "velocity excess [rad/s]"),
         (axes[1], "position_violation_rad", "position excess [rad]"),
     ):
-        values = [
-            [max(r[key], 1e-6) for r in records if r["controller"] == c]
-            for c in controllers
-        ]
-        axis.boxplot(values, tick_labels=controllers, whis=(0, 100))
+        for column, controller in enumerate(controllers):
+            runs = [r for r in records if r["controller"] == controller]
+            values = np.array([max(r[key], FLOOR) for r in runs])
+            diverged = np.array([r["status"] != "ok" for r in runs])
+            x = column + jitter.uniform(-0.25, 0.25, len(values))
+            axis.scatter(x[~diverged], values[~diverged], s=6, alpha=0.5)
+            axis.scatter(
+                x[diverged], values[diverged], s=14, marker="x", color="k"
+            )
+            kept = int(np.sum((values <= TOLERANCE) & ~diverged))
+            axis.text(
+                column, 30.0, f"{kept}/{len(values)}", ha="center", fontsize=8
+            )
+        axis.set_xticks(range(len(controllers)), controllers)
         axis.set_yscale("log")
+        axis.set_ylim(FLOOR / 3, 100.0)
         axis.axhline(TOLERANCE, color="tab:red", lw=1, ls="--")
-        axis.set_ylabel(label + " (1e-6 = kept)")
+        axis.set_ylabel(f"{label} ({FLOOR:g}: none)")
         axis.tick_params(axis="x", labelrotation=20)
     figure.suptitle(
-        f"constraint study: {len(records) // len(controllers)} "
-        "draws, 4 s each (dashed: 1e-3 tolerance)"
+        f"constraint study: {len(records) // len(controllers)} draws, 4 s "
+        "each; one dot a draw, × diverged\nn/N: draws within the 1e-3 "
+        "tolerance (dashed), diverged ones not counted",
+        fontsize=10,
     )
     figure.tight_layout()
     figure.savefig(path, dpi=110)
