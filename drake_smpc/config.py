@@ -272,6 +272,11 @@ class SlidingModeMpcParams:
         velocity_approach_rate: κ [1/s] of the rows |q̄̇_j − ρ q̄̇_{j−1}| ≤
             (1 − ρ) q̄̇_max, ρ = e^{−κΔt} (§14.5): the nominal nears its speed
             limit exponentially; 0 turns them off.
+        input_rate_limit: J [rad/s³] of the rows |τ̄_j − τ̄_{j−1}| ≤ J Δt
+            (τ̄_0 the input applied last period): a bound on the nominal's
+            jerk, so its acceleration, which the arm is fed forward, has no
+            steps (§14.5); 0 turns them off. Not covered by the recursive
+            feasibility argument of the braking rows.
         soft_constraints: add slacks to the state rows (§3.4).
         slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
     """
@@ -289,6 +294,7 @@ class SlidingModeMpcParams:
     max_nominal_input: float = 10.0
     braking_rows: bool = True
     velocity_approach_rate: float = 10.0
+    input_rate_limit: float = 0.0
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -319,6 +325,10 @@ class SlidingModeMpcParams:
         )
         _require(
             self.velocity_margin_rad_s >= 0, "mpc.velocity_margin_rad_s ≥ 0"
+        )
+        _require(
+            self.input_rate_limit >= 0,
+            "mpc.input_rate_limit must be ≥ 0 (0: off)",
         )
         self.osqp.validate()
 

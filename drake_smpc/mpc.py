@@ -437,6 +437,19 @@ class NominalMpcQp:
         self._linear_cost = prog.AddLinearCost(
             np.zeros(self.num_inputs), 0.0, inputs
         )
+        self._rate_rows = None
+        if params.input_rate_limit > 0.0:
+            # |τ̄_j − τ̄_{j−1}| ≤ J Δt, τ̄_0 the input applied last period
+            # (docs/method.md §14.5); its bounds are set in ``update``.
+            n = self.num_joints
+            difference = np.eye(self.num_inputs) - np.eye(self.num_inputs, k=-n)
+            step = params.input_rate_limit * self.period_s
+            self._rate_rows = prog.AddLinearConstraint(
+                difference,
+                np.full(self.num_inputs, -step),
+                np.full(self.num_inputs, step),
+                inputs,
+            )
         self.program = prog
         self.input_variables = inputs
 
@@ -506,8 +519,11 @@ class NominalMpcQp:
         nominal_state: np.ndarray,
         virtual_state: np.ndarray,
         reference: ReferencePreview,
+        previous_input: np.ndarray | None = None,
     ) -> None:
         """Writes this step's data into the program (in place).
+        ``previous_input``: the τ̄ applied last period, which the input-rate
+        rows (``mpc.input_rate_limit``) start from (default zeros).
 
         With ``rebuild_each_step`` (for the benchmark only) the program, or
         the whole transcription, is written anew first: the pattern Drake
@@ -532,6 +548,14 @@ class NominalMpcQp:
         else:
             (rows,) = self._state_rows
             rows.evaluator().set_bounds(lower, upper)
+        if self._rate_rows is not None:
+            n = self.num_joints
+            step = np.full(self.num_inputs, self.params.input_rate_limit)
+            step *= self.period_s
+            start = np.zeros(self.num_inputs)
+            if previous_input is not None:
+                start[:n] = previous_input
+            self._rate_rows.evaluator().set_bounds(start - step, start + step)
 
     def solve(self, initial_inputs: np.ndarray | None = None) -> QpSolution:
         """Solves the program as last updated, warm-started from U."""
@@ -884,7 +908,8 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             -1
         ]
         reference = self.preview(context)
-        self._qp.update(nominal_state, virtual_state, reference)
+        applied = context.get_discrete_state(self._input_index).value()
+        self._qp.update(nominal_state, virtual_state, reference, applied)
         solution = self._qp.solve(warm_start)
         n = self._qp.num_joints
         if solution.success:

@@ -413,3 +413,28 @@ def test_linear_map_equals_the_term_by_term_linear_cost(controller):
         np.testing.assert_allclose(
             in_place[0], direct, rtol=1e-12, atol=1e-12 * np.abs(direct).max()
         )
+
+
+def test_input_rate_rows_bound_the_nominal_jerk():
+    """mpc.input_rate_limit J: |τ̄_j − τ̄_{j−1}| ≤ J Δt along the horizon,
+    starting from the input applied last period; with J = 0 the same cases
+    step by more (so the rows bind)."""
+    jerk = 200.0
+    limited = _qp(input_rate_limit=jerk)
+    free = _qp()
+    step = jerk * limited.period_s
+    generator = np.random.default_rng(3)
+    bound = 0
+    for _ in range(10):
+        state, reference = _random_case(generator, limited, False)
+        previous = generator.uniform(-5.0, 5.0, 3)
+        limited.update(state, np.zeros(6), reference, previous)
+        solution = limited.solve()
+        assert solution.success
+        inputs = np.concatenate([previous, solution.inputs]).reshape(-1, 3)
+        # OSQP meets its rows to ~1e-6 of inputs ~10 rad/s² (eps 1e-7 rel.).
+        assert np.all(np.abs(np.diff(inputs, axis=0)) <= step + 1e-5)
+        free.update(state, np.zeros(6), reference, previous)
+        unlimited = np.concatenate([previous, free.solve().inputs])
+        bound += np.abs(np.diff(unlimited.reshape(-1, 3), axis=0)).max() > step
+    assert bound >= 5, "the rate rows must bind on these cases"
