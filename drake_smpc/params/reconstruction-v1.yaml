@@ -22,6 +22,7 @@ mpc:
   max_nominal_input: 30.0        # PROPOSED: ū [rad/s²]
   braking_rows: false       # v1: the state box alone (docs/method.md §14.5)
   velocity_approach_rate: 0.0
+  input_rate_limit: 0.0
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4

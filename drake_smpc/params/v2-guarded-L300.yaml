@@ -1,9 +1,11 @@
 # The first constraint design of docs/method.md §14.5 (main at 67d8ef5):
 # braking and approach rows, the constraint layer, δ_v = 0.15 rad/s, and
 # the identifier's L = 300 1/s everywhere (no raised gain near the speed
-# limits). It kept the limits in 93 of the constraint study's first 100
+# limits), no jerk bound. It kept the limits in 93 of the constraint study's first 100
 # draws (worst 0.185 rad/s over). Rerun side by side:
 #   python docs/experiments/constraint_study.py --params drake_smpc/params/v2-guarded-L300.yaml ...
+mpc:
+  input_rate_limit: 0.0
 auxiliary:
   constraint_layer:
     prediction_gain: 300.0

@@ -8,5 +8,6 @@ mpc:
   velocity_margin_rad_s: 0.05
   braking_rows: false
   velocity_approach_rate: 0.0
+  input_rate_limit: 0.0
 auxiliary:
   constraint_layer: {enabled: false}
