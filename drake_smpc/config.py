@@ -294,7 +294,7 @@ class SlidingModeMpcParams:
     max_nominal_input: float = 10.0
     braking_rows: bool = True
     velocity_approach_rate: float = 10.0
-    input_rate_limit: float = 200.0
+    input_rate_limit: float = 0.0
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4

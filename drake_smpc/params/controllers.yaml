@@ -17,7 +17,7 @@ mpc:
   max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
   braking_rows: true        # PROPOSED (§14.5): |q̄ + (q̄̇max/ū) q̄̇| ≤ q̄max, feasible for any reference
   velocity_approach_rate: 10.0   # PROPOSED (§14.5): κ_n [1/s], the nominal nears q̄̇max exponentially
-  input_rate_limit: 200.0        # PROPOSED (§14.5): J [rad/s³], |τ̄_j − τ̄_{j−1}| ≤ J Δt: ū in 50 ms, no steps fed forward
+  input_rate_limit: 0.0          # PROPOSED (§14.5): J [rad/s³], off; params/jerk-bound.yaml: 200
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
