@@ -101,17 +101,24 @@ def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def scheduled_prediction_gain(
-    velocity: float,
-    velocity_bound: float,
+    velocity: np.ndarray,
+    velocity_bound: np.ndarray,
     gain: float,
     limit_gain: float,
     band: float,
 ) -> float:
-    """The identifier's L on a joint (docs/method.md §14.5): ``gain`` below
-    |q̇| = v_b − 2w, ``limit_gain`` from v_b − w on, linear in between
-    (v_b the layer's speed limit, w = ``band``)."""
-    share = (abs(velocity) - (velocity_bound - 2.0 * band)) / band
-    share = min(max(share, 0.0), 1.0)
+    """The identifier's L, one for all joints (docs/method.md §14.5):
+    ``gain`` while every |velocity_j| ≤ v_b,j − 2w, ``limit_gain`` once
+    some |velocity_j| ≥ v_b,j − w, linear in between (v_b the layer's speed
+    limits, w = ``band``). One L for all joints keeps ė_p = −L M⁻¹M̂ e_p
+    stable for any M, M̂ and any schedule (V = e_pᵀM̂e_p); per-joint gains
+    diag(L) are not: M⁻¹M̂ diag(L) can have eigenvalues in the right half
+    plane."""
+    share = 0.0
+    for j in range(velocity.shape[0]):
+        excess = abs(velocity[j]) - (velocity_bound[j] - 2.0 * band)
+        share = max(share, excess / band)
+    share = min(share, 1.0)
     return gain + share * (limit_gain - gain)
 
 
@@ -261,6 +268,16 @@ def evaluate_law(
     error_signal = np.empty(n)
     prediction_error = np.empty(n)
     correction = np.empty(n)  # the identifier's L e_p [rad/s²]
+    gain = scalars[PREDICTION_GAIN]
+    if predicts and layout[CONSTRAINT_LAYER] != 0:
+        # Scheduled on the nominal's speeds (docs/method.md §14.5).
+        gain = scheduled_prediction_gain(
+            nominal[n:],
+            joint_gains[VELOCITY_BOUND],
+            gain,
+            scalars[LIMIT_PREDICTION_GAIN],
+            scalars[PREDICTION_GAIN_BAND],
+        )
     for j in range(n):
         chi1 = math.atanh(ratio[j])  # (28)
         chi2 = math.atanh(ratio[n + j])
@@ -285,15 +302,6 @@ def evaluate_law(
             prediction_error[j] = (
                 state[n + j] - continuous_state[weight_size + j]
             )
-            gain = scalars[PREDICTION_GAIN]
-            if layout[CONSTRAINT_LAYER] != 0:
-                gain = scheduled_prediction_gain(
-                    state[n + j],
-                    joint_gains[VELOCITY_BOUND, j],
-                    gain,
-                    scalars[LIMIT_PREDICTION_GAIN],
-                    scalars[PREDICTION_GAIN_BAND],
-                )
             correction[j] = gain * prediction_error[j]
             feedback[j] = feedback[j] + correction[j]
 

@@ -277,6 +277,11 @@ class SlidingModeMpcParams:
             jerk, so its acceleration, which the arm is fed forward, has no
             steps (§14.5); 0 turns them off. Not covered by the recursive
             feasibility argument of the braking rows.
+        input_rate_limit_band_rad_s: w [rad/s] of the schedule of those rows
+            (§14.5): they bind only while some joint's nominal speed is near
+            its tightened limit q̄̇_max, fully from |q̄̇_k| ≥ q̄̇_max − w, not
+            at all below q̄̇_max − 2w, the step bound linear in between; 0:
+            always on.
         soft_constraints: add slacks to the state rows (§3.4).
         slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
     """
@@ -294,7 +299,8 @@ class SlidingModeMpcParams:
     max_nominal_input: float = 10.0
     braking_rows: bool = True
     velocity_approach_rate: float = 10.0
-    input_rate_limit: float = 0.0
+    input_rate_limit: float = 200.0
+    input_rate_limit_band_rad_s: float = 0.2
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -329,6 +335,10 @@ class SlidingModeMpcParams:
         _require(
             self.input_rate_limit >= 0,
             "mpc.input_rate_limit must be ≥ 0 (0: off)",
+        )
+        _require(
+            self.input_rate_limit_band_rad_s >= 0,
+            "mpc.input_rate_limit_band_rad_s must be ≥ 0 (0: always on)",
         )
         self.osqp.validate()
 
@@ -421,15 +431,18 @@ class ConstraintLayerParams:
         position_margin_rad, velocity_margin_rad_s: how far inside the
             constraints the barriers hold the arm (room for what the inner
             loop does not realise of a).
-        prediction_gain: L_c [1/s], the identifier's gain on a joint near
-            its speed limit: L_j rises linearly from ``auxiliary.
-            prediction_gain`` to L_c as |q̇_j| goes from v_b − 2w to v_b − w
-            (w = ``prediction_gain_band_rad_s``). After a step d in the
-            acceleration the networks have not learned (the coupling of
-            another joint's braking through M ≠ M̂), the arm runs ahead of
-            the commanded motion by ≈ d / (λ L_j), λ = λ_min(M⁻¹M̂); L_c is
-            sized so that this fits under the physical limit (§14.5).
-            Equal to ``auxiliary.prediction_gain``: no scheduling.
+        prediction_gain: L_c [1/s], the identifier's gain near the speed
+            limits: one L for all joints, rising linearly from
+            ``auxiliary.prediction_gain`` to L_c as the largest |q̄̇_j| of
+            the *nominal* goes from v_b,j − 2w to v_b,j − w (w =
+            ``prediction_gain_band_rad_s``, v_b the layer's speed limit).
+            After a step d in the acceleration the networks have not
+            learned (the coupling of another joint's braking through
+            M ≠ M̂), the arm runs ahead of the commanded motion by
+            ≈ d / (λ L), λ = λ_min(M⁻¹M̂); L_c is sized so that this fits
+            under the physical limit (§14.5). One gain, not one per joint:
+            M⁻¹M̂ diag(L) can be unstable. Equal to
+            ``auxiliary.prediction_gain``: no scheduling.
         prediction_gain_band_rad_s: w [rad/s].
     """
 

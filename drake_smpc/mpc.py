@@ -550,12 +550,29 @@ class NominalMpcQp:
             rows.evaluator().set_bounds(lower, upper)
         if self._rate_rows is not None:
             n = self.num_joints
-            step = np.full(self.num_inputs, self.params.input_rate_limit)
-            step *= self.period_s
+            step = np.full(self.num_inputs, self.rate_step(nominal_state))
             start = np.zeros(self.num_inputs)
             if previous_input is not None:
                 start[:n] = previous_input
             self._rate_rows.evaluator().set_bounds(start - step, start + step)
+
+    def rate_step(self, nominal_state: np.ndarray) -> float:
+        """The bound on |τ̄_j − τ̄_{j−1}| [rad/s²] at ``nominal_state``
+        (docs/method.md §14.5): J Δt while some joint's nominal speed is
+        within w of its tightened limit, 2ū (never binding, |τ̄| ≤ ū) below
+        q̄̇_max − 2w, linear in between; J Δt everywhere when w = 0."""
+        params = self.params
+        bound = params.input_rate_limit * self.period_s
+        band = params.input_rate_limit_band_rad_s
+        if band == 0.0:
+            return bound
+        n = self.num_joints
+        speed = np.abs(np.asarray(nominal_state)[n : 2 * n])
+        limit = self.tightened_state_limit[n:]
+        share = np.max((speed - (limit - 2.0 * band)) / band)
+        share = min(max(float(share), 0.0), 1.0)
+        free = 2.0 * params.max_nominal_input
+        return bound + (1.0 - share) * max(free - bound, 0.0)
 
     def solve(self, initial_inputs: np.ndarray | None = None) -> QpSolution:
         """Solves the program as last updated, warm-started from U."""

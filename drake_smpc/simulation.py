@@ -302,6 +302,7 @@ def simulate_closed_loop(
         )
     guard = DivergenceGuard(closed_loop, scenario)
     next_check = [0.0]
+    last_report = [-np.inf]
 
     def monitor(context) -> EventStatus:
         # Called after every step (10 000 per run at 1 ms): the guard and
@@ -312,6 +313,7 @@ def simulate_closed_loop(
         next_check[0] = time + DIVERGENCE_CHECK_PERIOD_S
         if progress is not None:
             progress(time)
+            last_report[0] = time
         reason = guard.check(context)
         if reason is not None:
             return EventStatus.ReachedTermination(closed_loop.diagram, reason)
@@ -332,6 +334,8 @@ def simulate_closed_loop(
         divergence = str(error).strip().splitlines()[0]
     wall_time = wall_clock.perf_counter() - start
     context = simulator.get_context()
+    if progress is not None and context.get_time() > last_report[0]:
+        progress(context.get_time())  # the report ends where the run did
     logs = collect_logs(closed_loop, context)
     divergence = divergence or _non_finite_signal(logs)
     stopped_at = float(context.get_time())

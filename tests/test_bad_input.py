@@ -264,12 +264,15 @@ def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(tmp_path):
 
 
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
+    # A shell's background job (`pytest ... &`) runs with SIGINT ignored,
+    # and a child that inherits that never sees Ctrl-C: restore it.
     process = subprocess.Popen(
         [sys.executable, "-m", "drake_smpc", "simulate", "--quiet"]
         + ["--duration", "600", "--out", str(tmp_path / "out")],
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     time.sleep(8.0)  # imports, build, and into the run
     assert process.poll() is None, process.communicate()

@@ -171,13 +171,53 @@ def test_feasible_reference_gets_no_warning_and_zero_outside_time(capsys):
 
 
 def test_identifier_gain_rises_only_near_the_speed_limit():
-    # v_b = 1.45, w = 0.2: L = 300 up to 1.05 rad/s, 1000 from 1.25 on.
-    def gain(v):
-        return scheduled_prediction_gain(v, 1.45, 300.0, 1000.0, 0.2)
+    # v_b = 1.45, w = 0.2: L = 300 while every joint is below 1.05 rad/s,
+    # 1000 once one of them reaches 1.25; one gain for all joints.
+    bound = np.full(3, 1.45)
 
-    assert gain(0.6) == 300.0 and gain(-1.05) == pytest.approx(300.0)
-    assert gain(1.15) == pytest.approx(650.0)
-    assert gain(-1.25) == pytest.approx(1000.0) and gain(1.6) == 1000.0
+    def gain(*speeds):
+        return scheduled_prediction_gain(
+            np.array(speeds), bound, 300.0, 1000.0, 0.2
+        )
+
+    assert gain(0.6, 0.0, -1.0) == 300.0
+    assert gain(0.6, -1.05, 0.0) == pytest.approx(300.0)
+    assert gain(0.2, 1.15, -1.1) == pytest.approx(650.0)
+    assert gain(-1.25, 0.0, 0.0) == pytest.approx(1000.0)
+    assert gain(0.0, 0.0, 1.6) == 1000.0
+
+
+def test_one_identifier_gain_is_stable_where_per_joint_gains_are_not():
+    """ė_p = −M⁻¹M̂ L e_p (docs/method.md §14.5). With one L it is stable
+    for every M, M̂ (V = e_pᵀM̂e_p); with per-joint gains diag(L) the
+    product of three positive definite matrices may not be: on a payload
+    arm of the sweep's class (wrist inertia up, coupling changed), L = 1000
+    on the shoulder and wrist and 300 on the elbow gives a mode in the
+    right half plane, the 65 Hz oscillation the constraint study's draw 89
+    showed with the per-joint schedule."""
+    # M̂ = M(q_d(0)) of the nominal arm and M(q) of draw 89's arm (payload
+    # 1.81 kg) at t = 0.8 s, from the drawn plant (kg·m²).
+    estimate = np.array(
+        [
+            [3.5311, 1.4124, 0.2198],
+            [1.4124, 0.8583, 0.1986],
+            [0.2198, 0.1986, 0.0798],
+        ]
+    )
+    arm = np.array(
+        [
+            [5.4996, 2.8258, 1.0083],
+            [2.8258, 1.6798, 0.6469],
+            [1.0083, 0.6469, 0.2877],
+        ]
+    )
+    ratio = np.linalg.solve(arm, estimate)
+    one_gain = np.linalg.eigvals(-1000.0 * ratio)
+    per_joint = np.linalg.eigvals(-ratio @ np.diag([1000.0, 300.0, 1000.0]))
+    assert np.all(one_gain.real < 0.0)
+    unstable = per_joint[per_joint.real > 0.0]
+    assert unstable.size == 2
+    assert np.abs(unstable.imag) / (2 * np.pi) == pytest.approx(58.0, abs=1.0)
 
 
 def _study_draw(index: int):
@@ -208,6 +248,33 @@ def test_a_coupling_transient_keeps_the_limit_with_the_raised_gain():
         params=controller_params_for(scenario, LOW_GAIN_LAYER),
     )
     assert low_gain.metrics["max_velocity_violation_rad_s"] > 0.1
+
+
+@pytest.mark.parametrize(
+    "index, payload_kg, duration_s", [(89, 1.814, 1.0), (101, 1.91, 1.4)]
+)
+def test_the_heavy_payload_draws_keep_the_limits(index, payload_kg, duration_s):
+    """The study's draws the design of ae533fe failed (docs/method.md
+    §14.5). Draw 89: with per-joint identifier gains (1000 on the shoulder
+    and wrist near their limits, 300 on the elbow) the arm oscillated at
+    ~60 Hz, ±40 N·m, from 0.65 s and left the wrist's limit by 0.038 rad/s
+    at 0.82 s. Draw 101: at 1.18 s the shoulder's nominal stepped 0 → ū
+    while the wrist ran at its nominal limit, and the coupling took the
+    wrist 0.012 rad/s past its limit even with one gain; the jerk rows,
+    on near the limits, keep the step from happening."""
+    scenario = _study_draw(index)
+    assert scenario.plant.payload_kg == pytest.approx(payload_kg, abs=1e-2)
+    result = simulate(scenario, duration_s=duration_s)
+    assert result.metrics["max_velocity_violation_rad_s"] <= 1e-3
+    assert result.metrics["max_position_violation_rad"] <= 1e-3
+    # No oscillation: the joint speeds less their 21 ms moving average
+    # (1 ms logs) stay below 0.1 rad/s (per-joint gains: 0.21 on draw 89).
+    window = np.ones(21) / 21
+    wobble = [
+        speed - np.convolve(speed, window, mode="same")
+        for speed in result.logs["v"]
+    ]
+    assert np.abs(np.array(wobble)[:, 21:-21]).max() < 0.1
 
 
 def test_ill_posed_problems_are_still_rejected():

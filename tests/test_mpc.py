@@ -420,7 +420,7 @@ def test_input_rate_rows_bound_the_nominal_jerk():
     starting from the input applied last period; with J = 0 the same cases
     step by more (so the rows bind)."""
     jerk = 200.0
-    limited = _qp(input_rate_limit=jerk)
+    limited = _qp(input_rate_limit=jerk, input_rate_limit_band_rad_s=0.0)
     free = _qp()
     step = jerk * limited.period_s
     generator = np.random.default_rng(3)
@@ -438,3 +438,33 @@ def test_input_rate_rows_bound_the_nominal_jerk():
         unlimited = np.concatenate([previous, free.solve().inputs])
         bound += np.abs(np.diff(unlimited.reshape(-1, 3), axis=0)).max() > step
     assert bound >= 5, "the rate rows must bind on these cases"
+
+
+def test_input_rate_rows_bind_only_near_the_speed_limits():
+    """With the band w (the default design): J Δt once a nominal speed is
+    within w of its tightened limit q̄̇_max, 2ū (never binding) below
+    q̄̇_max − 2w, linear in between; the QP's inputs then step freely far
+    from the limits."""
+    qp = _qp(input_rate_limit=200.0, input_rate_limit_band_rad_s=0.2)
+    limit = qp.tightened_state_limit[3:]
+    free, bound = 2.0 * qp.params.max_nominal_input, 200.0 * qp.period_s
+
+    def step(*speeds):
+        return qp.rate_step(np.concatenate([np.zeros(3), speeds]))
+
+    assert step(0.0, 0.0, 0.0) == free
+    assert step(0.0, limit[1] - 0.4, 0.0) == pytest.approx(free)
+    assert step(0.0, 0.0, -(limit[2] - 0.3)) == pytest.approx(
+        (free + bound) / 2
+    )
+    assert step(limit[0] - 0.2, 0.0, 0.0) == pytest.approx(bound)
+    assert step(0.0, -limit[1], 0.0) == pytest.approx(bound)
+    generator = np.random.default_rng(3)
+    state, reference = _random_case(generator, qp, False)
+    state[3:] = 0.0
+    previous = np.full(3, -qp.params.max_nominal_input)
+    qp.update(state, np.zeros(6), reference, previous)
+    solution = qp.solve()
+    assert solution.success
+    # At rest the first input may go anywhere in [−ū, ū].
+    assert np.abs(solution.inputs[:3] - previous).max() > 10 * bound

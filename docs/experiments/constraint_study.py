@@ -28,6 +28,7 @@ and ``distributions.png``.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import multiprocessing
 import sys
@@ -56,6 +57,7 @@ def specs(draws: int, seed: int, controllers: list[str], params_file):
     )
 
 
+@functools.cache
 def effort_limit_nm() -> np.ndarray:
     from pydrake.systems.framework import DiagramBuilder
 
@@ -66,6 +68,7 @@ def effort_limit_nm() -> np.ndarray:
     return joint_limits(plant).effort_nm
 
 
+@functools.cache
 def velocity_limit_rad_s() -> np.ndarray:
     from drake_smpc.config import load_scenario_source
 
@@ -146,7 +149,10 @@ def plot(records: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    controllers = sorted(
+        dict.fromkeys(r["controller"] for r in records),
+        key=lambda name: (CONTROLLERS + (name,)).index(name),
+    )
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     jitter = np.random.default_rng(0)
     for axis, key, label in (

@@ -17,7 +17,8 @@ mpc:
   max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
   braking_rows: true        # PROPOSED (§14.5): |q̄ + (q̄̇max/ū) q̄̇| ≤ q̄max, feasible for any reference
   velocity_approach_rate: 10.0   # PROPOSED (§14.5): κ_n [1/s], the nominal nears q̄̇max exponentially
-  input_rate_limit: 0.0          # PROPOSED (§14.5): J [rad/s³], off; params/jerk-bound.yaml: 200
+  input_rate_limit: 200.0        # PROPOSED (§14.5): J [rad/s³], ū reached in 50 ms
+  input_rate_limit_band_rad_s: 0.2   # w: the J rows bind once a nominal speed is within w of q̄̇max, off below 2w
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
@@ -64,9 +65,10 @@ auxiliary:
     # nominal's speed limit and the arm's: L ≥ 520, twice that. L = 300 left
     # 0.19 rad/s over (params/v2-guarded-L300.yaml).
     prediction_gain: 1000.0
-    # w: L rises from 300 at |q̇| = 1.05 to L_c at 1.25 rad/s (the nominal's
-    # limit less the arm's 0.1 rad/s lag), so the loop away from the limits
-    # keeps its modes (< 500 1/s, tests/test_stiffness.py).
+    # w: one L for all joints rises from 300 to L_c as the fastest nominal
+    # joint goes from 1.05 to 1.25 rad/s, so the loop away from the limits
+    # keeps its modes (< 500 1/s, tests/test_stiffness.py); per-joint gains
+    # made M⁻¹M̂ diag(L) unstable on a payload arm (§14.5).
     prediction_gain_band_rad_s: 0.2
   f_network:                # F̂(X): 8 initial nodes (PAPER)
     capacity: 40            # PROPOSED: l_max,F
