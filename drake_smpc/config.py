@@ -510,6 +510,10 @@ class AuxiliaryParams:
         inertia_estimate_kg_m2: M̂ = diag(this) [kg·m²]; empty: the nominal
             arm's whole mass matrix at q_d(0) (the controller's model of
             the arm; it never reads the true plant).
+        inertia_model_payload_kg: the payload [kg] the controller's model
+            of the arm carries at the flange when M̂ comes from that model
+            (docs/method.md §14.5): 0 models none; the middle of the
+            expected range halves the worst inertia error ‖M⁻¹M̂ − I‖.
         adaptation_error: ``"prediction"``: the laws (50)–(51) are driven by
             the velocity prediction error e_p = q̇ − v̂ of a series-parallel
             identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p, with e_a = M̂ e_p
@@ -531,6 +535,7 @@ class AuxiliaryParams:
     feedback_units: str = "acceleration"
     inertia_prior: bool = True
     inertia_estimate_kg_m2: list[float] = field(default_factory=list)
+    inertia_model_payload_kg: float = 0.0
     adaptation_error: str = "prediction"
     prediction_gain: float = 300.0
     f_network: RbfNetworkParams = field(
@@ -575,6 +580,15 @@ class AuxiliaryParams:
             f"one of: {', '.join(ADAPTATION_ERRORS)}",
         )
         _require_positive(self.prediction_gain, "auxiliary.prediction_gain")
+        _require(
+            self.inertia_model_payload_kg >= 0,
+            "auxiliary.inertia_model_payload_kg must be ≥ 0",
+        )
+        _require(
+            not (self.inertia_estimate_kg_m2 and self.inertia_model_payload_kg),
+            "auxiliary.inertia_model_payload_kg applies to the model's M̂; "
+            "with auxiliary.inertia_estimate_kg_m2 set it would be ignored",
+        )
         if self.inertia_estimate_kg_m2:
             label = "auxiliary.inertia_estimate_kg_m2"
             _require_length(self.inertia_estimate_kg_m2, num_joints, label)

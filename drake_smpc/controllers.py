@@ -353,7 +353,9 @@ def _tube_mpc(
     inertia = None
     if needs_inertia_model(setting.params.auxiliary):
         inertia = nominal_mass_matrix(
-            setting.scenario.plant.model, setting.reference.value(0.0)[:, 0]
+            setting.scenario.plant.model,
+            setting.reference.value(0.0)[:, 0],
+            setting.params.auxiliary.inertia_model_payload_kg,
         )
     position_limit, velocity_limit = _constraints(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(

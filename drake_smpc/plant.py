@@ -168,10 +168,13 @@ def make_arm_plant(
     return plant
 
 
-def nominal_mass_matrix(model: str, positions: np.ndarray) -> np.ndarray:
-    """M(q) of the nominal arm (no payload, nominal masses) [kg·m²]: the
-    controllers' model of the arm, never the simulated one."""
-    plant = make_arm_plant(model)
+def nominal_mass_matrix(
+    model: str, positions: np.ndarray, payload_kg: float = 0.0
+) -> np.ndarray:
+    """M(q) of the nominal arm (nominal masses, a ``payload_kg`` point mass
+    at the flange, default none) [kg·m²]: the controllers' model of the
+    arm, never the simulated one."""
+    plant = make_arm_plant(model, payload_kg=payload_kg)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, positions)
     return plant.CalcMassMatrix(context)

@@ -277,6 +277,38 @@ def test_the_heavy_payload_draws_keep_the_limits(index, payload_kg, duration_s):
     assert np.abs(np.array(wobble)[:, 21:-21]).max() < 0.1
 
 
+def test_the_model_payload_enters_the_inertia_estimate():
+    """auxiliary.inertia_model_payload_kg: M̂ = M(q_d(0)) of the nominal arm
+    with that point mass at the flange, which the drawn arm with the same
+    payload and nominal masses has exactly; 0 leaves M̂ the bare arm's."""
+    from drake_smpc.plant import make_arm_plant, nominal_mass_matrix
+
+    model = "xmate7pro_like_3dof"
+    positions = np.array([0.3, 0.9, -0.4])
+    arm = make_arm_plant(model, payload_kg=1.0)
+    context = arm.CreateDefaultContext()
+    arm.SetPositions(context, positions)
+    with_payload = nominal_mass_matrix(model, positions, payload_kg=1.0)
+    np.testing.assert_allclose(
+        with_payload, arm.CalcMassMatrix(context), rtol=1e-12
+    )
+    bare = nominal_mass_matrix(model, positions)
+    assert with_payload[2, 2] > bare[2, 2] > 0.0
+    params = load_controller_params(PARAMS_DIRECTORY / "payload-model.yaml")
+    assert params.auxiliary.inertia_model_payload_kg == 1.0
+    scenario = load_scenario("nominal")
+    loop = build_closed_loop(scenario, params)
+    q_d0 = loop.reference.value(0.0)[:3, 0]
+    np.testing.assert_allclose(
+        loop.auxiliary._constants.inertia,
+        nominal_mass_matrix(model, q_d0, payload_kg=1.0),
+        rtol=1e-12,
+    )
+    params.auxiliary.inertia_estimate_kg_m2 = [1.0, 1.0, 1.0]
+    with pytest.raises(ConfigError, match="would be ignored"):
+        validate_controller(params, 3)
+
+
 def test_ill_posed_problems_are_still_rejected():
     scenario = load_scenario("nominal")
     scenario.initial_offset = [0.98, 0.0, 0.0]
