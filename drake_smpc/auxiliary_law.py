@@ -100,6 +100,21 @@ def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def near_limit_share(
+    speed: np.ndarray, speed_limit: np.ndarray, band: float
+) -> float:
+    """How near the fastest joint is to its speed limit (docs/method.md
+    §14.5): 0 while every |speed_j| ≤ limit_j − 2w, 1 once some |speed_j| ≥
+    limit_j − w, linear in between (w = ``band`` > 0). Schedules both the
+    identifier's gain and the MPC's jerk rows."""
+    share = 0.0
+    for j in range(speed.shape[0]):
+        excess = abs(speed[j]) - (speed_limit[j] - 2.0 * band)
+        share = max(share, excess / band)
+    return min(share, 1.0)
+
+
+@njit(cache=True)
 def scheduled_prediction_gain(
     velocity: np.ndarray,
     velocity_bound: np.ndarray,
@@ -114,11 +129,7 @@ def scheduled_prediction_gain(
     stable for any M, M̂ and any schedule (V = e_pᵀM̂e_p); per-joint gains
     diag(L) are not: M⁻¹M̂ diag(L) can have eigenvalues in the right half
     plane."""
-    share = 0.0
-    for j in range(velocity.shape[0]):
-        excess = abs(velocity[j]) - (velocity_bound[j] - 2.0 * band)
-        share = max(share, excess / band)
-    share = min(share, 1.0)
+    share = near_limit_share(velocity, velocity_bound, band)
     return gain + share * (limit_gain - gain)
 
 

@@ -23,6 +23,7 @@ from pydrake.systems.framework import Context, DiscreteValues
 from pydrake.trajectories import Trajectory
 from scipy.linalg import solve_continuous_are
 
+from drake_smpc.auxiliary_law import near_limit_share
 from drake_smpc.checks import require_finite
 from drake_smpc.config import ConstrainedMpcParams, SlidingModeMpcParams
 from drake_smpc.errors import IllPosedProblemError
@@ -567,10 +568,8 @@ class NominalMpcQp:
         if band == 0.0:
             return bound
         n = self.num_joints
-        speed = np.abs(np.asarray(nominal_state)[n : 2 * n])
-        limit = self.tightened_state_limit[n:]
-        share = np.max((speed - (limit - 2.0 * band)) / band)
-        share = min(max(float(share), 0.0), 1.0)
+        speed = np.asarray(nominal_state, dtype=float)[n : 2 * n]
+        share = near_limit_share(speed, self.tightened_state_limit[n:], band)
         free = 2.0 * params.max_nominal_input
         return bound + (1.0 - share) * max(free - bound, 0.0)
 
