@@ -76,6 +76,7 @@ def _summary_lines(metrics: dict[str, Any]) -> list[str]:
         ),
         ("tube violation", _fraction(metrics["tube_violation_fraction"])),
         ("MPC failures", _or_na(metrics["mpc_failures"])),
+        ("MPC backup solves", _or_na(metrics.get("mpc_backup_solves"))),
         ("NN nodes F / B", _nodes(metrics["nn_nodes"])),
         ("real-time factor", f"{metrics['realtime_factor']:.1f}x"),
     ]

@@ -31,6 +31,7 @@ ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
 # The open choices of the auxiliary controller (AuxiliaryParams).
 FEEDBACK_UNITS = ("acceleration", "torque")
 ADAPTATION_ERRORS = ("prediction", "tube")
+BACKUP_SOLVERS = ("clarabel", "none")
 
 
 # ----------------------------------------------------------------- scenario
@@ -282,6 +283,15 @@ class SlidingModeMpcParams:
             its tightened limit q̄̇_max, fully from |q̄̇_k| ≥ q̄̇_max − w, not
             at all below q̄̇_max − 2w, the step bound linear in between; 0:
             always on.
+        rate_rows_exempt_braking: lift those rows from a joint whose braking
+            row can become active within the horizon (§14.5), so the
+            instant −ū the braking rows' feasibility argument needs stays
+            available there.
+        backup_solver: ``"clarabel"``: a program OSQP does not solve (a
+            degenerate active set on the braking and approach rows runs it
+            out of iterations) is solved again with Drake's Clarabel
+            interior-point solver before the terminal controller (19)
+            takes over; ``"none"``: straight to (19).
         soft_constraints: add slacks to the state rows (§3.4).
         slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
     """
@@ -301,6 +311,8 @@ class SlidingModeMpcParams:
     velocity_approach_rate: float = 10.0
     input_rate_limit: float = 200.0
     input_rate_limit_band_rad_s: float = 0.2
+    rate_rows_exempt_braking: bool = True
+    backup_solver: str = "clarabel"
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -339,6 +351,11 @@ class SlidingModeMpcParams:
         _require(
             self.input_rate_limit_band_rad_s >= 0,
             "mpc.input_rate_limit_band_rad_s must be ≥ 0 (0: always on)",
+        )
+        _require(
+            self.backup_solver in BACKUP_SOLVERS,
+            f"mpc.backup_solver '{self.backup_solver}' is not one of: "
+            f"{', '.join(BACKUP_SOLVERS)}",
         )
         self.osqp.validate()
 
@@ -512,8 +529,9 @@ class AuxiliaryParams:
             the arm; it never reads the true plant).
         inertia_model_payload_kg: the payload [kg] the controller's model
             of the arm carries at the flange when M̂ comes from that model
-            (docs/method.md §14.5): 0 models none; the middle of the
-            expected range halves the worst inertia error ‖M⁻¹M̂ − I‖.
+            (docs/method.md §14.5): 0 models none; the default 0.5 kg puts
+            the eigenvalues of M⁻¹M̂ over the design class (0–2 kg, masses
+            ±30 %) around 1 on a log scale (0.37–2.92).
         adaptation_error: ``"prediction"``: the laws (50)–(51) are driven by
             the velocity prediction error e_p = q̇ − v̂ of a series-parallel
             identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p, with e_a = M̂ e_p
@@ -535,9 +553,9 @@ class AuxiliaryParams:
     feedback_units: str = "acceleration"
     inertia_prior: bool = True
     inertia_estimate_kg_m2: list[float] = field(default_factory=list)
-    inertia_model_payload_kg: float = 0.0
+    inertia_model_payload_kg: float = 0.5
     adaptation_error: str = "prediction"
-    prediction_gain: float = 300.0
+    prediction_gain: float = 200.0
     f_network: RbfNetworkParams = field(
         default_factory=lambda: RbfNetworkParams(
             learning_rate=10000.0, sigma_modification=1e-4
@@ -587,7 +605,8 @@ class AuxiliaryParams:
         _require(
             not (self.inertia_estimate_kg_m2 and self.inertia_model_payload_kg),
             "auxiliary.inertia_model_payload_kg applies to the model's M̂; "
-            "with auxiliary.inertia_estimate_kg_m2 set it would be ignored",
+            "with auxiliary.inertia_estimate_kg_m2 set it would be ignored "
+            "(set auxiliary.inertia_model_payload_kg: 0 with it)",
         )
         if self.inertia_estimate_kg_m2:
             label = "auxiliary.inertia_estimate_kg_m2"

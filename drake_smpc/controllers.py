@@ -18,7 +18,7 @@ loop connects each one it finds:
         actuation: τ, size n [N·m] (required).
         and, where the controller has them, the diagnostics the loggers
         record (``DIAGNOSTIC_PORTS``): nominal_state (2n), nominal_input
-        (n), solver_statistics (5), deviation (2n), tube_radius (1),
+        (n), solver_statistics (6), deviation (2n), tube_radius (1),
         node_counts (1 or 2), tube_clipped (1).
 
 A controller may also define ``set_initial_state(context, x0)`` (``context``
@@ -263,7 +263,7 @@ class TubeMpcController(Diagram):
         actuation: τ, size n [N·m].
         nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
         nominal_input: τ̄ from the MPC, size n [rad/s²].
-        solver_statistics: see ``NominalMpc``, size 5.
+        solver_statistics: see ``NominalMpc``, size 6.
         deviation, tube_radius, node_counts, tube_clipped: see
             ``NodeAdaptiveAuxiliaryController``.
     Subsystems: ``hofa_nominal_model`` ⇄ ``sliding_mode_mpc`` (or

@@ -23,6 +23,8 @@ the true joint positions, not the measured ones):
 * ``tube_violation_fraction``: share of samples with some |x_e| ≥ γ (or
   with the artanh ratio clipped); None for controllers without a tube.
 * ``mpc_failures``: solves that fell back to the terminal controller.
+* ``mpc_backup_solves``: programs OSQP did not solve that the backup
+  solver (Clarabel, ``mpc.backup_solver``) did.
 * ``mpc_solve_time_s``: median / p99 / max wall time of one OSQP solve.
 """
 

@@ -15,7 +15,9 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from pydrake.common.value import Value
 from pydrake.solvers import (
+    ClarabelSolver,
     MathematicalProgram,
+    MathematicalProgramResult,
     OsqpSolver,
     SolverOptions,
 )
@@ -38,6 +40,7 @@ STATISTICS_FIELDS = (
     "solve_time_s",
     "osqp_solve_time_s",
     "failures_total",
+    "backup_solves_total",
 )
 
 
@@ -50,6 +53,7 @@ class QpSolution:
     iterations: int
     solve_time_s: float
     osqp_solve_time_s: float
+    backup: bool = False  # solved by the backup solver after OSQP failed
 
 
 @dataclass(frozen=True)
@@ -212,6 +216,9 @@ class NominalMpcQp:
         )
         self._solver = OsqpSolver()
         self._solver_options = self._make_solver_options()
+        self._backup_solver = (
+            ClarabelSolver() if params.backup_solver == "clarabel" else None
+        )
         # Benchmark only: "program" rebuilds the MathematicalProgram every
         # step, "transcription" also the discretisation and the condensed
         # matrices (what a from-scratch MPC does every step).
@@ -551,27 +558,53 @@ class NominalMpcQp:
             rows.evaluator().set_bounds(lower, upper)
         if self._rate_rows is not None:
             n = self.num_joints
-            step = np.full(self.num_inputs, self.rate_step(nominal_state))
+            step = np.tile(self.rate_steps(nominal_state), self.num_steps)
             start = np.zeros(self.num_inputs)
             if previous_input is not None:
                 start[:n] = previous_input
             self._rate_rows.evaluator().set_bounds(start - step, start + step)
 
-    def rate_step(self, nominal_state: np.ndarray) -> float:
-        """The bound on |τ̄_j − τ̄_{j−1}| [rad/s²] at ``nominal_state``
-        (docs/method.md §14.5): J Δt while some joint's nominal speed is
-        within w of its tightened limit, 2ū (never binding, |τ̄| ≤ ū) below
-        q̄̇_max − 2w, linear in between; J Δt everywhere when w = 0."""
+    def rate_steps(self, nominal_state: np.ndarray) -> np.ndarray:
+        """The bound on each joint's |τ̄_j − τ̄_{j−1}| [rad/s²] at
+        ``nominal_state`` (docs/method.md §14.5), size n: J Δt while some
+        joint's nominal speed is within w of its tightened limit, 2ū (never
+        binding, |τ̄| ≤ ū) below q̄̇_max − 2w, linear in between; J Δt
+        everywhere when w = 0. A joint whose braking row can be reached
+        within the horizon is exempt (2ū): the rows' recursive feasibility
+        needs an instant −ū there (``braking_reach``)."""
         params = self.params
-        bound = params.input_rate_limit * self.period_s
-        band = params.input_rate_limit_band_rad_s
-        if band == 0.0:
-            return bound
         n = self.num_joints
-        speed = np.asarray(nominal_state, dtype=float)[n : 2 * n]
-        share = near_limit_share(speed, self.tightened_state_limit[n:], band)
+        bound = params.input_rate_limit * self.period_s
         free = 2.0 * params.max_nominal_input
-        return bound + (1.0 - share) * max(free - bound, 0.0)
+        band = params.input_rate_limit_band_rad_s
+        state = np.asarray(nominal_state, dtype=float)
+        share = 1.0
+        if band > 0.0:
+            share = near_limit_share(
+                state[n : 2 * n], self.tightened_state_limit[n:], band
+            )
+        steps = np.full(n, bound + (1.0 - share) * max(free - bound, 0.0))
+        if params.braking_rows and params.rate_rows_exempt_braking:
+            position = self.tightened_state_limit[:n]
+            braking = self.tightened_state_limit[n:] / params.max_nominal_input
+            reach = self.braking_reach()
+            margin = position - np.abs(state[:n] + braking * state[n : 2 * n])
+            exempt = np.clip((2.0 * reach - margin) / reach, 0.0, 1.0)
+            steps += exempt * np.maximum(free - steps, 0.0)
+        return steps
+
+    def braking_reach(self) -> np.ndarray:
+        """How far [rad] q̄ + c q̄̇ can move over the horizon, per joint:
+        N (q̄̇_max Δt + ū (Δt²/2 + c Δt)), c = q̄̇_max / ū. A braking row
+        whose margin is larger cannot become active before the next solve
+        has seen it."""
+        params, dt = self.params, self.period_s
+        speed = self.tightened_state_limit[self.num_joints :]
+        braking = speed / params.max_nominal_input
+        per_step = speed * dt + params.max_nominal_input * (
+            dt * dt / 2.0 + braking * dt
+        )
+        return self.num_steps * per_step
 
     def solve(self, initial_inputs: np.ndarray | None = None) -> QpSolution:
         """Solves the program as last updated, warm-started from U."""
@@ -583,15 +616,22 @@ class NominalMpcQp:
         elapsed = wall_clock.perf_counter() - start
         details = result.get_solver_details()
         inputs = result.get_x_val()[: self.num_inputs]  # U comes first
-        success = bool(result.is_success()) and bool(
-            np.all(np.isfinite(inputs))
-        )
+        success = _solved(result, inputs)
+        backup = False
+        if not success and self._backup_solver is not None:
+            result = self._backup_solver.Solve(self.program)
+            elapsed = wall_clock.perf_counter() - start
+            backup_inputs = result.get_x_val()[: self.num_inputs]
+            backup = success = _solved(result, backup_inputs)
+            if success:
+                inputs = backup_inputs
         return QpSolution(
             inputs=inputs,
             success=success,
             iterations=int(details.iter),
             solve_time_s=elapsed,
             osqp_solve_time_s=float(details.solve_time),
+            backup=backup,
         )
 
     def solve_fresh(
@@ -822,6 +862,10 @@ class ConstrainedMpcQp(NominalMpcQp):
         return projected, np.zeros_like(projected)
 
 
+def _solved(result: MathematicalProgramResult, inputs: np.ndarray) -> bool:
+    return bool(result.is_success()) and bool(np.all(np.isfinite(inputs)))
+
+
 def _horizon_weights(
     stage: np.ndarray, terminal: np.ndarray, steps: int
 ) -> list[np.ndarray]:
@@ -847,8 +891,10 @@ class NominalMpc(LeafSystemWithoutContinuousState):
 
     At t_k = kΔt it reads the nominal state, previews the reference over
     T = NΔt, updates the QP in place and solves it with OSQP (warm-started
-    from the shifted previous solution). It applies u_0 until t_{k+1}. If
-    the solve fails it applies the QP's projected terminal controller (19)
+    from the shifted previous solution). It applies u_0 until t_{k+1}. A
+    program OSQP does not solve is solved again with Clarabel
+    (``mpc.backup_solver``). If that fails too it applies the QP's
+    projected terminal controller (19)
     and updates the virtual state ϑ ← Φϑ + ΓΔτ (recursive-feasibility
     fallback, §3.3–3.5); after a successful solve ϑ = 0 (Remark 1).
 
@@ -859,9 +905,10 @@ class NominalMpc(LeafSystemWithoutContinuousState):
     Outputs:
         nominal_input: τ̄ held since the last solve, size n [rad/s²].
         solver_statistics: [success (0/1), OSQP iterations, solve wall time
-            [s], OSQP solve_time [s], failures so far], size 5.
+            [s], OSQP solve_time [s], failures so far, backup-solver solves
+            so far], size 6.
     State (discrete, updated every Δt):
-        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (5).
+        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (6).
     """
 
     def __init__(
@@ -920,9 +967,9 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             self._virtual_state_index
         ).value()
         warm_start = context.get_discrete_state(self._warm_start_index).value()
-        failures = context.get_discrete_state(self._statistics_index).value()[
-            -1
-        ]
+        failures, backups = context.get_discrete_state(
+            self._statistics_index
+        ).value()[-2:]
         reference = self.preview(context)
         applied = context.get_discrete_state(self._input_index).value()
         self._qp.update(nominal_state, virtual_state, reference, applied)
@@ -959,5 +1006,6 @@ class NominalMpc(LeafSystemWithoutContinuousState):
                 solution.solve_time_s,
                 solution.osqp_solve_time_s,
                 failures,
+                backups + float(solution.backup),
             ]
         )

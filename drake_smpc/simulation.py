@@ -216,12 +216,14 @@ def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
     apply to the controller)."""
     metrics: dict[str, Any] = {
         "mpc_failures": None,
+        "mpc_backup_solves": None,
         "mpc_solve_time_s": None,
         "nn_nodes": None,
     }
     if "mpc_solve_time_s" in logs:
         # Sample k ≥ 1 holds the statistics of the solve at t_{k−1}.
         metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
+        metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
         metrics["mpc_solve_time_s"] = solve_time_summary(
             logs["mpc_solve_time_s"][1:]
         )

@@ -17,6 +17,7 @@ REQUIRED_METRICS = {
     "joints",
     *SIGNAL_METRICS,
     "mpc_failures",
+    "mpc_backup_solves",
     "mpc_solve_time_s",
     "nn_nodes",
     "wall_time_s",

@@ -220,13 +220,17 @@ def test_one_identifier_gain_is_stable_where_per_joint_gains_are_not():
     assert np.abs(unstable.imag) / (2 * np.pi) == pytest.approx(58.0, abs=1.0)
 
 
-def _study_draw(index: int):
-    """Draw ``index`` of the constraint study (seed 7, draw model
-    ``reference``), as docs/experiments/constraint_study.py runs it."""
+def _study_draw(index: int, seed: int = 7):
+    """Draw ``index`` of the constraint study (draw model ``reference``), as
+    docs/experiments/constraint_study.py runs it."""
     from drake_smpc.draw_model import load_draw_model
 
     specs = draw_runs(
-        STUDY_SCENARIO, index + 1, 7, ["sm-atmpc"], load_draw_model("reference")
+        STUDY_SCENARIO,
+        index + 1,
+        seed,
+        ["sm-atmpc"],
+        load_draw_model("reference"),
     )
     return _drawn_scenario(specs[index])
 
@@ -277,10 +281,34 @@ def test_the_heavy_payload_draws_keep_the_limits(index, payload_kg, duration_s):
     assert np.abs(np.array(wobble)[:, 21:-21]).max() < 0.1
 
 
+def test_the_model_payload_keeps_the_limit_the_bare_model_breaks():
+    """Seed 11's draw 60 (1.96 kg payload, masses ×1.15): at 0.05 s the
+    nominal reverses shoulder and elbow from +ū to −ū, every nominal speed
+    below 0.85 rad/s (jerk rows off), and M⁻¹M̂ − I couples the reversal
+    into the wrist. With M̂ of the bare arm (params/no-payload-model.yaml)
+    the wrist ran 0.23 rad/s past its limit at 0.08 s; with the default
+    model payload of 0.5 kg (λ of M⁻¹M̂ doubled on the heavy arms) it
+    stays 0.18 rad/s inside."""
+    scenario = _study_draw(60, seed=11)
+    assert scenario.plant.payload_kg == pytest.approx(1.96, abs=1e-2)
+    modelled = simulate(scenario, duration_s=0.4)
+    assert modelled.metrics["max_velocity_violation_rad_s"] <= 1e-3
+    assert modelled.metrics["max_position_violation_rad"] <= 1e-3
+    bare = simulate(
+        scenario,
+        duration_s=0.4,
+        params=controller_params_for(
+            scenario, PARAMS_DIRECTORY / "no-payload-model.yaml"
+        ),
+    )
+    assert bare.metrics["max_velocity_violation_rad_s"] > 0.1
+
+
 def test_the_model_payload_enters_the_inertia_estimate():
     """auxiliary.inertia_model_payload_kg: M̂ = M(q_d(0)) of the nominal arm
-    with that point mass at the flange, which the drawn arm with the same
-    payload and nominal masses has exactly; 0 leaves M̂ the bare arm's."""
+    with that point mass at the flange (0.5 kg by default), which the drawn arm
+    with the same payload and nominal masses has exactly; 0
+    (params/no-payload-model.yaml) leaves M̂ the bare arm's."""
     from drake_smpc.plant import make_arm_plant, nominal_mass_matrix
 
     model = "xmate7pro_like_3dof"
@@ -294,19 +322,26 @@ def test_the_model_payload_enters_the_inertia_estimate():
     )
     bare = nominal_mass_matrix(model, positions)
     assert with_payload[2, 2] > bare[2, 2] > 0.0
-    params = load_controller_params(PARAMS_DIRECTORY / "payload-model.yaml")
-    assert params.auxiliary.inertia_model_payload_kg == 1.0
     scenario = load_scenario("nominal")
-    loop = build_closed_loop(scenario, params)
-    q_d0 = loop.reference.value(0.0)[:3, 0]
-    np.testing.assert_allclose(
-        loop.auxiliary._constants.inertia,
-        nominal_mass_matrix(model, q_d0, payload_kg=1.0),
-        rtol=1e-12,
-    )
+    bare = PARAMS_DIRECTORY / "no-payload-model.yaml"
+    for params, payload_kg in (
+        (load_controller_params(), 0.5),
+        (load_controller_params(bare), 0.0),
+    ):
+        assert params.auxiliary.inertia_model_payload_kg == payload_kg
+        loop = build_closed_loop(scenario, params)
+        q_d0 = loop.reference.value(0.0)[:3, 0]
+        np.testing.assert_allclose(
+            loop.auxiliary._constants.inertia,
+            nominal_mass_matrix(model, q_d0, payload_kg=payload_kg),
+            rtol=1e-12,
+        )
+    params = load_controller_params()
     params.auxiliary.inertia_estimate_kg_m2 = [1.0, 1.0, 1.0]
     with pytest.raises(ConfigError, match="would be ignored"):
         validate_controller(params, 3)
+    params.auxiliary.inertia_model_payload_kg = 0.0
+    validate_controller(params, 3)
 
 
 def test_ill_posed_problems_are_still_rejected():

@@ -284,17 +284,25 @@ def _lone_mpc(qp):
     return mpc, context, state, reference
 
 
-def test_forced_solver_failure_applies_the_finite_fallback():
+def _default_qp(osqp_max_iter: int | None = None, **mpc_fields):
+    """The default MPC's QP (double-integrator HOFA) with ``mpc_fields``
+    (and OSQP's ``max_iter``) changed."""
     params = copy.deepcopy(load_controller_params().mpc)
-    params.osqp.max_iter = 1
+    for name, value in mpc_fields.items():
+        setattr(params, name, value)
+    if osqp_max_iter is not None:
+        params.osqp.max_iter = osqp_max_iter
     a_bar, b_bar = hofa_state_space(np.zeros(3), np.zeros(3))
-    qp = SlidingModeQp(
+    return SlidingModeQp(
         a_bar, b_bar, params, SLIDING_GAIN, POSITION_LIMIT, VELOCITY_LIMIT
     )
+
+
+def _first_update(qp: SlidingModeQp):
+    """Runs a lone MPC's update at t = 0; (mpc, context, state, statistics
+    by field name)."""
     mpc, context, state, _ = _lone_mpc(qp)
-    simulator = Simulator(mpc, context)
-    simulator.AdvanceTo(0.005)  # runs the update at t = 0
-    applied = mpc.GetOutputPort("nominal_input").Eval(context)
+    Simulator(mpc, context).AdvanceTo(0.005)
     statistics = dict(
         zip(
             STATISTICS_FIELDS,
@@ -302,6 +310,18 @@ def test_forced_solver_failure_applies_the_finite_fallback():
             strict=True,
         )
     )
+    return mpc, context, state, statistics
+
+
+def _one_iteration_osqp(backup_solver: str) -> SlidingModeQp:
+    # OSQP cannot converge in one iteration.
+    return _default_qp(osqp_max_iter=1, backup_solver=backup_solver)
+
+
+def test_forced_solver_failure_applies_the_finite_fallback():
+    qp = _one_iteration_osqp("none")
+    mpc, context, state, statistics = _first_update(qp)
+    applied = mpc.GetOutputPort("nominal_input").Eval(context)
     assert statistics["success"] == 0.0
     assert statistics["failures_total"] == 1.0
     assert np.all(np.isfinite(applied))
@@ -309,6 +329,28 @@ def test_forced_solver_failure_applies_the_finite_fallback():
         state, np.zeros(6), mpc.preview(context, 0.0)
     )
     np.testing.assert_allclose(applied, expected)
+
+
+def test_a_program_osqp_does_not_solve_goes_to_the_backup_solver():
+    """mpc.backup_solver: OSQP stopped after one iteration fails; Clarabel
+    then solves the same program, and the MPC applies its u_0, which is the
+    converged OSQP solution's (no fallback, one backup solve counted)."""
+    assert load_controller_params().mpc.backup_solver == "clarabel"
+    mpc, context, state, statistics = _first_update(
+        _one_iteration_osqp("clarabel")
+    )
+    assert statistics["success"] == 1.0
+    assert statistics["failures_total"] == 0.0
+    assert statistics["backup_solves_total"] == 1.0
+    converged = _default_qp()
+    converged.update(state, np.zeros(6), mpc.preview(context, 0.0))
+    expected = converged.solve()
+    assert expected.success and not expected.backup
+    np.testing.assert_allclose(
+        mpc.GetOutputPort("nominal_input").Eval(context),
+        expected.inputs[:3],
+        atol=1e-5,
+    )
 
 
 def test_mpc_output_is_a_zero_order_hold_of_the_solution():
@@ -450,7 +492,9 @@ def test_input_rate_rows_bind_only_near_the_speed_limits():
     free, bound = 2.0 * qp.params.max_nominal_input, 200.0 * qp.period_s
 
     def step(*speeds):
-        return qp.rate_step(np.concatenate([np.zeros(3), speeds]))
+        steps = qp.rate_steps(np.concatenate([np.zeros(3), speeds]))
+        assert np.all(steps == steps[0])  # one bound for all joints
+        return steps[0]
 
     assert step(0.0, 0.0, 0.0) == free
     assert step(0.0, limit[1] - 0.4, 0.0) == pytest.approx(free)
@@ -468,3 +512,52 @@ def test_input_rate_rows_bind_only_near_the_speed_limits():
     assert solution.success
     # At rest the first input may go anywhere in [−ū, ū].
     assert np.abs(solution.inputs[:3] - previous).max() > 10 * bound
+
+
+@pytest.mark.parametrize(
+    "nominal_state, previous_input",
+    [
+        # Seed 11's constraint-study draws 92 and 95 (rounded): the
+        # shoulder nears its braking row |q̄ + c q̄̇| ≤ q̄_max while some
+        # nominal speed is near its limit, so the jerk rows are on.
+        ([1.254, -0.03, 1.0, 1.331, 1.35, -1.332], [-1.25, 0.0, -0.19]),
+        ([1.286, -0.172, -0.902, 1.132, 1.139, 1.139], [2.23, 2.23, 2.23]),
+    ],
+)
+def test_rate_rows_leave_a_joint_at_its_braking_row_free(
+    nominal_state, previous_input
+):
+    """The braking rows keep the QP feasible only if −ū is available at
+    once on the braking boundary (docs/method.md §14.5). With the jerk rows
+    on every joint these states have no feasible program (the constraint
+    study's MPC fallbacks); with the joint whose braking row is within a
+    horizon's reach exempt (2ū) they do, whatever the reference."""
+    state = np.asarray(nominal_state)
+    a_bar, b_bar = hofa_state_space(np.zeros(3), np.zeros(3))
+    reference = ReferencePreview(
+        states=np.zeros((6, 5)),
+        feedforward=np.zeros((3, 5)),
+        current_state=np.zeros(6),
+    )
+    outcomes = {}
+    for exempt in (True, False):
+        params = copy.deepcopy(load_controller_params().mpc)
+        params.rate_rows_exempt_braking = exempt
+        qp = SlidingModeQp(
+            a_bar, b_bar, params, SLIDING_GAIN, POSITION_LIMIT, VELOCITY_LIMIT
+        )
+        steps = qp.rate_steps(state)
+        bound = params.input_rate_limit * params.period_s
+        assert steps[1:] == pytest.approx([steps[1]] * 2)
+        assert steps[1] < 2 * bound  # the other joints keep their jerk rows
+        margin = qp.tightened_state_limit[0] - abs(
+            state[0] + qp.tightened_state_limit[3] / params.max_nominal_input
+            * state[3]
+        )
+        assert margin < qp.braking_reach()[0]
+        assert steps[0] == (
+            2 * params.max_nominal_input if exempt else steps[1]
+        )
+        qp.update(state, np.zeros(6), reference, np.asarray(previous_input))
+        outcomes[exempt] = ClarabelSolver().Solve(qp.program).is_success()
+    assert outcomes == {True: True, False: False}

@@ -192,6 +192,7 @@ def test_solver_failures_fall_back_and_the_run_goes_on():
         PARAMS_DIRECTORY / "reconstruction-v1.yaml"
     )
     params.mpc.osqp.max_iter = 1  # OSQP cannot converge in one iteration
+    params.mpc.backup_solver = "none"  # (v1 has none; stated for the test)
     result = simulate(load_scenario("nominal"), params, duration_s=1.0)
     metrics = result.metrics
     assert metrics["status"] == "ok"

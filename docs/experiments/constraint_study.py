@@ -107,6 +107,7 @@ def run(spec) -> dict:
         "tube_violation_fraction": metrics["tube_violation_fraction"],
         "reference_outside_limits_s": metrics["reference_outside_limits_s"],
         "mpc_failures": metrics["mpc_failures"],
+        "mpc_backup_solves": metrics.get("mpc_backup_solves"),
         "controller_torque_over_limit_nm": torque_excess,
     }
 
@@ -139,6 +140,9 @@ def summarize(records: list[dict]) -> dict:
                 r["reference_outside_limits_s"] > 0 for r in runs
             ),
             "mpc_failures": sum(r["mpc_failures"] or 0 for r in runs),
+            "mpc_backup_solves": sum(
+                r.get("mpc_backup_solves") or 0 for r in runs
+            ),
         }
     return summary
 

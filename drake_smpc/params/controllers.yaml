@@ -19,6 +19,8 @@ mpc:
   velocity_approach_rate: 10.0   # PROPOSED (§14.5): κ_n [1/s], the nominal nears q̄̇max exponentially
   input_rate_limit: 200.0        # PROPOSED (§14.5): J [rad/s³], ū reached in 50 ms
   input_rate_limit_band_rad_s: 0.2   # w: the J rows bind once a nominal speed is within w of q̄̇max, off below 2w
+  rate_rows_exempt_braking: true     # PROPOSED (§14.5): no J rows on a joint whose braking row is within a horizon's reach
+  backup_solver: clarabel   # PROPOSED (§14.5): a program OSQP does not solve goes to Clarabel before (19)
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
@@ -43,15 +45,24 @@ auxiliary:
   # (the nominal arm's M(q_d(0))), so K2/γ is every joint's bandwidth [1/s];
   # B̂ = M̂ + network; the networks learn from the prediction error of a
   # series-parallel identifier, whose modes s² + L s + ω² (ω² = Γ_f) do not
-  # depend on K2 or γ: ω = 100 rad/s, ζ = L / (2ω) = 1.5. On an arm whose
-  # inertia differs from M̂ the pair is s² + λ L s + λ ω² for each
-  # eigenvalue λ of M⁻¹M̂ (0.18–1.43 over the sweep's ±30 % masses and
-  # 0–2 kg payloads), so its damping is ζ√λ ≥ 0.64.
+  # depend on K2 or γ: ω = 100 rad/s. On an arm whose inertia differs from
+  # M̂ the pair is s² + λ L s + λ ω² for each eigenvalue λ of M⁻¹M̂.
   feedback_units: acceleration
   inertia_prior: true
   inertia_estimate_kg_m2: []      # empty: the nominal arm's M(q_d(0))
+  # PROPOSED (§14.5): the controller's model of the arm carries 0.5 kg at
+  # the flange. Over the sweep's ±30 % masses and 0–2 kg payloads λ is then
+  # 0.37–2.92 (bare model: 0.18–1.43; the ratio is the class's, the model
+  # payload only moves it): 0.5 kg is its geometric middle, so the heavy
+  # arms' λ, which sets how far the arm can run ahead of its commanded
+  # motion, doubles (seed 11's draw 60: 0.23 rad/s over with a bare model,
+  # 0.18 inside). params/no-payload-model.yaml is the design before.
+  inertia_model_payload_kg: 0.5
   adaptation_error: prediction
-  prediction_gain: 300.0          # L [1/s]: ζ = 1.5 at ω = 100 rad/s
+  # L [1/s]: the nominal arm's λ reaches 2.04 with the model payload, so
+  # λL ≤ 408 1/s keeps the loop's fastest mode below 500 1/s
+  # (tests/test_stiffness.py); damping ζ = L√λ/(2ω) ≥ 0.61 over the class.
+  prediction_gain: 200.0
   constraint_layer:         # PROPOSED (docs/method.md §14.5): barriers on the measured state
     enabled: true
     velocity_rate: 30.0     # κ_v [1/s] ≥ κ_n: never binds on a nominal motion

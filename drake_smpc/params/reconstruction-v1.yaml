@@ -24,6 +24,7 @@ mpc:
   velocity_approach_rate: 0.0
   input_rate_limit: 0.0
   soft_constraints: false    # hard rows + fallback (19); slacks cost OSQP 15x the iterations
+  backup_solver: none       # v1: OSQP, then (19)
   slack_quadratic_weight: 1.0e6
   slack_linear_weight: 1.0e4
   osqp:                      # PROPOSED: eps as docs/method.md §3.4; adaptive ρ
@@ -45,6 +46,7 @@ auxiliary:
   feedback_units: torque    # RECON (docs/method.md §4.4): τ_fb = −K2 z − â1 χ1 [N·m]
   inertia_prior: false      # B̂ learned from zero
   inertia_estimate_kg_m2: []
+  inertia_model_payload_kg: 0.0   # M̂ of the bare arm, as v1 had it
   adaptation_error: tube    # RECON (docs/method.md §4.5): e_a = a2 z
   prediction_gain: 84.0     # unused with the tube error
   constraint_layer: {enabled: false}   # v1 has no commanded acceleration

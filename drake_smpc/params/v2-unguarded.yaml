@@ -5,9 +5,13 @@
 # and velocity-approach rows, and the auxiliary controller's constraint layer. Every other value
 # is controllers.yaml's.
 mpc:
+  rate_rows_exempt_braking: false
+  backup_solver: none   # OSQP, then (19), as at 2acde94
   velocity_margin_rad_s: 0.05
   braking_rows: false
   velocity_approach_rate: 0.0
   input_rate_limit: 0.0
 auxiliary:
+  inertia_model_payload_kg: 0.0   # M̂ of the bare arm, as at 2acde94
+  prediction_gain: 300.0
   constraint_layer: {enabled: false}
