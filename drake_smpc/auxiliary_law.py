@@ -176,23 +176,31 @@ def allocate_torque(
     own acceleration a_S solves M̂_SS a_S = τ_S − learned_S − M̂_SF a_F, so
     the joints still inside their range keep the commanded a_F (clipping
     each torque alone would drive them for motion the saturated joints do
-    not make). Repeated until no further joint leaves its range."""
+    not make). One joint at a time, the one furthest out of its range
+    (relative to the range), then the torques are recomputed: a joint that
+    is out of range only through a saturated joint's commanded
+    acceleration is back inside once that joint's is the one it can make
+    (saturating every joint out of range at once held such a joint at its
+    bound, accelerating it the wrong way; docs/method.md §14.5)."""
     n = acceleration.shape[0]
     saturated = np.zeros(n, dtype=np.bool_)
     held = np.zeros(n)
     target = acceleration.copy()
     torque = learned + _multiply(inertia, target)
     for _ in range(n):
-        grown = False
+        worst = -1
+        worst_excess = 0.0
         for j in range(n):
-            if not saturated[j] and (
-                torque[j] > upper[j] or torque[j] < lower[j]
-            ):
-                saturated[j] = True
-                held[j] = min(max(torque[j], lower[j]), upper[j])
-                grown = True
-        if not grown:
+            if saturated[j]:
+                continue
+            excess = max(torque[j] - upper[j], lower[j] - torque[j])
+            excess /= upper[j] - lower[j]
+            if excess > worst_excess:
+                worst, worst_excess = j, excess
+        if worst < 0:
             break
+        saturated[worst] = True
+        held[worst] = min(max(torque[worst], lower[worst]), upper[worst])
         rows = np.flatnonzero(saturated)
         count = rows.shape[0]
         block = np.empty((count, count))

@@ -106,6 +106,32 @@ def test_allocation_keeps_the_free_joints_acceleration():
     )
 
 
+def test_allocation_saturates_only_the_joint_that_cannot_follow():
+    """Seed 13's draw 0 of the constraint study (masses ×1.22, 1.71 kg,
+    gravity compensation 0.80) at t = 3.0 s: the shoulder cannot brake
+    (its torque at the bound), and with its *commanded* acceleration the
+    elbow's torque is also just out of range (63.6 > 63.5 N·m). Saturating
+    both at once held the elbow at its bound, 17 N·m more than it needs
+    once the shoulder's acceleration is the one it can make, and drove it
+    to 6 rad/s past its limit. One joint at a time, the elbow keeps its
+    commanded acceleration inside its range."""
+    inertia = np.array(
+        [[4.319, 1.788, 0.347], [1.788, 0.899, 0.217], [0.347, 0.217, 0.142]]
+    )  # M̂ with the default 0.5 kg model payload at that q_d(0)
+    acceleration = np.array([16.96, 5.7, 9.82])
+    learned = np.array([54.12, 26.05, 8.25])
+    lower = np.array([-201.07, -96.53, -42.4])
+    upper = np.array([98.93, 63.47, 37.6])
+    assert (learned + inertia @ acceleration)[1] > upper[1]
+    torque = np.zeros(3)
+    allocate_torque(acceleration, learned, inertia, lower, upper, torque)
+    assert torque[0] == pytest.approx(upper[0])
+    assert lower[1] < torque[1] < upper[1] - 10.0
+    realised = np.linalg.solve(inertia, torque - learned)
+    np.testing.assert_allclose(realised[1:], acceleration[1:], atol=1e-9)
+    assert realised[0] < acceleration[0]
+
+
 def _fast_scenario(speed_ratio: float = 1.3):
     """A reference faster than the velocity limits (the speed-ratio peak
     on every joint), a 1.5 kg payload, start offsets; 1 s at 1 ms logs."""
