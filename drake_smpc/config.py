@@ -615,6 +615,17 @@ class AuxiliaryParams:
         self.f_network.validate("f_network", num_joints)
         self.b_network.validate("b_network", num_joints)
         self.constraint_layer.validate(self)
+        _require(
+            not (
+                self.feedback_units == "torque"
+                and self.adaptation_error == "prediction"
+            ),
+            "auxiliary.feedback_units: torque with auxiliary.adaptation_error:"
+            " prediction is not supported (the identifier's correction −M̂ L "
+            "e_p of (48') would be applied in N·m without M̂ and no longer "
+            "cancel; docs/method.md §14.2): use feedback_units: acceleration,"
+            " or adaptation_error: tube as reconstruction v1 does",
+        )
 
 
 @dataclass

@@ -386,6 +386,12 @@ def test_constraint_layer_needs_the_acceleration_choices():
     params.auxiliary.feedback_units = "torque"
     with pytest.raises(ConfigError, match="constraint_layer needs"):
         validate_controller(params, 3)
+    # Without the layer, torque units still need the tube error (v1).
+    params.auxiliary.constraint_layer.enabled = False
+    with pytest.raises(ConfigError, match="torque with auxiliary.adaptation"):
+        validate_controller(params, 3)
+    params.auxiliary.adaptation_error = "tube"
+    validate_controller(params, 3)
 
 
 @pytest.mark.parametrize(
