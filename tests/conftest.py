@@ -2,6 +2,11 @@
 the compiled laws' check against their reference laws."""
 
 import functools
+import importlib
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -39,3 +44,64 @@ def assert_law_equals():
         )  # fmt: skip
 
     return check
+
+
+@dataclass
+class CliRun:
+    """What one in-process ``drake-smpc`` command left (the fields of
+    ``subprocess.CompletedProcess`` the tests read)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+@pytest.fixture
+def run_cli(tmp_path, monkeypatch, capsys):
+    """run_cli(arguments, files=None, cwd=tmp_path, path=()) -> CliRun:
+    ``drake_smpc.cli.main(arguments)`` in this process, in ``cwd``, after
+    writing ``files`` (name → text) into tmp_path, with tmp_path and
+    ``path`` importable (for ``--plugin``; also by the processes the
+    command starts). argparse's exits count as exit
+    codes; any other exception propagates (a bug keeps its traceback).
+    Controllers that plugins register and the plugin modules themselves are
+    removed afterwards, so every test starts from the built-in table."""
+    from drake_smpc import controllers
+    from drake_smpc.cli import main
+
+    registered = controllers.registered_controllers()
+    plugin_folders = [tmp_path]
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    def run(arguments, files=None, cwd=None, path=()):
+        for name, text in (files or {}).items():
+            (tmp_path / name).write_text(text)
+        for folder in path:
+            plugin_folders.append(Path(folder))
+            monkeypatch.syspath_prepend(str(folder))
+        # Processes the command starts (sweep workers) import plugins too.
+        monkeypatch.setenv(
+            "PYTHONPATH",
+            os.pathsep.join(
+                [str(folder) for folder in plugin_folders]
+                + [os.environ.get("PYTHONPATH", "")]
+            ).rstrip(os.pathsep),
+        )
+        importlib.invalidate_caches()
+        monkeypatch.chdir(cwd or tmp_path)
+        capsys.readouterr()
+        try:
+            code = main([str(argument) for argument in arguments])
+        except SystemExit as exit:
+            code = exit.code if isinstance(exit.code, int) else 1
+        out, err = capsys.readouterr()
+        return CliRun(code, out, err)
+
+    yield run
+    for name in controllers.registered_controllers():
+        if name not in registered:
+            controllers.unregister_controller(name)
+    for name, module in list(sys.modules.items()):
+        origin = Path(getattr(module, "__file__", None) or "/")
+        if any(origin.is_relative_to(folder) for folder in plugin_folders):
+            del sys.modules[name]  # a plugin: imported afresh next time

@@ -17,7 +17,7 @@ import pytest
 
 SCENARIO = "scenario.yaml"
 PARAMS = "params.yaml"
-BROKEN_PLUGIN = '''
+BROKEN_PLUGIN = """
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 from drake_smpc import register_controller
@@ -34,10 +34,12 @@ class Broken(LeafSystem):
 
 
 register_controller("broken", lambda setting: Broken(setting.num_joints))
-'''
+"""
 
 
 def _run(tmp_path, arguments, files=None, timeout=300):
+    """A real ``python -m drake_smpc`` process: for what only a process
+    shows (a traceback's exit status, signals)."""
     for name, text in (files or {}).items():
         (tmp_path / name).write_text(text)
     environment = dict(os.environ, PYTHONPATH=str(tmp_path))
@@ -217,8 +219,10 @@ CASES = [
     [case[1:] for case in CASES],
     ids=[case[0] for case in CASES],
 )
-def test_bad_input_is_one_line_and_exit_2(tmp_path, files, arguments, message):
-    completed = _run(tmp_path, arguments, files)
+def test_bad_input_is_one_line_and_exit_2(
+    tmp_path, run_cli, files, arguments, message
+):
+    completed = run_cli(arguments, files)
     lines = completed.stderr.strip().splitlines()
     assert completed.returncode == 2, completed.stderr
     assert len(lines) == 1, completed.stderr
@@ -228,8 +232,8 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, files, arguments, message):
     assert not (tmp_path / "out" / "metrics.json").exists()
 
 
-def test_an_empty_scenario_file_means_the_defaults(tmp_path):
-    completed = _run(tmp_path, _simulate("--config", SCENARIO), {SCENARIO: ""})
+def test_an_empty_scenario_file_means_the_defaults(tmp_path, run_cli):
+    completed = run_cli(_simulate("--config", SCENARIO), {SCENARIO: ""})
     assert completed.returncode == 0, completed.stderr
     metrics = json.loads((tmp_path / "out/metrics.json").read_text())
     assert metrics["scenario"] == "scenario"
@@ -247,9 +251,11 @@ def test_a_bug_inside_a_controller_is_a_traceback_not_a_result(tmp_path):
     assert not (tmp_path / "out" / "metrics.json").exists()
 
 
-def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(tmp_path):
-    completed = _run(
-        tmp_path, ["simulate", "--quiet", "--duration", "1.0", "--out", "out"]
+def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(
+    tmp_path, run_cli
+):
+    completed = run_cli(
+        ["simulate", "--quiet", "--duration", "1.0", "--out", "out"]
     )
     assert completed.returncode == 0, completed.stderr
     metrics = json.loads((tmp_path / "out/metrics.json").read_text())

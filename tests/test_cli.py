@@ -1,8 +1,6 @@
 """The drake-smpc command line."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -103,41 +101,20 @@ def test_config_file_and_seed(tmp_path):
         (["--config", "/no/such/file.yaml"], "configuration file not found"),
     ],
 )
-def test_bad_input_exits_2_with_one_line(tmp_path, arguments, message):
-    completed = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "drake_smpc",
-            "simulate",
-            *arguments,
-            "--out",
-            str(tmp_path),
-        ],
-        capture_output=True,
-        text=True,
-    )
+def test_bad_input_exits_2_with_one_line(
+    tmp_path, run_cli, arguments, message
+):
+    completed = run_cli(["simulate", *arguments, "--out", tmp_path])
     assert completed.returncode == 2
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], completed.stderr
 
 
-def test_wrong_vector_length_is_rejected_before_simulation(tmp_path):
+def test_wrong_vector_length_is_rejected_before_simulation(tmp_path, run_cli):
     config = tmp_path / "bad.yaml"
     config.write_text("initial_offset: [0.1, 0.2]\n")
-    completed = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "drake_smpc",
-            "simulate",
-            "--config",
-            str(config),
-            "--out",
-            str(tmp_path / "out"),
-        ],
-        capture_output=True,
-        text=True,
+    completed = run_cli(
+        ["simulate", "--config", config, "--out", tmp_path / "out"]
     )
     assert completed.returncode == 2
     assert completed.stderr.strip() == (

@@ -3,10 +3,7 @@
 the CLI as a user runs it, and from Python."""
 
 import json
-import os
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,19 +25,6 @@ EXAMPLES = ROOT / "examples"
 DURATION = "0.4"
 
 
-def _cli(*arguments: str) -> subprocess.CompletedProcess:
-    environment = dict(os.environ, PYTHONPATH=str(EXAMPLES))
-    return subprocess.run(
-        [sys.executable, "-m", "drake_smpc", *arguments]
-        + ["--plugin", "joint_pd"],
-        capture_output=True,
-        text=True,
-        env=environment,
-        cwd=ROOT,
-        timeout=600,
-    )
-
-
 def test_readme_shows_the_example_file_verbatim():
     readme = (ROOT / "README.md").read_text()
     section = readme.split("## Add your own controller", 1)[1]
@@ -48,16 +32,19 @@ def test_readme_shows_the_example_file_verbatim():
     assert code == (EXAMPLES / "joint_pd.py").read_text()
 
 
-def _run(command: str, out: Path, *options: str) -> None:
+def _run(run_cli, command: str, out: Path, *options: str) -> None:
     """``drake-smpc COMMAND --plugin joint_pd`` for DURATION s, exit 0."""
-    completed = _cli(
-        command, "--duration", DURATION, "--quiet", "--out", str(out), *options
+    completed = run_cli(
+        [command, "--duration", DURATION, "--quiet", "--out", out, *options]
+        + ["--plugin", "joint_pd"],
+        cwd=ROOT,
+        path=[EXAMPLES],
     )
     assert completed.returncode == 0, completed.stderr
 
 
-def test_example_runs_through_simulate_compare_and_sweep(tmp_path):
-    _run("simulate", tmp_path / "simulate", "--controller", "joint-pd")
+def test_example_runs_through_simulate_compare_and_sweep(tmp_path, run_cli):
+    _run(run_cli, "simulate", tmp_path / "simulate", "--controller", "joint-pd")
     metrics = json.loads((tmp_path / "simulate/metrics.json").read_text())
     assert metrics["controller"] == "joint-pd"
     assert metrics["status"] == "ok"
@@ -66,11 +53,14 @@ def test_example_runs_through_simulate_compare_and_sweep(tmp_path):
         error = np.abs(log["q"] - log["q_d"])
     assert np.all(error[:, -1] < 0.5 * error[:, 0])
 
-    _run("compare", tmp_path / "compare", "--controllers", "joint-pd,pd")
+    _run(
+        run_cli, "compare", tmp_path / "compare", "--controllers", "joint-pd,pd"
+    )
     table = json.loads((tmp_path / "compare/comparison.json").read_text())
     assert set(table["nominal"]) == {"joint-pd", "pd"}
 
     _run(
+        run_cli,
         "sweep",
         tmp_path / "sweep",
         "--runs",
@@ -86,8 +76,8 @@ def test_example_runs_through_simulate_compare_and_sweep(tmp_path):
         assert json.loads(record.read_text())["metrics"]["status"] == "ok"
 
 
-def test_an_unknown_plugin_is_one_line():
-    completed = _cli("controllers", "--plugin", "no_such_module")
+def test_an_unknown_plugin_is_one_line(run_cli):
+    completed = run_cli(["controllers", "--plugin", "no_such_module"])
     assert completed.returncode == 2
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1 and "no_such_module" in lines[0]

@@ -135,7 +135,7 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
     ],
 )
 def test_bad_configuration_is_one_line_and_exit_2(
-    tmp_path, scenario_yaml, params_yaml, message
+    tmp_path, run_cli, scenario_yaml, params_yaml, message
 ):
     arguments = ["simulate", "--out", str(tmp_path / "out")]
     if scenario_yaml is not None:
@@ -144,7 +144,7 @@ def test_bad_configuration_is_one_line_and_exit_2(
     if params_yaml is not None:
         (tmp_path / "params.yaml").write_text(params_yaml)
         arguments += ["--params", str(tmp_path / "params.yaml")]
-    completed = _cli(*arguments)
+    completed = run_cli(arguments)
     assert completed.returncode == 2, completed.stderr
     lines = completed.stderr.strip().splitlines()
     assert len(lines) == 1, completed.stderr
@@ -154,7 +154,7 @@ def test_bad_configuration_is_one_line_and_exit_2(
     assert not (tmp_path / "out" / "metrics.json").exists()
 
 
-def test_urdf_without_actuators_is_rejected(tmp_path):
+def test_urdf_without_actuators_is_rejected(tmp_path, run_cli):
     urdf = tmp_path / "bare.urdf"
     urdf.write_text(NO_ACTUATOR_URDF)
     (tmp_path / "s.yaml").write_text(
@@ -163,20 +163,16 @@ def test_urdf_without_actuators_is_rejected(tmp_path):
         "initial_offset: [0.0]\n"
         "constraints: {position_rad: [1.5], velocity_rad_s: [1.5]}\n"
     )
-    completed = _cli(
-        "simulate",
-        "--config",
-        str(tmp_path / "s.yaml"),
-        "--out",
-        str(tmp_path / "out"),
+    completed = run_cli(
+        ["simulate", "--config", tmp_path / "s.yaml", "--out", tmp_path / "out"]
     )
     assert completed.returncode == 2
     assert "0 actuators for 1 joints" in completed.stderr
     assert len(completed.stderr.strip().splitlines()) == 1
 
 
-def test_unknown_controller_exits_2(tmp_path):
-    completed = _cli("simulate", "--controller", "lqr", "--out", str(tmp_path))
+def test_unknown_controller_exits_2(tmp_path, run_cli):
+    completed = run_cli(["simulate", "--controller", "lqr", "--out", tmp_path])
     assert completed.returncode == 2
     assert "unknown controller 'lqr'; choose one of: sm-atmpc, pd" in (
         completed.stderr
@@ -188,9 +184,7 @@ def test_solver_failures_fall_back_and_the_run_goes_on():
     # (c = 8, ū = 30 rad/s²); with the default c = 10, ū = 10 the projected
     # reaching law is cut far more and joint 4's nominal error at 1 s is
     # 0.53 rad (issue note).
-    params = load_controller_params(
-        PARAMS_DIRECTORY / "reconstruction-v1.yaml"
-    )
+    params = load_controller_params(PARAMS_DIRECTORY / "reconstruction-v1.yaml")
     params.mpc.osqp.max_iter = 1  # OSQP cannot converge in one iteration
     params.mpc.backup_solver = "none"  # (v1 has none; stated for the test)
     result = simulate(load_scenario("nominal"), params, duration_s=1.0)
@@ -212,20 +206,13 @@ def test_solver_failures_fall_back_and_the_run_goes_on():
     assert nominal_error[:, -1].max() < 0.2
 
 
-def test_divergence_stops_cleanly_and_exits_3(tmp_path):
+def test_divergence_stops_cleanly_and_exits_3(tmp_path, run_cli):
     # Strong positive velocity feedback makes the PD baseline unstable.
     (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
     out = tmp_path / "out"
-    completed = _cli(
-        "simulate",
-        "--controller",
-        "pd",
-        "--duration",
-        "3",
-        "--params",
-        str(tmp_path / "params.yaml"),
-        "--out",
-        str(out),
+    completed = run_cli(
+        ["simulate", "--controller", "pd", "--duration", "3"]
+        + ["--params", tmp_path / "params.yaml", "--out", out]
     )
     assert completed.returncode == 3, completed.stderr
     assert "diverged" in completed.stderr
@@ -263,6 +250,8 @@ def test_tube_exit_is_clipped_counted_and_never_nan():
 
 
 def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
+    # Two processes: determinism across interpreters (hash seeds, the
+    # compiled kernels' cache), which one process cannot show.
     config = tmp_path / "rough.yaml"
     config.write_text(
         "name: rough\nduration_s: 0.4\nseed: 11\n"
