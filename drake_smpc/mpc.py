@@ -23,7 +23,7 @@ from pydrake.solvers import (
 )
 from pydrake.systems.framework import Context, DiscreteValues
 from pydrake.trajectories import Trajectory
-from scipy.linalg import solve_continuous_are
+from scipy.linalg import block_diag, solve_continuous_are
 
 from drake_smpc.auxiliary_law import near_limit_share
 from drake_smpc.checks import require_finite
@@ -325,7 +325,7 @@ class NominalMpcQp:
 
     def _hessian(self) -> np.ndarray:
         """H of the condensed QP: Sᵀ Q̄ S + R̄."""
-        self._stacked_state_weight = _block_diagonal(self._state_weights())
+        self._stacked_state_weight = block_diag(*self._state_weights())
         forced = self.prediction_forced
         return forced.T @ self._stacked_state_weight @ forced + (
             self._input_weight()
@@ -837,9 +837,8 @@ class ConstrainedMpcQp(NominalMpcQp):
         return self._weights
 
     def _input_weight(self) -> np.ndarray:
-        return _block_diagonal(
-            [self.params.period_s * self.input_weight] * self.num_steps
-        )
+        blocks = [self.params.period_s * self.input_weight] * self.num_steps
+        return block_diag(*blocks)
 
     def _state_linear(
         self, virtual_state: np.ndarray, reference: ReferencePreview
@@ -871,18 +870,6 @@ def _horizon_weights(
 ) -> list[np.ndarray]:
     """W_1 … W_N: the stage weight for j < N, the terminal one for j = N."""
     return [stage] * (steps - 1) + [terminal]
-
-
-def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
-    rows = sum(b.shape[0] for b in blocks)
-    cols = sum(b.shape[1] for b in blocks)
-    out = np.zeros((rows, cols))
-    r = c = 0
-    for block in blocks:
-        out[r : r + block.shape[0], c : c + block.shape[1]] = block
-        r += block.shape[0]
-        c += block.shape[1]
-    return out
 
 
 class NominalMpc(LeafSystemWithoutContinuousState):

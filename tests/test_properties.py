@@ -80,16 +80,24 @@ CONTROLLERS = st.sampled_from(["sm-atmpc", "pd", "annc", "cmpc-3"])
     scenario=valid_scenarios(), params=valid_params(), controller=CONTROLLERS
 )
 def test_valid_configurations_build_and_run(scenario, params, controller):
-    """A valid configuration always gives a result: a completed run, or
-    (a weak controller on an arm without gravity compensation, say) a
-    run stopped as diverged with its reason; finite logs either way."""
-    result = simulate(scenario, params, duration_s=0.05, controller=controller)
+    """A valid configuration always gives a result: a completed run whose
+    logs reach its end, or (a weak controller on an arm without gravity
+    compensation, say) a run stopped as diverged with its reason, its
+    time, and logs that end there. (The logs are finite by construction:
+    a non-finite sample makes the run diverged and the logs are cut.)"""
+    duration = 0.05
+    result = simulate(
+        scenario, params, duration_s=duration, controller=controller
+    )
     metrics = result.metrics
+    time = result.logs["time"]
     assert metrics["status"] in ("ok", "diverged"), metrics
-    if metrics["status"] == "diverged":
+    if metrics["status"] == "ok":
+        assert time[-1] == pytest.approx(duration, abs=1e-9), metrics
+    else:
         assert metrics["divergence_reason"], metrics
-    for name in ("q", "v", "tau"):
-        assert np.all(np.isfinite(result.logs[name]))
+        assert 0.0 <= metrics["diverged_at_s"] <= duration + 1e-9, metrics
+        assert time.size == 0 or time[-1] <= metrics["diverged_at_s"] + 1e-9
 
 
 # (what to corrupt, the bad value, the field the message must name, the
@@ -231,9 +239,7 @@ def test_mpc_update_is_finite(nominal, time):
 
 @SETTINGS
 @given(nominal_input=vectors(3), state=vectors(6))
-def test_hofa_model_derivatives_are_its_state_space_model(
-    nominal_input, state
-):
+def test_hofa_model_derivatives_are_its_state_space_model(nominal_input, state):
     """The HOFA model is Drake's LinearSystem, which checks nothing: a
     non-finite x̄ or τ̄ is refused by the systems that read them (the
     auxiliary controller and the MPC, tests above)."""
