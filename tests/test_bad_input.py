@@ -269,6 +269,7 @@ def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(
     )
 
 
+@pytest.mark.slow
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
     # A shell's background job (`pytest ... &`) runs with SIGINT ignored,
     # and a child that inherits that never sees Ctrl-C: restore it.

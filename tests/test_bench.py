@@ -3,6 +3,8 @@ timing is the benchmark's business, not a test's)."""
 
 import json
 
+import pytest
+
 from drake_smpc.bench import mpc_update_latency
 from drake_smpc.cli import main
 
@@ -26,6 +28,7 @@ def test_mpc_latency_reports_its_case():
     assert 0 < result["median_s"] <= result["p99_s"] <= result["max_s"]
 
 
+@pytest.mark.slow
 def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     import drake_smpc.bench as bench
 

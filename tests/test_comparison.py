@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from drake_smpc.cli import main
 
 FIGURES = (
@@ -13,6 +15,7 @@ FIGURES = (
 )
 
 
+@pytest.mark.slow
 def test_compare_writes_all_files(tmp_path, capsys):
     out = tmp_path / "compare"
     controllers = "sm-atmpc,annc,cmpc,cmpc-2,pd"

@@ -43,6 +43,7 @@ def _run(run_cli, command: str, out: Path, *options: str) -> None:
     assert completed.returncode == 0, completed.stderr
 
 
+@pytest.mark.slow
 def test_example_runs_through_simulate_compare_and_sweep(tmp_path, run_cli):
     _run(run_cli, "simulate", tmp_path / "simulate", "--controller", "joint-pd")
     metrics = json.loads((tmp_path / "simulate/metrics.json").read_text())

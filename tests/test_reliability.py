@@ -249,6 +249,7 @@ def test_tube_exit_is_clipped_counted_and_never_nan():
         assert "far outside" in metrics["divergence_reason"]
 
 
+@pytest.mark.slow
 def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
     # Two processes: determinism across interpreters (hash seeds, the
     # compiled kernels' cache), which one process cannot show.
