@@ -211,6 +211,12 @@ class NominalMpcQp:
                 "parameters",
             )
         self.tightened_state_limit = tightened
+        # c = q̄̇_max / ū of the braking rows, per joint, and how far
+        # q̄ + c q̄̇ can move over one horizon (``braking_reach``).
+        self.braking_coefficient = (
+            tightened[self.num_joints :] / params.max_nominal_input
+        )
+        self._braking_reach = self._horizon_braking_reach()
         self._row_map, self._start_map, self._stacked_limit = (
             self._constraint_rows(tightened)
         )
@@ -262,8 +268,9 @@ class NominalMpcQp:
             blocks = [np.eye(states)]
             limits = [tightened]
         if self.params.braking_rows:
-            braking = velocity / self.params.max_nominal_input
-            blocks.append(np.hstack([np.eye(n), np.diag(braking)]))
+            blocks.append(
+                np.hstack([np.eye(n), np.diag(self.braking_coefficient)])
+            )
             limits.append(position)
         if approach > 0.0:
             blocks.append(np.hstack([np.zeros((n, n)), np.eye(n)]))
@@ -586,8 +593,8 @@ class NominalMpcQp:
         steps = np.full(n, bound + (1.0 - share) * max(free - bound, 0.0))
         if params.braking_rows and params.rate_rows_exempt_braking:
             position = self.tightened_state_limit[:n]
-            braking = self.tightened_state_limit[n:] / params.max_nominal_input
-            reach = self.braking_reach()
+            braking = self.braking_coefficient
+            reach = self._braking_reach
             margin = position - np.abs(state[:n] + braking * state[n : 2 * n])
             exempt = np.clip((2.0 * reach - margin) / reach, 0.0, 1.0)
             steps += exempt * np.maximum(free - steps, 0.0)
@@ -598,11 +605,13 @@ class NominalMpcQp:
         N (q̄̇_max Δt + ū (Δt²/2 + c Δt)), c = q̄̇_max / ū. A braking row
         whose margin is larger cannot become active before the next solve
         has seen it."""
+        return self._braking_reach.copy()
+
+    def _horizon_braking_reach(self) -> np.ndarray:
         params, dt = self.params, self.period_s
         speed = self.tightened_state_limit[self.num_joints :]
-        braking = speed / params.max_nominal_input
         per_step = speed * dt + params.max_nominal_input * (
-            dt * dt / 2.0 + braking * dt
+            dt * dt / 2.0 + self.braking_coefficient * dt
         )
         return self.num_steps * per_step
 

@@ -533,7 +533,6 @@ def test_rate_rows_leave_a_joint_at_its_braking_row_free(
     study's MPC fallbacks); with the joint whose braking row is within a
     horizon's reach exempt (2ū) they do, whatever the reference."""
     state = np.asarray(nominal_state)
-    a_bar, b_bar = hofa_state_space(np.zeros(3), np.zeros(3))
     reference = ReferencePreview(
         states=np.zeros((6, 5)),
         feedforward=np.zeros((3, 5)),
@@ -541,11 +540,8 @@ def test_rate_rows_leave_a_joint_at_its_braking_row_free(
     )
     outcomes = {}
     for exempt in (True, False):
-        params = copy.deepcopy(load_controller_params().mpc)
-        params.rate_rows_exempt_braking = exempt
-        qp = SlidingModeQp(
-            a_bar, b_bar, params, SLIDING_GAIN, POSITION_LIMIT, VELOCITY_LIMIT
-        )
+        qp = _default_qp(rate_rows_exempt_braking=exempt)
+        params = qp.params
         steps = qp.rate_steps(state)
         bound = params.input_rate_limit * params.period_s
         assert steps[1:] == pytest.approx([steps[1]] * 2)
