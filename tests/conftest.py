@@ -71,6 +71,7 @@ def run_cli(tmp_path, monkeypatch, capsys):
 
     registered = controllers.registered_controllers()
     plugin_folders = [tmp_path]
+    outer_python_path = os.environ.get("PYTHONPATH", "")
     monkeypatch.syspath_prepend(str(tmp_path))
 
     def run(arguments, files=None, cwd=None, path=()):
@@ -84,7 +85,7 @@ def run_cli(tmp_path, monkeypatch, capsys):
             "PYTHONPATH",
             os.pathsep.join(
                 [str(folder) for folder in plugin_folders]
-                + [os.environ.get("PYTHONPATH", "")]
+                + [outer_python_path]
             ).rstrip(os.pathsep),
         )
         importlib.invalidate_caches()
