@@ -3,26 +3,36 @@
 The public names below are imported on first use (so ``drake-smpc --help``
 does not load Drake):
 
-- ``build_closed_loop``, ``ClosedLoop``: the diagram (``diagram.py``);
-- ``simulate``, ``SimulationResult``: a run (``simulation.py``);
-- ``write_run``: its files (``run_files.py``);
+- ``build_closed_loop``, ``ClosedLoop``: the diagram
+  (``closed_loop/diagram.py``);
+- ``simulate``, ``SimulationResult``: a run (``closed_loop/simulation.py``);
+- ``write_run``: its files (``reporting/run_files.py``);
 - ``register_controller``, ``ControllerSetting``: your own controller
-  (``controllers.py``);
+  (``closed_loop/registry.py``, ``systems/contract.py``);
 - ``load_scenario``, ``load_scenario_file``, ``load_controller_params``:
-  the configuration (``config.py``);
+  the configuration (``config/``);
 - ``ConfigError``, ``DivergenceError``: the error types (``errors.py``).
+
+The README's "Code map" says which folder holds which block of the paper.
+Modules of the flat layout before 0.2 (``drake_smpc.diagram``,
+``drake_smpc.mpc``, ...) still import, with a DeprecationWarning naming
+their new place (``_MOVED``).
 """
 
+import importlib.abc
+import importlib.util
+import sys
+import warnings
 from importlib import import_module
 
 _PUBLIC = {
-    "build_closed_loop": "drake_smpc.diagram",
-    "ClosedLoop": "drake_smpc.diagram",
-    "simulate": "drake_smpc.simulation",
-    "SimulationResult": "drake_smpc.simulation",
-    "write_run": "drake_smpc.run_files",
-    "register_controller": "drake_smpc.controllers",
-    "ControllerSetting": "drake_smpc.controllers",
+    "build_closed_loop": "drake_smpc.closed_loop.diagram",
+    "ClosedLoop": "drake_smpc.closed_loop.diagram",
+    "simulate": "drake_smpc.closed_loop.simulation",
+    "SimulationResult": "drake_smpc.closed_loop.simulation",
+    "write_run": "drake_smpc.reporting.run_files",
+    "register_controller": "drake_smpc.closed_loop.registry",
+    "ControllerSetting": "drake_smpc.systems.contract",
     "load_scenario": "drake_smpc.config",
     "load_scenario_file": "drake_smpc.config",
     "load_controller_params": "drake_smpc.config",
@@ -31,8 +41,67 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
+# The flat modules of the layout before 0.2 → where their code lives now.
+_MOVED = {
+    "annc_law": "systems.baselines.annc_law",
+    "arm_description": "arm.description",
+    "auxiliary": "systems.auxiliary",
+    "auxiliary_law": "systems.auxiliary.law",
+    "baselines": "systems.baselines",
+    "bench": "studies.bench.report",
+    "checks": "systems.checks",
+    "comparison": "studies.compare",
+    "controllers": "closed_loop.registry",
+    "diagram": "closed_loop.diagram",
+    "draw_model": "studies.sweep.draws",
+    "drawing": "reporting.drawing",
+    "hofa_model": "systems.hofa_model",
+    "leaf_systems": "systems.leaf_systems",
+    "metrics": "closed_loop.metrics",
+    "mpc": "systems.mpc",
+    "plant": "arm.plant",
+    "plotting": "reporting.plots",
+    "progress": "reporting.progress",
+    "rbf": "systems.auxiliary.rbf",
+    "reference": "systems.reference",
+    "run_files": "reporting.run_files",
+    "sensors": "systems.sensors",
+    "simulation": "closed_loop.simulation",
+    "stiffness": "studies.stiffness",
+    "sweep": "studies.sweep.run",
+    "visualization": "closed_loop.meshcat",
+}
+
 
 def __getattr__(name: str):
     if name in _PUBLIC:
         return getattr(import_module(_PUBLIC[name]), name)
     raise AttributeError(f"module 'drake_smpc' has no attribute '{name}'")
+
+
+class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """``import drake_smpc.diagram`` gives ``drake_smpc.closed_loop.diagram``
+    (the same module object), with a DeprecationWarning."""
+
+    def find_spec(self, fullname, path=None, target=None):
+        package, _, name = fullname.rpartition(".")
+        if package != __name__ or name not in _MOVED:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        name = spec.name.rpartition(".")[2]
+        new = f"{__name__}.{_MOVED[name]}"
+        warnings.warn(
+            f"{spec.name} moved to {new}; import it from there",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return import_module(new)
+
+    def exec_module(self, module) -> None:
+        pass  # the module is the new one, already executed
+
+
+if not any(isinstance(f, _MovedModuleFinder) for f in sys.meta_path):
+    sys.meta_path.append(_MovedModuleFinder())

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_smpc.config import load_scenario
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
 
 
 @functools.cache
@@ -66,8 +66,8 @@ def run_cli(tmp_path, monkeypatch, capsys):
     codes; any other exception propagates (a bug keeps its traceback).
     Controllers that plugins register and the plugin modules themselves are
     removed afterwards, so every test starts from the built-in table."""
-    from drake_smpc import controllers
     from drake_smpc.cli import main
+    from drake_smpc.closed_loop import registry as controllers
 
     registered = controllers.registered_controllers()
     plugin_folders = [tmp_path]

@@ -8,9 +8,9 @@
 import numpy as np
 import pytest
 
-from drake_smpc.baselines import AdaptiveNnController, annc_centers
-from drake_smpc.config import load_controller_params
-from drake_smpc.rbf import gaussian_activations
+from drake_smpc.config.loading import load_controller_params
+from drake_smpc.systems.auxiliary.rbf import gaussian_activations
+from drake_smpc.systems.baselines.annc import AdaptiveNnController, annc_centers
 
 
 def numpy_annc(params, effort, state, desired, acceleration, weights):

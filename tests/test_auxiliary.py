@@ -3,13 +3,15 @@
 import numpy as np
 import pytest
 
-from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
-from drake_smpc.config import (
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     load_controller_params,
     validate_controller,
 )
-from drake_smpc.rbf import gaussian_activations, new_center
+from drake_smpc.systems.auxiliary.controller import (
+    NodeAdaptiveAuxiliaryController,
+)
+from drake_smpc.systems.auxiliary.rbf import gaussian_activations, new_center
 
 EFFORT = np.array([150.0, 80.0, 40.0])
 # A symmetric positive definite inertia estimate with strong coupling.

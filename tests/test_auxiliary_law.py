@@ -12,21 +12,23 @@ import math
 import numpy as np
 import pytest
 
-from drake_smpc.auxiliary import (
+from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
+from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
-    _inertia_estimate,
-    _joint_learning_rates,
 )
-from drake_smpc.config import PARAMS_DIRECTORY, load_controller_params
-from drake_smpc.rbf import gaussian_activations
+from drake_smpc.systems.auxiliary.model import (
+    controller_inertia_model,
+    joint_learning_rates,
+)
+from drake_smpc.systems.auxiliary.rbf import gaussian_activations
 
 
 def numpy_law(params, a0, a1, effort, inertia, time, state, nominal,
               nominal_input, weights, f_centers, b_centers):  # fmt: skip
     """(τ, ẋ_c, x_e, clipped) by the numpy law of commit 414b568."""
     n = len(effort)
-    f_rates = _joint_learning_rates(params.f_network, n)
-    b_rates = _joint_learning_rates(params.b_network, n)
+    f_rates = joint_learning_rates(params.f_network, n)
+    b_rates = joint_learning_rates(params.b_network, n)
     f_weight_size = params.f_network.capacity * n
     weight_size = f_weight_size + params.b_network.capacity * n * n
     predicts = params.adaptation_error == "prediction"
@@ -155,7 +157,8 @@ def _random_case(generator, version, num_joints, tube_scale):
     ):
         controller.GetInputPort(name).FixValue(context, value)
     reference = numpy_law(
-        params, a0, a1, effort, _inertia_estimate(params, inertia, n), time,
+        params, a0, a1, effort,
+        controller_inertia_model(params, inertia, n), time,
         *signals, weights, f_centers[:l_f], b_centers[:l_b],
     )  # fmt: skip
     return controller, context, reference

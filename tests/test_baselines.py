@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from drake_smpc.baselines import PdController, annc_centers
-from drake_smpc.config import load_controller_params, load_scenario
-from drake_smpc.controllers import controller_names
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.registry import controller_names
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_controller_params, load_scenario
+from drake_smpc.systems.baselines.annc import annc_centers
+from drake_smpc.systems.baselines.pd import PdController
 
 PAPER_BASELINES = ("pd", "annc", "cmpc", "cmpc-2", "cmpc-3")
 ALL_CONTROLLERS = ("sm-atmpc", *PAPER_BASELINES, "computed-torque")

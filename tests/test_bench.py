@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from drake_smpc.bench import mpc_update_latency
 from drake_smpc.cli import main
+from drake_smpc.studies.bench.measure import mpc_update_latency
 
 LATENCY_KEYS = {
     "median_s",
@@ -30,7 +30,7 @@ def test_mpc_latency_reports_its_case():
 
 @pytest.mark.slow
 def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
-    import drake_smpc.bench as bench
+    import drake_smpc.studies.bench.report as bench
 
     # The real --quick takes ~1 minute; shrink its sizes for the test.
     original = bench.run_benchmark

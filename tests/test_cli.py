@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from drake_smpc.cli import main
-from drake_smpc.metrics import SIGNAL_METRICS
+from drake_smpc.closed_loop.metrics import SIGNAL_METRICS
 
 REQUIRED_METRICS = {
     "controller",
@@ -150,8 +150,8 @@ def test_terminal_tables_name_the_joints_without_markdown(tmp_path, capsys):
 def test_a_relative_urdf_path_is_taken_from_the_scenario_file(
     tmp_path, monkeypatch
 ):
-    from drake_smpc.config import load_scenario_file
-    from drake_smpc.plant import urdf_path
+    from drake_smpc.arm.plant import urdf_path
+    from drake_smpc.config.loading import load_scenario_file
 
     folder = tmp_path / "my-arm"
     folder.mkdir()

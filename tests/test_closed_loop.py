@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_smpc.config import load_scenario
+from drake_smpc.config.loading import load_scenario
 
 TOLERANCE_RAD = 0.01
 
@@ -109,8 +109,8 @@ def test_payload_keeps_limits_and_tube(scenario_run):
 def _random_signals(controller):
     """The disturbance and noise sources' first samples in a fresh
     context of a scenario with both, for ``controller``."""
-    from drake_smpc.config import controller_params_for
-    from drake_smpc.diagram import build_closed_loop
+    from drake_smpc.closed_loop.diagram import build_closed_loop
+    from drake_smpc.config.loading import controller_params_for
 
     scenario = load_scenario("disturbance")
     scenario.observation_noise.relative = 0.02

@@ -5,18 +5,17 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_smpc.config import (
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.simulation import make_simulator, simulate
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
-    QuinticWaypoints,
-    Sinusoid,
     controller_params_for,
     load_controller_params,
     load_scenario,
     load_scenario_file,
     selected_controller,
 )
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.simulation import make_simulator, simulate
+from drake_smpc.config.scenario import QuinticWaypoints, Sinusoid
 
 
 def test_a_scenario_file_without_name_is_named_after_its_stem(tmp_path):

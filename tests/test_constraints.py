@@ -9,23 +9,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_smpc.auxiliary_law import (
-    allocate_torque,
-    barrier_bounds,
-    scheduled_prediction_gain,
-)
-from drake_smpc.config import (
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
-    Sinusoid,
     controller_params_for,
     load_controller_params,
     load_scenario,
     validate_controller,
 )
-from drake_smpc.diagram import build_closed_loop
+from drake_smpc.config.scenario import Sinusoid
 from drake_smpc.errors import ConfigError
-from drake_smpc.simulation import simulate
-from drake_smpc.sweep import _drawn_scenario, draw_runs
+from drake_smpc.studies.sweep.run import _drawn_scenario
+from drake_smpc.studies.sweep.specs import draw_runs
+from drake_smpc.systems.auxiliary.law import (
+    allocate_torque,
+    barrier_bounds,
+    scheduled_prediction_gain,
+)
 
 UNGUARDED = PARAMS_DIRECTORY / "v2-unguarded.yaml"
 LOW_GAIN_LAYER = PARAMS_DIRECTORY / "v2-guarded-L300.yaml"
@@ -249,7 +250,7 @@ def test_one_identifier_gain_is_stable_where_per_joint_gains_are_not():
 def _study_draw(index: int, seed: int = 7):
     """Draw ``index`` of the constraint study (draw model ``reference``), as
     docs/experiments/constraint_study.py runs it."""
-    from drake_smpc.draw_model import load_draw_model
+    from drake_smpc.studies.sweep.draws import load_draw_model
 
     specs = draw_runs(
         STUDY_SCENARIO,
@@ -335,7 +336,7 @@ def test_the_model_payload_enters_the_inertia_estimate():
     with that point mass at the flange (0.5 kg by default), which the drawn arm
     with the same payload and nominal masses has exactly; 0
     (params/no-payload-model.yaml) leaves M̂ the bare arm's."""
-    from drake_smpc.plant import make_arm_plant, nominal_mass_matrix
+    from drake_smpc.arm.plant import make_arm_plant, nominal_mass_matrix
 
     model = "xmate7pro_like_3dof"
     positions = np.array([0.3, 0.9, -0.4])

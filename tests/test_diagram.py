@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_smpc.config import load_controller_params, load_scenario
-from drake_smpc.diagram import build_closed_loop
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.config.loading import load_controller_params, load_scenario
 
 EXPECTED_SYSTEMS = {
     "plant",

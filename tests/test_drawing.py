@@ -4,10 +4,10 @@ import shutil
 
 import pytest
 
-from drake_smpc.config import load_controller_params, load_scenario
-from drake_smpc.controllers import controller_names
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.drawing import (
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.registry import controller_names
+from drake_smpc.config.loading import load_controller_params, load_scenario
+from drake_smpc.reporting.drawing import (
     DIAGRAMS_DIRECTORY,
     diagram_dot,
     render_svg,

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from drake_smpc.config import load_controller_params, load_scenario
-from drake_smpc.controllers import (
-    check_port_contract,
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.registry import (
     controller_names,
     register_controller,
     unregister_controller,
 )
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_controller_params, load_scenario
+from drake_smpc.systems.contract import check_port_contract
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"

@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from scipy.linalg import expm
 
-from drake_smpc.hofa_model import HofaNominalModel, zero_order_hold
+from drake_smpc.systems.hofa_model import HofaNominalModel, zero_order_hold
 
 
 @pytest.mark.parametrize(

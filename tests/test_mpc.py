@@ -9,24 +9,23 @@ from pydrake.solvers import ClarabelSolver, MathematicalProgram
 from pydrake.systems.analysis import Simulator
 from scipy.signal import cont2discrete
 
-from drake_smpc.config import (
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
-    Sinusoid,
     controller_params_for,
     load_controller_params,
     load_scenario,
 )
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.hofa_model import hofa_state_space
-from drake_smpc.mpc import (
-    STATISTICS_FIELDS,
-    NominalMpc,
+from drake_smpc.config.scenario import Sinusoid
+from drake_smpc.systems.hofa_model import hofa_state_space
+from drake_smpc.systems.mpc.formulations import SlidingModeQp
+from drake_smpc.systems.mpc.preview import (
     PreviewTable,
     ReferencePreview,
-    SlidingModeQp,
     preview_reference,
 )
-from drake_smpc.reference import (
+from drake_smpc.systems.mpc.system import STATISTICS_FIELDS, NominalMpc
+from drake_smpc.systems.reference import (
     QuinticWaypointTrajectory,
     SinusoidTrajectory,
     make_reference,

@@ -9,15 +9,15 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 import drake_smpc
-from drake_smpc.arm_description import MODELS_DIRECTORY, model_file_texts
-from drake_smpc.config import PlantOptions
-from drake_smpc.plant import (
+from drake_smpc.arm.description import MODELS_DIRECTORY, model_file_texts
+from drake_smpc.arm.plant import (
     add_arm,
     apply_plant_options,
     joint_limits,
     make_arm_plant,
     urdf_path,
 )
+from drake_smpc.config.scenario import PlantOptions
 
 GRAVITY = 9.81
 
@@ -25,7 +25,7 @@ GRAVITY = 9.81
 def test_committed_urdfs_match_the_generator():
     for name, text in model_file_texts().items():
         assert (MODELS_DIRECTORY / name).read_text() == text, (
-            f"models/{name} is stale: run python -m drake_smpc.arm_description"
+            f"models/{name} is stale: run python -m drake_smpc.arm.description"
         )
 
 

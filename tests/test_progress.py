@@ -4,9 +4,9 @@ import io
 
 import numpy as np
 
-from drake_smpc.config import load_scenario
-from drake_smpc.progress import ProgressBar
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
+from drake_smpc.reporting.progress import ProgressBar
 
 
 def test_progress_bar_draws_only_when_enabled():

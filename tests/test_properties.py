@@ -10,10 +10,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from pydrake.common.value import AbstractValue
 
-from drake_smpc.config import load_controller_params, load_scenario
-from drake_smpc.diagram import build_closed_loop
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_controller_params, load_scenario
 from drake_smpc.errors import ConfigError
-from drake_smpc.simulation import simulate
 
 PARAMS = load_controller_params()
 # Derandomized: CI sees the same examples on every run (a failure is

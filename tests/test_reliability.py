@@ -7,13 +7,13 @@ import sys
 import numpy as np
 import pytest
 
-from drake_smpc.config import (
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     load_controller_params,
     load_scenario,
 )
-from drake_smpc.run_files import write_atomically
-from drake_smpc.simulation import simulate
+from drake_smpc.io.files import write_atomically
 
 
 def _cli(*arguments, cwd=None):
@@ -303,7 +303,7 @@ def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
 
 
 def test_a_run_without_samples_has_null_metrics_not_an_error():
-    from drake_smpc.metrics import SIGNAL_METRICS, compute_metrics
+    from drake_smpc.closed_loop.metrics import SIGNAL_METRICS, compute_metrics
 
     empty = {name: np.zeros((3, 0)) for name in ("q", "v", "q_d", "tau")}
     empty["time"] = np.zeros(0)

@@ -6,9 +6,9 @@ import sys
 
 import numpy as np
 
-from drake_smpc.config import load_scenario, scenario_controller_params
-from drake_smpc.run_files import write_run
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario, scenario_controller_params
+from drake_smpc.reporting.run_files import write_run
 
 
 def test_write_run_writes_the_cli_files_and_removes_stale_timing(tmp_path):

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from drake_smpc.config import load_scenario
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
 
 
 def test_seven_joint_arm_settles_and_keeps_limits_and_tube():

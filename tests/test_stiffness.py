@@ -7,10 +7,9 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LinearSystem
 
-from drake_smpc.config import load_scenario, scenario_controller_params
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.hofa_model import HofaNominalModel
-from drake_smpc.stiffness import (
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.config.loading import load_scenario, scenario_controller_params
+from drake_smpc.studies.stiffness import (
     ACCEPTANCE_BAND_RAD_S,
     continuous_state_names,
     jacobian,
@@ -19,6 +18,7 @@ from drake_smpc.stiffness import (
     modes_of,
     rk3_stability_bound,
 )
+from drake_smpc.systems.hofa_model import HofaNominalModel
 
 # Where |1 + z + z²/2 + z³/6| = 1 on the negative real axis.
 RK3_REAL_AXIS_LIMIT = 2.5127453266

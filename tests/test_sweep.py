@@ -10,17 +10,19 @@ import pytest
 from dask.distributed import LocalCluster
 
 from drake_smpc.cli import main
-from drake_smpc.draw_model import DrawnSinusoid, load_draw_model
+from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.errors import ConfigError
-from drake_smpc.simulation import simulate
-from drake_smpc.sweep import (
+from drake_smpc.studies.sweep.draws import DrawnSinusoid, load_draw_model
+from drake_smpc.studies.sweep.run import (
     _closed_loop,
     _drawn_scenario,
-    comparable,
-    draw_runs,
     result_path,
     run_one,
     run_sweep,
+)
+from drake_smpc.studies.sweep.specs import draw_runs
+from drake_smpc.studies.sweep.summary import (
+    comparable,
     sensitivity,
     summarize,
     summary_markdown,

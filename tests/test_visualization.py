@@ -13,9 +13,9 @@ import pytest
 from pydrake.geometry import Meshcat
 
 from drake_smpc.cli import main
-from drake_smpc.config import load_scenario
-from drake_smpc.simulation import simulate
-from drake_smpc.visualization import GHOST_OPACITY
+from drake_smpc.closed_loop.meshcat import GHOST_OPACITY
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 

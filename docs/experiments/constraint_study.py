@@ -44,8 +44,8 @@ DRAW_MODEL = "reference"
 
 
 def specs(draws: int, seed: int, controllers: list[str], params_file):
-    from drake_smpc.draw_model import load_draw_model
-    from drake_smpc.sweep import draw_runs
+    from drake_smpc.studies.sweep.draws import load_draw_model
+    from drake_smpc.studies.sweep.specs import draw_runs
 
     return draw_runs(
         BASE_SCENARIO,
@@ -61,8 +61,8 @@ def specs(draws: int, seed: int, controllers: list[str], params_file):
 def effort_limit_nm() -> np.ndarray:
     from pydrake.systems.framework import DiagramBuilder
 
-    from drake_smpc.config import load_scenario_source
-    from drake_smpc.plant import add_arm, joint_limits
+    from drake_smpc.arm.plant import add_arm, joint_limits
+    from drake_smpc.config.loading import load_scenario_source
 
     plant = add_arm(DiagramBuilder(), load_scenario_source(BASE_SCENARIO).plant)
     return joint_limits(plant).effort_nm
@@ -70,14 +70,14 @@ def effort_limit_nm() -> np.ndarray:
 
 @functools.cache
 def velocity_limit_rad_s() -> np.ndarray:
-    from drake_smpc.config import load_scenario_source
+    from drake_smpc.config.loading import load_scenario_source
 
     scenario = load_scenario_source(BASE_SCENARIO)
     return np.asarray(scenario.constraints.velocity_rad_s)
 
 
 def run(spec) -> dict:
-    from drake_smpc.sweep import run_one
+    from drake_smpc.studies.sweep.run import run_one
 
     metrics = run_one(spec)["metrics"]
     torque = metrics["max_abs_torque_nm"]

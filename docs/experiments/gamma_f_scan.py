@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import copy
 
-from drake_smpc.config import (
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     load_controller_params,
     load_scenario,
 )
-from drake_smpc.simulation import simulate
 
 MASS_SCALE = 1.3
 DURATION_S = 5.0

@@ -19,8 +19,8 @@ import sys
 
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_smpc.config import load_scenario
-from drake_smpc.simulation import simulate
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
 
 SCENARIOS = ("disturbance", "noise")
 SMOOTH_SCENARIOS = ("nominal", "payload")

@@ -21,9 +21,10 @@ import numpy as np
 import scipy.sparse as sparse
 from pydrake.solvers import MathematicalProgram, OsqpSolver
 
-from drake_smpc.config import PARAMS_DIRECTORY, load_controller_params
-from drake_smpc.hofa_model import hofa_state_space
-from drake_smpc.mpc import ReferencePreview, SlidingModeQp
+from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
+from drake_smpc.systems.hofa_model import hofa_state_space
+from drake_smpc.systems.mpc.formulations import SlidingModeQp
+from drake_smpc.systems.mpc.preview import ReferencePreview
 
 NUM_JOINTS = 3
 POSITION_LIMIT = np.array([1.5, 2.0, 2.0])

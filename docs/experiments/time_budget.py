@@ -15,13 +15,16 @@ import sys
 import time
 from collections import defaultdict
 
-from drake_smpc.auxiliary import NodeAdaptiveAuxiliaryController
-from drake_smpc.bench import machine_speed
-from drake_smpc.config import controller_params_for, load_scenario
-from drake_smpc.controllers import COMPUTED_TORQUE
-from drake_smpc.diagram import build_closed_loop
-from drake_smpc.mpc import NominalMpc, NominalMpcQp
-from drake_smpc.simulation import make_simulator
+from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.registry import COMPUTED_TORQUE
+from drake_smpc.closed_loop.simulation import make_simulator
+from drake_smpc.config.loading import controller_params_for, load_scenario
+from drake_smpc.studies.bench.measure import machine_speed
+from drake_smpc.systems.auxiliary.controller import (
+    NodeAdaptiveAuxiliaryController,
+)
+from drake_smpc.systems.mpc.qp import NominalMpcQp
+from drake_smpc.systems.mpc.system import NominalMpc
 
 # (class, method, label): the Python work of one run, outermost first.
 TIMED = (

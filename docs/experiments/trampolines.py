@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LinearSystem
 
-from drake_smpc.leaf_systems import LeafSystemWithoutContinuousState
+from drake_smpc.systems.leaf_systems import LeafSystemWithoutContinuousState
 
 SYSTEMS = 3
 EVALUATIONS = 20000

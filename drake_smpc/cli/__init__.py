@@ -1,0 +1,46 @@
+"""Command line: ``drake-smpc simulate ...`` (also ``python -m drake_smpc``).
+
+Errors in the configuration print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from drake_smpc.cli.arguments import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERRUPTED,
+    check_numbers,
+    file_of,
+)
+from drake_smpc.cli.parser import make_parser
+from drake_smpc.errors import ConfigError, IllPosedProblemError
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs one command. Exit status: 0 done, 2 bad input (``ConfigError``,
+    one line), 3 a run diverged, 130 interrupted (Ctrl-C, one line); any
+    other exception is a bug and keeps its traceback (exit 1)."""
+    arguments = make_parser().parse_args(argv)
+    arguments.argv = argv
+    try:
+        if arguments.plugin:
+            from drake_smpc.closed_loop.registry import load_plugin
+
+        for module in arguments.plugin:
+            load_plugin(module)
+        check_numbers(arguments)
+        return arguments.run(arguments)
+    except IllPosedProblemError as error:
+        where = file_of(arguments, error.source)
+        print(f"drake-smpc: error: {where}: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ConfigError as error:
+        print(f"drake-smpc: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(
+            "drake-smpc: interrupted; finished results are kept",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED

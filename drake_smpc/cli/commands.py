@@ -1,0 +1,306 @@
+"""The commands: each reads its arguments and calls one function of the
+package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from drake_smpc.cli.arguments import (
+    EXIT_DIVERGED,
+    finish_meshcat,
+    output_file,
+    output_folder,
+    params_for,
+    parse_controllers,
+    parse_times,
+    progress_bar,
+    scenario_from,
+    start_meshcat,
+)
+from drake_smpc.config.loading import (
+    load_controller_params,
+    load_scenario_source,
+    paper_scenario_names,
+    selected_controller,
+)
+from drake_smpc.errors import ConfigError
+from drake_smpc.io.files import write_atomically, write_json, write_text
+from drake_smpc.reporting.tables import mode_table_lines, run_summary_lines
+
+
+def run_simulate(arguments: argparse.Namespace) -> int:
+    from drake_smpc.closed_loop.simulation import simulate
+    from drake_smpc.reporting.run_files import write_run
+
+    scenario = scenario_from(arguments)
+    if arguments.seed is not None:
+        scenario.seed = arguments.seed
+    params = params_for(arguments, scenario)
+    controller = arguments.controller or selected_controller(scenario)
+    out = output_folder(arguments.out)
+    if arguments.meshcat_html:
+        output_file(arguments.meshcat_html, "--meshcat-html")
+    duration = arguments.duration or scenario.duration_s
+    bar = progress_bar(arguments, duration, controller)
+    meshcat = start_meshcat(arguments)
+    result = simulate(
+        scenario,
+        params,
+        duration_s=arguments.duration,
+        controller=controller,
+        progress=bar.callback,
+        meshcat=meshcat,
+        realtime_rate=1.0 if arguments.meshcat else 0.0,
+    )
+    bar.close()
+    if meshcat is not None:
+        finish_meshcat(arguments, meshcat)
+    write_run(result, out)
+    print("\n".join(run_summary_lines(result.metrics)))
+    print(f"wrote {out}/metrics.json, log.npz, tracking.png, tracking.svg")
+    if result.metrics["status"] != "ok":
+        print(
+            f"drake-smpc: the run diverged at t = "
+            f"{result.metrics['diverged_at_s']:.3f} s: "
+            f"{result.metrics['divergence_reason']}",
+            file=sys.stderr,
+        )
+        return EXIT_DIVERGED
+    return 0
+
+
+def run_diagram(arguments: argparse.Namespace) -> int:
+    from drake_smpc.closed_loop.diagram import build_closed_loop
+    from drake_smpc.reporting.drawing import diagram_dot, render_svg
+
+    if arguments.depth < 1:
+        raise ConfigError(f"--depth must be ≥ 1, got {arguments.depth}")
+    scenario = scenario_from(arguments)
+    params = params_for(arguments, scenario)
+    controllers = parse_controllers(arguments.controller, params)
+    out = output_folder(arguments.out)
+    for controller in controllers:
+        closed_loop = build_closed_loop(
+            scenario, params, controller=controller, loggers=arguments.loggers
+        )
+        dot = diagram_dot(closed_loop, max_depth=arguments.depth)
+        write_text(out / f"{controller}.dot", dot)
+        write_atomically(
+            out / f"{controller}.svg",
+            lambda p, text=dot: render_svg(text, p),
+        )
+        print(f"wrote {out}/{controller}.dot, {controller}.svg")
+    return 0
+
+
+def run_controllers(arguments: argparse.Namespace) -> int:
+    from drake_smpc.closed_loop.registry import controller_entries
+
+    params = (
+        load_controller_params(arguments.params)
+        if arguments.params
+        else load_controller_params()
+    )
+    entries = controller_entries(params)
+    width = max(len(name) for name in entries)
+    for name, entry in entries.items():
+        print(f"{name:<{width}}  {entry.summary}")
+    return 0
+
+
+def run_modes(arguments: argparse.Namespace) -> int:
+    from drake_smpc.studies.stiffness import modes_along_run
+
+    scenario = scenario_from(arguments)
+    params = params_for(arguments, scenario)
+    times = parse_times(arguments.times)
+    if max(times) > scenario.duration_s:
+        raise ConfigError(
+            f"--times reach {max(times)} s, past the scenario's duration "
+            f"{scenario.duration_s} s"
+        )
+    if arguments.limit < 1:
+        raise ConfigError(f"--limit must be ≥ 1, got {arguments.limit}")
+    out = output_file(arguments.out)
+    controller = arguments.controller or selected_controller(scenario)
+    report = modes_along_run(scenario, params, times, controller=controller)
+    write_json(
+        out,
+        {
+            "scenario": scenario.name,
+            "controller": controller,
+            "times": report,
+        },
+    )
+    for entry in report:
+        print(
+            "\n".join(
+                mode_table_lines(
+                    entry["time_s"], entry["modes"], arguments.limit
+                )
+            )
+        )
+    print(f"wrote {out}")
+    return 0
+
+
+def run_bench(arguments: argparse.Namespace) -> int:
+    from drake_smpc.studies.bench.report import run_benchmark, summary_lines
+
+    out = output_file(arguments.out)
+    report = run_benchmark(quick=arguments.quick)
+    write_json(out, report)
+    print("\n".join(summary_lines(report)))
+    print(f"wrote {out}")
+    return 0
+
+
+def run_sweep_command(arguments: argparse.Namespace) -> int:
+    from drake_smpc.reporting.plots import plot_sweep_distributions
+    from drake_smpc.studies.sweep.draws import load_draw_model
+    from drake_smpc.studies.sweep.run import load_records, run_sweep
+    from drake_smpc.studies.sweep.specs import draw_runs
+    from drake_smpc.studies.sweep.summary import (
+        summarize,
+        summary_markdown,
+        sweep_description,
+        worst_joint_values,
+    )
+
+    source = (
+        str(Path(arguments.config).resolve())
+        if arguments.config
+        else arguments.scenario
+    )
+    scenario = load_scenario_source(source)
+    params = params_for(arguments, scenario)
+    controllers = parse_controllers(
+        arguments.controller or selected_controller(scenario), params
+    )
+    model = load_draw_model(arguments.uncertainty)
+    out = output_folder(arguments.out)
+    description = sweep_description(
+        source,
+        arguments.runs,
+        arguments.seed,
+        controllers,
+        arguments.duration,
+        model,
+    )
+    _check_same_sweep(out / "sweep.json", description)
+    write_json(out / "sweep.json", description)
+    specs = draw_runs(
+        source,
+        arguments.runs,
+        arguments.seed,
+        controllers,
+        model,
+        arguments.duration,
+        arguments.params,
+    )
+    computed = run_sweep(
+        specs,
+        out,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        progress=not arguments.quiet and sys.stderr.isatty(),
+    )
+    records = load_records(out, specs)
+    summary = summarize(records)
+    write_json(out / "summary.json", summary)
+    command = "drake-smpc " + " ".join(
+        sys.argv[1:] if arguments.argv is None else arguments.argv
+    )
+    report = summary_markdown(summary, command)
+    write_text(out / "summary.md", report)
+    plot_sweep_distributions(
+        worst_joint_values(records),
+        f"{arguments.runs} draws of the uncertainty model, scenario "
+        f"'{scenario.name}'",
+        out / "distributions",
+    )
+    print(report)
+    print(
+        f"computed {len(computed)} runs, reused {len(specs) - len(computed)}"
+        f"; wrote {out}/summary.json, summary.md, distributions.png"
+    )
+    return 0
+
+
+def _check_same_sweep(path: Path, description: dict[str, Any]) -> None:
+    """A folder holds one sweep: more runs or controllers may be added, but
+    the scenario, seed, duration and draw model must match."""
+    if not path.is_file():
+        return
+    previous = json.loads(path.read_text())
+    for key in ("scenario", "seed", "duration_s"):
+        if previous.get(key) != description[key]:
+            raise ConfigError(
+                f"{path.parent} holds a sweep with {key} = "
+                f"{previous.get(key)!r}, not {description[key]!r}; use "
+                "another --out"
+            )
+    if previous.get("draw_model") != description["draw_model"]:
+        raise ConfigError(
+            f"{path.parent} holds a sweep of another draw model (its "
+            "sweep.json has it); use another --out"
+        )
+
+
+def run_compare(arguments: argparse.Namespace) -> int:
+    from drake_smpc.reporting.figures import write_figures
+    from drake_smpc.reporting.run_files import write_run
+    from drake_smpc.reporting.tables import markdown_report, terminal_rows
+    from drake_smpc.studies.compare import Comparison
+
+    if arguments.config:
+        scenarios = [arguments.config]
+    elif arguments.scenario == "all":
+        scenarios = paper_scenario_names()
+    else:
+        scenarios = [arguments.scenario]
+    first = load_scenario_source(scenarios[0])  # a clear error for a bad name
+    params = params_for(arguments, first)
+    controllers = parse_controllers(arguments.controllers, params)
+    out = output_folder(arguments.out)
+    comparison = Comparison(
+        params,
+        arguments.duration,
+        progress=lambda scenario, controller, duration: progress_bar(
+            arguments, duration, f"{controller:>15} on {scenario}"
+        ),
+    )
+    for scenario in scenarios:
+        for controller in controllers:
+            result = comparison.run(scenario, controller)
+            # Written as each run ends: an interrupted comparison keeps them.
+            write_run(
+                result,
+                out / "runs" / result.metrics["scenario"] / controller,
+                figures=False,
+            )
+    scenarios = list(comparison.results)  # by name (a --config's too)
+    figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
+    figures = write_figures(comparison, figure_scenario, controllers, out)
+    metrics = comparison.metrics(scenarios)
+    write_json(out / "comparison.json", metrics)
+    command = "drake-smpc " + " ".join(
+        sys.argv[1:] if arguments.argv is None else arguments.argv
+    )
+    report = markdown_report(metrics, command)
+    write_text(out / "comparison.md", report)
+    for scenario in scenarios:
+        print(f"\nscenario '{scenario}'")
+        print("\n".join(terminal_rows(metrics[scenario])))
+    stems = sorted({path.stem for path in figures})
+    print(
+        f"\nwrote {out}/comparison.json, comparison.md, "
+        f"{', '.join(stems)} (PNG and SVG) and "
+        "runs/<scenario>/<controller>/{metrics.json,log.npz}"
+    )
+    return 0

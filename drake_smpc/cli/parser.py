@@ -1,0 +1,309 @@
+"""The command line's parser: every command and its options."""
+
+from __future__ import annotations
+
+import argparse
+
+from drake_smpc.cli.commands import (
+    run_bench,
+    run_compare,
+    run_controllers,
+    run_diagram,
+    run_modes,
+    run_simulate,
+    run_sweep_command,
+)
+from drake_smpc.config.loading import (
+    scenario_names,
+)
+
+
+def _add_scenario_source(
+    command: argparse.ArgumentParser, extra: str = ""
+) -> None:
+    """--scenario NAME | --config FILE (read by ``scenario_from``)."""
+    source = command.add_mutually_exclusive_group()
+    source.add_argument(
+        "--scenario",
+        default="nominal",
+        help=f"named scenario{extra}: {', '.join(scenario_names())}",
+    )
+    source.add_argument(
+        "--config",
+        metavar="FILE.yaml",
+        help="your own scenario file (named after its stem unless it says "
+        "name:)",
+    )
+
+
+CONTROLLER_HELP = (
+    "sm-atmpc, pd, annc, cmpc, cmpc-2, cmpc-3, computed-torque, or one "
+    "registered by a --plugin (`drake-smpc controllers` lists them); "
+    "default: the scenario's controller: choice, else sm-atmpc"
+)
+
+
+def _add_common(command: argparse.ArgumentParser) -> None:
+    """--params and --plugin, which every command that builds a loop takes."""
+    command.add_argument(
+        "--params",
+        metavar="FILE.yaml",
+        help="controller parameter YAML (default: the one the scenario "
+        "names, else the paper's table)",
+    )
+    command.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import MODULE first (it registers controllers with "
+        "drake_smpc.register_controller); repeatable",
+    )
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Adds "(default: X)" where an option has a real default and its help
+    does not already say what the default is."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" not in text
+            and not (default is None or default is False or default == [])
+            and default is not argparse.SUPPRESS
+            and action.option_strings
+        ):
+            text += " (default: %(default)s)"
+        return text
+
+
+HELP_FORMAT = HelpFormatter
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("drake_smpc")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
+def _command(
+    commands,
+    name: str,
+    summary: str,
+    scenario: str | None = "",
+    common: bool = True,
+) -> argparse.ArgumentParser:
+    """A subcommand with the shared help format; --scenario/--config unless
+    ``scenario`` is None (else its extra help for --scenario), and
+    --params/--plugin if ``common``."""
+    command = commands.add_parser(
+        name, formatter_class=HELP_FORMAT, help=summary
+    )
+    if scenario is not None:
+        _add_scenario_source(command, scenario)
+    if common:
+        _add_common(command)
+    return command
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drake-smpc",
+        formatter_class=HELP_FORMAT,
+        description="Sliding mode-based adaptive tube MPC on a Drake arm.",
+    )
+    parser.add_argument(
+        "--version", action="version", version=f"drake-smpc {_version()}"
+    )
+    commands = parser.add_subparsers(dest="command", required=True)
+    _add_simulate(commands)
+    _add_compare(commands)
+    _add_diagram(commands)
+    _add_sweep(commands)
+    _add_modes(commands)
+    _add_bench(commands)
+    _add_controllers(commands)
+    return parser
+
+
+def _add_simulate(commands) -> None:
+    """The ``simulate`` command's options."""
+    simulate = _command(
+        commands,
+        "simulate",
+        "run one scenario and write metrics, log and figure",
+    )
+    simulate.add_argument("--controller", help=CONTROLLER_HELP)
+    simulate.add_argument(
+        "--duration",
+        type=float,
+        help="seconds to simulate (default: the scenario's duration_s)",
+    )
+    simulate.add_argument(
+        "--seed", type=int, help="random seed (default: the scenario's)"
+    )
+    simulate.add_argument("--out", required=True, help="output folder")
+    simulate.add_argument(
+        "--quiet", action="store_true", help="no progress bar"
+    )
+    simulate.add_argument(
+        "--meshcat",
+        action="store_true",
+        help="draw the run live in Meshcat on localhost (real time)",
+    )
+    simulate.add_argument(
+        "--meshcat-html",
+        metavar="FILE.html",
+        help="write a standalone 3-D replay of the run",
+    )
+    simulate.set_defaults(run=run_simulate)
+
+
+def _add_compare(commands) -> None:
+    """The ``compare`` command's options."""
+    compare = _command(
+        commands,
+        "compare",
+        "run every controller on a scenario; write the Table-1 analogue "
+        "and Fig. 5-9",
+        ", or 'all' (every scenario of the paper's 3-joint arm)",
+    )
+    compare.add_argument(
+        "--controllers",
+        help="comma-separated names (default: all): " + CONTROLLER_HELP,
+    )
+    compare.add_argument(
+        "--duration", type=float, help="seconds to simulate each run"
+    )
+    compare.add_argument("--out", required=True, help="output folder")
+    compare.add_argument(
+        "--quiet", action="store_true", help="no progress bars"
+    )
+    compare.set_defaults(run=run_compare)
+
+
+def _add_diagram(commands) -> None:
+    """The ``diagram`` command's options."""
+    diagram = _command(
+        commands,
+        "diagram",
+        "write the block diagrams as DOT and SVG (graphviz)",
+    )
+    diagram.add_argument(
+        "--controller",
+        default="all",
+        help="controller name, comma-separated names, or 'all'",
+    )
+    diagram.add_argument(
+        "--depth",
+        type=int,
+        default=1,
+        help="1: the controller as one block; 2: its inside too",
+    )
+    diagram.add_argument(
+        "--loggers",
+        action="store_true",
+        help="draw the loggers too (left out by default)",
+    )
+    diagram.add_argument("--out", required=True, help="output folder")
+    diagram.set_defaults(run=run_diagram)
+
+
+def _add_sweep(commands) -> None:
+    """The ``sweep`` command's options."""
+    sweep = _command(
+        commands, "sweep", "Monte Carlo robustness sweep on Dask distributed"
+    )
+    sweep.add_argument(
+        "--runs", type=int, required=True, help="number of arm draws"
+    )
+    sweep.add_argument(
+        "--controller",
+        help="controller name, comma-separated names, or 'all' (default: "
+        "the scenario's controller: choice, else sm-atmpc)",
+    )
+    sweep.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="sweep seed: run i is fixed by (seed, i)",
+    )
+    sweep.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="an existing Dask scheduler (tcp://host:port); default: a "
+        "LocalCluster of worker processes",
+    )
+    sweep.add_argument(
+        "--uncertainty",
+        default="full",
+        metavar="MODEL",
+        help="draw model: a shipped one (full: link masses ±30 %%, payload "
+        "0-2 kg, friction ×0.5-1.5, initial offsets; mass: link masses "
+        "only; reference: full, gravity compensation 0.8-1.0 and a drawn "
+        "reference up to 130 %% of the speed limits) or a YAML file of "
+        "drake_smpc.studies.sweep.draws.DrawModel",
+    )
+    sweep.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="LocalCluster worker processes",
+    )
+    sweep.add_argument(
+        "--duration", type=float, help="seconds to simulate each run"
+    )
+    sweep.add_argument("--out", required=True, help="output folder")
+    sweep.add_argument("--quiet", action="store_true", help="no progress")
+    sweep.set_defaults(run=run_sweep_command)
+
+
+def _add_modes(commands) -> None:
+    """The ``modes`` command's options."""
+    modes = _command(
+        commands,
+        "modes",
+        "every mode of the linearised closed loop at times of one run",
+    )
+    modes.add_argument("--controller", help=CONTROLLER_HELP)
+    modes.add_argument(
+        "--times",
+        required=True,
+        help="comma-separated times of the run [s], e.g. 0.3,1,3,9.5",
+    )
+    modes.add_argument(
+        "--limit", type=int, default=12, help="rows printed per time"
+    )
+    modes.add_argument("--out", required=True, help="output JSON file")
+    modes.set_defaults(run=run_modes)
+
+
+def _add_bench(commands) -> None:
+    """The ``bench`` command's options."""
+    bench = _command(
+        commands,
+        "bench",
+        "measure MPC latency, controller cost, closed-loop speed",
+        None,
+        common=False,
+    )
+    bench.add_argument(
+        "--quick", action="store_true", help="short version (< 1 minute)"
+    )
+    bench.add_argument("--out", required=True, help="output JSON file")
+    bench.set_defaults(run=run_bench, plugin=[])
+
+
+def _add_controllers(commands) -> None:
+    """The ``controllers`` command's options."""
+    listing = _command(
+        commands,
+        "controllers",
+        "list every controller name (plugins included)",
+        None,
+    )
+    listing.set_defaults(run=run_controllers)

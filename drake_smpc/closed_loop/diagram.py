@@ -1,0 +1,376 @@
+"""One function that wires a closed loop (the paper's Fig. 1/2).
+
+At the top level (``GetGraphvizString(max_depth=1)``):
+
+    desired_trajectory ─► sm_atmpc ─► actuation_sum ─► plant ─┐
+            ▲ (reference_trajectory,     ▲ firmware gravity    │
+            │  desired_state, ...)       │                     │
+            └─ [position_sensor] ◄───────┴──── plant.state ◄───┘
+
+The controller is one subsystem with the port contract of
+``controllers.py`` (baselines and registered controllers swap in by name);
+inside SM-ATMPC (``max_depth=2``): ``sliding_mode_mpc`` ⇄
+``hofa_nominal_model``, ``auxiliary_controller``. Every system is named
+after the paper's blocks, so the drawing reads like the block diagram.
+"""
+
+from __future__ import annotations
+
+import copy
+import sys
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.geometry import Meshcat
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import (
+    Context,
+    Diagram,
+    DiagramBuilder,
+    OutputPort,
+    System,
+)
+from pydrake.systems.primitives import (
+    RandomSource,
+    VectorLogSink,
+)
+from pydrake.trajectories import Trajectory
+
+from drake_smpc.arm.plant import (
+    JointLimits,
+    add_arm,
+    apply_plant_options,
+    joint_limits,
+)
+from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
+from drake_smpc.closed_loop.metrics import outside_limits
+from drake_smpc.closed_loop.registry import ControllerEntry, find_controller
+from drake_smpc.closed_loop.wiring import (
+    add_actuation,
+    add_disturbance,
+    add_loggers,
+    add_position_sensor,
+    output_or_none,
+)
+from drake_smpc.config.loading import (
+    selected_controller,
+    validate_plant_options,
+    validate_scenario,
+)
+from drake_smpc.config.params import ControllerParams
+from drake_smpc.config.scenario import PlantOptions, Scenario
+from drake_smpc.errors import ConfigError, IllPosedProblemError
+from drake_smpc.systems.auxiliary.controller import (
+    NodeAdaptiveAuxiliaryController,
+)
+from drake_smpc.systems.contract import (
+    DIAGNOSTIC_PORTS,
+    INPUT_PORTS,
+    ControllerSetting,
+    check_port_contract,
+)
+from drake_smpc.systems.hofa_model import HofaNominalModel
+from drake_smpc.systems.mpc.system import NominalMpc
+from drake_smpc.systems.reference import make_reference, sample_reference
+from drake_smpc.systems.sources import DesiredTrajectory
+
+# Contract inputs the loop itself feeds (the others come from the
+# reference): the measured state, and the firmware's feed-forward.
+LOOP_INPUTS = ("estimated_state", "feedforward_torque")
+
+
+@dataclass
+class ClosedLoop:
+    """The built diagram and the handles a user needs."""
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    controller: str
+    controller_system: System
+    entry: ControllerEntry
+    reference: Trajectory
+    limits: JointLimits
+    initial_state: np.ndarray
+    seed: int
+    plant_options: PlantOptions
+    loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+
+    @property
+    def hofa_model(self) -> HofaNominalModel | None:
+        """SM-ATMPC's and CMPC's nominal model (None for the others)."""
+        return getattr(self.controller_system, "hofa_model", None)
+
+    @property
+    def mpc(self) -> NominalMpc | None:
+        return getattr(self.controller_system, "mpc", None)
+
+    @property
+    def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
+        return getattr(self.controller_system, "auxiliary", None)
+
+    def check_initial_state(self, scenario: Scenario) -> None:
+        """ConfigError unless q(0) is inside the constraints and, for an
+        MPC controller, inside its tightened limits (the QP would be
+        infeasible at t = 0 and the run would silently start on the
+        fallback)."""
+        n = self.plant.num_positions()
+        positions = np.abs(self.initial_state[:n])
+        limit = np.asarray(scenario.constraints.position_rad, dtype=float)
+        what = "constraints.position_rad"
+        if self.mpc is not None:
+            limit = self.mpc.qp.tightened_state_limit[:n]
+            what = "the MPC's tightened limits (constraints.position_rad − "
+            what += "mpc.position_margin_rad)"
+        if np.any(positions > limit):
+            raise IllPosedProblemError(
+                f"initial_offset puts |q(0)| = {_numbers(positions)} outside "
+                f"{what} {_numbers(limit)}",
+                "scenario",
+            )
+
+    def create_context(self) -> Context:
+        """A fresh root context with the scenario's initial conditions."""
+        context = self.diagram.CreateDefaultContext()
+        self.set_initial_conditions(context)
+        return context
+
+    def set_initial_conditions(self, context: Context) -> None:
+        """Seeds the random sources, sets the true arm's masses, payload
+        and damping (``plant_options``), sets x(0) and lets the controller
+        start from it (``set_initial_state``, if it has one)."""
+        self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
+        # The scenario's disturbance and noise are then seeded again from a
+        # generator of their own, so that their realization depends on the
+        # seed only, not on what else draws from the shared one (Drake's
+        # LinearSystem, for one, draws its random initial state there): every
+        # controller meets the same disturbance.
+        sources = RandomGenerator(self.seed)
+        for system in self.diagram.GetSystems():
+            if isinstance(system, RandomSource):
+                system.SetRandomContext(
+                    system.GetMyMutableContextFromRoot(context), sources
+                )
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        apply_plant_options(self.plant, plant_context, self.plant_options)
+        self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
+        initialize = getattr(self.controller_system, "set_initial_state", None)
+        if initialize is not None:
+            initialize(
+                self.controller_system.GetMyMutableContextFromRoot(context),
+                self.initial_state,
+            )
+
+
+def joint_labels(closed_loop: ClosedLoop) -> list[str]:
+    """'joint 2', 'joint 4', … for the actuated joints of the arm."""
+    plant = closed_loop.plant
+    return [
+        "joint "
+        + plant.get_joint_actuator(index).joint().name().removeprefix("joint")
+        for index in plant.GetJointActuatorIndices()
+    ]
+
+
+def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
+    """x(0) = [q_d(0) + initial_offset; 0]."""
+    positions = reference.value(0.0)[:, 0] + np.asarray(scenario.initial_offset)
+    return np.concatenate([positions, np.zeros_like(positions)])
+
+
+def _numbers(values) -> str:
+    """[1.5, 2.0] for a message (not [np.float64(1.5), ...])."""
+    return str([round(float(v), 4) for v in np.ravel(values)])
+
+
+def reference_outside_limits_s(
+    reference: Trajectory,
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+    duration_s: float,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """(how long, peak |q_d|, peak |q̇_d|): the time within ``duration_s``
+    during which the reference leaves the position or velocity constraints
+    (sampled every 5 ms, at least 2001 samples), and its peaks."""
+    samples = max(2001, int(200 * duration_s))
+    times = np.linspace(0.0, duration_s, samples)
+    positions = sample_reference(reference, times, 0)
+    velocities = sample_reference(reference, times, 1)
+    outside = outside_limits(
+        positions, velocities, position_limit, velocity_limit
+    )
+    return (
+        float(np.count_nonzero(outside) * duration_s / (samples - 1)),
+        np.abs(positions).max(axis=1),
+        np.abs(velocities).max(axis=1),
+    )
+
+
+def _warn_if_reference_outside_limits(
+    scenario: Scenario, reference: Trajectory, duration_s: float
+) -> None:
+    """One warning line when q_d or q̇_d leaves the constraints: a normal
+    use of the MPCs, which keep the limits and follow the feasible part
+    (docs/method.md §14.5); metrics.json's ``reference_outside_limits_s``
+    says for how long."""
+    position_limit = np.asarray(scenario.constraints.position_rad)
+    velocity_limit = np.asarray(scenario.constraints.velocity_rad_s)
+    outside, positions, velocities = reference_outside_limits_s(
+        reference, position_limit, velocity_limit, duration_s
+    )
+    if outside > 0.0:
+        print(
+            f"warning: scenario '{scenario.name}': the reference leaves the "
+            f"constraints for {outside:.2f} s of {duration_s:g} s (peak |q_d| "
+            f"{_numbers(positions)}, |q̇_d| {_numbers(velocities)}); the "
+            "limits are kept and the feasible part followed",
+            file=sys.stderr,
+        )
+
+
+def build_closed_loop(
+    scenario: Scenario,
+    params: ControllerParams,
+    controller: str | None = None,
+    meshcat: Meshcat | None = None,
+    loggers: bool = True,
+    duration_s: float | None = None,
+    warn_infeasible_reference: bool = True,
+) -> ClosedLoop:
+    """Builds the closed loop of ``controller`` (default: the scenario's
+    ``controller:`` choice, else SM-ATMPC; any name of
+    ``controllers.controller_names``, registered ones included).
+
+    With ``meshcat``, the arm (and the nominal arm as a ghost) is drawn
+    there; see ``visualization.py``. ``loggers=False`` leaves out the
+    loggers (for drawings). ``duration_s`` (default: the scenario's) is
+    how long the loop will run: a reference that leaves the constraints
+    within it gets one warning line on stderr (it is accepted: the MPCs
+    keep the limits and follow its feasible part), unless
+    ``warn_infeasible_reference=False`` (sweeps, whose draws do it on
+    purpose).
+
+    Raises ConfigError, before anything is simulated, for an unknown
+    controller or inconsistent configurations (sizes, signs, limits beyond
+    the URDF's, an initial state
+    outside the (MPC's tightened) limits, a controller that breaks the port
+    contract).
+    """
+    controller = controller or selected_controller(scenario)
+    entry = find_controller(controller, params)
+    validate_plant_options(scenario.plant)
+    builder = DiagramBuilder()
+    plant = add_arm(builder, scenario.plant)
+    n = plant.num_actuators()
+    limits = joint_limits(plant)
+    _check_configuration(scenario, params, controller, entry, n, limits)
+    reference = make_reference(scenario.reference)
+    if warn_infeasible_reference:
+        _warn_if_reference_outside_limits(
+            scenario,
+            reference,
+            scenario.duration_s if duration_s is None else duration_s,
+        )
+    setting = ControllerSetting(scenario, params, reference, limits, n)
+    controller_system = entry.build(setting)
+    check_port_contract(controller_system, controller, n)
+    builder.AddNamedSystem(controller.replace("-", "_"), controller_system)
+    signals = _connect_controller(
+        builder, plant, scenario, entry, controller_system, reference
+    )
+    if meshcat is not None:
+        add_meshcat_visualizers(
+            builder,
+            meshcat,
+            scenario.plant.model,
+            output_or_none(controller_system, "nominal_state"),
+        )
+    sinks = (
+        add_loggers(builder, signals, scenario.log_period_s) if loggers else {}
+    )
+    diagram = builder.Build()
+    diagram.set_name("closed_loop")
+    closed_loop = ClosedLoop(
+        diagram=diagram,
+        plant=plant,
+        controller=controller,
+        controller_system=controller_system,
+        entry=entry,
+        reference=reference,
+        limits=limits,
+        initial_state=initial_state(scenario, reference),
+        seed=scenario.seed,
+        plant_options=copy.deepcopy(scenario.plant),
+        loggers=sinks,
+    )
+    closed_loop.check_initial_state(scenario)
+    return closed_loop
+
+
+def _check_configuration(
+    scenario: Scenario,
+    params: ControllerParams,
+    controller: str,
+    entry: ControllerEntry,
+    num_joints: int,
+    limits: JointLimits,
+) -> None:
+    """The scenario and the controller's parameters for this arm
+    (ConfigError), and the non-interference warnings of the tube MPCs."""
+    validate_scenario(scenario, num_joints)
+    if entry.validate is not None:
+        entry.validate(params, num_joints)
+    if controller == "sm-atmpc" or controller in params.cmpc:
+        for message in params.non_interference_warnings():
+            print(f"warning: {message}", file=sys.stderr)
+    position_limit = np.asarray(scenario.constraints.position_rad)
+    if np.any(position_limit > limits.position_rad):
+        raise ConfigError(
+            f"constraints.position_rad {_numbers(position_limit)} exceed the "
+            f"URDF joint limits {_numbers(limits.position_rad)}"
+        )
+
+
+def _connect_controller(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    scenario: Scenario,
+    entry: ControllerEntry,
+    controller_system: System,
+    reference: Trajectory,
+) -> dict[str, OutputPort]:
+    """Wires the reference, the sensor, the actuation and the disturbance
+    to ``controller_system``; returns the signals the loggers record."""
+    desired = builder.AddNamedSystem(
+        "desired_trajectory", DesiredTrajectory(reference)
+    )
+    for name in INPUT_PORTS:
+        if name in LOOP_INPUTS or not controller_system.HasInputPort(name):
+            continue
+        builder.Connect(
+            desired.GetOutputPort(name), controller_system.GetInputPort(name)
+        )
+    measured_state = add_position_sensor(builder, plant, scenario)
+    builder.Connect(
+        measured_state, controller_system.GetInputPort("estimated_state")
+    )
+    actuation = controller_system.GetOutputPort("actuation")
+    feedforward = add_actuation(
+        builder, plant, scenario, actuation, entry.models_gravity
+    )
+    if feedforward is not None and controller_system.HasInputPort(
+        "feedforward_torque"
+    ):
+        builder.Connect(
+            feedforward, controller_system.GetInputPort("feedforward_torque")
+        )
+    add_disturbance(builder, plant, scenario)
+    return {
+        "state": plant.get_state_output_port(),
+        "desired_state": desired.GetOutputPort("desired_state"),
+        "torque": actuation,
+    } | {
+        name: controller_system.GetOutputPort(name)
+        for name in DIAGNOSTIC_PORTS
+        if controller_system.HasOutputPort(name)
+    }

@@ -1,0 +1,97 @@
+"""When a run stops as diverged: a non-finite or far-out-of-limits arm
+state (``DivergenceGuard``), a non-finite logged signal, or an integrator
+failure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_smpc.closed_loop.diagram import ClosedLoop, joint_labels
+from drake_smpc.config.scenario import Scenario
+
+# How often a run checks for divergence (and reports progress): the MPC's
+# period, so a diverged run stops within one update of leaving the bounds.
+DIVERGENCE_CHECK_PERIOD_S = 0.01
+
+
+class DivergenceGuard:
+    """Says why a run must stop: a non-finite arm state, or one far outside
+    its limits (|q_i| beyond the URDF limit + the scenario's
+    ``divergence.position_margin_rad`` or |q̇_i| beyond
+    ``divergence.velocity_factor`` × its constraint)."""
+
+    def __init__(self, closed_loop: ClosedLoop, scenario: Scenario) -> None:
+        bounds = scenario.divergence
+        self._plant = closed_loop.plant
+        self._joint_names = joint_labels(closed_loop)
+        self._position_bound = (
+            closed_loop.limits.position_rad + bounds.position_margin_rad
+        )
+        self._velocity_bound = bounds.velocity_factor * np.asarray(
+            scenario.constraints.velocity_rad_s
+        )
+        self._state_bound = np.concatenate(
+            [self._position_bound, self._velocity_bound]
+        )
+
+    def check(self, root_context) -> str | None:
+        plant = self._plant
+        state = plant.GetPositionsAndVelocities(
+            plant.GetMyContextFromRoot(root_context)
+        )
+        # Every step: one comparison (False for NaN too) in the usual case.
+        if (np.abs(state) <= self._state_bound).all():
+            return None
+        n = plant.num_positions()
+        time = root_context.get_time()
+        if not np.isfinite(state).all():
+            return f"non-finite arm state at t = {time:.3f} s"
+        for quantity, values, bound, unit, noun in (
+            ("position", state[:n], self._position_bound, "rad", "limits"),
+            ("velocity", state[n:], self._velocity_bound, "rad/s", "limit"),
+        ):
+            excess = np.abs(values) - bound
+            if np.any(excess > 0):
+                joint = int(np.argmax(excess))
+                return (
+                    f"{self._joint_names[joint]} {quantity} "
+                    f"{values[joint]:.3g} {unit} is far outside its {noun} "
+                    f"at t = {time:.3f} s"
+                )
+        return None
+
+
+def non_finite_signal(logs: dict[str, np.ndarray]) -> str | None:
+    for name in ("q", "v", "tau"):
+        bad = ~np.isfinite(logs[name]).all(axis=0)
+        if bad.any():
+            time = logs["time"][int(np.argmax(bad))]
+            return f"non-finite {name} at t = {time:.3f} s"
+    return None
+
+
+def finite_prefix(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The samples before the first non-finite one (metrics stay finite)."""
+    finite = np.ones(len(logs["time"]), dtype=bool)
+    for values in logs.values():
+        finite &= np.isfinite(values).reshape(-1, len(logs["time"])).all(axis=0)
+    count = int(np.argmin(finite)) if not finite.all() else len(finite)
+    return {name: values[..., :count] for name, values in logs.items()}
+
+
+# How Drake's integrators say they gave up (IntegratorBase): the only
+# RuntimeErrors of a run that are results rather than bugs.
+INTEGRATOR_FAILURE_MESSAGES = (
+    "smaller than minimum",
+    "step size",
+    "Integrator",
+    "integrator",
+)
+
+
+def is_integrator_failure(error: RuntimeError) -> bool:
+    text = str(error)
+    return type(error) is RuntimeError and any(
+        message in text for message in INTEGRATOR_FAILURE_MESSAGES
+    )

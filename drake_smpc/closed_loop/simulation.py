@@ -1,0 +1,332 @@
+"""Run a scenario: build the diagram, simulate with Drake, collect results."""
+
+from __future__ import annotations
+
+import math
+import time as wall_clock
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import (
+    ApplySimulatorConfig,
+    Simulator,
+    SimulatorConfig,
+)
+from pydrake.systems.framework import EventStatus
+
+from drake_smpc.closed_loop.diagram import (
+    ClosedLoop,
+    build_closed_loop,
+    joint_labels,
+)
+from drake_smpc.closed_loop.divergence import (
+    DIVERGENCE_CHECK_PERIOD_S,
+    DivergenceGuard,
+    finite_prefix,
+    is_integrator_failure,
+    non_finite_signal,
+)
+from drake_smpc.closed_loop.meshcat import RECORDING_FRAMES_PER_SECOND
+from drake_smpc.closed_loop.metrics import compute_metrics, solve_time_summary
+from drake_smpc.config.loading import controller_params_for
+from drake_smpc.config.params import ControllerParams
+from drake_smpc.config.scenario import Scenario
+from drake_smpc.errors import ConfigError, DivergenceError
+from drake_smpc.systems.mpc.system import STATISTICS_FIELDS
+
+
+@dataclass
+class SimulationResult:
+    """Logged signals (``logs``, each (size, samples)), ``metrics``, and
+    the closed loop and scenario they came from (``run_files.write_run``
+    writes them to disk)."""
+
+    logs: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    closed_loop: ClosedLoop
+    scenario: Scenario
+
+    @property
+    def integrator_steps(self) -> int:
+        return self.metrics["integrator_steps"]
+
+
+
+
+
+
+
+
+
+
+
+
+
+
+def make_simulator(
+    closed_loop: ClosedLoop, config: SimulatorConfig
+) -> Simulator:
+    """A Simulator on a fresh context, configured by Drake's
+    ``SimulatorConfig`` (the scenario's ``simulator_config``)."""
+    simulator = Simulator(closed_loop.diagram, closed_loop.create_context())
+    ApplySimulatorConfig(config, simulator)
+    return simulator
+
+
+# Wall-clock measurements: they differ from run to run, so they are kept
+# out of log.npz (which is bit-identical for the same config and seed).
+TIMING_LOGS = ("mpc_solve_time_s", "mpc_osqp_solve_time_s")
+
+
+def split_timing(
+    logs: dict[str, np.ndarray],
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """(deterministic signals, wall-clock timings)."""
+    timing = {name: logs[name] for name in TIMING_LOGS if name in logs}
+    signals = {k: v for k, v in logs.items() if k not in TIMING_LOGS}
+    return signals, timing
+
+
+def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
+    """Named arrays from every logger (see ``log.npz`` in the README).
+
+    Signals a controller does not have (nominal state, tube, MPC
+    statistics) are absent.
+    """
+    n = closed_loop.plant.num_actuators()
+    loggers = closed_loop.loggers
+
+    def data(name: str) -> np.ndarray:
+        return loggers[name].FindLog(context).data()
+
+    state = data("state")
+    desired = data("desired_state")
+    logs = {
+        "time": loggers["state"].FindLog(context).sample_times(),
+        "q": state[:n],
+        "v": state[n:],
+        "q_d": desired[:n],
+        "v_d": desired[n:],
+        "tau": data("torque"),
+    }
+    if "nominal_state" in loggers:
+        nominal = data("nominal_state")
+        logs["q_nominal"] = nominal[:n]
+        logs["v_nominal"] = nominal[n:]
+        logs["nominal_input"] = data("nominal_input")
+    if "deviation" in loggers:
+        logs["xe"] = data("deviation")
+    if "tube_radius" in loggers:
+        logs["gamma"] = data("tube_radius")[0]
+    if "node_counts" in loggers:
+        counts = data("node_counts")
+        logs["nodes_f"] = counts[0]
+        if len(counts) > 1:
+            logs["nodes_b"] = counts[1]
+    if "tube_clipped" in loggers:
+        logs["tube_clipped"] = data("tube_clipped")[0]
+    if "solver_statistics" in loggers:
+        statistics = data("solver_statistics")
+        for index, name in enumerate(STATISTICS_FIELDS):
+            logs[f"mpc_{name}"] = statistics[index]
+    return logs
+
+
+def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
+    """MPC and network fields of metrics.json (None where they do not
+    apply to the controller)."""
+    metrics: dict[str, Any] = {
+        "mpc_failures": None,
+        "mpc_backup_solves": None,
+        "mpc_solve_time_s": None,
+        "nn_nodes": None,
+    }
+    if "mpc_solve_time_s" in logs:
+        # Sample k ≥ 1 holds the statistics of the solve at t_{k−1}.
+        metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
+        metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
+        metrics["mpc_solve_time_s"] = solve_time_summary(
+            logs["mpc_solve_time_s"][1:]
+        )
+    if "nodes_f" in logs and len(logs["nodes_f"]):
+        metrics["nn_nodes"] = {
+            "f": int(logs["nodes_f"][-1]),
+            "b": int(logs["nodes_b"][-1]) if "nodes_b" in logs else None,
+        }
+    return metrics
+
+
+def simulate(
+    scenario: Scenario,
+    params: ControllerParams | None = None,
+    duration_s: float | None = None,
+    controller: str | None = None,
+    progress: Callable[[float], None] | None = None,
+    meshcat: Meshcat | None = None,
+    realtime_rate: float = 0.0,
+) -> SimulationResult:
+    """Builds the closed loop of ``controller`` on ``scenario`` and
+    simulates it (``simulate_closed_loop``); returns logs and metrics.
+    ``params`` / ``controller`` default to the scenario's (its table and
+    ``controller:`` choice; SM-ATMPC if it has none).
+
+    ``progress(t)``, if given, is called with the simulated time after every
+    integrator step (a Simulator monitor: it does not change the steps).
+    With ``meshcat`` the run is drawn and recorded there (the visualizers'
+    publish events add step boundaries, so the numbers can differ in the
+    last digits from a run without); ``realtime_rate`` > 0 paces it.
+    """
+    params = params or controller_params_for(scenario)
+    duration = _duration(scenario, duration_s)  # fails before building
+    closed_loop = build_closed_loop(
+        scenario, params, controller, meshcat=meshcat, duration_s=duration
+    )
+    return simulate_closed_loop(
+        closed_loop,
+        scenario,
+        duration_s,
+        progress=progress,
+        meshcat=meshcat,
+        realtime_rate=realtime_rate,
+    )
+
+
+def _duration(scenario: Scenario, duration_s: float | None) -> float:
+    duration = float(
+        duration_s if duration_s is not None else scenario.duration_s
+    )
+    if not (math.isfinite(duration) and duration > 0):
+        raise ConfigError(
+            f"duration_s must be positive and finite, got {duration:g}"
+        )
+    return duration
+
+
+def simulate_closed_loop(
+    closed_loop: ClosedLoop,
+    scenario: Scenario,
+    duration_s: float | None = None,
+    progress: Callable[[float], None] | None = None,
+    meshcat: Meshcat | None = None,
+    realtime_rate: float = 0.0,
+) -> SimulationResult:
+    """Simulates an already built ``closed_loop`` from a fresh Context
+    (``closed_loop.create_context``), so one diagram serves many runs: a
+    sweep changes only the ClosedLoop's ``initial_state``, ``seed`` and
+    ``plant_options``. ``scenario`` gives the name, the constraints the
+    metrics check, the default duration and the ``simulator_config``."""
+    duration = _duration(scenario, duration_s)
+    simulator = make_simulator(closed_loop, scenario.simulator_config)
+    simulator.set_target_realtime_rate(realtime_rate)
+    if meshcat is not None:
+        meshcat.StartRecording(
+            RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
+        )
+    monitor, last_report = _monitor(closed_loop, scenario, progress)
+    simulator.set_monitor(monitor)
+    start = wall_clock.perf_counter()
+    divergence = _advance(simulator, duration)
+    wall_time = wall_clock.perf_counter() - start
+    context = simulator.get_context()
+    if progress is not None and context.get_time() > last_report[0]:
+        progress(context.get_time())  # the report ends where the run did
+    logs = collect_logs(closed_loop, context)
+    divergence = divergence or non_finite_signal(logs)
+    stopped_at = float(context.get_time())
+    if divergence is not None:
+        logs = finite_prefix(logs)
+    metrics = _run_metrics(
+        closed_loop, scenario, logs, duration, divergence, stopped_at
+    )
+    integrator = simulator.get_integrator()
+    metrics["integrator_steps"] = int(integrator.get_num_steps_taken())
+    metrics["derivative_evaluations"] = int(
+        integrator.get_num_derivative_evaluations()
+    )
+    metrics["wall_time_s"] = wall_time
+    metrics["realtime_factor"] = stopped_at / wall_time
+    return SimulationResult(
+        logs=logs,
+        metrics=metrics,
+        closed_loop=closed_loop,
+        scenario=scenario,
+    )
+
+
+def _monitor(
+    closed_loop: ClosedLoop,
+    scenario: Scenario,
+    progress: Callable[[float], None] | None,
+):
+    """The Simulator monitor (the divergence guard and the progress
+    report), and the list holding the last reported time."""
+    guard = DivergenceGuard(closed_loop, scenario)
+    next_check = [0.0]
+    last_report = [-np.inf]
+
+    def monitor(context) -> EventStatus:
+        # Called after every step (10 000 per run at 1 ms): the guard and
+        # the progress report run once per DIVERGENCE_CHECK_PERIOD_S.
+        time = context.get_time()
+        if time < next_check[0]:
+            return EventStatus.Succeeded()
+        next_check[0] = time + DIVERGENCE_CHECK_PERIOD_S
+        if progress is not None:
+            progress(time)
+            last_report[0] = time
+        reason = guard.check(context)
+        if reason is not None:
+            return EventStatus.ReachedTermination(closed_loop.diagram, reason)
+        return EventStatus.Succeeded()
+
+    return monitor, last_report
+
+
+def _advance(simulator: Simulator, duration: float) -> str | None:
+    """Advances to ``duration``; why the run diverged, or None."""
+    try:
+        status = simulator.AdvanceTo(duration)
+        if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+            return status.message()
+    except DivergenceError as error:  # e.g. a system saw a non-finite input
+        return str(error).strip().splitlines()[0]
+    except RuntimeError as error:
+        if not is_integrator_failure(error):
+            raise  # a bug, not a result
+        return str(error).strip().splitlines()[0]
+    return None
+
+
+def _run_metrics(
+    closed_loop: ClosedLoop,
+    scenario: Scenario,
+    logs: dict[str, np.ndarray],
+    duration: float,
+    divergence: str | None,
+    stopped_at: float,
+) -> dict[str, Any]:
+    """metrics.json's fields but the integrator's and the wall time."""
+    metrics: dict[str, Any] = {
+        "controller": closed_loop.controller,
+        "scenario": scenario.name,
+        "status": "ok" if divergence is None else "diverged",
+        "duration_s": duration,
+        "seed": scenario.seed,
+        "joints": joint_labels(closed_loop),
+    }
+    if divergence is not None:
+        metrics["diverged_at_s"] = stopped_at
+        metrics["divergence_reason"] = divergence
+    metrics.update(
+        compute_metrics(
+            logs,
+            np.asarray(scenario.constraints.position_rad),
+            np.asarray(scenario.constraints.velocity_rad_s),
+            duration,
+        )
+    )
+    metrics.update(controller_metrics(logs))
+    return metrics

@@ -1,0 +1,120 @@
+"""The pieces ``build_closed_loop`` adds around the controller: loggers, the
+position sensor, the actuation sum, the disturbance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common import RandomDistribution
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder, System
+from pydrake.systems.primitives import (
+    Adder,
+    AffineSystem,
+    LogVectorOutput,
+    RandomSource,
+    VectorLogSink,
+)
+
+from drake_smpc.arm.plant import (
+    add_firmware_gravity_compensation,
+)
+from drake_smpc.config.scenario import Scenario
+from drake_smpc.systems.sensors import NoisyPositionSensor
+
+
+def output_or_none(system: System, name: str):
+    return system.GetOutputPort(name) if system.HasOutputPort(name) else None
+
+
+def add_loggers(
+    builder: DiagramBuilder, ports: dict, period_s: float
+) -> dict[str, VectorLogSink]:
+    sinks = {}
+    for name, port in ports.items():
+        sink = LogVectorOutput(port, builder, period_s)
+        sink.set_name(f"{name}_logger")
+        sinks[name] = sink
+    return sinks
+
+
+def add_position_sensor(
+    builder: DiagramBuilder, plant: MultibodyPlant, scenario: Scenario
+):
+    """The state the controller sees: true, or with 2 %-style noise."""
+    noise = scenario.observation_noise
+    if noise.relative == 0.0:
+        return plant.get_state_output_port()
+    n = plant.num_actuators()
+    source = builder.AddNamedSystem(
+        "observation_noise_source",
+        RandomSource(RandomDistribution.kUniform, n, noise.period_s),
+    )
+    sensor = builder.AddNamedSystem(
+        "position_sensor", NoisyPositionSensor(n, noise.relative)
+    )
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("state"))
+    builder.Connect(
+        source.get_output_port(), sensor.GetInputPort("uniform_sample")
+    )
+    return sensor.GetOutputPort("measured_state")
+
+
+def add_actuation(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    scenario: Scenario,
+    actuation,
+    models_gravity: bool,
+):
+    """Controller torque (+ the firmware's gravity feed-forward) → plant;
+    returns the feed-forward's output port (None without one).
+
+    A controller that models gravity itself (computed torque) runs with the
+    firmware's feed-forward off.
+    """
+    fraction = scenario.plant.gravity_compensation
+    if fraction == 0.0 or models_gravity:
+        builder.Connect(actuation, plant.get_actuation_input_port())
+        return None
+    gravity = add_firmware_gravity_compensation(
+        builder, scenario.plant.model, fraction, plant.get_state_output_port()
+    )
+    total = builder.AddNamedSystem(
+        "actuation_sum", Adder(2, plant.num_actuators())
+    )
+    builder.Connect(actuation, total.get_input_port(0))
+    builder.Connect(gravity, total.get_input_port(1))
+    builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
+    return gravity
+
+
+def add_disturbance(
+    builder: DiagramBuilder, plant: MultibodyPlant, scenario: Scenario
+) -> None:
+    """Uniform random joint torque in ±amplitude (plant's applied force)."""
+    disturbance = scenario.disturbance
+    if disturbance.amplitude_nm == 0.0:
+        return
+    n = plant.num_velocities()
+    source = builder.AddNamedSystem(
+        "disturbance_source",
+        RandomSource(RandomDistribution.kUniform, n, disturbance.period_s),
+    )
+    # τ_d = a (2ξ' − 1): a stateless affine map of the U(0, 1) samples.
+    scaling = builder.AddNamedSystem(
+        "disturbance_torque",
+        AffineSystem(
+            A=np.zeros((0, 0)),
+            B=np.zeros((0, n)),
+            f0=np.zeros(0),
+            C=np.zeros((n, 0)),
+            D=2.0 * disturbance.amplitude_nm * np.eye(n),
+            y0=-disturbance.amplitude_nm * np.ones(n),
+        ),
+    )
+    builder.Connect(source.get_output_port(), scaling.get_input_port())
+    builder.Connect(
+        scaling.get_output_port(),
+        plant.get_applied_generalized_force_input_port(),
+    )

@@ -1,0 +1,125 @@
+"""Typed configuration: scenarios, controller parameters, simulator options.
+
+Everything is a dataclass loaded with ``pydrake.common.yaml.yaml_load_typed``
+(the way ``manipulation/station.py`` loads scenarios), after a field-by-field
+check against the same dataclasses (``schema.py``); sizes and signs are
+checked by ``validate_*``.
+
+The paper's parameter table (docs/method.md §10) lives in
+``drake_smpc/params/controllers.yaml``; the named scenarios in
+``drake_smpc/scenarios/*.yaml``. The names below are the ones users import
+(``from drake_smpc.config import load_scenario``).
+"""
+from drake_smpc.config.auxiliary import (
+    ADAPTATION_ERRORS,
+    FEEDBACK_UNITS,
+    AuxiliaryParams,
+    ConstraintLayerParams,
+    RbfNetworkParams,
+)
+from drake_smpc.config.choices import (
+    Annc,
+    Cmpc,
+    ComputedTorque,
+    ControllerChoice,
+    Pd,
+    Registered,
+    SmAtmpc,
+)
+from drake_smpc.config.loading import (
+    PACKAGE_DIRECTORY,
+    PARAMS_DIRECTORY,
+    SCENARIO_DIRECTORY,
+    controller_params_for,
+    load_controller_params,
+    load_scenario,
+    load_scenario_file,
+    load_scenario_source,
+    load_typed_file,
+    paper_scenario_names,
+    scenario_controller_params,
+    scenario_names,
+    selected_controller,
+    validate_controller,
+    validate_plant_options,
+    validate_scenario,
+)
+from drake_smpc.config.mpc import (
+    BACKUP_SOLVERS,
+    HofaParams,
+    OsqpOptions,
+    SlidingModeMpcParams,
+)
+from drake_smpc.config.params import (
+    CMPC_VARIANTS,
+    AnncParams,
+    ComputedTorqueParams,
+    ConstrainedMpcParams,
+    ControllerParams,
+    PdParams,
+)
+from drake_smpc.config.scenario import (
+    ARM_MODELS,
+    Disturbance,
+    DivergenceBounds,
+    JointConstraints,
+    ObservationNoise,
+    PlantOptions,
+    QuinticWaypoints,
+    ReferenceConfig,
+    Scenario,
+    Sinusoid,
+    default_simulator_config,
+)
+
+__all__ = [
+    "ADAPTATION_ERRORS",
+    "ARM_MODELS",
+    "Annc",
+    "AnncParams",
+    "AuxiliaryParams",
+    "BACKUP_SOLVERS",
+    "CMPC_VARIANTS",
+    "Cmpc",
+    "ComputedTorque",
+    "ComputedTorqueParams",
+    "ConstrainedMpcParams",
+    "ConstraintLayerParams",
+    "ControllerChoice",
+    "ControllerParams",
+    "Disturbance",
+    "DivergenceBounds",
+    "FEEDBACK_UNITS",
+    "HofaParams",
+    "JointConstraints",
+    "ObservationNoise",
+    "OsqpOptions",
+    "PACKAGE_DIRECTORY",
+    "PARAMS_DIRECTORY",
+    "Pd",
+    "PdParams",
+    "PlantOptions",
+    "QuinticWaypoints",
+    "RbfNetworkParams",
+    "ReferenceConfig",
+    "Registered",
+    "SCENARIO_DIRECTORY",
+    "Scenario",
+    "Sinusoid",
+    "SlidingModeMpcParams",
+    "SmAtmpc",
+    "controller_params_for",
+    "default_simulator_config",
+    "load_controller_params",
+    "load_scenario",
+    "load_scenario_file",
+    "load_scenario_source",
+    "load_typed_file",
+    "paper_scenario_names",
+    "scenario_controller_params",
+    "scenario_names",
+    "selected_controller",
+    "validate_controller",
+    "validate_plant_options",
+    "validate_scenario",
+]

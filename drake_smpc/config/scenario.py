@@ -1,0 +1,239 @@
+"""A scenario: one closed-loop experiment (reference, arm options,
+disturbance, noise, simulator settings and the controller it runs).
+"""
+
+from dataclasses import dataclass, field
+
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_smpc.config.choices import ControllerChoice
+from drake_smpc.config.requirements import (
+    require,
+    require_length,
+    require_positive,
+)
+
+ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
+
+
+@dataclass
+class Sinusoid:
+    """q_d,i(t) = offset_i + amplitude_i sin(2π frequency_hz t + phase_i)
+    (units rad, rad, Hz, rad). YAML: ``reference: !Sinusoid {...}``, or an
+    untagged mapping (the default reference)."""
+
+    offset: list[float] = field(default_factory=lambda: [0.5, 0.3, -0.2])
+    amplitude: list[float] = field(default_factory=lambda: [0.4, 0.5, 0.4])
+    frequency_hz: float = 0.2
+    phase: list[float] = field(default_factory=lambda: [0.0, 0.785, 1.571])
+
+    def validate(self, num_joints: int) -> None:
+        for name in ("offset", "amplitude", "phase"):
+            require_length(
+                getattr(self, name), num_joints, f"reference.{name}"
+            )
+        require_positive(self.frequency_hz, "reference.frequency_hz")
+
+
+@dataclass
+class QuinticWaypoints:
+    """q_d moves from one waypoint (a joint vector, rad) to the next by
+    rest-to-rest quintic segments of ``segment_duration_s`` each, and holds
+    the last one: a reference that changes (the paper's Fig. 6). YAML:
+    ``reference: !QuinticWaypoints {waypoints: [...], ...}``."""
+
+    waypoints: list[list[float]] = field(default_factory=list)
+    segment_duration_s: float = 2.0
+
+    def validate(self, num_joints: int) -> None:
+        require(
+            len(self.waypoints) >= 1,
+            "reference.waypoints needs at least one waypoint",
+        )
+        for index, waypoint in enumerate(self.waypoints):
+            require_length(
+                waypoint, num_joints, f"reference.waypoints[{index}]"
+            )
+        require_positive(
+            self.segment_duration_s, "reference.segment_duration_s"
+        )
+
+
+# The desired joint trajectory q_d(t): a tagged union, as
+# manipulation/station.py's model drivers.
+ReferenceConfig = Sinusoid | QuinticWaypoints
+
+
+@dataclass
+class JointConstraints:
+    """Symmetric box |q_i| ≤ position_rad_i, |q̇_i| ≤ velocity_rad_s_i (eq 5)."""
+
+    position_rad: list[float] = field(default_factory=lambda: [1.5, 2.0, 2.0])
+    velocity_rad_s: list[float] = field(default_factory=lambda: [1.5, 1.5, 1.5])
+
+    def validate(self, num_joints: int) -> None:
+        for name in ("position_rad", "velocity_rad_s"):
+            values = getattr(self, name)
+            require_length(values, num_joints, f"constraints.{name}")
+            require_positive(values, f"constraints.{name}")
+
+
+@dataclass
+class PlantOptions:
+    """The simulated ("true") arm.
+
+    Args:
+        model: URDF stem in ``models/`` (``xmate7pro_like_3dof`` drives
+            joints 2, 4, 6; ``xmate7pro_like`` all seven), or the path of
+            a user's ``.urdf`` (a relative path is taken from the
+            scenario file's folder) (links ``base_link`` and, for a payload,
+            ``flange``; a ``<transmission>`` per moving joint).
+        payload_kg: unmodelled point mass at the flange.
+        gravity_compensation: fraction of the arm's own gravity torque that
+            the robot's firmware feeds forward (docs/method.md §8); 0 turns it
+            off.
+        mass_scale: every link mass of the true arm is multiplied by this
+            (the firmware's gravity model keeps the nominal masses).
+        damping_scale: every joint's damping (the unmodelled friction) is
+            multiplied by this.
+    """
+
+    model: str = "xmate7pro_like_3dof"
+    payload_kg: float = 0.0
+    gravity_compensation: float = 0.9
+    mass_scale: float = 1.0
+    damping_scale: float = 1.0
+
+    def validate(self) -> None:
+        require(
+            self.model in ARM_MODELS or self.model.endswith(".urdf"),
+            f"plant.model '{self.model}' is not one of: "
+            f"{', '.join(ARM_MODELS)}, or a path to a .urdf file",
+        )
+        require(self.payload_kg >= 0, "plant.payload_kg must be ≥ 0")
+        require(
+            0.0 <= self.gravity_compensation <= 1.0,
+            "plant.gravity_compensation must be in [0, 1]",
+        )
+        require_positive(self.mass_scale, "plant.mass_scale")
+        require(self.damping_scale >= 0, "plant.damping_scale must be ≥ 0")
+
+
+@dataclass
+class Disturbance:
+    """Uniform random joint torque in ±amplitude_nm, redrawn every period_s."""
+
+    amplitude_nm: float = 0.0
+    period_s: float = 0.001
+
+    def validate(self) -> None:
+        require(
+            self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0"
+        )
+        require_positive(self.period_s, "disturbance.period_s")
+
+
+@dataclass
+class ObservationNoise:
+    """q_meas = q (1 + relative ξ), ξ ~ U(−1, 1) redrawn every period_s."""
+
+    relative: float = 0.0
+    period_s: float = 0.001
+
+    def validate(self) -> None:
+        require(
+            self.relative >= 0, "observation_noise.relative must be ≥ 0"
+        )
+        require_positive(self.period_s, "observation_noise.period_s")
+
+
+@dataclass
+class DivergenceBounds:
+    """A run stops as diverged when the arm's state is non-finite, beyond
+    the URDF position limits by ``position_margin_rad``, or faster than
+    ``velocity_factor`` times its velocity constraint."""
+
+    position_margin_rad: float = 1.0
+    velocity_factor: float = 5.0
+
+    def validate(self) -> None:
+        require(
+            self.position_margin_rad >= 0,
+            "divergence.position_margin_rad must be ≥ 0",
+        )
+        require_positive(self.velocity_factor, "divergence.velocity_factor")
+
+
+def default_simulator_config() -> SimulatorConfig:
+    """Error-controlled RK3 at 1e-4 accuracy, steps ≤ 10 ms (the MPC
+    period); README, "Performance", measures the alternatives."""
+    return SimulatorConfig(
+        integration_scheme="runge_kutta3",
+        max_step_size=0.01,
+        accuracy=1e-4,
+        use_error_control=True,
+    )
+
+
+@dataclass
+class Scenario:
+    """One closed-loop experiment: the reference, the arm and its troubles.
+
+    ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
+    ``controller_params`` names the parameter file (in
+    ``drake_smpc/params``) used when none is given; empty means the paper's
+    3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
+    ``SimulatorConfig`` (integration scheme, accuracy, maximum step);
+    ``log_period_s`` the sampling period of every logger; ``divergence``
+    when a run stops as diverged. ``controller`` (a ``ControllerChoice``,
+    e.g. ``!Pd {kp: [...]}``) selects the controller the commands run by
+    default and overrides its sections of the table. A file without
+    ``name:`` is named after its stem.
+    """
+
+    name: str = "nominal"
+    description: str = ""
+    duration_s: float = 10.0
+    seed: int = 0
+    reference: ReferenceConfig = field(default_factory=Sinusoid)
+    initial_offset: list[float] = field(
+        default_factory=lambda: [0.15, -0.15, 0.15]
+    )
+    constraints: JointConstraints = field(default_factory=JointConstraints)
+    plant: PlantOptions = field(default_factory=PlantOptions)
+    disturbance: Disturbance = field(default_factory=Disturbance)
+    observation_noise: ObservationNoise = field(
+        default_factory=ObservationNoise
+    )
+    controller_params: str = ""
+    simulator_config: SimulatorConfig = field(
+        default_factory=lambda: default_simulator_config()
+    )
+    log_period_s: float = 0.01
+    divergence: DivergenceBounds = field(
+        default_factory=lambda: DivergenceBounds()
+    )
+    controller: ControllerChoice | None = None
+
+    def validate(self, num_joints: int) -> None:
+        """Sizes and signs for an arm of ``num_joints``."""
+        require(
+            0 <= self.seed < 2**32,
+            f"seed must be a whole number in [0, 2**32), got {self.seed}",
+        )
+        self.reference.validate(num_joints)
+        require_length(self.initial_offset, num_joints, "initial_offset")
+        self.constraints.validate(num_joints)
+        require_positive(self.duration_s, "duration_s")
+        require_positive(
+            self.simulator_config.max_step_size,
+            "simulator_config.max_step_size",
+        )
+        require_positive(
+            self.simulator_config.accuracy, "simulator_config.accuracy"
+        )
+        require_positive(self.log_period_s, "log_period_s")
+        self.divergence.validate()
+        self.plant.validate()
+        self.disturbance.validate()
+        self.observation_noise.validate()

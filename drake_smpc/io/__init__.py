@@ -1,0 +1,1 @@
+"""Atomic file writing (imports nothing from the package)."""

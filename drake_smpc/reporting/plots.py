@@ -1,0 +1,346 @@
+"""Figures of a run (the paper's Fig. 3) and of a comparison (Fig. 5–9).
+
+Every figure is written as PNG and SVG. Each controller keeps one colour in
+every figure (``CONTROLLER_COLORS``). Figures are ``matplotlib.figure.Figure``
+objects, not pyplot's: nothing here chooses or changes the user's backend
+(a notebook keeps its own).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
+from drake_smpc.io.files import write_atomically
+
+ACTUAL_COLOR = "#1f5fa8"
+NOMINAL_COLOR = "#e07b00"
+DESIRED_COLOR = "#333333"
+LIMIT_COLOR = "#c0392b"
+TUBE_COLOR = "#9ecae1"
+DEVIATION_LINEAR_RANGE = 1e-2
+ERROR_FLOOR = 1e-5
+CONTROLLER_COLORS = {
+    "sm-atmpc": "#1f5fa8",
+    "pd": "#7f7f7f",
+    "annc": "#2ca02c",
+    "cmpc": "#d62728",
+    "cmpc-2": "#ff7f0e",
+    "cmpc-3": "#9467bd",
+    "computed-torque": "#8c564b",
+}
+
+
+def controller_color(name: str) -> str:
+    return CONTROLLER_COLORS.get(name, "#17becf")
+
+
+def _subplots(rows: int, columns: int, **options):
+    """(figure, axes) like ``pyplot.subplots``, without pyplot's state."""
+    figsize = options.pop("figsize")
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(rows, columns, **options)
+
+
+def _save(figure, path_stem: Path) -> list[Path]:
+    """PNG and SVG, each written to a temporary name and renamed (an
+    interrupted run never leaves a half-written figure)."""
+    paths = []
+    for suffix in (".png", ".svg"):
+        path = path_stem.with_suffix(suffix)
+        write_atomically(
+            path,
+            lambda temporary, kind=suffix[1:]: figure.savefig(
+                temporary, dpi=110, format=kind
+            ),
+        )
+        paths.append(path)
+    return paths
+
+
+def _finish(figure, axes, title: str, path_stem: Path) -> list[Path]:
+    """Grid on every axis, the title, a tight layout; saved as PNG + SVG."""
+    for axis in np.ravel(axes):
+        axis.grid(True, lw=0.3, alpha=0.6)
+    figure.suptitle(title)
+    figure.tight_layout()
+    return _save(figure, path_stem)
+
+
+def _limit_lines(axis, limit: float) -> None:
+    for sign in (-1.0, 1.0):
+        axis.axhline(sign * limit, color=LIMIT_COLOR, lw=0.8, ls="--")
+
+
+def _plot_position(axis, logs, j, limit, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(
+        time,
+        logs["q_d"][j],
+        color=DESIRED_COLOR,
+        lw=1.0,
+        ls=":",
+        label="desired $q_d$",
+    )
+    if has_nominal:
+        axis.plot(
+            time,
+            logs["q_nominal"][j],
+            color=NOMINAL_COLOR,
+            lw=1.2,
+            label=r"nominal $\bar q$",
+        )
+    axis.plot(
+        time, logs["q"][j], color=ACTUAL_COLOR, lw=1.2, label="actual $q$"
+    )
+    _limit_lines(axis, limit)
+    axis.set_ylabel("position [rad]")
+
+
+def _plot_velocity(axis, logs, j, limit, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(time, logs["v_d"][j], color=DESIRED_COLOR, lw=1.0, ls=":")
+    if has_nominal:
+        axis.plot(time, logs["v_nominal"][j], color=NOMINAL_COLOR, lw=1.2)
+    axis.plot(time, logs["v"][j], color=ACTUAL_COLOR, lw=1.2)
+    _limit_lines(axis, limit)
+    axis.set_ylabel("velocity [rad/s]")
+
+
+def _plot_error(axis, logs, j, has_nominal) -> None:
+    time = logs["time"]
+    axis.plot(
+        time,
+        logs["q"][j] - logs["q_d"][j],
+        color=ACTUAL_COLOR,
+        lw=1.0,
+        label="actual $q - q_d$",
+    )
+    if has_nominal:
+        axis.plot(
+            time,
+            logs["q_nominal"][j] - logs["q_d"][j],
+            color=NOMINAL_COLOR,
+            lw=1.0,
+            label=r"nominal $\bar q - q_d$",
+        )
+    axis.axhspan(
+        -SETTLING_TOLERANCE_RAD,
+        SETTLING_TOLERANCE_RAD,
+        color="#cccccc",
+        alpha=0.5,
+        lw=0,
+    )
+    axis.set_ylim(-0.05, 0.05)
+    axis.set_ylabel("tracking error [rad]")
+
+
+def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
+    """x_e with the tube ±γ(t) shaded around it, on a symmetric-log scale
+    (linear within ±DEVIATION_LINEAR_RANGE), so that both the 3.5-wide tube
+    and millimetre deviations are visible."""
+    time, gamma = logs["time"], logs["gamma"]
+    axis.fill_between(
+        time,
+        -gamma,
+        gamma,
+        color=TUBE_COLOR,
+        alpha=0.35,
+        lw=0,
+        label=r"tube $\pm\gamma(t)$",
+    )
+    for sign in (-1.0, 1.0):
+        axis.plot(time, sign * gamma, color=TUBE_COLOR, lw=1.0)
+    name = r"$x_{e1}$" if row == 0 else r"$x_{e2}$"
+    axis.plot(time, logs["xe"][index], color=ACTUAL_COLOR, lw=0.9, label=name)
+    axis.set_yscale("symlog", linthresh=DEVIATION_LINEAR_RANGE)
+    axis.set_ylim(-5.0, 5.0)
+    axis.set_ylabel(f"deviation {name} [{unit}], symlog")
+
+
+def plot_run(
+    logs: dict[str, np.ndarray],
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """Fig. 3 style: positions, velocities, tracking errors and (for tube
+    controllers) x_e1, x_e2 inside ±γ(t); one column per joint."""
+    n = logs["q"].shape[0]
+    has_nominal = "q_nominal" in logs
+    has_tube = "xe" in logs
+    rows = 5 if has_tube else 3
+    figure, axes = _subplots(
+        rows, n, figsize=(4.2 * n, 2.3 * rows), sharex=True, squeeze=False
+    )
+    for j in range(n):
+        column = axes[:, j]
+        _plot_position(column[0], logs, j, position_limit[j], has_nominal)
+        column[0].set_title(joint_labels[j])
+        _plot_velocity(column[1], logs, j, velocity_limit[j], has_nominal)
+        _plot_error(column[2], logs, j, has_nominal)
+        if has_tube:
+            _plot_deviation(column[3], logs, 0, j, "rad")
+            _plot_deviation(column[4], logs, 1, n + j, "rad/s")
+        column[-1].set_xlabel("time [s]")
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[2, 0].legend(loc="best", fontsize=8)
+    if has_tube:
+        axes[3, 0].legend(loc="lower right", fontsize=8)
+    return _finish(figure, axes, title, path_stem)
+
+
+def plot_errors(
+    runs: dict[str, dict[str, np.ndarray]],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """|q − q_d| of several controllers, per joint, on a log scale."""
+    n = len(joint_labels)
+    figure, axes = _subplots(
+        1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
+    )
+    for j, axis in enumerate(axes[0]):
+        for name, logs in runs.items():
+            error = np.abs(logs["q"][j] - logs["q_d"][j])
+            axis.semilogy(
+                logs["time"],
+                np.maximum(error, ERROR_FLOOR),
+                color=controller_color(name),
+                lw=1.0,
+                label=name,
+            )
+        axis.axhline(SETTLING_TOLERANCE_RAD, color="#555555", lw=0.8, ls="--")
+        axis.set_title(joint_labels[j])
+        axis.set_xlabel("time [s]")
+        axis.set_ylim(ERROR_FLOOR, 1.0)
+    axes[0, 0].set_ylabel(r"tracking error $|q - q_d|$ [rad]")
+    axes[0, -1].legend(loc="upper right", fontsize=8)
+    return _finish(figure, axes, title, path_stem)
+
+
+def plot_torques(
+    runs: dict[str, dict[str, np.ndarray]],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """Controller torques of several controllers, per joint, with the
+    reference above them (to show where it changes)."""
+    n = len(joint_labels)
+    figure, axes = _subplots(
+        2,
+        n,
+        figsize=(4.6 * n, 5.6),
+        sharex=True,
+        squeeze=False,
+        gridspec_kw={"height_ratios": [1, 2]},
+    )
+    first = next(iter(runs.values()))
+    for j in range(n):
+        axes[0, j].plot(
+            first["time"], first["q_d"][j], color=DESIRED_COLOR, lw=1.0
+        )
+        axes[0, j].set_title(joint_labels[j])
+        for name, logs in runs.items():
+            axes[1, j].plot(
+                logs["time"],
+                logs["tau"][j],
+                color=controller_color(name),
+                lw=0.9,
+                label=name,
+            )
+        axes[1, j].set_xlabel("time [s]")
+    axes[0, 0].set_ylabel("reference $q_d$ [rad]")
+    axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")
+    axes[1, -1].legend(loc="upper right", fontsize=8)
+    return _finish(figure, axes, title, path_stem)
+
+
+def plot_robustness(
+    logs: dict[str, np.ndarray],
+    title: str,
+    joint_labels: list[str],
+    path_stem: Path,
+) -> list[Path]:
+    """One run under a disturbance: tracking error, x_e1 in ±γ, torque."""
+    n = len(joint_labels)
+    figure, axes = _subplots(
+        3, n, figsize=(4.6 * n, 7.5), sharex=True, squeeze=False
+    )
+    for j in range(n):
+        _plot_error(axes[0, j], logs, j, has_nominal="q_nominal" in logs)
+        axes[0, j].set_title(joint_labels[j])
+        _plot_deviation(axes[1, j], logs, 0, j, "rad")
+        axes[2, j].plot(
+            logs["time"], logs["tau"][j], color=ACTUAL_COLOR, lw=0.7
+        )
+        axes[2, j].set_ylabel(r"torque $\tau$ [N·m]")
+        axes[2, j].set_xlabel("time [s]")
+    axes[0, 0].legend(loc="best", fontsize=8)
+    axes[1, 0].legend(loc="lower right", fontsize=8)
+    return _finish(figure, axes, title, path_stem)
+
+
+def plot_sweep_distributions(
+    summary_runs: dict[str, dict[str, list[float]]],
+    title: str,
+    path_stem: Path,
+) -> list[Path]:
+    """Box plots per controller of the worst joint's settling time and
+    steady RMSE over the sweep's runs (each run a dot)."""
+    names = list(summary_runs)
+    figure, axes = _subplots(1, 2, figsize=(11.0, 4.2))
+    for axis, key, label, log in (
+        (axes[0], "settling_time_s", "settling time (worst joint) [s]", False),
+        (
+            axes[1],
+            "rmse_steady_rad",
+            "steady RMSE t ≥ 2 s (worst joint) [rad]",
+            True,
+        ),
+    ):
+        data = [
+            [value for value in summary_runs[name][key] if value is not None]
+            for name in names
+        ]
+        boxes = axis.boxplot(
+            data, tick_labels=names, patch_artist=True, showfliers=False
+        )
+        for patch, name in zip(boxes["boxes"], names, strict=True):
+            patch.set_facecolor(controller_color(name))
+            patch.set_alpha(0.35)
+        generator = np.random.default_rng(0)
+        for position, (name, values) in enumerate(
+            zip(names, data, strict=True), start=1
+        ):
+            jitter = generator.uniform(-0.12, 0.12, len(values))
+            axis.scatter(
+                position + jitter,
+                values,
+                s=8,
+                color=controller_color(name),
+                zorder=3,
+            )
+        if key == "settling_time_s":
+            axis.axhline(2.0, color="#555555", lw=0.8, ls="--")
+        if not any(data):
+            axis.text(
+                0.5,
+                0.5,
+                "no run has samples at t ≥ 2 s",
+                transform=axis.transAxes,
+                ha="center",
+                color="#555555",
+            )
+        elif log and any(v > 0 for values in data for v in values):
+            axis.set_yscale("log")
+        axis.set_ylabel(label)
+        axis.tick_params(axis="x", rotation=30)
+    return _finish(figure, axes, title, path_stem)

@@ -1,0 +1,68 @@
+"""Run files: what a run leaves on disk, written the same way everywhere.
+
+``write_run(result, out_dir)`` writes one simulation's ``metrics.json``,
+``log.npz`` (deterministic signals), ``solver_timing.npz`` (wall-clock
+solve times, only for controllers with an MPC) and ``tracking.png/.svg``
+(the paper's Fig. 3). The CLI's ``simulate`` calls it, ``compare`` for
+every run (``DIR/runs/<scenario>/<controller>/``, without figures); Python
+users call it on the ``SimulationResult`` that ``simulate`` returns.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from drake_smpc.io.files import write_json, write_log
+
+if TYPE_CHECKING:
+    from drake_smpc.closed_loop.simulation import SimulationResult
+
+
+METRICS_FILE = "metrics.json"
+LOG_FILE = "log.npz"
+TIMING_FILE = "solver_timing.npz"
+TRACKING_FIGURE = "tracking"
+
+
+def write_run(
+    result: SimulationResult,
+    out_dir: str | Path,
+    title: str | None = None,
+    figures: bool = True,
+) -> list[Path]:
+    """Writes one run's files into ``out_dir`` (created if needed) and
+    returns their paths. ``title`` heads the tracking figure (default:
+    "<controller>, scenario '<name>'"); ``figures=False`` leaves it out. A
+    ``solver_timing.npz`` left by an earlier run in the same folder is
+    removed when this run has none."""
+    from drake_smpc.closed_loop.diagram import joint_labels
+    from drake_smpc.closed_loop.simulation import split_timing
+    from drake_smpc.reporting.plots import plot_run
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = result.metrics
+    write_json(out / METRICS_FILE, metrics)
+    signals, timing = split_timing(result.logs)
+    write_log(out / LOG_FILE, signals)
+    written = [out / METRICS_FILE, out / LOG_FILE]
+    if timing:
+        write_log(out / TIMING_FILE, timing)
+        written.append(out / TIMING_FILE)
+    else:
+        (out / TIMING_FILE).unlink(missing_ok=True)
+    if not figures:
+        return written
+    constraints = result.scenario.constraints
+    written += plot_run(
+        result.logs,
+        np.asarray(constraints.position_rad),
+        np.asarray(constraints.velocity_rad_s),
+        title or f"{metrics['controller']}, scenario '{metrics['scenario']}'",
+        joint_labels(result.closed_loop),
+        out / TRACKING_FIGURE,
+    )
+    return written

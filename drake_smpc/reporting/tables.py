@@ -1,0 +1,188 @@
+"""Text reports: a run's summary lines, the comparison's tables and the mode
+table.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def _joints(values: list[float] | None, digits: str) -> str:
+    if values is None:
+        return "–"
+    return " / ".join(format(value, digits) for value in values)
+
+
+def _value(value: Any, digits: str, scale: float = 1.0) -> str:
+    return "–" if value is None else format(value * scale, digits)
+
+
+def table_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
+    """The Table-1 analogue for one scenario, as Markdown rows."""
+    header = (
+        "| controller | settling time [s] | RMSE [rad] | RMSE t≥2 s [rad] "
+        "| max \\|e\\| t≥2 s [rad] | IAE [rad·s] | max \\|τ\\| [N·m] "
+        "| torque variation [N·m] | q / q̇ violation | MPC solve median [µs] "
+        "| NN nodes F / B | real-time |"
+    )
+    rows = [header, "|" + "---|" * 12]
+    for name, m in metrics.items():
+        solve = m["mpc_solve_time_s"]
+        nodes = m["nn_nodes"]
+        node_text = (
+            "–"
+            if nodes is None
+            else f"{nodes['f']} / {'–' if nodes['b'] is None else nodes['b']}"
+        )
+        rows.append(
+            f"| {name} | {_joints(m['settling_time_s'], '.2f')} "
+            f"| {_joints(m['rmse_rad'], '.1e')} "
+            f"| {_joints(m['rmse_steady_rad'], '.1e')} "
+            f"| {_joints(m['max_abs_error_steady_rad'], '.1e')} "
+            f"| {_joints(m['iae_rad_s'], '.3f')} "
+            f"| {_joints(m['max_abs_torque_nm'], '.1f')} "
+            f"| {_joints(m['torque_total_variation_nm'], '.0f')} "
+            f"| {m['max_position_violation_rad']:.3g} / "
+            f"{m['max_velocity_violation_rad_s']:.3g} "
+            f"| {_value(solve and solve['median'], '.0f', 1e6)} "
+            f"| {node_text} | {m['realtime_factor']:.1f}× |"
+        )
+    return rows
+
+
+def joint_header(metrics: dict[str, dict[str, Any]]) -> str:
+    """Which joint each per-joint value belongs to ("joint 2 / joint 4 /
+    joint 6")."""
+    first = next(iter(metrics.values()))
+    names = first.get("joints") or []
+    return "Per-joint values: " + " / ".join(names) + "."
+
+
+def terminal_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
+    """The same table for a terminal: the joint header, no Markdown
+    escapes."""
+    rows = [row.replace("\\|", "|") for row in table_rows(metrics)]
+    return [joint_header(metrics), *rows]
+
+
+def markdown_report(
+    metrics: dict[str, dict[str, dict[str, Any]]], command: str
+) -> str:
+    """comparison.md: one table per scenario, with the command that made it."""
+    lines = [
+        "# Controller comparison (the paper's Table 1)",
+        "",
+        f"Produced by `{command}`. Settling = last time |q − q_d| > 0.01 "
+        "rad; “–” = not applicable.",
+    ]
+    for scenario, by_controller in metrics.items():
+        lines += ["", f"## Scenario `{scenario}`", ""]
+        lines += [joint_header(by_controller), ""]
+        lines += table_rows(by_controller)
+    return "\n".join(lines) + "\n"
+
+
+def _or_na(value: Any) -> str:
+    return "n/a" if value is None else str(value)
+
+
+def _fraction(value: float | None) -> str:
+    return "n/a" if value is None else f"{value:.1%}"
+
+
+def _nodes(nodes: dict[str, int | None] | None) -> str:
+    if nodes is None:
+        return "n/a"
+    return f"{_or_na(nodes['f'])} / {_or_na(nodes['b'])}"
+
+
+def run_summary_lines(metrics: dict[str, Any]) -> list[str]:
+    def joints(values: list[float] | None, digits: str) -> str:
+        if values is None:
+            return "n/a"
+        return "  ".join(format(v, digits) for v in values)
+
+    def violation(value: float | None, unit: str) -> str:
+        return "n/a" if value is None else f"{value:.3g} {unit}"
+
+    rows = [
+        (
+            "controller / scenario",
+            f"{metrics['controller']} / {metrics['scenario']}",
+        ),
+        ("settling time [s]", joints(metrics["settling_time_s"], "8.2f")),
+        ("RMSE t≥2 s [rad]", joints(metrics["rmse_steady_rad"], "8.1e")),
+        (
+            "max |e| t≥2 s [rad]",
+            joints(metrics["max_abs_error_steady_rad"], "8.1e"),
+        ),
+        ("max |τ| [N·m]", joints(metrics["max_abs_torque_nm"], "8.1f")),
+        (
+            "limit violation q / q̇",
+            f"{violation(metrics['max_position_violation_rad'], 'rad')} / "
+            f"{violation(metrics['max_velocity_violation_rad_s'], 'rad/s')}",
+        ),
+        ("tube violation", _fraction(metrics["tube_violation_fraction"])),
+        ("MPC failures", _or_na(metrics["mpc_failures"])),
+        ("MPC backup solves", _or_na(metrics.get("mpc_backup_solves"))),
+        ("NN nodes F / B", _nodes(metrics["nn_nodes"])),
+        ("real-time factor", f"{metrics['realtime_factor']:.1f}x"),
+    ]
+    if metrics.get("mpc_solve_time_s"):
+        times = metrics["mpc_solve_time_s"]
+        rows.insert(
+            -1,
+            (
+                "MPC solve median / p99",
+                f"{times['median'] * 1e6:.0f} / {times['p99'] * 1e6:.0f} µs",
+            ),
+        )
+    width = max(len(label) for label, _ in rows)
+    return [f"{label:<{width}}  {value}" for label, value in rows]
+
+
+def mode_table_lines(
+    time_s: float, modes: list[dict[str, Any]], limit: int
+) -> list[str]:
+    """One time's modes: the least damped oscillatory mode below 100 rad/s
+    and the fastest mode first, then the rest by damping ratio."""
+    from drake_smpc.studies.stiffness import ACCEPTANCE_BAND_RAD_S
+
+    oscillatory = [
+        mode
+        for mode in modes
+        if mode["oscillatory"] and mode["magnitude"] < ACCEPTANCE_BAND_RAD_S
+    ]
+    first = []
+    if oscillatory:
+        first.append(min(oscillatory, key=lambda m: m["damping_ratio"]))
+    if modes:
+        fastest = max(modes, key=lambda m: m["magnitude"])
+        if fastest not in first:
+            first.append(fastest)
+    rest = sorted(
+        (mode for mode in modes if mode not in first),
+        key=lambda m: m["damping_ratio"],
+    )
+    rows = (first + rest)[:limit]
+    lines = [
+        f"t = {time_s:g} s: {len(modes)} modes, {len(oscillatory)} "
+        f"oscillatory below {ACCEPTANCE_BAND_RAD_S:g} rad/s"
+        + (
+            f"; least damped ζ = {first[0]['damping_ratio']:.3f}"
+            if oscillatory
+            else ""
+        ),
+        f"  {'|λ| [1/s]':>10} {'ζ':>7} {'f [Hz]':>8} {'RK3 h ≤ [ms]':>13}"
+        "  states",
+    ]
+    for mode in rows:
+        lines.append(
+            f"  {mode['magnitude']:10.3g} {mode['damping_ratio']:7.3f} "
+            f"{mode['frequency_hz']:8.3g} "
+            f"{1e3 * mode['rk3_step_bound_s']:13.3g}  "
+            + "; ".join(mode["states"])
+        )
+    if len(modes) > len(rows):
+        lines.append(f"  ... {len(modes) - len(rows)} more in the JSON file")
+    return lines

@@ -1,0 +1,1 @@
+"""Studies made of many runs: compare, sweep, bench, stiffness (modes)."""

@@ -1,0 +1,1 @@
+"""``drake-smpc bench``: measurements and their report."""

@@ -1,0 +1,301 @@
+"""``drake-smpc bench``: every measurement in one report, and its summary
+lines.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from drake_smpc.closed_loop.registry import COMPUTED_TORQUE, SM_ATMPC
+from drake_smpc.config.loading import (
+    scenario_names,
+)
+from drake_smpc.studies.bench.measure import (
+    CLOSED_LOOP_REPEATS,
+    SEVEN_JOINT_SCENARIO,
+    THREE_JOINT_SCENARIO,
+    auxiliary_cost,
+    closed_loop_speed,
+    closed_loop_stiffness,
+    integrator_comparison,
+    machine_speed,
+    mpc_update_latency,
+    sweep_speed,
+)
+
+
+def run_benchmark(
+    quick: bool,
+    updates: int | None = None,
+    duration_s: float | None = None,
+    repeats: int | None = None,
+    sweep_runs: int | None = None,
+) -> dict[str, Any]:
+    """Every figure of the benchmark, in one dictionary.
+
+    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops,
+    a 2-draw sweep); the explicit sizes override them (for tests). The full
+    run's sweep is the issue's ``sweep --runs 50 --controller all``.
+    """
+    updates = updates or (150 if quick else 1000)
+    duration = duration_s or (2.0 if quick else 10.0)
+    repeats = repeats or (300 if quick else 2000)
+    sweep_runs = sweep_runs or (2 if quick else 50)
+    report: dict[str, Any] = {
+        "quick": quick,
+        "updates": updates,
+        "closed_loop_duration_s": duration,
+        "machine_speed_at_start": machine_speed(),
+    }
+    report["mpc_update"] = _mpc_update(updates)
+    report["auxiliary_evaluation"] = {
+        "3_joints": auxiliary_cost(THREE_JOINT_SCENARIO, repeats),
+        "7_joints": auxiliary_cost(SEVEN_JOINT_SCENARIO, repeats),
+    }
+    report["closed_loop"] = _closed_loops(duration)
+    # Every named scenario, each with its own SimulatorConfig (the 1 ms
+    # sample-and-hold ones integrate at fixed steps).
+    report["scenarios"] = {
+        name: closed_loop_speed(
+            name, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
+        )
+        for name in scenario_names()
+    }
+    report["sweep"] = sweep_speed(sweep_runs, duration)
+    report["integrators_3_joints"] = integrator_comparison(
+        THREE_JOINT_SCENARIO, duration / 2.5
+    )
+    report["stiffness"] = _stiffness(duration, quick)
+    scaling, iterations, setups = _mpc_scaling(updates)
+    report["mpc_scaling_median_s"] = scaling
+    report["machine_speed_at_end"] = machine_speed()
+    report["mpc_scaling_osqp_iterations_median"] = iterations
+    report["mpc_scaling_osqp_setup_time_median_s"] = setups
+    return report
+
+
+def _mpc_update(updates: int) -> dict[str, Any]:
+    """The MPC update in place against rebuilt, on the issue's two
+    headline cases: 3 joints with N = 5, 7 joints with N = 8."""
+    latency = {}
+    for label, scenario, steps in (
+        ("3_joints", THREE_JOINT_SCENARIO, 5),
+        ("7_joints", SEVEN_JOINT_SCENARIO, 8),
+    ):
+        in_place = mpc_update_latency(scenario, steps, updates)
+        program = mpc_update_latency(scenario, steps, updates, "program")
+        rebuilt = mpc_update_latency(scenario, steps, updates, "transcription")
+        latency[label] = {
+            "in_place": in_place,
+            # The program rebuilt from cached matrices every step ...
+            "rebuild_program": program,
+            "rebuild_program_over_in_place": program["median_s"]
+            / in_place["median_s"],
+            # ... and the whole transcription (discretisation, condensed
+            # matrices, program) every step, as a from-scratch MPC does.
+            "rebuild": rebuilt,
+            "rebuild_over_in_place": rebuilt["median_s"] / in_place["median_s"],
+        }
+    return latency
+
+
+def _closed_loops(duration: float) -> dict[str, Any]:
+    """SM-ATMPC's closed loop against Drake's InverseDynamicsController."""
+    loops = {}
+    for label, scenario in (
+        ("3_joints", THREE_JOINT_SCENARIO),
+        ("7_joints", SEVEN_JOINT_SCENARIO),
+    ):
+        ours = closed_loop_speed(
+            scenario, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
+        )
+        theirs = closed_loop_speed(
+            scenario, COMPUTED_TORQUE, duration, repeats=CLOSED_LOOP_REPEATS
+        )
+        loops[label] = {
+            "sm_atmpc": ours,
+            "drake_inverse_dynamics_controller": theirs,
+            "wall_time_ratio": ours["wall_time_s"] / theirs["wall_time_s"],
+        }
+    return loops
+
+
+def _stiffness(duration: float, quick: bool) -> dict[str, Any]:
+    """The loop's fastest modes at moments of the closed-loop run."""
+    # Where the integrator's steps come from: late in the run (small tube)
+    # the controller's own fastest mode bounds them.
+    # (At 5, 20, 50, 95 % of the closed-loop duration; fewer if quick.)
+    fractions = {
+        "3_joints": [0.25, 1.0] if quick else [0.05, 0.2, 0.5, 0.95],
+        "7_joints": [0.5] if quick else [0.2, 0.95],
+    }
+    return {
+        label: closed_loop_stiffness(
+            scenario, [fraction * duration for fraction in fractions[label]]
+        )
+        for label, scenario in (
+            ("3_joints", THREE_JOINT_SCENARIO),
+            ("7_joints", SEVEN_JOINT_SCENARIO),
+        )
+    }
+
+
+def _mpc_scaling(updates: int) -> tuple[dict, dict, dict]:
+    """The MPC update's median, OSQP iterations and set-up time for
+    N = 5, 8, 20."""
+    scaling, iterations, setups = {}, {}, {}
+    for label, scenario in (
+        ("3_joints", THREE_JOINT_SCENARIO),
+        ("7_joints", SEVEN_JOINT_SCENARIO),
+    ):
+        runs = {
+            f"N={steps}": mpc_update_latency(scenario, steps, updates // 2)
+            for steps in (5, 8, 20)
+        }
+        scaling[label] = {key: run["median_s"] for key, run in runs.items()}
+        iterations[label] = {
+            key: run["osqp_iterations_median"] for key, run in runs.items()
+        }
+        setups[label] = {
+            key: run["osqp_setup_time_median_s"] for key, run in runs.items()
+        }
+    return scaling, iterations, setups
+
+
+def summary_lines(report: dict[str, Any]) -> list[str]:
+    """A short aligned table of the headline figures."""
+    rows = (
+        _speed_rows(report)
+        + _run_rows(report)
+        + _stiffness_rows(report)
+        + _scaling_rows(report)
+    )
+    width = max(len(label) for label, _ in rows)
+    return [f"{label:<{width}}  {value}" for label, value in rows]
+
+
+def _speed_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
+    """Machine speed, MPC update, auxiliary cost, closed loops, sweep."""
+    rows = []
+    for moment in ("start", "end"):
+        speed = report[f"machine_speed_at_{moment}"]
+        rows.append(
+            (
+                f"machine speed at the {moment}",
+                f"plant derivative {speed['plant_derivative_s'] * 1e6:5.1f} "
+                f"µs, numpy call {speed['numpy_expression_s'] * 1e6:4.1f} µs",
+            )
+        )
+    for label, entry in report["mpc_update"].items():
+        in_place = entry["in_place"]
+        rows.append(
+            (
+                f"MPC update {label.replace('_', ' ')}, N="
+                f"{in_place['horizon_steps']}",
+                f"median {in_place['median_s'] * 1e6:6.0f} µs  p99 "
+                f"{in_place['p99_s'] * 1e6:6.0f} µs  (OSQP "
+                f"{in_place['osqp_solve_time_median_s'] * 1e6:4.0f} µs; "
+                f"rebuild/in-place {entry['rebuild_over_in_place']:.2f}, "
+                "program only "
+                f"{entry['rebuild_program_over_in_place']:.2f})",
+            )
+        )
+    for label, entry in report["auxiliary_evaluation"].items():
+        rows.append(
+            (
+                f"auxiliary output+derivative {label.replace('_', ' ')}",
+                f"median {entry['median_s'] * 1e6:6.0f} µs",
+            )
+        )
+    for label, entry in report["closed_loop"].items():
+        ours = entry["sm_atmpc"]
+        rows.append(
+            (
+                f"closed loop {label.replace('_', ' ')}",
+                f"{ours['realtime_factor']:5.1f}x real time, "
+                f"{ours['integrator_steps']} steps "
+                f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
+            )
+        )
+    sweep = report["sweep"]
+    rows.append(
+        (
+            f"sweep --runs {sweep['runs_per_controller']} --controller all",
+            f"{sweep['wall_time_s']:5.1f} s wall for {sweep['runs']} runs "
+            f"of {sweep['duration_s']:g} s on {sweep['workers']} workers",
+        )
+    )
+    return rows
+
+
+def _run_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
+    """The named scenarios and the integrators."""
+    rows = []
+    for name, entry in report["scenarios"].items():
+        rows.append(
+            (
+                f"scenario {name}",
+                f"{entry['realtime_factor']:5.1f}x real time, "
+                f"{entry['integrator_steps']} steps",
+            )
+        )
+    for label, entry in report["integrators_3_joints"].items():
+        rows.append(
+            (
+                f"integrator {label}, {entry['duration_s']:g} s, 3 joints",
+                f"{entry['realtime_factor']:5.1f}x real time, "
+                f"{entry['integrator_steps']} steps, "
+                f"{entry['derivative_evaluations']} derivatives",
+            )
+        )
+    return rows
+
+
+def _stiffness_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
+    """The loop's fastest mode along the run."""
+    rows = []
+    for label, entries in report["stiffness"].items():
+        for entry in entries:
+            mode = entry["limiting_mode"]
+            mean_step = entry["mean_step_s"]
+            rows.append(
+                (
+                    f"fastest mode {label.replace('_', ' ')}, "
+                    f"t = {entry['time_s']:g} s",
+                    f"|λ| {mode['magnitude']:6.0f} 1/s: RK3 stable for h ≤ "
+                    f"{mode['rk3_step_bound_s'] * 1e3:5.2f} ms, mean step "
+                    + (
+                        f"{mean_step * 1e3:5.2f} ms"
+                        if mean_step is not None
+                        else "–"
+                    )
+                    + f" ({mode['states'][0]})",
+                )
+            )
+    return rows
+
+
+def _scaling_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
+    """The MPC update against the horizon N."""
+    rows = []
+    for label, entry in report["mpc_scaling_median_s"].items():
+        rows.append(
+            (
+                f"MPC scaling {label.replace('_', ' ')}",
+                "  ".join(
+                    f"{key} {value * 1e6:5.0f} µs ({count:g} it., setup "
+                    f"{setup * 1e6:.0f} µs)"
+                    for (key, value), count, setup in zip(
+                        entry.items(),
+                        report["mpc_scaling_osqp_iterations_median"][
+                            label
+                        ].values(),
+                        report["mpc_scaling_osqp_setup_time_median_s"][
+                            label
+                        ].values(),
+                        strict=True,
+                    )
+                ),
+            )
+        )
+    return rows

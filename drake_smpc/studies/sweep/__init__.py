@@ -1,0 +1,1 @@
+"""Monte Carlo robustness sweeps: draw models, the runs, their summary."""

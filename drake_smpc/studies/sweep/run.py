@@ -1,0 +1,250 @@
+"""Running a sweep: each run in a Dask worker (or in-process), its record
+written as it ends, so an interrupted sweep resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import sys
+import time as wall_clock
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from drake_smpc.closed_loop.registry import (
+    ControllerEntry,
+    register_controller,
+    registered_controllers,
+)
+from drake_smpc.config.loading import (
+    controller_params_for,
+    load_scenario_source,
+    validate_plant_options,
+)
+from drake_smpc.config.scenario import Scenario, Sinusoid
+from drake_smpc.errors import ConfigError
+from drake_smpc.io.files import write_json
+from drake_smpc.studies.sweep.specs import RunSpec
+
+if TYPE_CHECKING:
+    from drake_smpc.closed_loop.diagram import ClosedLoop
+
+
+SCHEDULER_TIMEOUT_S = 5
+
+
+def run_one(
+    spec: RunSpec, controllers: dict[str, ControllerEntry] | None = None
+) -> dict[str, Any]:
+    """Simulates one run (on whichever process calls it) → its record.
+
+    The diagram of (scenario, controller, parameters) is built once per
+    process and reused: a draw only sets the ClosedLoop's plant options
+    (applied per Context), initial state and seed. ``controllers``:
+    registered (user) controllers the run may need; a Dask worker process
+    registers them before it builds the loop."""
+    from drake_smpc.closed_loop.diagram import initial_state
+    from drake_smpc.closed_loop.simulation import simulate_closed_loop
+
+    known = registered_controllers()
+    for name, entry in (controllers or {}).items():
+        if name not in known:
+            register_controller(
+                name,
+                entry.build,
+                models_gravity=entry.models_gravity,
+                validate=entry.validate,
+                summary=entry.summary,
+            )
+    scenario = _drawn_scenario(spec)
+    if spec.reference is None:
+        built = _closed_loop(
+            spec.scenario, spec.controller, spec.params_file, spec.duration_s
+        )
+    else:  # the reference is part of the diagram: a build of its own
+        built = _build(
+            scenario, spec.controller, spec.params_file, spec.duration_s
+        )
+    closed_loop = dataclasses.replace(
+        built,
+        initial_state=initial_state(scenario, built.reference),
+        seed=scenario.seed,
+        plant_options=scenario.plant,
+    )
+    closed_loop.check_initial_state(scenario)
+    result = simulate_closed_loop(
+        closed_loop, scenario, duration_s=spec.duration_s
+    )
+    return {"run": asdict(spec), "metrics": result.metrics}
+
+
+def _drawn_scenario(spec: RunSpec) -> Scenario:
+    """The spec's scenario with the draw's seed, arm and initial offset."""
+    scenario = load_scenario_source(spec.scenario)
+    scenario.seed = spec.seed
+    scenario.plant.mass_scale = spec.mass_scale
+    scenario.plant.payload_kg = spec.payload_kg
+    scenario.plant.damping_scale = spec.damping_scale
+    if spec.gravity_compensation is not None:
+        scenario.plant.gravity_compensation = spec.gravity_compensation
+    if spec.initial_offset is not None:
+        scenario.initial_offset = list(spec.initial_offset)
+    if spec.reference is not None:
+        scenario.reference = Sinusoid(
+            offset=list(spec.reference.offset),
+            amplitude=list(spec.reference.amplitude),
+            frequency_hz=spec.reference.frequency_hz,
+            phase=list(spec.reference.phase),
+        )
+    validate_plant_options(scenario.plant)
+    return scenario
+
+
+@functools.lru_cache(maxsize=8)
+def _closed_loop(
+    scenario_source: str,
+    controller: str,
+    params_file: str | None,
+    duration_s: float | None,
+) -> ClosedLoop:
+    """The closed loop a process builds once and reuses for every draw
+    (of a model that keeps the scenario's reference)."""
+    scenario = load_scenario_source(scenario_source)
+    return _build(scenario, controller, params_file, duration_s)
+
+
+def _build(
+    scenario: Scenario,
+    controller: str,
+    params_file: str | None,
+    duration_s: float | None,
+) -> ClosedLoop:
+    """A sweep's closed loop. A reference outside the limits is one of the
+    draws, not news: no warning line per run (metrics.json's
+    ``reference_outside_limits_s`` records it)."""
+    from drake_smpc.closed_loop.diagram import build_closed_loop
+
+    params = controller_params_for(scenario, params_file)
+    return build_closed_loop(
+        scenario,
+        params,
+        controller=controller,
+        duration_s=duration_s,
+        warn_infeasible_reference=False,
+    )
+
+
+def result_path(out: Path, spec: RunSpec) -> Path:
+    return out / "runs" / spec.controller / f"run-{spec.index:04d}.json"
+
+
+def _finished(path: Path) -> bool:
+    try:
+        return "metrics" in json.loads(path.read_text())
+    except (OSError, ValueError):
+        return False
+
+
+def _write_record(path: Path, record: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_json(path, record, indent=1)
+
+
+@dataclass
+class SweepProgress:
+    """Prints "runs done/total, ETA" to stderr (on a terminal)."""
+
+    total: int
+    enabled: bool
+    done: int = 0
+    start: float = field(default_factory=wall_clock.perf_counter)
+
+    def advance(self, name: str) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        elapsed = wall_clock.perf_counter() - self.start
+        remaining = elapsed / self.done * (self.total - self.done)
+        sys.stderr.write(
+            f"\r{self.done}/{self.total} runs ({self.done / self.total:.0%})"
+            f", ETA {remaining:5.0f} s, last {name:<24}"
+        )
+        if self.done == self.total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _client(scheduler: str | None, workers: int):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+        except (OSError, TimeoutError) as error:
+            raise ConfigError(
+                f"--scheduler {scheduler}: no Dask scheduler answered within "
+                f"{SCHEDULER_TIMEOUT_S} s ({type(error).__name__})"
+            ) from None
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+    )
+    return Client(cluster), cluster
+
+
+def run_sweep(
+    specs: list[RunSpec],
+    out: Path,
+    scheduler: str | None = None,
+    workers: int = 2,
+    progress: bool = False,
+    on_result: Callable[[RunSpec], None] | None = None,
+) -> list[str]:
+    """Runs every spec without a result file on Dask; returns the names of
+    the runs computed now (finished ones are skipped)."""
+    pending = [s for s in specs if not _finished(result_path(out, s))]
+    computed: list[str] = []
+    if not pending:
+        return computed
+    from dask.distributed import as_completed
+
+    client, cluster = _client(scheduler, workers)
+    tracker = SweepProgress(len(pending), progress)
+    try:
+        used = {spec.controller for spec in pending}
+        futures = client.map(
+            run_one,
+            pending,
+            key=[f"drake-smpc-{s.name}" for s in pending],
+            pure=False,
+            controllers={
+                name: entry
+                for name, entry in registered_controllers().items()
+                if name in used
+            },
+        )
+        by_key = {
+            future.key: spec
+            for future, spec in zip(futures, pending, strict=True)
+        }
+        for future in as_completed(futures):
+            spec = by_key[future.key]
+            _write_record(result_path(out, spec), future.result())
+            computed.append(spec.name)
+            tracker.advance(spec.name)
+            if on_result is not None:
+                on_result(spec)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return computed
+
+
+def load_records(out: Path, specs: list[RunSpec]) -> list[dict[str, Any]]:
+    return [json.loads(result_path(out, s).read_text()) for s in specs]

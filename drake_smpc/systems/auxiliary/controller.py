@@ -1,0 +1,397 @@
+"""Node-adaptive RBF auxiliary (tube) controller (docs/method.md §4–§5).
+
+The deviation x_e = x − x̄ between the arm and the nominal model is kept
+inside the tube |x_e| < γ(t) by an artanh transform (28), backstepping
+(33)–(41) and two adaptive RBF networks, F̂(X) for the unknown dynamics and
+B̂(q) for the inertia, whose weights are continuous state (50)–(51).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    Context,
+    DiscreteValues,
+    LeafSystem,
+    ValueProducer,
+)
+
+from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.systems.auxiliary.law import (
+    evaluate_law,
+    load_compiled_law,
+    output_size,
+    output_slices,
+)
+from drake_smpc.systems.auxiliary.model import (
+    ActiveCenters,
+    AuxiliaryTerms,
+    TubeShape,
+    barrier_limits,
+    check_capacities,
+    continuous_state_label,
+    controller_inertia_model,
+    grown_center,
+    law_constants,
+    networks_to_grow,
+    padded_centers,
+)
+from drake_smpc.systems.auxiliary.rbf import (
+    paper_b_network_centers,
+    paper_f_network_centers,
+)
+from drake_smpc.systems.checks import require_finite_ports
+
+
+class NodeAdaptiveAuxiliaryController(LeafSystem):
+    """Tube controller with node-adaptive RBF networks (docs/method.md eq 48).
+
+    τ = F̂(X) + B̂(q) q̄̈ − τ_fb, saturated at the effort limits, with
+    χ_j = artanh(x_ej / γ) (28), α1 = −K1 χ1 + (γ̇/γ) tanh χ1 (37),
+    z = χ2 − α1, â1 = a1 β2 (35), and the adaptive laws (50)–(51)
+    Ŵ̇_f = −Γ_f(φ_f e_aᵀ + σ_f Ŵ_f), Ŵ̇_B = −Γ_B((φ_B ⊗ q̄̈) e_aᵀ + σ_B Ŵ_B).
+    If |x_e| reaches γ the ratio is clipped to 1 − tube_clip (reported as
+    tube_clipped, never inf or NaN).
+
+    The open choices (``AuxiliaryParams``): τ_fb = M̂ (K2 z + â1 χ1)
+    (``feedback_units: acceleration``) or K2 z + â1 χ1 (``torque``);
+    B̂ = M̂ + network (``inertia_prior``) or the network alone; e_a = M̂ e_p,
+    e_p = q̇ − v̂ from the identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p with
+    Γ / (1 + ‖regressor‖²) (``adaptation_error: prediction``), or e_a = a2 z
+    (``tube``). M̂ is the constant inertia estimate given at construction.
+
+    With ``constraint_layer.enabled`` (docs/method.md §14.5) the tube's
+    commanded acceleration q̄̈ − (K2 z + â1 χ1) is kept inside control
+    barriers of the measured state (joint position and velocity limits less
+    the layer's margins), the identifier's −L e_p is added outside them,
+    and τ is allocated, joints coupled through M̂, inside the effort range
+    left by ``feedforward_torque``.
+
+    Inputs:
+        estimated_state: measured x = [q; q̇], size 2n [rad, rad/s].
+        nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
+        nominal_input: τ̄ from the MPC, size n [rad/s²].
+        feedforward_torque: torque added to τ downstream (the robot
+            firmware's gravity feed-forward), size n [N·m]; the effort
+            limits hold for the sum. Optional: unconnected means zero.
+    Outputs:
+        actuation: τ, size n [N·m].
+        deviation: x_e = x − x̄, size 2n [rad, rad/s].
+        tube_radius: γ(t) (eq 27), size 1 [rad, rad/s].
+        node_counts: active nodes [l_f, l_B] of F̂ and B̂, size 2.
+        tube_clipped: 1 if |x_e| reached γ (the ratio was clipped), else 0,
+            size 1.
+    State:
+        continuous: Ŵ_f (capacity_f × n) and Ŵ_B (capacity_B·n × n),
+            row-major; rows of inactive nodes stay 0; then, with
+            ``adaptation_error: prediction``, the identifier's predicted
+            joint velocity v̂ (n) [rad/s].
+        discrete: F̂ centers (capacity_f × (4n+1)), B̂ centers
+            (capacity_B × n), active node counts [l_f, l_B]. The growth rule
+            (44)–(46) runs every ``node_growth_period_s``.
+    """
+
+    def __init__(
+        self,
+        params: AuxiliaryParams,
+        a0: np.ndarray,
+        a1: np.ndarray,
+        effort_limit_nm: np.ndarray,
+        inertia_estimate: np.ndarray | None = None,
+        position_limit_rad: np.ndarray | None = None,
+        velocity_limit_rad_s: np.ndarray | None = None,
+    ) -> None:
+        """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
+        ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
+        (torque feedback, no prior, tube error) use none.
+        ``position_limit_rad``, ``velocity_limit_rad_s``: the joint
+        constraints (n each), needed by the constraint layer."""
+        super().__init__()
+        n = len(effort_limit_nm)
+        self._num_joints = n
+        self._params = params
+        self._a0 = np.asarray(a0, dtype=float)
+        self._a1 = np.asarray(a1, dtype=float)
+        self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
+        self._tube = TubeShape(
+            params.tube_amplitude, params.tube_decay_rate, params.tube_floor
+        )
+        self._f = params.f_network
+        self._b = params.b_network
+        self._predicts = params.adaptation_error == "prediction"
+        f_centers = paper_f_network_centers(n)
+        b_centers = paper_b_network_centers(n)
+        check_capacities(params, len(f_centers), len(b_centers))
+        self._f_weight_size = self._f.capacity * n
+        self._b_weight_size = self._b.capacity * n * n
+        self._weight_size = self._f_weight_size + self._b_weight_size
+        self._constants = law_constants(
+            params,
+            self._a0,
+            self._a1,
+            self._effort_limit,
+            controller_inertia_model(params, inertia_estimate, n),
+            barrier_limits(
+                params, position_limit_rad, velocity_limit_rad_s, n
+            ),
+            (self._f_weight_size, self._weight_size),
+        )
+        state_size = self._weight_size + (n if self._predicts else 0)
+        self._slices = output_slices(n, state_size)
+        load_compiled_law(self._constants, state_size)
+
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", 2 * n
+        )
+        self._nominal_state_port = self.DeclareVectorInputPort(
+            "nominal_state", 2 * n
+        )
+        self._nominal_input_port = self.DeclareVectorInputPort(
+            "nominal_input", n
+        )
+        self._feedforward_port = self.DeclareVectorInputPort(
+            "feedforward_torque", n
+        )
+        self._no_feedforward = np.zeros(n)
+        self.DeclareContinuousState(state_size)
+        self._f_centers_index = self.DeclareDiscreteState(
+            padded_centers(f_centers, self._f.capacity).reshape(-1)
+        )
+        self._b_centers_index = self.DeclareDiscreteState(
+            padded_centers(b_centers, self._b.capacity).reshape(-1)
+        )
+        self._node_counts_index = self.DeclareDiscreteState(
+            np.array([len(f_centers), len(b_centers)], dtype=float)
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=params.node_growth_period_s,
+            offset_sec=0.0,
+            update=self._grow_nodes,
+        )
+        self._active_centers_cache = self.DeclareCacheEntry(
+            description="active RBF centers",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(
+                    ActiveCenters(np.zeros((0, 0)), np.zeros((0, 0)))
+                ).Clone,
+                calc=self._calc_active_centers,
+            ),
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+        self._terms_cache = self.DeclareCacheEntry(
+            description="auxiliary control terms",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(
+                    AuxiliaryTerms(np.zeros(output_size(n, state_size)))
+                ).Clone,
+                calc=self._calc_terms,
+            ),
+            prerequisites_of_calc={
+                self.time_ticket(),
+                self.xc_ticket(),
+                self._active_centers_cache.ticket(),
+                self._estimated_state_port.ticket(),
+                self._nominal_state_port.ticket(),
+                self._nominal_input_port.ticket(),
+                self._feedforward_port.ticket(),
+            },
+        )
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            self._calc_actuation,
+            prerequisites_of_calc={self._terms_cache.ticket()},
+        )
+        terms = {self._terms_cache.ticket()}
+        self.DeclareVectorOutputPort(
+            "deviation",
+            2 * n,
+            self._calc_deviation,
+            prerequisites_of_calc=terms,
+        )
+        self.DeclareVectorOutputPort(
+            "tube_radius",
+            1,
+            self._calc_tube_radius,
+            prerequisites_of_calc={self.time_ticket()},
+        )
+        self.DeclareStateOutputPort("node_counts", self._node_counts_index)
+        self.DeclareVectorOutputPort(
+            "tube_clipped",
+            1,
+            self._calc_tube_clipped,
+            prerequisites_of_calc=terms,
+        )
+
+    # ------------------------------------------------------------ access
+    @property
+    def num_joints(self) -> int:
+        return self._num_joints
+
+    def node_counts(self, context: Context) -> tuple[int, int]:
+        """Active (l_f, l_B) in ``context``."""
+        counts = context.get_discrete_state(self._node_counts_index).value()
+        return int(counts[0]), int(counts[1])
+
+    def weights(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        """(Ŵ_f, Ŵ_B) of the active nodes in ``context``."""
+        f_weights, b_weights = self._split_weights(
+            context.get_continuous_state_vector().CopyToVector()
+        )
+        l_f, l_b = self.node_counts(context)
+        return f_weights[:l_f], b_weights[: l_b * self._num_joints]
+
+    def weight_name(
+        self, index: int, joint_labels: list[str] | None = None
+    ) -> str:
+        """What continuous state ``index`` is: 'W_f[node k, joint j]' or
+        'W_B[node k, q̄̈ of joint i, joint j]' (0-based nodes; joints by
+        ``joint_labels``, else by position 0..n−1)."""
+        n = self._num_joints
+        labels = joint_labels or [str(joint) for joint in range(n)]
+        if len(labels) != n:
+            raise ValueError(f"need {n} joint labels, got {len(labels)}")
+        if not 0 <= index < self.num_continuous_states():
+            raise IndexError(f"no continuous state {index}")
+        return continuous_state_label(
+            index,
+            labels,
+            self._f_weight_size,
+            self._weight_size,
+        )
+
+    def _split_weights(
+        self, weights: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        n = self._num_joints
+        f_weights = weights[: self._f_weight_size].reshape(-1, n)
+        b_weights = weights[self._f_weight_size : self._weight_size]
+        return f_weights, b_weights.reshape(-1, n)
+
+    def set_initial_velocity(
+        self, context: Context, velocity: np.ndarray
+    ) -> None:
+        """v̂(0) = q̇(0) for the identifier (nothing without one)."""
+        if self._predicts:
+            state = context.get_mutable_continuous_state_vector()
+            for joint, value in enumerate(velocity):
+                state.SetAtIndex(self._weight_size + joint, value)
+
+    def _centers(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        l_f, l_b = self.node_counts(context)
+        f_centers = (
+            context.get_discrete_state(self._f_centers_index)
+            .value()
+            .reshape(self._f.capacity, -1)
+        )
+        b_centers = (
+            context.get_discrete_state(self._b_centers_index)
+            .value()
+            .reshape(self._b.capacity, -1)
+        )
+        return f_centers[:l_f], b_centers[:l_b]
+
+    # -------------------------------------------------------------- law
+    def _calc_active_centers(
+        self, context: Context, value: AbstractValue
+    ) -> None:
+        f_centers, b_centers = self._centers(context)
+        value.set_value(ActiveCenters(f_centers.copy(), b_centers.copy()))
+
+    def _calc_terms(self, context: Context, value: AbstractValue) -> None:
+        # It runs at every integrator stage: the law is one compiled call
+        # (auxiliary_law.py) that writes into the cached buffer.
+        centers = self._active_centers_cache.Eval(context)
+        constants = self._constants
+        status = evaluate_law(
+            context.get_time(),
+            self._estimated_state_port.EvalBasicVector(context).value(),
+            self._nominal_state_port.EvalBasicVector(context).value(),
+            self._nominal_input_port.EvalBasicVector(context).value(),
+            self._feedforward(context),
+            context.get_continuous_state_vector().value(),  # a view; read only
+            centers.f_network,
+            centers.b_network,
+            constants.joint_gains,
+            constants.inertia,
+            constants.inverse_inertia,
+            constants.scalars,
+            constants.layout,
+            value.get_mutable_value().values,
+        )
+        require_finite_ports(
+            status,
+            (
+                self._estimated_state_port,
+                self._nominal_state_port,
+                self._nominal_input_port,
+                self._feedforward_port,
+            ),
+            context,
+            "auxiliary_controller",
+        )
+
+    def _feedforward(self, context: Context) -> np.ndarray:
+        if not self._feedforward_port.HasValue(context):
+            return self._no_feedforward
+        return self._feedforward_port.EvalBasicVector(context).value()
+
+    def _terms(self, context: Context) -> np.ndarray:
+        return self._terms_cache.Eval(context).values
+
+    def _calc_actuation(self, context: Context, output) -> None:
+        output.SetFromVector(self._terms(context)[self._slices["torque"]])
+
+    def _calc_deviation(self, context: Context, output) -> None:
+        output.SetFromVector(self._terms(context)[self._slices["deviation"]])
+
+    def _calc_tube_radius(self, context: Context, output) -> None:
+        output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
+
+    def _calc_tube_clipped(self, context: Context, output) -> None:
+        output.SetFromVector(
+            self._terms(context)[self._slices["tube_clipped"]]
+        )
+
+    def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        derivatives.get_mutable_vector().SetFromVector(
+            self._terms(context)[self._slices["state_derivatives"]]
+        )
+
+    # ----------------------------------------------------------- growth
+    def _grow_nodes(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """Adds at most one node per network (44)–(46); new weights are 0.
+
+        The growth test max φ < Φ reads the activations of the law's own
+        evaluation at this time; only a growing network computes more.
+        """
+        terms = self._terms(context)
+        max_activations = terms[self._slices["max_activations"]]
+        counts = list(self.node_counts(context))
+        networks = (self._f, self._b)
+        growing = networks_to_grow(networks, counts, max_activations)
+        if not any(growing):
+            return
+        state = self._estimated_state_port.Eval(context)
+        radius = terms[self._slices["tube_radius"]]
+        points = (
+            np.concatenate([state, terms[self._slices["deviation"]], radius]),
+            state[: self._num_joints],
+        )
+        indices = (self._f_centers_index, self._b_centers_index)
+        for slot, centers in enumerate(self._centers(context)):
+            if not growing[slot]:
+                continue
+            point = points[slot]
+            grown = grown_center(networks[slot], point, centers)
+            stored = discrete_state.get_mutable_vector(indices[slot])
+            width = len(point)
+            for column in range(width):
+                stored.SetAtIndex(counts[slot] * width + column, grown[column])
+            counts[slot] += 1
+        discrete_state.get_mutable_vector(
+            self._node_counts_index
+        ).SetFromVector(np.array(counts, dtype=float))

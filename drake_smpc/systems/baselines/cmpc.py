@@ -1,0 +1,38 @@
+"""The constrained-MPC baselines (CMPC and its variants): SM-ATMPC's tube
+diagram with the standard MPC cost.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from pydrake.systems.framework import (
+    System,
+)
+
+from drake_smpc.systems.contract import ControllerSetting
+from drake_smpc.systems.mpc.formulations import ConstrainedMpcQp
+from drake_smpc.systems.sm_atmpc import (
+    TubeMpcController,
+    constraint_arrays,
+    hofa_matrices,
+    tube_mpc,
+)
+
+
+def cmpc_builder(variant: str) -> Callable[[ControllerSetting], System]:
+    def build_cmpc(setting: ControllerSetting) -> TubeMpcController:
+        """CMPC: the same loop with the standard MPC cost (docs/method.md
+        §3.6)."""
+        params = setting.params
+        a0, a1, a_bar, b_bar = hofa_matrices(setting)
+        qp = ConstrainedMpcQp(
+            a_bar,
+            b_bar,
+            params.mpc,
+            params.cmpc[variant],
+            *constraint_arrays(setting),
+        )
+        return tube_mpc(setting, qp, "constrained_mpc", a0, a1)
+
+    return build_cmpc

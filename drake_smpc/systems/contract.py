@@ -1,0 +1,115 @@
+"""The controller port contract (like Drake's ``InverseDynamicsController``),
+for an arm of n actuated joints. A controller declares the inputs it reads;
+the closed loop connects each one it finds:
+
+    Inputs:
+        estimated_state: [q; q̇] as the controller measures them, size 2n
+            [rad, rad/s] (required).
+        desired_state: [q_d; q̇_d], size 2n.
+        desired_acceleration: q̈_d, size n [rad/s²].
+        feedforward_torque: torque the loop adds to ``actuation`` before
+            the plant (the firmware's gravity feed-forward), size n [N·m];
+            the plant's effort limits hold for the sum.
+        reference_trajectory: q_d(t) itself, a Drake ``Trajectory``
+            (abstract), for controllers that preview it (the MPCs).
+    Outputs:
+        actuation: τ, size n [N·m] (required).
+        and, where the controller has them, the diagnostics the loggers
+        record (``DIAGNOSTIC_PORTS``): nominal_state (2n), nominal_input
+        (n), solver_statistics (6), deviation (2n), tube_radius (1),
+        node_counts (1 or 2), tube_clipped (1).
+
+A controller may also define ``set_initial_state(context, x0)`` (``context``
+its own, ``x0`` = [q(0); q̇(0)]); the closed loop calls it on every fresh
+context (SM-ATMPC starts its nominal model at x̄(0) = x(0)).
+
+``ControllerSetting`` is what every controller builder receives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.systems.framework import (
+    PortDataType,
+    System,
+)
+from pydrake.trajectories import Trajectory
+
+from drake_smpc.arm.plant import (
+    JointLimits,
+)
+from drake_smpc.config.params import ControllerParams
+from drake_smpc.config.scenario import Scenario
+from drake_smpc.errors import ConfigError
+
+# Input port name → size in joints (None: abstract).
+INPUT_PORTS = {
+    "estimated_state": 2,
+    "desired_state": 2,
+    "desired_acceleration": 1,
+    "feedforward_torque": 1,
+    "reference_trajectory": None,
+}
+DIAGNOSTIC_PORTS = (
+    "nominal_state",
+    "nominal_input",
+    "solver_statistics",
+    "deviation",
+    "tube_radius",
+    "node_counts",
+    "tube_clipped",
+)
+
+
+@dataclass
+class ControllerSetting:
+    """What every controller is built from: the scenario, the parameter
+    table, the reference (for what a controller needs at build time, e.g.
+    q_d(0); the running reference comes through the ports), the arm's
+    limits from its URDF and its number of actuated joints."""
+
+    scenario: Scenario
+    params: ControllerParams
+    reference: Trajectory
+    limits: JointLimits
+    num_joints: int
+
+
+def check_port_contract(system: System, name: str, num_joints: int) -> None:
+    """ConfigError unless ``system`` has the contract's ports and sizes."""
+    for port_name in ("estimated_state",):
+        if not system.HasInputPort(port_name):
+            raise ConfigError(
+                f"controller '{name}' has no input port '{port_name}'"
+            )
+    if not system.HasOutputPort("actuation"):
+        raise ConfigError(f"controller '{name}' has no output port 'actuation'")
+    actuation = system.GetOutputPort("actuation")
+    if actuation.size() != num_joints:
+        raise ConfigError(
+            f"controller '{name}': 'actuation' has size {actuation.size()}; "
+            f"the arm has {num_joints} actuated joints"
+        )
+    for index in range(system.num_input_ports()):
+        port = system.get_input_port(index)
+        if port.get_name() not in INPUT_PORTS:
+            raise ConfigError(
+                f"controller '{name}' has input port '{port.get_name()}', "
+                f"which the closed loop does not feed; the contract's inputs "
+                f"are: {', '.join(INPUT_PORTS)}"
+            )
+        per_joint = INPUT_PORTS[port.get_name()]
+        abstract = port.get_data_type() == PortDataType.kAbstractValued
+        if per_joint is None and not abstract:
+            raise ConfigError(
+                f"controller '{name}': '{port.get_name()}' must be an "
+                "abstract (Trajectory-valued) input"
+            )
+        if per_joint is not None and (
+            abstract or port.size() != per_joint * num_joints
+        ):
+            raise ConfigError(
+                f"controller '{name}': input '{port.get_name()}' must be a "
+                f"vector of size {per_joint * num_joints}"
+            )

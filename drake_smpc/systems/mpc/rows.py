@@ -1,0 +1,199 @@
+"""The pieces of the MPC's QP that do not change from step to step: the
+prediction matrices of eq (10), the constraint rows (eq 11 and docs/
+method.md §14.5), the braking rows' reach, the constant-input box of eqs
+(12)–(14), and OSQP's options. ``NominalMpcQp`` (``qp.py``) builds its
+program from them once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.solvers import OsqpSolver, SolverOptions
+
+from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
+from drake_smpc.systems.auxiliary.law import near_limit_share
+
+
+def prediction_matrices(
+    phi: np.ndarray, gamma: np.ndarray, num_steps: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """F, S of eq (10): stacked x̄_j = F_j x̄_k + S_j U, j = 1..N."""
+    n, steps = gamma.shape[1], num_steps
+    states = 2 * n
+    free = np.zeros((states * steps, states))
+    forced = np.zeros((states * steps, n * steps))
+    power = np.eye(states)
+    for j in range(steps):
+        power = phi @ power
+        free[j * states : (j + 1) * states] = power
+        for move in range(j + 1):
+            block = np.linalg.matrix_power(phi, j - move) @ gamma
+            rows = slice(j * states, (j + 1) * states)
+            forced[rows, move * n : (move + 1) * n] = block
+    return free, forced
+
+
+def constraint_rows(
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    params: SlidingModeMpcParams,
+    num_steps: int,
+) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
+    """(R, R0, limit): the constraint rows are
+    |R [x̄_1; …; x̄_N] + R0 x̄_k| ≤ limit.
+
+    R is None for the state box alone (eq 11). Each step j = 1..N adds
+    (docs/method.md §14.5), where chosen:
+
+    * ``braking_rows``: |q̄_j + c q̄̇_j| ≤ q̄_max, c = q̄̇_max / ū per
+      joint. From any state of the set, braking with u = −ū sign(q̄̇)
+      keeps it, so the QP that was feasible once stays feasible
+      whatever the reference does.
+    * ``velocity_approach_rate`` κ > 0: |q̄̇_j − ρ q̄̇_{j−1}| ≤ (1 − ρ)
+      q̄̇_max, ρ = e^{−κΔt}: the nominal nears its speed limit
+      exponentially instead of at full ū, so the arm's acceleration
+      changes smoothly there (and the constraint layer's velocity
+      barrier, at least as fast, never binds on a nominal motion).
+    """
+    n, steps = len(tightened) // 2, num_steps
+    stacked = np.tile(tightened, steps)
+    approach = params.velocity_approach_rate
+    if not params.braking_rows and approach <= 0.0:
+        return None, None, stacked
+    position, velocity = tightened[:n], tightened[n:]
+    states = 2 * n
+    if approach > 0.0:
+        # The approach rows imply |q̄̇_j| ≤ q̄̇_max (by induction from
+        # |q̄̇_k| ≤ q̄̇_max); with the velocity box too, both are active
+        # at the speed limit: a degenerate active set on which OSQP
+        # ran out of iterations (0.003 rad/s² from the optimum).
+        blocks = [np.hstack([np.eye(n), np.zeros((n, n))])]
+        limits = [position]
+    else:
+        blocks = [np.eye(states)]
+        limits = [tightened]
+    if params.braking_rows:
+        blocks.append(np.hstack([np.eye(n), np.diag(braking_coefficient)]))
+        limits.append(position)
+    if approach > 0.0:
+        blocks.append(np.hstack([np.zeros((n, n)), np.eye(n)]))
+        limits.append(velocity)
+    step_rows = np.vstack(blocks)
+    rows_per_step = step_rows.shape[0]
+    row_map = np.kron(np.eye(steps), step_rows)
+    start_map = np.zeros((rows_per_step * steps, states))
+    limit = np.tile(np.concatenate(limits), steps)
+    if approach > 0.0:
+        decay = float(np.exp(-approach * params.period_s))
+        previous = np.hstack([np.zeros((n, n)), -decay * np.eye(n)])
+        first = rows_per_step - n  # the approach rows of each step
+        for j in range(steps):
+            rows = slice(j * rows_per_step + first, (j + 1) * rows_per_step)
+            if j == 0:
+                start_map[rows] = previous
+            else:
+                row_map[rows, (j - 1) * states : j * states] = previous
+            limit[rows] = (1.0 - decay) * velocity
+    return row_map, start_map, limit
+
+
+def horizon_braking_reach(
+    speed_limit: np.ndarray,
+    braking_coefficient: np.ndarray,
+    params: SlidingModeMpcParams,
+    num_steps: int,
+) -> np.ndarray:
+    """How far [rad] q̄ + c q̄̇ can move over the horizon, per joint:
+    N (q̄̇_max Δt + ū (Δt²/2 + c Δt)), c = q̄̇_max / ū."""
+    dt = params.period_s
+    per_step = speed_limit * dt + params.max_nominal_input * (
+        dt * dt / 2.0 + braking_coefficient * dt
+    )
+    return num_steps * per_step
+
+
+def constant_input_bounds(
+    row_forced: np.ndarray,
+    row_free: np.ndarray,
+    stacked_limit: np.ndarray,
+    nominal_state: np.ndarray,
+    num_steps: int,
+    max_input: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The box U_k of eqs (12)–(14): constant inputs that keep x̄_j, j =
+    1..N, inside the constraint rows, intersected with |u| ≤ ū."""
+    n = row_forced.shape[1] // num_steps
+    hold = row_forced @ np.kron(np.ones((num_steps, 1)), np.eye(n))
+    free = row_free @ nominal_state
+    lower = np.full(n, -max_input)
+    upper = np.full(n, max_input)
+    for row in range(hold.shape[0]):
+        joint = int(np.argmax(np.abs(hold[row])))
+        coefficient = hold[row, joint]
+        if abs(coefficient) < 1e-12:
+            continue
+        bounds = (
+            np.array(
+                [
+                    -stacked_limit[row] - free[row],
+                    stacked_limit[row] - free[row],
+                ]
+            )
+            / coefficient
+        )
+        lower[joint] = max(lower[joint], bounds.min())
+        upper[joint] = min(upper[joint], bounds.max())
+    return lower, upper
+
+
+def osqp_options(osqp: OsqpOptions) -> SolverOptions:
+    """OSQP's options for every solve (quiet)."""
+    options = SolverOptions()
+    solver_id = OsqpSolver.id()
+    options.SetOption(solver_id, "eps_abs", osqp.eps_abs)
+    options.SetOption(solver_id, "eps_rel", osqp.eps_rel)
+    options.SetOption(solver_id, "max_iter", int(osqp.max_iter))
+    options.SetOption(solver_id, "polishing", int(osqp.polishing))
+    options.SetOption(solver_id, "adaptive_rho", int(osqp.adaptive_rho))
+    options.SetOption(
+        solver_id, "adaptive_rho_interval", int(osqp.adaptive_rho_interval)
+    )
+    options.SetOption(
+        solver_id, "check_termination", int(osqp.check_termination)
+    )
+    options.SetOption(solver_id, "verbose", 0)
+    return options
+
+
+def input_rate_steps(
+    params: SlidingModeMpcParams,
+    nominal_state: np.ndarray,
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    braking_reach: np.ndarray,
+) -> np.ndarray:
+    """The bound on each joint's |τ̄_j − τ̄_{j−1}| [rad/s²] at
+    ``nominal_state`` (docs/method.md §14.5), size n: J Δt while some
+    joint's nominal speed is within w of its tightened limit, 2ū (never
+    binding, |τ̄| ≤ ū) below q̄̇_max − 2w, linear in between; J Δt
+    everywhere when w = 0. A joint whose braking row can be reached
+    within the horizon is exempt (2ū): the rows' recursive feasibility
+    needs an instant −ū there (``braking_reach``)."""
+    n = len(tightened) // 2
+    bound = params.input_rate_limit * params.period_s
+    free = 2.0 * params.max_nominal_input
+    band = params.input_rate_limit_band_rad_s
+    state = np.asarray(nominal_state, dtype=float)
+    share = 1.0
+    if band > 0.0:
+        share = near_limit_share(state[n : 2 * n], tightened[n:], band)
+    steps = np.full(n, bound + (1.0 - share) * max(free - bound, 0.0))
+    if params.braking_rows and params.rate_rows_exempt_braking:
+        position = tightened[:n]
+        reach = braking_reach
+        margin = position - np.abs(
+            state[:n] + braking_coefficient * state[n : 2 * n]
+        )
+        exempt = np.clip((2.0 * reach - margin) / reach, 0.0, 1.0)
+        steps += exempt * np.maximum(free - steps, 0.0)
+    return steps

@@ -1,0 +1,151 @@
+"""``NominalMpc``: the LeafSystem that solves the MPC's QP every Δt with
+``OsqpSolver`` and holds the result (zero-order hold) for the HOFA model
+and the auxiliary controller.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.systems.framework import Context, DiscreteValues
+
+from drake_smpc.systems.checks import require_finite
+from drake_smpc.systems.leaf_systems import LeafSystemWithoutContinuousState
+from drake_smpc.systems.mpc.preview import PreviewTable, ReferencePreview
+from drake_smpc.systems.mpc.qp import NominalMpcQp
+
+# Layout of the solver_statistics output port.
+STATISTICS_FIELDS = (
+    "success",
+    "iterations",
+    "solve_time_s",
+    "osqp_solve_time_s",
+    "failures_total",
+    "backup_solves_total",
+)
+
+
+class NominalMpc(LeafSystemWithoutContinuousState):
+    """Nominal MPC solved every Δt (docs/method.md §3): the sliding-mode MPC
+    with a ``SlidingModeQp``, the CMPC baselines with a ``ConstrainedMpcQp``.
+
+    At t_k = kΔt it reads the nominal state, previews the reference over
+    T = NΔt, updates the QP in place and solves it with OSQP (warm-started
+    from the shifted previous solution). It applies u_0 until t_{k+1}. A
+    program OSQP does not solve is solved again with Clarabel
+    (``mpc.backup_solver``). If that fails too it applies the QP's
+    projected terminal controller (19)
+    and updates the virtual state ϑ ← Φϑ + ΓΔτ (recursive-feasibility
+    fallback, §3.3–3.5); after a successful solve ϑ = 0 (Remark 1).
+
+    Inputs:
+        nominal_state: x̄ = [q̄; q̄̇], size 2n [rad, rad/s].
+        reference_trajectory: q_d(t) as a Drake ``Trajectory`` (abstract,
+            n rows [rad]; derivatives up to 2 are previewed).
+    Outputs:
+        nominal_input: τ̄ held since the last solve, size n [rad/s²].
+        solver_statistics: [success (0/1), OSQP iterations, solve wall time
+            [s], OSQP solve_time [s], failures so far, backup-solver solves
+            so far], size 6.
+    State (discrete, updated every Δt):
+        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (6).
+    """
+
+    def __init__(
+        self,
+        qp: NominalMpcQp,
+        a0: np.ndarray,
+        a1: np.ndarray,
+    ) -> None:
+        super().__init__()
+        self._qp = qp
+        self._a0 = np.asarray(a0, dtype=float)
+        self._a1 = np.asarray(a1, dtype=float)
+        self._previews = PreviewTable(
+            qp.period_s, qp.num_steps, self._a0, self._a1
+        )
+        n = qp.num_joints
+        self._nominal_state_port = self.DeclareVectorInputPort(
+            "nominal_state", 2 * n
+        )
+        self._reference_port = self.DeclareAbstractInputPort(
+            "reference_trajectory", Value[object]()
+        )
+        self._input_index = self.DeclareDiscreteState(n)
+        self._warm_start_index = self.DeclareDiscreteState(qp.num_inputs)
+        self._virtual_state_index = self.DeclareDiscreteState(2 * n)
+        self._statistics_index = self.DeclareDiscreteState(
+            len(STATISTICS_FIELDS)
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=qp.period_s, offset_sec=0.0, update=self._solve_step
+        )
+        self.DeclareStateOutputPort("nominal_input", self._input_index)
+        self.DeclareStateOutputPort("solver_statistics", self._statistics_index)
+
+    @property
+    def qp(self) -> NominalMpcQp:
+        return self._qp
+
+    def preview(
+        self, context: Context, time: float | None = None
+    ) -> ReferencePreview:
+        """The reference input over the horizon starting at ``time``
+        (default: the context's time)."""
+        return self._previews.preview(
+            self._reference_port.Eval(context),
+            context.get_time() if time is None else time,
+        )
+
+    def _solve_step(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        nominal_state = require_finite(
+            self._nominal_state_port.Eval(context), "nominal_state", "mpc"
+        )
+        virtual_state = context.get_discrete_state(
+            self._virtual_state_index
+        ).value()
+        warm_start = context.get_discrete_state(self._warm_start_index).value()
+        failures, backups = context.get_discrete_state(
+            self._statistics_index
+        ).value()[-2:]
+        reference = self.preview(context)
+        applied = context.get_discrete_state(self._input_index).value()
+        self._qp.update(nominal_state, virtual_state, reference, applied)
+        solution = self._qp.solve(warm_start)
+        n = self._qp.num_joints
+        if solution.success:
+            applied = solution.inputs[:n]
+            next_virtual_state = np.zeros_like(virtual_state)
+            next_warm_start = np.concatenate(
+                [solution.inputs[n:], solution.inputs[-n:]]
+            )
+        else:
+            applied, correction = self._qp.terminal_control(
+                nominal_state, virtual_state, reference
+            )
+            next_virtual_state = (
+                self._qp.phi @ virtual_state + self._qp.gamma @ correction
+            )
+            next_warm_start = np.tile(applied, self._qp.num_steps)
+            failures += 1
+        discrete_state.get_mutable_vector(self._input_index).SetFromVector(
+            applied
+        )
+        discrete_state.get_mutable_vector(self._warm_start_index).SetFromVector(
+            next_warm_start
+        )
+        discrete_state.get_mutable_vector(
+            self._virtual_state_index
+        ).SetFromVector(next_virtual_state)
+        discrete_state.get_mutable_vector(self._statistics_index).SetFromVector(
+            [
+                float(solution.success),
+                float(solution.iterations),
+                solution.solve_time_s,
+                solution.osqp_solve_time_s,
+                failures,
+                backups + float(solution.backup),
+            ]
+        )

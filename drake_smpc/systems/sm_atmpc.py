@@ -1,0 +1,166 @@
+"""SM-ATMPC (the paper's Fig. 2) as one Diagram: the sliding-mode MPC ⇄
+the HOFA nominal model, and the node-adaptive auxiliary controller.
+``build_sm_atmpc(setting)`` builds it from a ``ControllerSetting``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import (
+    Context,
+    Diagram,
+    DiagramBuilder,
+)
+
+from drake_smpc.arm.plant import (
+    nominal_mass_matrix,
+)
+from drake_smpc.systems.auxiliary.controller import (
+    NodeAdaptiveAuxiliaryController,
+)
+from drake_smpc.systems.auxiliary.model import needs_inertia_model
+from drake_smpc.systems.contract import ControllerSetting
+from drake_smpc.systems.hofa_model import HofaNominalModel
+from drake_smpc.systems.mpc.formulations import SlidingModeQp
+from drake_smpc.systems.mpc.qp import NominalMpcQp
+from drake_smpc.systems.mpc.system import NominalMpc
+
+
+class TubeMpcController(Diagram):
+    """SM-ATMPC (and the CMPC baselines): nominal MPC + HOFA nominal model
+    + node-adaptive auxiliary controller, the paper's Fig. 2 in one block.
+
+    Inputs:
+        estimated_state: measured [q; q̇], size 2n [rad, rad/s].
+        reference_trajectory: q_d(t) (abstract ``Trajectory``), previewed
+            over the horizon at every MPC update.
+        feedforward_torque: torque added downstream (firmware gravity),
+            size n [N·m]; optional (unconnected: zero).
+    Outputs:
+        actuation: τ, size n [N·m].
+        nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
+        nominal_input: τ̄ from the MPC, size n [rad/s²].
+        solver_statistics: see ``NominalMpc``, size 6.
+        deviation, tube_radius, node_counts, tube_clipped: see
+            ``NodeAdaptiveAuxiliaryController``.
+    Subsystems: ``hofa_nominal_model`` ⇄ ``sliding_mode_mpc`` (or
+    ``constrained_mpc``), ``auxiliary_controller``.
+    """
+
+    def __init__(
+        self,
+        mpc: NominalMpc,
+        hofa_model: HofaNominalModel,
+        auxiliary: NodeAdaptiveAuxiliaryController,
+        mpc_name: str,
+    ) -> None:
+        super().__init__()
+        builder = DiagramBuilder()
+        self.hofa_model = builder.AddNamedSystem(
+            "hofa_nominal_model", hofa_model
+        )
+        self.mpc = builder.AddNamedSystem(mpc_name, mpc)
+        self.auxiliary = builder.AddNamedSystem(
+            "auxiliary_controller", auxiliary
+        )
+        nominal_state = hofa_model.get_output_port()
+        nominal_input = mpc.GetOutputPort("nominal_input")
+        builder.Connect(nominal_state, mpc.GetInputPort("nominal_state"))
+        builder.Connect(nominal_input, hofa_model.get_input_port())
+        builder.Connect(nominal_input, auxiliary.GetInputPort("nominal_input"))
+        builder.Connect(nominal_state, auxiliary.GetInputPort("nominal_state"))
+        builder.ExportInput(
+            auxiliary.GetInputPort("estimated_state"), "estimated_state"
+        )
+        builder.ExportInput(
+            mpc.GetInputPort("reference_trajectory"), "reference_trajectory"
+        )
+        builder.ExportInput(
+            auxiliary.GetInputPort("feedforward_torque"), "feedforward_torque"
+        )
+        builder.ExportOutput(auxiliary.GetOutputPort("actuation"), "actuation")
+        builder.ExportOutput(nominal_state, "nominal_state")
+        builder.ExportOutput(nominal_input, "nominal_input")
+        builder.ExportOutput(
+            mpc.GetOutputPort("solver_statistics"), "solver_statistics"
+        )
+        for name in ("deviation", "tube_radius", "node_counts", "tube_clipped"):
+            builder.ExportOutput(auxiliary.GetOutputPort(name), name)
+        builder.BuildInto(self)
+
+    def set_initial_state(self, context: Context, state: np.ndarray) -> None:
+        """x̄(0) = x(0) and the identifier's v̂(0) = q̇(0)."""
+        n = self.auxiliary.num_joints
+        self.hofa_model.set_initial_state(
+            self.GetMutableSubsystemContext(self.hofa_model, context), state
+        )
+        self.auxiliary.set_initial_velocity(
+            self.GetMutableSubsystemContext(self.auxiliary, context),
+            state[n:],
+        )
+
+
+def _diagonal(values: list[float], size: int) -> np.ndarray:
+    return np.asarray(values, dtype=float) if values else np.zeros(size)
+
+
+def hofa_matrices(setting: ControllerSetting):
+    """(a0, a1, Ā, B̄) of the HOFA nominal model (eqs 6–7)."""
+    n = setting.num_joints
+    a0 = _diagonal(setting.params.hofa.a0, n)
+    a1 = _diagonal(setting.params.hofa.a1, n)
+    return (a0, a1, *HofaNominalModel(a0, a1).state_space())
+
+
+def constraint_arrays(
+    setting: ControllerSetting,
+) -> tuple[np.ndarray, np.ndarray]:
+    constraints = setting.scenario.constraints
+    return (
+        np.asarray(constraints.position_rad, dtype=float),
+        np.asarray(constraints.velocity_rad_s, dtype=float),
+    )
+
+
+def tube_mpc(
+    setting: ControllerSetting,
+    qp: NominalMpcQp,
+    mpc_name: str,
+    a0: np.ndarray,
+    a1: np.ndarray,
+) -> TubeMpcController:
+    inertia = None
+    if needs_inertia_model(setting.params.auxiliary):
+        inertia = nominal_mass_matrix(
+            setting.scenario.plant.model,
+            setting.reference.value(0.0)[:, 0],
+            setting.params.auxiliary.inertia_model_payload_kg,
+        )
+    position_limit, velocity_limit = constraint_arrays(setting)
+    auxiliary = NodeAdaptiveAuxiliaryController(
+        setting.params.auxiliary,
+        a0,
+        a1,
+        setting.limits.effort_nm,
+        inertia_estimate=inertia,
+        position_limit_rad=position_limit,
+        velocity_limit_rad_s=velocity_limit,
+    )
+    return TubeMpcController(
+        NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name
+    )
+
+
+def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
+    """The paper's SM-ATMPC: sliding-mode MPC + tube controller."""
+    params, n = setting.params, setting.num_joints
+    a0, a1, a_bar, b_bar = hofa_matrices(setting)
+    sliding_gain = (
+        np.asarray(params.mpc.sliding_gain, dtype=float)
+        if params.mpc.sliding_gain
+        else np.full(n, params.mpc.default_sliding_gain)
+    )
+    qp = SlidingModeQp(
+        a_bar, b_bar, params.mpc, sliding_gain, *constraint_arrays(setting)
+    )
+    return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1)

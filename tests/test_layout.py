@@ -1,0 +1,252 @@
+"""The package's layout: imports run one way, down the architecture.
+
+    errors, io → config → arm → systems → closed_loop → studies
+    → reporting → cli
+
+(README, "Code map"). A module may import from its own folder and from the
+folders before it, never from one after it; ``io`` imports nothing from
+the package. There is no import cycle, counting imports inside functions
+too (only ``if TYPE_CHECKING:`` blocks are left out). Also: the names the
+package exports, and every import the README's Python shows, import.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import re
+import sys
+import warnings
+from pathlib import Path
+
+import pytest
+
+import drake_smpc
+
+PACKAGE = Path(drake_smpc.__file__).resolve().parent
+README = PACKAGE.parent / "README.md"
+LAYERS = {
+    "errors": 0,
+    "io": 0,
+    "config": 1,
+    "arm": 2,
+    "systems": 3,
+    "closed_loop": 4,
+    "studies": 5,
+    "reporting": 6,
+    "cli": 7,
+}
+# Module size limits (README, "Code map"), and the pieces allowed past them.
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 80
+COMPILED_KERNELS = {"systems/auxiliary/law.py"}  # numba's evaluate_law
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+MODULES = {
+    module_name(path): path
+    for path in sorted(PACKAGE.rglob("*.py"))
+    if "__pycache__" not in path.parts
+}
+
+
+def _imported(tree: ast.AST, module: str, is_package: bool):
+    """Every drake_smpc module ``module`` imports (outside TYPE_CHECKING)."""
+    skipped = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(
+            node.test
+        ):
+            skipped.update(id(child) for child in ast.walk(node))
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "drake_smpc":
+                    yield alias.name
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = module if is_package else module.rpartition(".")[0]
+                for _ in range(node.level - 1):
+                    base = base.rpartition(".")[0]
+                source = f"{base}.{node.module}" if node.module else base
+            else:
+                source = node.module or ""
+            if source.split(".")[0] != "drake_smpc":
+                continue
+            for alias in node.names:
+                # ``from drake_smpc.x import y``: y may be a module itself.
+                candidate = f"{source}.{alias.name}"
+                yield candidate if candidate in MODULES else source
+
+
+IMPORTS = {
+    module: sorted(
+        set(
+            _imported(
+                ast.parse(path.read_text()),
+                module,
+                path.name == "__init__.py",
+            )
+        )
+    )
+    for module, path in MODULES.items()
+}
+
+
+def _folder(module: str) -> str | None:
+    """The architecture folder of a module (None: the package's own
+    ``__init__``/``__main__``, which may import anything)."""
+    parts = module.split(".")
+    if len(parts) == 1 or parts[1] in ("__main__",):
+        return None
+    return parts[1]
+
+
+def test_every_module_is_in_a_layer():
+    unknown = {
+        module
+        for module in MODULES
+        if _folder(module) is not None and _folder(module) not in LAYERS
+    }
+    assert not unknown, f"modules outside the layout: {sorted(unknown)}"
+
+
+def test_no_upward_import():
+    upward = []
+    for module, imported in IMPORTS.items():
+        folder = _folder(module)
+        if folder is None:
+            continue
+        for target in imported:
+            target_folder = _folder(target)
+            if target_folder is None:
+                upward.append(f"{module} → {target} (the package root)")
+            elif folder == "io" or target_folder == folder:
+                if folder == "io" and target_folder != "io":
+                    upward.append(f"{module} → {target} (io imports nothing)")
+            elif LAYERS[target_folder] >= LAYERS[folder]:
+                upward.append(f"{module} → {target}")
+    assert not upward, "imports against the layout:\n" + "\n".join(upward)
+
+
+def _cycles() -> list[list[str]]:
+    """Every import cycle (Tarjan's strongly connected components)."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(module: str) -> None:
+        index[module] = low[module] = len(index)
+        stack.append(module)
+        on_stack.add(module)
+        for target in IMPORTS.get(module, []):
+            if target not in index:
+                visit(target)
+                low[module] = min(low[module], low[target])
+            elif target in on_stack:
+                low[module] = min(low[module], index[target])
+        if low[module] == index[module]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == module:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for module in IMPORTS:
+        if module not in index:
+            visit(module)
+    return found
+
+
+def test_no_import_cycle():
+    assert _cycles() == []
+
+
+def test_the_cycle_check_finds_a_cycle():
+    IMPORTS["drake_smpc.io.files"].append("drake_smpc.cli")
+    try:
+        assert any("drake_smpc.io.files" in c for c in _cycles())
+    finally:
+        IMPORTS["drake_smpc.io.files"].remove("drake_smpc.cli")
+
+
+def _long_functions(tree: ast.AST):
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            length = node.end_lineno - node.lineno + 1
+            if length > MAX_FUNCTION_LINES:
+                yield node.name, length
+
+
+def test_modules_and_functions_are_small():
+    """No module over ~400 lines, no function over ~80, except a compiled
+    kernel and the declarations of a LeafSystem's ``__init__``."""
+    too_long = []
+    for path in MODULES.values():
+        relative = path.relative_to(PACKAGE).as_posix()
+        if relative in COMPILED_KERNELS:
+            continue
+        text = path.read_text()
+        lines = text.count("\n")
+        if lines > MAX_MODULE_LINES:
+            too_long.append(f"{relative}: {lines} lines")
+        for name, length in _long_functions(ast.parse(text)):
+            if name != "__init__":
+                too_long.append(f"{relative}: {name}() {length} lines")
+    assert not too_long, "\n".join(too_long)
+
+
+@pytest.mark.parametrize("name", drake_smpc.__all__)
+def test_public_name_imports(name):
+    assert getattr(drake_smpc, name) is not None
+
+
+def _readme_imports() -> list[str]:
+    """Every ``import``/``from ... import`` line of the README's Python
+    blocks that names drake_smpc."""
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    lines = []
+    for block in blocks:
+        tree = ast.parse(block)
+        for node in tree.body:
+            if isinstance(node, ast.ImportFrom | ast.Import):
+                text = ast.unparse(node)
+                if "drake_smpc" in text:
+                    lines.append(text)
+    return lines
+
+
+def test_readme_shows_imports():
+    assert len(_readme_imports()) >= 4
+
+
+@pytest.mark.parametrize("statement", _readme_imports())
+def test_readme_import_works(statement):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)
+        exec(statement, {})
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("drake_smpc.diagram", "drake_smpc.closed_loop.diagram"),
+        ("drake_smpc.mpc", "drake_smpc.systems.mpc"),
+        ("drake_smpc.controllers", "drake_smpc.closed_loop.registry"),
+    ],
+)
+def test_a_moved_module_imports_with_a_warning(old, new):
+    sys.modules.pop(old, None)  # imported before: import it afresh
+    with pytest.warns(DeprecationWarning, match=new):
+        module = importlib.import_module(old)
+    assert module is importlib.import_module(new)
