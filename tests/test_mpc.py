@@ -556,3 +556,33 @@ def test_rate_rows_leave_a_joint_at_its_braking_row_free(
         qp.update(state, np.zeros(6), reference, np.asarray(previous_input))
         outcomes[exempt] = ClarabelSolver().Solve(qp.program).is_success()
     assert outcomes == {True: True, False: False}
+
+
+def test_solve_times_are_a_side_channel_not_state():
+    """Wall-clock solve times go to ``NominalMpc.solve_times``, one entry
+    per solve; the MPC's state (and so a Context) holds none, so two runs
+    end in the same discrete state to the bit."""
+    scenario = load_scenario("nominal")
+    closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
+    mpc = closed_loop.mpc
+    states = []
+    for _ in range(2):
+        mpc.solve_times.clear()
+        simulator = Simulator(closed_loop.diagram, closed_loop.create_context())
+        simulator.AdvanceTo(0.1)
+        context = mpc.GetMyContextFromRoot(simulator.get_context())
+        discrete = context.get_discrete_state()
+        groups = range(discrete.num_groups())
+        states.append(
+            np.concatenate([discrete.get_vector(i).value() for i in groups])
+        )
+        times = mpc.solve_times.arrays()
+        assert len(times["time"]) >= 10
+        np.testing.assert_allclose(
+            times["time"], 0.01 * np.arange(len(times["time"])), atol=1e-12
+        )
+        assert np.all(times["solve_time_s"] > 0.0)
+        assert np.all(times["solve_time_s"] >= times["osqp_solve_time_s"])
+    np.testing.assert_array_equal(states[0], states[1])
+    statistics = mpc.GetOutputPort("solver_statistics")
+    assert statistics.size() == len(STATISTICS_FIELDS) == 4

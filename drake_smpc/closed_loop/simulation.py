@@ -78,7 +78,9 @@ def make_simulator(
 
 # Wall-clock measurements: they differ from run to run, so they are kept
 # out of log.npz (which is bit-identical for the same config and seed).
-TIMING_LOGS = ("mpc_solve_time_s", "mpc_osqp_solve_time_s")
+# They come from the MPC's side channel (``NominalMpc.solve_times``), one
+# sample per solve at the times ``mpc_solve_at_s``.
+TIMING_LOGS = ("mpc_solve_at_s", "mpc_solve_time_s", "mpc_osqp_solve_time_s")
 
 
 def split_timing(
@@ -135,6 +137,19 @@ def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
     return logs
 
 
+def timing_logs(closed_loop: ClosedLoop) -> dict[str, np.ndarray]:
+    """The MPC's solve times of the last run (``TIMING_LOGS``; none for a
+    controller without an MPC)."""
+    if closed_loop.mpc is None:
+        return {}
+    times = closed_loop.mpc.solve_times.arrays()
+    return {
+        "mpc_solve_at_s": times["time"],
+        "mpc_solve_time_s": times["solve_time_s"],
+        "mpc_osqp_solve_time_s": times["osqp_solve_time_s"],
+    }
+
+
 def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
     """MPC and network fields of metrics.json (None where they do not
     apply to the controller)."""
@@ -145,11 +160,11 @@ def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
         "nn_nodes": None,
     }
     if "mpc_solve_time_s" in logs:
-        # Sample k ≥ 1 holds the statistics of the solve at t_{k−1}.
+        # The statistics last logged, and every solve's wall time.
         metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
         metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
         metrics["mpc_solve_time_s"] = solve_time_summary(
-            logs["mpc_solve_time_s"][1:]
+            logs["mpc_solve_time_s"]
         )
     if "nodes_f" in logs and len(logs["nodes_f"]):
         metrics["nn_nodes"] = {
@@ -226,6 +241,8 @@ def simulate_closed_loop(
             RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
         )
     monitor, last_report = _monitor(closed_loop, scenario, progress)
+    if closed_loop.mpc is not None:
+        closed_loop.mpc.solve_times.clear()
     simulator.set_monitor(monitor)
     start = wall_clock.perf_counter()
     divergence = _advance(simulator, duration)
@@ -238,6 +255,7 @@ def simulate_closed_loop(
     stopped_at = float(context.get_time())
     if divergence is not None:
         logs = finite_prefix(logs)
+    logs |= timing_logs(closed_loop)
     metrics = _run_metrics(
         closed_loop, scenario, logs, duration, divergence, stopped_at
     )

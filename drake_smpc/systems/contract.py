@@ -16,7 +16,7 @@ the closed loop connects each one it finds:
         actuation: τ, size n [N·m] (required).
         and, where the controller has them, the diagnostics the loggers
         record (``DIAGNOSTIC_PORTS``): nominal_state (2n), nominal_input
-        (n), solver_statistics (6), deviation (2n), tube_radius (1),
+        (n), solver_statistics (4), deviation (2n), tube_radius (1),
         node_counts (1 or 2), tube_clipped (1).
 
 A controller may also define ``set_initial_state(context, x0)`` (``context``

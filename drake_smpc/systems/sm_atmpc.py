@@ -40,7 +40,7 @@ class TubeMpcController(Diagram):
         actuation: τ, size n [N·m].
         nominal_state: x̄ = [q̄; q̄̇] of the HOFA model, size 2n.
         nominal_input: τ̄ from the MPC, size n [rad/s²].
-        solver_statistics: see ``NominalMpc``, size 6.
+        solver_statistics: see ``NominalMpc``, size 4.
         deviation, tube_radius, node_counts, tube_clipped: see
             ``NodeAdaptiveAuxiliaryController``.
     Subsystems: ``hofa_nominal_model`` ⇄ ``sliding_mode_mpc`` (or

@@ -27,6 +27,8 @@ from drake_smpc.config.loading import (
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
 from drake_smpc.studies.stiffness import stiffness_along_run
+from drake_smpc.systems.mpc.qp import NominalMpcQp
+from drake_smpc.systems.mpc.system import SolverStatistics
 
 THREE_JOINT_SCENARIO = "nominal"
 SEVEN_JOINT_SCENARIO = "seven-joint"
@@ -62,6 +64,26 @@ def _osqp_setup_time(qp, repeats: int = 20) -> float:
     return float(np.median(setups))
 
 
+def rebuild_every_update(qp: NominalMpcQp, what: str) -> None:
+    """Makes ``qp`` (this object only) write its program anew before every
+    update (``what`` = "program"), or its whole transcription:
+    discretisation, condensed matrices and program ("transcription"), with
+    the linear cost computed term by term, as a from-scratch MPC does every
+    step: the pattern Drake removed its linear MPC for."""
+    if what not in ("program", "transcription"):
+        raise ValueError(f"rebuild 'program' or 'transcription', not {what}")
+    update = qp.update
+
+    def rebuilding_update(*args, **kwargs) -> None:
+        if what == "program":
+            qp._build_program()
+        else:
+            qp._transcribe()
+        update(*args, in_place=False, **kwargs)
+
+    qp.update = rebuilding_update
+
+
 def mpc_update_latency(
     scenario_name: str,
     horizon_steps: int | None,
@@ -72,13 +94,14 @@ def mpc_update_latency(
     program, solve with OSQP, write the outputs) along a closed-loop
     nominal sequence: x̄ advanced by the applied input every Δt.
     ``rebuild``: None (in place), "program" or "transcription" (see
-    ``NominalMpcQp.rebuild_each_step``)."""
+    ``rebuild_every_update``)."""
     scenario = load_scenario(scenario_name)
     params = _params_with_horizon(scenario, horizon_steps)
     closed_loop = build_closed_loop(scenario, params)
     mpc = closed_loop.mpc
     qp = mpc.qp
-    qp.rebuild_each_step = rebuild
+    if rebuild is not None:
+        rebuild_every_update(qp, rebuild)
     def fresh_context():
         context = mpc.CreateDefaultContext()
         mpc.GetInputPort("reference_trajectory").FixValue(
@@ -89,7 +112,7 @@ def mpc_update_latency(
     context = fresh_context()
     nominal_state = closed_loop.initial_state.copy()
     port = mpc.GetInputPort("nominal_state")
-    latencies, osqp_times, iterations = [], [], []
+    latencies, iterations = [], []
     warm_up = min(50, updates)
     for step in range(-warm_up, updates):
         context.SetTime(max(step, 0) * qp.period_s)
@@ -106,11 +129,12 @@ def mpc_update_latency(
             if step == -1:
                 nominal_state = closed_loop.initial_state.copy()
                 context = fresh_context()
+                mpc.solve_times.clear()
             continue
         latencies.append(elapsed)
         solver = mpc.GetOutputPort("solver_statistics").Eval(context)
-        iterations.append(solver[1])
-        osqp_times.append(solver[3])
+        iterations.append(SolverStatistics(solver).iterations)
+    osqp_times = mpc.solve_times.arrays()["osqp_solve_time_s"]
     result = _summary(latencies)
     result["osqp_solve_time_median_s"] = float(np.median(osqp_times))
     result["osqp_setup_time_median_s"] = _osqp_setup_time(qp)

@@ -94,10 +94,6 @@ class NominalMpcQp:
         self._backup_solver = (
             ClarabelSolver() if params.backup_solver == "clarabel" else None
         )
-        # Benchmark only: "program" rebuilds the MathematicalProgram every
-        # step, "transcription" also the discretisation and the condensed
-        # matrices (what a from-scratch MPC does every step).
-        self.rebuild_each_step: str | None = None
         self._transcribe()
 
     def _transcribe(self) -> None:
@@ -206,14 +202,16 @@ class NominalMpcQp:
         nominal_state: np.ndarray,
         virtual_state: np.ndarray,
         reference: ReferencePreview,
+        in_place: bool = True,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(f, lower, upper): linear cost on U and state-row bounds.
 
-        In place, f is one product with the linear term's matrix
-        (``linear_map``); a rebuilding MPC computes it term by term.
+        ``in_place``: f is one product with the linear term's matrix
+        (``linear_map``); otherwise it is computed term by term, as a
+        rebuilding MPC does.
         """
         free_response = self.prediction_free @ nominal_state
-        if self.rebuild_each_step is None:
+        if in_place:
             linear_map, offset = self.linear_map()
             linear = (
                 linear_map
@@ -267,21 +265,15 @@ class NominalMpcQp:
         virtual_state: np.ndarray,
         reference: ReferencePreview,
         previous_input: np.ndarray | None = None,
+        in_place: bool = True,
     ) -> None:
         """Writes this step's data into the program (in place).
         ``previous_input``: the τ̄ applied last period, which the input-rate
-        rows (``mpc.input_rate_limit``) start from (default zeros).
-
-        With ``rebuild_each_step`` (for the benchmark only) the program, or
-        the whole transcription, is written anew first: the pattern Drake
-        removed its linear MPC for.
+        rows (``mpc.input_rate_limit``) start from (default zeros);
+        ``in_place``: as for ``problem_data``.
         """
-        if self.rebuild_each_step == "program":
-            self._build_program()
-        elif self.rebuild_each_step == "transcription":
-            self._transcribe()
         linear, lower, upper = self.problem_data(
-            nominal_state, virtual_state, reference
+            nominal_state, virtual_state, reference, in_place
         )
         self._linear_cost.evaluator().UpdateCoefficients(linear, 0.0)
         if self.params.soft_constraints:

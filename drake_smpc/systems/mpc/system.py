@@ -6,6 +6,7 @@ and the auxiliary controller.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common.containers import namedview
 from pydrake.common.value import Value
 from pydrake.systems.framework import Context, DiscreteValues
 
@@ -14,15 +15,46 @@ from drake_smpc.systems.leaf_systems import LeafSystemWithoutContinuousState
 from drake_smpc.systems.mpc.preview import PreviewTable, ReferencePreview
 from drake_smpc.systems.mpc.qp import NominalMpcQp
 
-# Layout of the solver_statistics output port.
+# Layout of the solver_statistics output port (and state).
 STATISTICS_FIELDS = (
     "success",
     "iterations",
-    "solve_time_s",
-    "osqp_solve_time_s",
     "failures_total",
     "backup_solves_total",
 )
+SolverStatistics = namedview("SolverStatistics", STATISTICS_FIELDS)
+
+
+class SolveTimes:
+    """The wall-clock side channel of a ``NominalMpc``: one entry per
+    solve (its time t_k, the whole solve's wall time and OSQP's own
+    ``solve_time``, in s). Wall times differ from run to run, so they are
+    kept out of the Context (whose state is then reproducible); ``simulate``
+    clears this before a run and reads it after, and so does the bench.
+    It belongs to the system, not to a Context: runs that share a system
+    at the same time share it too."""
+
+    def __init__(self) -> None:
+        self._entries: list[tuple[float, float, float]] = []
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+    def record(self, time: float, solve_s: float, osqp_solve_s: float) -> None:
+        self._entries.append((time, solve_s, osqp_solve_s))
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """``time``, ``solve_time_s`` and ``osqp_solve_time_s``, one
+        sample per solve."""
+        table = np.array(self._entries, dtype=float).reshape(-1, 3)
+        return {
+            "time": table[:, 0],
+            "solve_time_s": table[:, 1],
+            "osqp_solve_time_s": table[:, 2],
+        }
 
 
 class NominalMpc(LeafSystemWithoutContinuousState):
@@ -44,11 +76,12 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             n rows [rad]; derivatives up to 2 are previewed).
     Outputs:
         nominal_input: τ̄ held since the last solve, size n [rad/s²].
-        solver_statistics: [success (0/1), OSQP iterations, solve wall time
-            [s], OSQP solve_time [s], failures so far, backup-solver solves
-            so far], size 6.
+        solver_statistics: [success (0/1), OSQP iterations, failures so
+            far, backup-solver solves so far], size 4 (``SolverStatistics``
+            names them).
     State (discrete, updated every Δt):
-        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (6).
+        τ̄ (n), warm start U (nN), virtual state ϑ (2n), statistics (4).
+        The solves' wall times are no state: they go to ``solve_times``.
     """
 
     def __init__(
@@ -61,6 +94,7 @@ class NominalMpc(LeafSystemWithoutContinuousState):
         self._qp = qp
         self._a0 = np.asarray(a0, dtype=float)
         self._a1 = np.asarray(a1, dtype=float)
+        self.solve_times = SolveTimes()
         self._previews = PreviewTable(
             qp.period_s, qp.num_steps, self._a0, self._a1
         )
@@ -107,9 +141,11 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             self._virtual_state_index
         ).value()
         warm_start = context.get_discrete_state(self._warm_start_index).value()
-        failures, backups = context.get_discrete_state(
-            self._statistics_index
-        ).value()[-2:]
+        statistics = SolverStatistics(
+            context.get_discrete_state(self._statistics_index).value()
+        )
+        failures = statistics.failures_total
+        backups = statistics.backup_solves_total
         reference = self.preview(context)
         applied = context.get_discrete_state(self._input_index).value()
         self._qp.update(nominal_state, virtual_state, reference, applied)
@@ -143,9 +179,12 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             [
                 float(solution.success),
                 float(solution.iterations),
-                solution.solve_time_s,
-                solution.osqp_solve_time_s,
                 failures,
                 backups + float(solution.backup),
             ]
+        )
+        self.solve_times.record(
+            context.get_time(),
+            solution.solve_time_s,
+            solution.osqp_solve_time_s,
         )
