@@ -12,12 +12,17 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.registry import (
+    OTHER_COLORS,
+    controller_entries,
     controller_names,
+    controller_style,
+    mpc_variants,
     register_controller,
     unregister_controller,
 )
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import load_controller_params, load_scenario
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.systems.contract import check_port_contract
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -148,3 +153,34 @@ def test_a_controller_off_the_contract_is_rejected(system, message, registered):
 def test_built_in_names_cannot_be_taken():
     with pytest.raises(ValueError, match="built-in"):
         register_controller("pd", lambda setting: None)
+
+
+def test_each_built_in_entry_carries_its_identity():
+    """One entry per controller: label, colour (distinct), the YAML choice
+    that selects it, and whether it is one of Fig. 7's MPC variants."""
+    params = load_controller_params()
+    entries = controller_entries(params)
+    colors = [entry.color for entry in entries.values()]
+    assert all(colors) and len(set(colors)) == len(colors)
+    assert all(entry.label for entry in entries.values())
+    assert mpc_variants(params) == ["sm-atmpc", "cmpc", "cmpc-2", "cmpc-3"]
+    for name, entry in entries.items():
+        assert controller_style(name) == (entry.label, entry.color)
+        choice = entry.choice()
+        if hasattr(choice, "variant"):
+            choice.variant = name
+        assert choice.controller_name == name
+
+
+def test_a_registered_controller_gets_its_own_style(registered):
+    def build(setting):
+        return _Silent(setting.num_joints)
+
+    registered("styled", build, label="my controller", color="#000000")
+    registered("plain", build)
+    assert controller_style("styled") == ("my controller", "#000000")
+    label, color = controller_style("plain")
+    assert (label, color) == ("plain", OTHER_COLORS[0])
+    entries = controller_entries(ControllerParams())
+    built_in = {entry.color for entry in entries.values()}
+    assert color not in built_in

@@ -22,6 +22,13 @@ from pydrake.systems.framework import (
     System,
 )
 
+from drake_smpc.config.choices import (
+    Annc,
+    Cmpc,
+    ComputedTorque,
+    Pd,
+    SmAtmpc,
+)
 from drake_smpc.config.loading import validate_controller
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.errors import ConfigError
@@ -54,6 +61,12 @@ class ControllerEntry:
             (called before anything is built; the CLI prints it as one
             line, exit 2).
         summary: one line for ``--help`` and the README table.
+        label: how figures name it (default: ``name``).
+        color: its colour in every figure (default: one of a cycle).
+        choice: the scenario's ``controller: !Tag {...}`` type that selects
+            it (``config/choices.py``; None: ``!Registered {name: ...}``).
+        mpc_variant: one of the MPC formulations the paper compares in
+            Fig. 7 (SM-ATMPC and the CMPC variants).
     """
 
     name: str
@@ -61,6 +74,14 @@ class ControllerEntry:
     models_gravity: bool = False
     validate: Callable[[ControllerParams, int], None] | None = None
     summary: str = ""
+    label: str = ""
+    color: str = ""
+    choice: type | None = None
+    mpc_variant: bool = False
+
+    @property
+    def figure_label(self) -> str:
+        return self.label or self.name
 
 
 # User-registered controllers (the built-in ones are made per parameter
@@ -75,6 +96,8 @@ def register_controller(
     models_gravity: bool = False,
     validate: Callable[[ControllerParams, int], None] | None = None,
     summary: str = "",
+    label: str = "",
+    color: str = "",
 ) -> ControllerEntry:
     """Makes ``name`` a controller of every command (see the module doc).
 
@@ -87,7 +110,15 @@ def register_controller(
         )
     if name in _built_in_names(ControllerParams()):
         raise ConfigError(f"'{name}' is a built-in controller; choose another")
-    entry = ControllerEntry(name, build, models_gravity, validate, summary)
+    entry = ControllerEntry(
+        name,
+        build,
+        models_gravity,
+        validate,
+        summary,
+        label=label,
+        color=color,
+    )
     _REGISTERED[name] = entry
     return entry
 
@@ -157,6 +188,20 @@ def _built_in_names(params: ControllerParams) -> list[str]:
     return [SM_ATMPC, PD, ANNC, *params.cmpc, COMPUTED_TORQUE]
 
 
+# Each built-in controller's colour in every figure, and the colours a
+# registered one without its own takes in turn.
+BUILT_IN_COLORS = {
+    SM_ATMPC: "#1f5fa8",
+    PD: "#7f7f7f",
+    ANNC: "#2ca02c",
+    "cmpc": "#d62728",
+    "cmpc-2": "#ff7f0e",
+    "cmpc-3": "#9467bd",
+    COMPUTED_TORQUE: "#8c564b",
+}
+OTHER_COLORS = ("#17becf", "#bcbd22", "#e377c2", "#393b79")
+
+
 def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
     entries = [
         ControllerEntry(
@@ -164,15 +209,28 @@ def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
             build_sm_atmpc,
             validate=_validator(SM_ATMPC),
             summary="the paper's sliding-mode adaptive tube MPC",
+            label="SM-ATMPC",
+            color=BUILT_IN_COLORS[SM_ATMPC],
+            choice=SmAtmpc,
+            mpc_variant=True,
         ),
         ControllerEntry(
-            PD, build_pd, validate=_validator(PD), summary="PD baseline"
+            PD,
+            build_pd,
+            validate=_validator(PD),
+            summary="PD baseline",
+            label="PD",
+            color=BUILT_IN_COLORS[PD],
+            choice=Pd,
         ),
         ControllerEntry(
             ANNC,
             build_annc,
             validate=_validator(ANNC),
             summary="adaptive NN control baseline",
+            label="ANNC",
+            color=BUILT_IN_COLORS[ANNC],
+            choice=Annc,
         ),
     ]
     entries += [
@@ -181,6 +239,10 @@ def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
             cmpc_builder(variant),
             validate=_validator(variant),
             summary="constrained-MPC baseline (standard cost)",
+            label=variant.upper(),
+            color=BUILT_IN_COLORS.get(variant, ""),
+            choice=Cmpc,
+            mpc_variant=True,
         )
         for variant in params.cmpc
     ]
@@ -191,6 +253,28 @@ def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
             models_gravity=True,
             validate=_validator(COMPUTED_TORQUE),
             summary="Drake's InverseDynamicsController, wrong-mass model",
+            label="computed torque",
+            color=BUILT_IN_COLORS[COMPUTED_TORQUE],
+            choice=ComputedTorque,
         )
     )
     return {entry.name: entry for entry in entries}
+
+
+def controller_style(name: str) -> tuple[str, str]:
+    """(label, colour) of the controller ``name`` in figures: its entry's
+    (the built-ins of the paper's table, then the registered ones); a
+    name without an entry, or an entry without a colour, takes one of
+    ``OTHER_COLORS`` by its place among the names known."""
+    entries = controller_entries(ControllerParams())
+    entry = entries.get(name)
+    if entry is not None and entry.color:
+        return entry.figure_label, entry.color
+    others = [n for n, e in entries.items() if not e.color] + [name]
+    color = OTHER_COLORS[others.index(name) % len(OTHER_COLORS)]
+    return (entry.figure_label if entry else name), color
+
+
+def mpc_variants(params: ControllerParams) -> list[str]:
+    """The MPC formulations of the paper's Fig. 7, SM-ATMPC first."""
+    return [n for n, e in controller_entries(params).items() if e.mpc_variant]

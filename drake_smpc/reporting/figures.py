@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from drake_smpc.closed_loop.registry import ANNC, SM_ATMPC
+from drake_smpc.closed_loop.registry import ANNC, SM_ATMPC, mpc_variants
 from drake_smpc.closed_loop.simulation import (
     SimulationResult,
     joint_labels,
@@ -17,7 +17,6 @@ from drake_smpc.reporting.plots import (
 )
 from drake_smpc.studies.compare import (
     DISTURBANCE_SCENARIO,
-    MPC_VARIANTS,
     NOISE_SCENARIO,
     REFERENCE_CHANGE_SCENARIO,
     Comparison,
@@ -40,7 +39,9 @@ def write_figures(
         labels,
         out / "fig5_tracking_errors",
     )
-    variants = [name for name in MPC_VARIANTS if name in controllers]
+    variants = [
+        name for name in mpc_variants(comparison.params) if name in controllers
+    ]
     if len(variants) > 1:
         paths += plot_errors(
             _logs(results, variants),

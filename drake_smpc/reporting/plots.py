@@ -1,9 +1,9 @@
 """Figures of a run (the paper's Fig. 3) and of a comparison (Fig. 5–9).
 
-Every figure is written as PNG and SVG. Each controller keeps one colour in
-every figure (``CONTROLLER_COLORS``). Figures are ``matplotlib.figure.Figure``
-objects, not pyplot's: nothing here chooses or changes the user's backend
-(a notebook keeps its own).
+Every figure is written as PNG and SVG. Each controller keeps one colour
+in every figure (its registry entry's ``color``). Figures are
+``matplotlib.figure.Figure`` objects, not pyplot's: nothing here chooses or
+changes the user's backend (a notebook keeps its own).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
+from drake_smpc.closed_loop.registry import controller_style
 from drake_smpc.io.files import write_atomically
 
 ACTUAL_COLOR = "#1f5fa8"
@@ -23,19 +24,16 @@ LIMIT_COLOR = "#c0392b"
 TUBE_COLOR = "#9ecae1"
 DEVIATION_LINEAR_RANGE = 1e-2
 ERROR_FLOOR = 1e-5
-CONTROLLER_COLORS = {
-    "sm-atmpc": "#1f5fa8",
-    "pd": "#7f7f7f",
-    "annc": "#2ca02c",
-    "cmpc": "#d62728",
-    "cmpc-2": "#ff7f0e",
-    "cmpc-3": "#9467bd",
-    "computed-torque": "#8c564b",
-}
 
 
 def controller_color(name: str) -> str:
-    return CONTROLLER_COLORS.get(name, "#17becf")
+    """The controller's colour in every figure (its registry entry's)."""
+    return controller_style(name)[1]
+
+
+def controller_label(name: str) -> str:
+    """How figures name the controller (its registry entry's label)."""
+    return controller_style(name)[0]
 
 
 def _subplots(rows: int, columns: int, **options):
@@ -214,7 +212,7 @@ def plot_errors(
                 np.maximum(error, ERROR_FLOOR),
                 color=controller_color(name),
                 lw=1.0,
-                label=name,
+                label=controller_label(name),
             )
         axis.axhline(SETTLING_TOLERANCE_RAD, color="#555555", lw=0.8, ls="--")
         axis.set_title(joint_labels[j])
@@ -254,7 +252,7 @@ def plot_torques(
                 logs["tau"][j],
                 color=controller_color(name),
                 lw=0.9,
-                label=name,
+                label=controller_label(name),
             )
         axes[1, j].set_xlabel("time [s]")
     axes[0, 0].set_ylabel("reference $q_d$ [rad]")
@@ -311,7 +309,10 @@ def plot_sweep_distributions(
             for name in names
         ]
         boxes = axis.boxplot(
-            data, tick_labels=names, patch_artist=True, showfliers=False
+            data,
+            tick_labels=[controller_label(name) for name in names],
+            patch_artist=True,
+            showfliers=False,
         )
         for patch, name in zip(boxes["boxes"], names, strict=True):
             patch.set_facecolor(controller_color(name))

@@ -8,7 +8,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from drake_smpc.closed_loop.registry import SM_ATMPC
 from drake_smpc.closed_loop.simulation import (
     SimulationResult,
     simulate,
@@ -19,7 +18,6 @@ from drake_smpc.config.params import ControllerParams
 if TYPE_CHECKING:  # the CLI's bars; studies import no reporting
     from drake_smpc.reporting.progress import ProgressBar
 
-MPC_VARIANTS = (SM_ATMPC, "cmpc", "cmpc-2", "cmpc-3")
 REFERENCE_CHANGE_SCENARIO = "reference-change"
 DISTURBANCE_SCENARIO = "disturbance"
 NOISE_SCENARIO = "noise"
