@@ -11,6 +11,7 @@ per setting: settling time per joint, velocity-limit violation, steps.
 from __future__ import annotations
 
 import copy
+import os
 
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import (
@@ -20,7 +21,9 @@ from drake_smpc.config.loading import (
 )
 
 MASS_SCALE = 1.3
-DURATION_S = 5.0
+# DRAKE_SMPC_EXPERIMENT_SMOKE=1: a few seconds, for tests/test_experiments.py.
+SMOKE = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
+DURATION_S = 0.2 if SMOKE else 5.0
 # (Γ_f, σ_f, Γ_B); the first row is the default (docs/method.md's proposal).
 SETTINGS = [
     (500.0, 1e-3, 2.0),
@@ -40,7 +43,7 @@ def main() -> None:
     scenario.plant.mass_scale = MASS_SCALE
     print(f"mass scale {MASS_SCALE}, {DURATION_S:g} s runs")
     print("Γ_f     σ_f     Γ_B   settling [s] per joint  q̇ over [rad/s]  steps")
-    for learning_f, sigma_f, learning_b in SETTINGS:
+    for learning_f, sigma_f, learning_b in SETTINGS[:1] if SMOKE else SETTINGS:
         # The scan is of reconstruction v1's tube-error law (50).
         params = copy.deepcopy(
             load_controller_params(PARAMS_DIRECTORY / "reconstruction-v1.yaml")

@@ -15,6 +15,7 @@ state columns.
 from __future__ import annotations
 
 import copy
+import os
 import time
 
 import numpy as np
@@ -29,7 +30,9 @@ from drake_smpc.systems.mpc.preview import ReferencePreview
 NUM_JOINTS = 3
 POSITION_LIMIT = np.array([1.5, 2.0, 2.0])
 VELOCITY_LIMIT = np.array([1.5, 1.5, 1.5])
-CASES = 20
+# DRAKE_SMPC_EXPERIMENT_SMOKE=1: a few seconds, for tests/test_experiments.py.
+SMOKE = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
+CASES = 2 if SMOKE else 20
 INPUT_SCALES = (1.0, 100.0)
 
 
@@ -138,7 +141,7 @@ def random_case(generator, qp: SlidingModeQp, near_limits: bool):
 
 def main() -> None:
     print("N   form              solved  median it.  median µs  max |Δu0|")
-    for steps in (5, 8, 20):
+    for steps in (5,) if SMOKE else (5, 8, 20):
         qp = condensed_qp(steps)
         generator = np.random.default_rng(steps)
         cases = [random_case(generator, qp, k % 2 == 0) for k in range(CASES)]

@@ -11,6 +11,7 @@ evaluation). The wrappers cost ~1 µs per call.
     .venv/bin/python docs/experiments/time_budget.py [SCENARIO ...]
 """
 
+import os
 import sys
 import time
 from collections import defaultdict
@@ -84,8 +85,14 @@ def _run(scenario, controller=None, on_start=None) -> tuple[float, int, int]:
     )
 
 
+# DRAKE_SMPC_EXPERIMENT_SMOKE=1: a few seconds, for tests/test_experiments.py.
+SMOKE = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
+
+
 def budget(name: str) -> None:
     scenario = load_scenario(name)
+    if SMOKE:
+        scenario.duration_s = 0.2
     ctc_wall, ctc_steps, ctc_evaluations = _run(scenario, COMPUTED_TORQUE)
     totals, counts = defaultdict(float), defaultdict(int)
     originals = [(cls, name, getattr(cls, name)) for cls, name, _ in TIMED]

@@ -9,6 +9,7 @@ the C++ base through a raised and caught exception.
     .venv/bin/python docs/experiments/trampolines.py
 """
 
+import os
 import time
 
 import numpy as np
@@ -18,7 +19,9 @@ from pydrake.systems.primitives import LinearSystem
 from drake_smpc.systems.leaf_systems import LeafSystemWithoutContinuousState
 
 SYSTEMS = 3
-EVALUATIONS = 20000
+# DRAKE_SMPC_EXPERIMENT_SMOKE=1: a few seconds, for tests/test_experiments.py.
+SMOKE = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
+EVALUATIONS = 200 if SMOKE else 20000
 
 
 class Plain(LeafSystem):

@@ -1,0 +1,102 @@
+"""Every docs/experiments script runs, on a short setting (the README cites
+their figures; a rename in the package must not break them silently).
+
+The scripts run in this process (``runpy``) with
+``DRAKE_SMPC_EXPERIMENT_SMOKE=1``, which shortens their runs to seconds;
+the constraint study, whose draws go to a process pool, runs as its own
+process on one draw. Each must finish and print its table; their YAML
+files must load.
+"""
+
+from __future__ import annotations
+
+import json
+import runpy
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from drake_smpc.config.loading import (
+    load_controller_params,
+    load_scenario_file,
+)
+
+EXPERIMENTS = Path(__file__).resolve().parent.parent / "docs" / "experiments"
+IN_PROCESS = {
+    "gamma_f_scan.py": [],
+    "integrators.py": ["0.05"],
+    "sparse_qp.py": [],
+    "time_budget.py": ["nominal"],
+    "trampolines.py": [],
+}
+
+
+def test_every_script_is_covered():
+    covered = {*IN_PROCESS, "constraint_study.py", "metrics_drift.py"}
+    assert {path.name for path in EXPERIMENTS.glob("*.py")} == covered
+
+
+@pytest.mark.parametrize("script", sorted(IN_PROCESS))
+def test_experiment_runs(script, monkeypatch, capsys, tmp_path):
+    monkeypatch.setenv("DRAKE_SMPC_EXPERIMENT_SMOKE", "1")
+    monkeypatch.chdir(tmp_path)
+    path = EXPERIMENTS / script
+    monkeypatch.setattr(sys, "argv", [str(path), *IN_PROCESS[script]])
+    runpy.run_path(str(path), run_name="__main__")
+    printed = capsys.readouterr().out
+    assert len(printed.strip().splitlines()) >= 2, printed
+
+
+def _compare_folder(root: Path, settling: float) -> Path:
+    run = root / "runs" / "nominal" / "sm-atmpc"
+    run.mkdir(parents=True)
+    metrics = {
+        "settling_time_s": [settling, 0.3, 0.3],
+        "steady_rmse_rad": [1e-4, 1e-4, 1e-4],
+        "wall_time_s": 1.0,
+    }
+    (run / "metrics.json").write_text(json.dumps(metrics))
+    return root
+
+
+def test_metrics_drift_reports_the_difference(monkeypatch, capsys, tmp_path):
+    old = _compare_folder(tmp_path / "old", 0.30)
+    new = _compare_folder(tmp_path / "new", 0.32)
+    path = EXPERIMENTS / "metrics_drift.py"
+    monkeypatch.setattr(sys, "argv", [str(path), str(old), str(new)])
+    runpy.run_path(str(path), run_name="__main__")
+    printed = capsys.readouterr().out
+    assert "settling_time_s" in printed and "0.0200 s" in printed, printed
+
+
+def test_constraint_study_runs_one_draw(tmp_path):
+    completed = subprocess.run(
+        [
+            sys.executable,
+            str(EXPERIMENTS / "constraint_study.py"),
+            "--draws",
+            "1",
+            "--duration",
+            "0.2",
+            "--controllers",
+            "sm-atmpc",
+            "--workers",
+            "1",
+            "--out",
+            str(tmp_path / "study"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert completed.returncode == 0, completed.stderr
+    assert (tmp_path / "study" / "records.jsonl").read_text().strip()
+    assert (tmp_path / "study" / "distributions.png").is_file()
+
+
+def test_experiment_files_load():
+    load_scenario_file(EXPERIMENTS / "constraint-study.yaml")
+    for name in ("gamma_f_1000.yaml", "soft_constraints.yaml"):
+        load_controller_params(EXPERIMENTS / name)
