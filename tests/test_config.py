@@ -4,6 +4,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.simulation import make_simulator, simulate
@@ -16,6 +17,7 @@ from drake_smpc.config.loading import (
     selected_controller,
 )
 from drake_smpc.config.scenario import QuinticWaypoints, Sinusoid
+from drake_smpc.errors import ConfigError
 
 
 def test_a_scenario_file_without_name_is_named_after_its_stem(tmp_path):
@@ -125,3 +127,25 @@ def test_the_readmes_scenario_file_loads_and_builds(tmp_path):
     assert selected_controller(scenario) == "sm-atmpc"
     assert controller_params_for(scenario).mpc.max_nominal_input == 10.0
     build_closed_loop(scenario, controller_params_for(scenario))
+
+
+def test_one_yaml_path_reads_anchors_floats_and_merges_the_choice(tmp_path):
+    """Files are read by Drake's loader alone (schema check on its plain
+    data, then yaml_load_typed): root-level private keys hold anchors,
+    1e2 is a number, and the !Pd choice keeps the table's other gains."""
+    path = tmp_path / "anchored.yaml"
+    path.write_text(
+        "_arm: &arm {mass_scale: 1.2, payload_kg: 0.5}\n"
+        "plant: *arm\n"
+        "duration_s: 1e0\n"
+        "controller: !Pd {kp: [100.0, 100.0, 1e2]}\n"
+    )
+    scenario = load_scenario_file(path)
+    assert (scenario.plant.mass_scale, scenario.plant.payload_kg) == (1.2, 0.5)
+    assert scenario.duration_s == 1.0
+    assert scenario.controller.kp == [100.0, 100.0, 100.0]
+    table = load_controller_params()
+    assert scenario.controller.kq == table.pd.kq
+    path.write_text("controller: !Pd {kp: [1.0, 2.0, two]}\n")
+    with pytest.raises(ConfigError, match=r"'controller.kp\[2\]' must be a"):
+        load_scenario_file(path)

@@ -6,12 +6,16 @@ and the validation entry points.
 import copy
 from pathlib import Path
 
-import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from drake_smpc.config.params import CMPC_VARIANTS, ControllerParams
 from drake_smpc.config.scenario import ARM_MODELS, PlantOptions, Scenario
-from drake_smpc.config.schema import TaggedLoader, check_schema
+from drake_smpc.config.schema import (
+    check_schema,
+    choice_member,
+    read_yaml,
+    untagged,
+)
 from drake_smpc.errors import ConfigError
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parents[1]
@@ -45,9 +49,13 @@ def load_scenario(name: str) -> Scenario:
 
 def load_scenario_file(path: str | Path) -> "Scenario":
     """Loads a scenario YAML file; unknown keys are an error. Without a
-    ``name:`` the scenario is named after the file's stem."""
+    ``name:`` the scenario is named after the file's stem. The fields its
+    ``controller:`` choice leaves out come from the parameter table the
+    scenario names."""
     path = Path(path)
-    scenario, data = _load_with_data(Scenario, path)
+    scenario, data = _load_with_data(
+        Scenario, path, defaults_for=_scenario_defaults
+    )
     if not isinstance(data, dict):
         return scenario
     if "name" not in data:
@@ -56,39 +64,23 @@ def load_scenario_file(path: str | Path) -> "Scenario":
     if scenario.plant.model.endswith(".urdf") and not model.is_absolute():
         # A relative URDF path means: next to the scenario file.
         scenario.plant.model = str((path.parent / model).resolve())
-    if data.get("controller") is not None:
-        scenario.controller = _resolved_choice(
-            scenario, data["controller"], path
-        )
     return scenario
 
 
-def _resolved_choice(scenario: "Scenario", block, path: Path):
-    """The scenario's controller choice with every field the file leaves
-    out taken from the parameter table the scenario names."""
-    choice_type = type(scenario.controller)
-    block = _plain(block) if isinstance(block, dict) else {}
-    defaults = choice_type.from_table(
-        scenario_controller_params(scenario), block
+def _scenario_defaults(data: dict) -> "Scenario":
+    """Scenario defaults whose controller choice (the one the file's tag
+    selects) holds the named parameter table's values, so that
+    ``yaml_load_typed`` merges the file's choice into them."""
+    defaults = Scenario()
+    block = data.get("controller")
+    if not isinstance(block, dict):
+        return defaults
+    choice_type = choice_member(block)
+    table = Scenario(controller_params=data.get("controller_params", ""))
+    defaults.controller = choice_type.from_table(
+        scenario_controller_params(table), untagged(block)
     )
-    try:
-        return yaml_load_typed(
-            schema=choice_type,
-            data=yaml.safe_dump(block),
-            defaults=defaults,
-        )
-    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
-        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
-        raise ConfigError(f"{path}: controller: {first}") from None
-
-
-def _plain(value):
-    """YAML data without the type tags (``_Tagged`` → dict)."""
-    if isinstance(value, dict):
-        return {key: _plain(item) for key, item in value.items()}
-    if isinstance(value, list):
-        return [_plain(item) for item in value]
-    return value
+    return defaults
 
 
 def selected_controller(scenario: "Scenario") -> str:
@@ -161,27 +153,24 @@ def load_typed_file(schema: type, path: str | Path):
     return _load(schema, Path(path))
 
 
-def _load_with_data(schema: type, path: Path, defaults=None):
-    """(the typed object, the plain YAML data) of one file, read once.
+def _load_with_data(schema: type, path: Path, defaults=None, defaults_for=None):
+    """(the typed object, the plain YAML data) of one file, read once:
+    Drake's loader gives the plain data, the schema check names any
+    mistake's field, then ``yaml_load_typed`` types the text.
 
     Fields the file does not state keep ``defaults`` (a ``schema`` object;
-    default: ``schema()``), the way ``yaml_load_typed(defaults=...)``
-    merges them."""
+    default: ``schema()``, or ``defaults_for(data)``), the way
+    ``yaml_load_typed(defaults=...)`` merges them."""
     if not path.is_file():
         raise ConfigError(f"configuration file not found: {path}")
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as error:
         raise ConfigError(f"{path}: cannot read it: {error}") from None
-    try:
-        data = yaml.load(text, Loader=TaggedLoader)
-    except yaml.YAMLError as error:
-        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
-        raise ConfigError(f"{path}: not valid YAML: {first}") from None
-    if data is None:  # an empty file: every field keeps its default
-        data = {}
+    data = read_yaml(text, path)  # an empty file: every field its default
     check_schema(schema, data, "", path)
-    defaults = defaults if defaults is not None else schema()
+    if defaults is None:
+        defaults = defaults_for(data) if defaults_for else schema()
     if not data:
         return copy.deepcopy(defaults), data
     try:

@@ -4,66 +4,70 @@ made before ``yaml_load_typed`` types it, so every mistake names its field.
 
 import dataclasses
 import math
-import re
 import types as types_module
 import typing
 from pathlib import Path
 
-import yaml
+from pydrake.common.yaml import yaml_load_data
+from yaml import YAMLError
 
+from drake_smpc.config.choices import ControllerChoice
 from drake_smpc.errors import ConfigError
 
-
-class _Tagged(dict):
-    """A YAML mapping with a type tag (``!QuinticWaypoints {...}``)."""
-
-    tag = ""
+TAG_KEY = "_tag"  # how Drake's yaml_load_data reports a !Tag
 
 
-class TaggedLoader(yaml.SafeLoader):
-    """PyYAML's safe loader that keeps ``!Tag`` mappings as ``_Tagged``."""
+def read_yaml(text: str, path: Path):
+    """The plain data of a YAML text, read by Drake's own loader
+    (``yaml_load_data``: a ``!Tag`` becomes a ``_tag`` entry of its
+    mapping), so the check below sees what ``yaml_load_typed`` will."""
+    try:
+        data = yaml_load_data(text)
+    except YAMLError as error:
+        first = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        raise ConfigError(f"{path}: not valid YAML: {first}") from None
+    return {} if data is None else data
 
 
-def _construct_tagged(loader: yaml.SafeLoader, suffix: str, node):
-    if not isinstance(node, yaml.MappingNode):
-        return loader.construct_object(
-            yaml.ScalarNode("tag:yaml.org,2002:str", "")
-        )
-    value = _Tagged(loader.construct_mapping(node, deep=True))
-    value.tag = suffix
-    return value
+def untagged(block: dict) -> dict:
+    """A mapping without its type tag."""
+    return {key: value for key, value in block.items() if key != TAG_KEY}
 
 
-TaggedLoader.add_multi_constructor("!", _construct_tagged)
+def _number(value) -> bool:
+    """A number as Drake's typed loader reads one: an int or float, or a
+    string it converts (YAML 1.1 leaves ``1e6`` a string)."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int | float):
+        return True
+    if isinstance(value, str):
+        try:
+            float(value)
+        except ValueError:
+            return False
+        return True
+    return False
 
 
-# YAML 1.2 floats (1e6, 1.0e-4: PyYAML's YAML 1.1 reads them as strings;
-# Drake's loader, which types the file, reads them as numbers).
-TaggedLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(
-        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-        |\.[0-9_]+(?:[eE][-+][0-9]+)?
-        |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""",
-        re.X,
-    ),
-    list("-+0123456789."),
-)
+def choice_member(block: dict, path: Path | str = "") -> type:
+    """The controller choice (``config/choices.py``) a scenario's
+    ``controller:`` mapping selects by its tag."""
+    return _union_member(ControllerChoice, block, "controller", path)
 
 
 def _union_member(field_type, value, where: str, path: Path):
     """The class a (possibly tagged) mapping selects from a union type."""
     members = [m for m in typing.get_args(field_type) if m is not type(None)]
-    if not isinstance(value, _Tagged):
+    if not isinstance(value, dict) or TAG_KEY not in value:
         return members[0]
+    tag = str(value[TAG_KEY]).removeprefix("!")
     for member in members:
-        if member.__name__ == value.tag:
+        if member.__name__ == tag:
             return member
     names = ", ".join(f"!{member.__name__}" for member in members)
     raise ConfigError(
-        f"{path}: '{where}' has the unknown type tag !{value.tag}; allowed: "
+        f"{path}: '{where}' has the unknown type tag !{tag}; allowed: "
         f"{names}"
     )
 
@@ -81,7 +85,7 @@ def check_schema(schema: type, data, prefix: str, path: Path) -> None:
             f"got {_describe(data)}"
         )
     types = {f.name: f.type for f in dataclasses.fields(schema)}
-    for key, value in data.items():
+    for key, value in untagged(data).items():
         field_where = f"{prefix}{key}"
         if key not in types:
             raise ConfigError(
@@ -110,9 +114,9 @@ def _check_value(field_type, value, where: str, path: Path) -> None:
         for index, item in enumerate(value):
             _check_value(item_type, item, f"{where}[{index}]", path)
     elif field_type is float:
-        number = isinstance(value, int | float) and not isinstance(value, bool)
-        _require_kind(number, "a number", value, where, path)
-        _require_kind(math.isfinite(value), "finite", value, where, path)
+        _require_kind(_number(value), "a number", value, where, path)
+        finite = math.isfinite(float(value))
+        _require_kind(finite, "finite", value, where, path)
     elif field_type is int:
         whole = isinstance(value, int) and not isinstance(value, bool)
         _require_kind(whole, "a whole number", value, where, path)
