@@ -255,7 +255,8 @@ def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(
     tmp_path, run_cli
 ):
     completed = run_cli(
-        ["simulate", "--quiet", "--duration", "1.0", "--out", "out"]
+        ["simulate", "--quiet", "--no-figures", "--duration", "1.0"]
+        + ["--out", "out"]
     )
     assert completed.returncode == 0, completed.stderr
     metrics = json.loads((tmp_path / "out/metrics.json").read_text())

@@ -68,6 +68,18 @@ def test_simulate_writes_metrics_log_and_figure(tmp_path, capsys):
     assert "settling time [s]" in printed
 
 
+def test_no_figures_writes_metrics_and_logs_only(tmp_path, capsys):
+    out = tmp_path / "run"
+    arguments = ["simulate", "--no-figures", "--duration", "0.2"]
+    assert main([*arguments, "--quiet", "--out", str(out)]) == 0
+    written = sorted(path.name for path in out.iterdir())
+    assert written == ["log.npz", "metrics.json", "solver_timing.npz"]
+    printed = capsys.readouterr().out
+    assert printed.rstrip().endswith(
+        f"wrote {out}/metrics.json, log.npz, solver_timing.npz"
+    )
+
+
 def test_config_file_and_seed(tmp_path):
     config = tmp_path / "short.yaml"
     config.write_text(
@@ -78,6 +90,7 @@ def test_config_file_and_seed(tmp_path):
         main(
             [
                 "simulate",
+                "--no-figures",
                 "--config",
                 str(config),
                 "--seed",
@@ -163,5 +176,5 @@ def test_a_relative_urdf_path_is_taken_from_the_scenario_file(
     scenario = load_scenario_file("my-arm/scenario.yaml")
     assert scenario.plant.model == str(folder / "arm.urdf")
     out = tmp_path / "out"
-    arguments = ["simulate", "--config", "my-arm/scenario.yaml"]
+    arguments = ["simulate", "--no-figures", "--config", "my-arm/scenario.yaml"]
     assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0

@@ -211,7 +211,7 @@ def test_divergence_stops_cleanly_and_exits_3(tmp_path, run_cli):
     (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
     out = tmp_path / "out"
     completed = run_cli(
-        ["simulate", "--controller", "pd", "--duration", "3"]
+        ["simulate", "--controller", "pd", "--duration", "3", "--no-figures"]
         + ["--params", tmp_path / "params.yaml", "--out", out]
     )
     assert completed.returncode == 3, completed.stderr
@@ -264,7 +264,12 @@ def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
         out = tmp_path / label
         assert (
             _cli(
-                "simulate", "--config", str(config), "--out", str(out)
+                "simulate",
+                "--no-figures",
+                "--config",
+                str(config),
+                "--out",
+                str(out),
             ).returncode
             == 0
         )
@@ -277,6 +282,7 @@ def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
     assert (
         _cli(
             "simulate",
+            "--no-figures",
             "--config",
             str(config),
             "--seed",

@@ -60,9 +60,9 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     bar.close()
     if meshcat is not None:
         finish_meshcat(arguments, meshcat)
-    write_run(result, out)
+    written = write_run(result, out, figures=not arguments.no_figures)
     print("\n".join(run_summary_lines(result.metrics)))
-    print(f"wrote {out}/metrics.json, log.npz, tracking.png, tracking.svg")
+    print(f"wrote {out}/" + ", ".join(path.name for path in written))
     if result.metrics["status"] != "ok":
         print(
             f"drake-smpc: the run diverged at t = "

@@ -160,6 +160,11 @@ def _add_simulate(commands) -> None:
         metavar="FILE.html",
         help="write a standalone 3-D replay of the run",
     )
+    simulate.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="write metrics and logs only, not tracking.png/svg (batch use)",
+    )
     simulate.set_defaults(run=run_simulate)
 
 
