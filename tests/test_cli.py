@@ -7,6 +7,7 @@ import pytest
 
 from drake_smpc.cli import main
 from drake_smpc.closed_loop.metrics import SIGNAL_METRICS
+from drake_smpc.config.loading import load_scenario
 
 REQUIRED_METRICS = {
     "controller",
@@ -178,3 +179,14 @@ def test_a_relative_urdf_path_is_taken_from_the_scenario_file(
     out = tmp_path / "out"
     arguments = ["simulate", "--no-figures", "--config", "my-arm/scenario.yaml"]
     assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0
+
+
+def test_metrics_state_the_effective_simulator_config(tmp_path):
+    out = tmp_path / "run"
+    arguments = ["simulate", "--scenario", "disturbance", "--no-figures"]
+    assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0
+    config = json.loads((out / "metrics.json").read_text())["simulator_config"]
+    scenario = load_scenario("disturbance").simulator_config
+    assert config["integration_scheme"] == scenario.integration_scheme
+    assert config["max_step_size"] == scenario.max_step_size
+    assert config["use_error_control"] == scenario.use_error_control

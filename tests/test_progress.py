@@ -32,3 +32,16 @@ def test_progress_callback_does_not_change_the_run():
     assert times == sorted(times) and times[-1] == 0.5
     np.testing.assert_array_equal(watched.logs["q"], plain.logs["q"])
     np.testing.assert_array_equal(watched.logs["tau"], plain.logs["tau"])
+
+
+def test_progress_bar_counts_runs_with_an_eta():
+    stream = io.StringIO()
+    bar = ProgressBar(4, "sweep", enabled=True, stream=stream, unit="runs")
+    for done, name in enumerate(["a", "b", "c", "d"], start=1):
+        bar.update(done, name)
+    bar.close()
+    drawn = stream.getvalue().split("\r")
+    assert len(drawn) == 5  # every run is drawn
+    assert "2/4 runs" in drawn[2] and "ETA" in drawn[2]
+    assert "last b" in drawn[2]
+    assert "[" + "#" * 30 + "] 4/4 runs" in drawn[4]

@@ -134,11 +134,12 @@ def file_of(arguments: argparse.Namespace, source: str) -> str:
     return params or f"the parameter table of scenario '{scenario}'"
 
 
-def progress_bar(arguments, duration: float, label: str):
+def progress_bar(arguments, total: float, label: str, unit: str = "s"):
+    """A ProgressBar drawn on a terminal unless ``--quiet``."""
     from drake_smpc.reporting.progress import ProgressBar
 
     enabled = not arguments.quiet and sys.stderr.isatty()
-    return ProgressBar(duration, label, enabled)
+    return ProgressBar(total, label, enabled, unit=unit)
 
 
 def start_meshcat(arguments: argparse.Namespace):

@@ -203,13 +203,22 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         arguments.duration,
         arguments.params,
     )
+    bars = []  # made when the sweep knows how many runs are left
+
+    def progress(done: int, total: int, name: str) -> None:
+        if not bars:
+            bars.append(progress_bar(arguments, total, "sweep", unit="runs"))
+        bars[0].update(done, name)
+
     computed = run_sweep(
         specs,
         out,
         scheduler=arguments.scheduler,
         workers=arguments.workers,
-        progress=not arguments.quiet and sys.stderr.isatty(),
+        progress=progress,
     )
+    for bar in bars:
+        bar.close()
     records = load_records(out, specs)
     summary = summarize(records)
     write_json(out / "summary.json", summary)

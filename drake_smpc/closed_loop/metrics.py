@@ -163,12 +163,22 @@ SIGNAL_METRICS = (
 )
 
 
-def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
-    """median / p99 / max of the MPC solve wall times (None if no MPC)."""
-    if solve_times.size == 0:
+def quantiles(
+    values, points: dict[str, float]
+) -> dict[str, float] | None:
+    """{name: the values' percentile q} for every ``name: q`` of
+    ``points`` (q = 50 is the median, 100 the maximum); None for no
+    values. The one quantile helper of the package (metrics, sweep
+    summaries, the bench)."""
+    array = np.asarray(values, dtype=float)
+    if array.size == 0:
         return None
     return {
-        "median": float(np.median(solve_times)),
-        "p99": float(np.percentile(solve_times, 99)),
-        "max": float(np.max(solve_times)),
+        name: float(np.percentile(array, point))
+        for name, point in points.items()
     }
+
+
+def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
+    """median / p99 / max of the MPC solve wall times (None if no MPC)."""
+    return quantiles(solve_times, {"median": 50, "p99": 99, "max": 100})

@@ -12,6 +12,7 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import (
     ApplySimulatorConfig,
+    ExtractSimulatorConfig,
     Simulator,
     SimulatorConfig,
 )
@@ -137,6 +138,14 @@ def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
     return logs
 
 
+def effective_simulator_config(simulator: Simulator) -> dict[str, Any]:
+    """The SimulatorConfig the run used, as Drake reports it
+    (``ExtractSimulatorConfig``), for metrics.json."""
+    config = ExtractSimulatorConfig(simulator)
+    fields = config.__fields__
+    return {field.name: getattr(config, field.name) for field in fields}
+
+
 def timing_logs(closed_loop: ClosedLoop) -> dict[str, np.ndarray]:
     """The MPC's solve times of the last run (``TIMING_LOGS``; none for a
     controller without an MPC)."""
@@ -259,6 +268,7 @@ def simulate_closed_loop(
     metrics = _run_metrics(
         closed_loop, scenario, logs, duration, divergence, stopped_at
     )
+    metrics["simulator_config"] = effective_simulator_config(simulator)
     integrator = simulator.get_integrator()
     metrics["integrator_steps"] = int(integrator.get_num_steps_taken())
     metrics["derivative_evaluations"] = int(

@@ -1,4 +1,4 @@
-"""A progress bar over simulated time, for long runs (stderr only)."""
+"""Progress bars for long runs and sweeps (stderr only)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,10 @@ from typing import TextIO
 
 
 class ProgressBar:
-    """``update(t)`` redraws ``[#####.....] 3.2/10.0 s`` at most 10×/s.
+    """``update(done)`` redraws ``label [#####.....] 3.20/10.00 s
+    simulated, 1.2 s`` at most 10×/s; with ``unit="runs"`` it counts runs
+    instead, ``label [###.......] 3/10 runs, 12.0 s, ETA 28 s, last NAME``
+    (the sweep's), and draws every one.
 
     Writes nothing unless ``enabled`` (the CLI enables it on a TTY and
     without ``--quiet``).
@@ -16,17 +19,19 @@ class ProgressBar:
 
     def __init__(
         self,
-        duration_s: float,
+        total: float,
         label: str,
         enabled: bool,
         stream: TextIO = sys.stderr,
         width: int = 30,
+        unit: str = "s",
     ) -> None:
-        self._duration = duration_s
+        self._total = total
         self._label = label
         self._enabled = enabled
         self._stream = stream
         self._width = width
+        self._unit = unit
         self._start = wall_clock.perf_counter()
         self._last_draw = -1.0
 
@@ -39,20 +44,31 @@ class ProgressBar:
         """``update`` when drawing, else None (no per-step cost)."""
         return self.update if self._enabled else None
 
-    def update(self, simulated_s: float) -> None:
+    def update(self, done: float, note: str = "") -> None:
         if not self._enabled:
             return
         now = wall_clock.perf_counter()
-        if now - self._last_draw < 0.1 and simulated_s < self._duration:
+        counting = self._unit != "s"
+        if not counting and now - self._last_draw < 0.1 and done < self._total:
             return
         self._last_draw = now
-        fraction = min(1.0, simulated_s / self._duration)
+        fraction = min(1.0, done / self._total) if self._total else 1.0
         filled = int(round(fraction * self._width))
         bar = "#" * filled + "." * (self._width - filled)
-        self._stream.write(
-            f"\r{self._label} [{bar}] {simulated_s:5.2f}/"
-            f"{self._duration:.2f} s simulated, {now - self._start:5.1f} s"
-        )
+        elapsed = now - self._start
+        if counting:
+            remaining = elapsed / done * (self._total - done) if done else 0.0
+            text = (
+                f"{done:.0f}/{self._total:.0f} {self._unit}, {elapsed:5.1f} s"
+                f", ETA {remaining:5.0f} s"
+            )
+            if note:
+                text += f", last {note:<24}"
+        else:
+            text = (
+                f"{done:5.2f}/{self._total:.2f} s simulated, {elapsed:5.1f} s"
+            )
+        self._stream.write(f"\r{self._label} [{bar}] {text}")
         self._stream.flush()
 
     def close(self) -> None:

@@ -18,6 +18,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from drake_smpc.arm.plant import make_arm_plant
 from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.metrics import quantiles
 from drake_smpc.closed_loop.registry import SM_ATMPC
 from drake_smpc.closed_loop.simulation import simulate_closed_loop
 from drake_smpc.config.loading import (
@@ -35,12 +36,7 @@ SEVEN_JOINT_SCENARIO = "seven-joint"
 
 
 def _summary(samples_s: list[float]) -> dict[str, float]:
-    values = np.asarray(samples_s)
-    return {
-        "median_s": float(np.median(values)),
-        "p99_s": float(np.percentile(values, 99)),
-        "max_s": float(values.max()),
-    }
+    return quantiles(samples_s, {"median_s": 50, "p99_s": 99, "max_s": 100})
 
 
 def _params_with_horizon(

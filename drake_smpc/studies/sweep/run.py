@@ -7,10 +7,8 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
-import sys
-import time as wall_clock
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -153,30 +151,6 @@ def _write_record(path: Path, record: dict[str, Any]) -> None:
     write_json(path, record, indent=1)
 
 
-@dataclass
-class SweepProgress:
-    """Prints "runs done/total, ETA" to stderr (on a terminal)."""
-
-    total: int
-    enabled: bool
-    done: int = 0
-    start: float = field(default_factory=wall_clock.perf_counter)
-
-    def advance(self, name: str) -> None:
-        self.done += 1
-        if not self.enabled:
-            return
-        elapsed = wall_clock.perf_counter() - self.start
-        remaining = elapsed / self.done * (self.total - self.done)
-        sys.stderr.write(
-            f"\r{self.done}/{self.total} runs ({self.done / self.total:.0%})"
-            f", ETA {remaining:5.0f} s, last {name:<24}"
-        )
-        if self.done == self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
@@ -202,11 +176,13 @@ def run_sweep(
     out: Path,
     scheduler: str | None = None,
     workers: int = 2,
-    progress: bool = False,
+    progress: Callable[[int, int, str], None] | None = None,
     on_result: Callable[[RunSpec], None] | None = None,
 ) -> list[str]:
     """Runs every spec without a result file on Dask; returns the names of
-    the runs computed now (finished ones are skipped)."""
+    the runs computed now (finished ones are skipped). ``progress(done,
+    total, name)``, if given, is called as each run ends (the CLI draws a
+    ``ProgressBar`` of runs with it)."""
     pending = [s for s in specs if not _finished(result_path(out, s))]
     computed: list[str] = []
     if not pending:
@@ -214,7 +190,6 @@ def run_sweep(
     from dask.distributed import as_completed
 
     client, cluster = _client(scheduler, workers)
-    tracker = SweepProgress(len(pending), progress)
     try:
         used = {spec.controller for spec in pending}
         futures = client.map(
@@ -236,7 +211,8 @@ def run_sweep(
             spec = by_key[future.key]
             _write_record(result_path(out, spec), future.result())
             computed.append(spec.name)
-            tracker.advance(spec.name)
+            if progress is not None:
+                progress(len(computed), len(pending), spec.name)
             if on_result is not None:
                 on_result(spec)
     finally:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_smpc.closed_loop.metrics import quantiles
 from drake_smpc.studies.sweep.draws import (
     DrawModel,
 )
@@ -31,16 +32,8 @@ def comparable(metrics: dict[str, Any]) -> dict[str, Any]:
 def _quantiles(values: list[float | None]) -> dict[str, float] | None:
     """p05 / p50 / p95 / max of the runs that have the value (a run without
     samples after 2 s has no steady RMSE)."""
-    values = [value for value in values if value is not None]
-    if not values:
-        return None
-    array = np.asarray(values)
-    return {
-        "p05": float(np.percentile(array, 5)),
-        "p50": float(np.percentile(array, 50)),
-        "p95": float(np.percentile(array, 95)),
-        "max": float(array.max()),
-    }
+    present = [value for value in values if value is not None]
+    return quantiles(present, {"p05": 5, "p50": 50, "p95": 95, "max": 100})
 
 
 def records_by_controller(
