@@ -38,7 +38,12 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
         bench,
         "run_benchmark",
         lambda quick: original(
-            quick=True, updates=20, duration_s=0.3, repeats=20, sweep_runs=1
+            quick=True,
+            updates=20,
+            duration_s=0.3,
+            repeats=20,
+            sweep_runs=1,
+            closed_loop_repeats=1,
         ),
     )
     out = tmp_path / "bench.json"

@@ -30,17 +30,21 @@ def run_benchmark(
     duration_s: float | None = None,
     repeats: int | None = None,
     sweep_runs: int | None = None,
+    closed_loop_repeats: int | None = None,
 ) -> dict[str, Any]:
     """Every figure of the benchmark, in one dictionary.
 
-    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops,
-    a 2-draw sweep); the explicit sizes override them (for tests). The full
-    run's sweep is the issue's ``sweep --runs 50 --controller all``.
+    ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops
+    timed once each, a 2-draw sweep); the explicit sizes override them (for
+    tests). The full run's sweep is the issue's ``sweep --runs 50
+    --controller all``, its closed loops the median of
+    ``CLOSED_LOOP_REPEATS``.
     """
     updates = updates or (150 if quick else 1000)
     duration = duration_s or (2.0 if quick else 10.0)
     repeats = repeats or (300 if quick else 2000)
     sweep_runs = sweep_runs or (2 if quick else 50)
+    loop_repeats = closed_loop_repeats or (1 if quick else CLOSED_LOOP_REPEATS)
     report: dict[str, Any] = {
         "quick": quick,
         "updates": updates,
@@ -52,13 +56,11 @@ def run_benchmark(
         "3_joints": auxiliary_cost(THREE_JOINT_SCENARIO, repeats),
         "7_joints": auxiliary_cost(SEVEN_JOINT_SCENARIO, repeats),
     }
-    report["closed_loop"] = _closed_loops(duration)
+    report["closed_loop"] = _closed_loops(duration, loop_repeats)
     # Every named scenario, each with its own SimulatorConfig (the 1 ms
     # sample-and-hold ones integrate at fixed steps).
     report["scenarios"] = {
-        name: closed_loop_speed(
-            name, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
-        )
+        name: closed_loop_speed(name, SM_ATMPC, duration, repeats=loop_repeats)
         for name in scenario_names()
     }
     report["sweep"] = sweep_speed(sweep_runs, duration)
@@ -99,18 +101,16 @@ def _mpc_update(updates: int) -> dict[str, Any]:
     return latency
 
 
-def _closed_loops(duration: float) -> dict[str, Any]:
+def _closed_loops(duration: float, repeats: int) -> dict[str, Any]:
     """SM-ATMPC's closed loop against Drake's InverseDynamicsController."""
     loops = {}
     for label, scenario in (
         ("3_joints", THREE_JOINT_SCENARIO),
         ("7_joints", SEVEN_JOINT_SCENARIO),
     ):
-        ours = closed_loop_speed(
-            scenario, SM_ATMPC, duration, repeats=CLOSED_LOOP_REPEATS
-        )
+        ours = closed_loop_speed(scenario, SM_ATMPC, duration, repeats=repeats)
         theirs = closed_loop_speed(
-            scenario, COMPUTED_TORQUE, duration, repeats=CLOSED_LOOP_REPEATS
+            scenario, COMPUTED_TORQUE, duration, repeats=repeats
         )
         loops[label] = {
             "sm_atmpc": ours,
