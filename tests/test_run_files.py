@@ -35,7 +35,7 @@ def test_write_run_writes_the_cli_files_and_removes_stale_timing(tmp_path):
 def test_importing_plotting_keeps_the_users_backend():
     code = (
         "import matplotlib; matplotlib.use('svg'); "
-        "import drake_smpc.plotting, drake_smpc.run_files; "
+        "import drake_smpc.reporting.plots, drake_smpc.reporting.run_files; "
         "print(matplotlib.get_backend())"
     )
     completed = subprocess.run(

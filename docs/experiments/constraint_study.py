@@ -1,14 +1,14 @@
 """The constraint study of docs/method.md §14.5: random references that
 push the speed limits, on random arms of the sweep's uncertainty class.
 
-The draws are the sweep's (``drake_smpc.sweep.draw_runs``) with the shipped
-draw model ``reference`` (drake_smpc/draws/reference.yaml): a sinusoid of
-frequency U(0.15, 0.5) Hz whose peak speed is U(0.6, 1.3) × the velocity
-limit on each joint (amplitudes beyond the position limits are kept: those
-references leave the limits, which the controllers must then keep), phases
-U(0, 2π), offsets inside the room the amplitude leaves; start offsets
-U(−0.25, 0.25) rad (pulled inside the MPC's tightened limits); link masses
-×U(0.7, 1.3), payload U(0, 2) kg, friction ×U(0.5, 1.5), gravity
+The draws are the sweep's (``drake_smpc.studies.sweep.specs.draw_runs``)
+with the shipped draw model ``reference`` (drake_smpc/draws/reference.yaml):
+a sinusoid of frequency U(0.15, 0.5) Hz whose peak speed is U(0.6, 1.3) ×
+the velocity limit on each joint (amplitudes beyond the position limits are
+kept: those references leave the limits, which the controllers must then
+keep), phases U(0, 2π), offsets inside the room the amplitude leaves; start
+offsets U(−0.25, 0.25) rad (pulled inside the MPC's tightened limits); link
+masses ×U(0.7, 1.3), payload U(0, 2) kg, friction ×U(0.5, 1.5), gravity
 compensation U(0.8, 1.0). 4 s each, logged at 1 ms (the base scenario
 docs/experiments/constraint-study.yaml). The same draws, without this
 script's tolerance view and figure, come from

@@ -6,6 +6,7 @@ states only what differs from the parameter table the scenario names.
 import copy
 import dataclasses
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
 from drake_smpc.config.mpc import HofaParams, SlidingModeMpcParams
@@ -82,43 +83,53 @@ class Cmpc(SmAtmpc):
         return dataclasses.replace(super().apply_to(table), cmpc=cmpc)
 
 
-def _section_choice(section: str, params_type: type, name: str, doc: str):
-    """A choice whose YAML mapping is one section of the table."""
+class _SectionChoice:
+    """A choice whose YAML mapping is one section of the table: the
+    section's own fields (the class also derives from its params type)."""
 
-    @dataclass
-    class Choice(params_type):
-        @property
-        def controller_name(self) -> str:
-            return name
+    section: ClassVar[str]
+    params_type: ClassVar[type]
+    name: ClassVar[str]
 
-        @classmethod
-        def from_table(cls, table: "ControllerParams", block: dict):
-            return cls(**dataclasses.asdict(getattr(table, section)))
+    @property
+    def controller_name(self) -> str:
+        return self.name
 
-        def apply_to(self, table: "ControllerParams") -> "ControllerParams":
-            values = params_type(**dataclasses.asdict(self))
-            return dataclasses.replace(table, **{section: values})
+    @classmethod
+    def from_table(cls, table: "ControllerParams", block: dict):
+        return cls(**dataclasses.asdict(getattr(table, cls.section)))
 
-    Choice.__doc__ = doc
-    return Choice
+    def apply_to(self, table: "ControllerParams") -> "ControllerParams":
+        values = self.params_type(**dataclasses.asdict(self))
+        return dataclasses.replace(table, **{self.section: values})
 
 
-Pd = _section_choice(
-    "pd", PdParams, "pd", "``controller: !Pd {kp: ..., ...}``: PD baseline."
-)
-Pd.__name__ = Pd.__qualname__ = "Pd"
-Annc = _section_choice(
-    "annc", AnncParams, "annc", "``controller: !Annc {...}``: ANNC baseline."
-)
-Annc.__name__ = Annc.__qualname__ = "Annc"
-ComputedTorque = _section_choice(
-    "computed_torque",
-    ComputedTorqueParams,
-    "computed-torque",
-    "``controller: !ComputedTorque {kp: ..., ...}``: Drake's "
-    "InverseDynamicsController baseline.",
-)
-ComputedTorque.__name__ = ComputedTorque.__qualname__ = "ComputedTorque"
+@dataclass
+class Pd(_SectionChoice, PdParams):
+    """``controller: !Pd {kp: ..., ...}``: PD baseline."""
+
+    section: ClassVar[str] = "pd"
+    params_type: ClassVar[type] = PdParams
+    name: ClassVar[str] = "pd"
+
+
+@dataclass
+class Annc(_SectionChoice, AnncParams):
+    """``controller: !Annc {...}``: ANNC baseline."""
+
+    section: ClassVar[str] = "annc"
+    params_type: ClassVar[type] = AnncParams
+    name: ClassVar[str] = "annc"
+
+
+@dataclass
+class ComputedTorque(_SectionChoice, ComputedTorqueParams):
+    """``controller: !ComputedTorque {kp: ..., ...}``: Drake's
+    InverseDynamicsController baseline."""
+
+    section: ClassVar[str] = "computed_torque"
+    params_type: ClassVar[type] = ComputedTorqueParams
+    name: ClassVar[str] = "computed-torque"
 
 
 @dataclass
