@@ -16,6 +16,7 @@ from drake_smpc.studies.sweep.draws import DrawnSinusoid, load_draw_model
 from drake_smpc.studies.sweep.run import (
     _closed_loop,
     _drawn_scenario,
+    load_records,
     result_path,
     run_one,
     run_sweep,
@@ -373,3 +374,18 @@ def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):
     assert "computed 0 runs, reused 4" in capsys.readouterr().out
     assert main([*arguments, "--seed", "9"]) == 2
     assert "holds a sweep with seed = 0" in capsys.readouterr().err
+
+
+def test_a_sweep_without_dask_writes_the_same_records(tmp_path):
+    """workers=0: the runs one after another in this process give the
+    records a Dask sweep gives (each run is fixed by its spec)."""
+    specs = draw_runs("nominal", 2, 5, ["pd"], duration_s=0.2)
+    assert run_sweep(specs, tmp_path / "serial", workers=0) == [
+        spec.name for spec in specs
+    ]
+    serial = load_records(tmp_path / "serial", specs)
+    run_sweep(specs, tmp_path / "dask", workers=1)
+    distributed = load_records(tmp_path / "dask", specs)
+    assert [comparable(r["metrics"]) for r in serial] == [
+        comparable(r["metrics"]) for r in distributed
+    ]

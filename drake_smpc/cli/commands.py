@@ -5,10 +5,8 @@ package.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from drake_smpc.cli.arguments import (
     EXIT_DIVERGED,
@@ -161,16 +159,10 @@ def run_bench(arguments: argparse.Namespace) -> int:
 
 
 def run_sweep_command(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.plots import plot_sweep_distributions
+    from drake_smpc.reporting.study_files import write_sweep
     from drake_smpc.studies.sweep.draws import load_draw_model
-    from drake_smpc.studies.sweep.run import load_records, run_sweep
     from drake_smpc.studies.sweep.specs import draw_runs
-    from drake_smpc.studies.sweep.summary import (
-        summarize,
-        summary_markdown,
-        sweep_description,
-        worst_joint_values,
-    )
+    from drake_smpc.studies.sweep.summary import sweep_description
 
     source = (
         str(Path(arguments.config).resolve())
@@ -192,8 +184,6 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         arguments.duration,
         model,
     )
-    _check_same_sweep(out / "sweep.json", description)
-    write_json(out / "sweep.json", description)
     specs = draw_runs(
         source,
         arguments.runs,
@@ -210,29 +200,19 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
             bars.append(progress_bar(arguments, total, "sweep", unit="runs"))
         bars[0].update(done, name)
 
-    computed = run_sweep(
+    report, computed = write_sweep(
         specs,
+        description,
         out,
+        _command_line(arguments),
+        f"{arguments.runs} draws of the uncertainty model, scenario "
+        f"'{scenario.name}'",
         scheduler=arguments.scheduler,
         workers=arguments.workers,
         progress=progress,
     )
     for bar in bars:
         bar.close()
-    records = load_records(out, specs)
-    summary = summarize(records)
-    write_json(out / "summary.json", summary)
-    command = "drake-smpc " + " ".join(
-        sys.argv[1:] if arguments.argv is None else arguments.argv
-    )
-    report = summary_markdown(summary, command)
-    write_text(out / "summary.md", report)
-    plot_sweep_distributions(
-        worst_joint_values(records),
-        f"{arguments.runs} draws of the uncertainty model, scenario "
-        f"'{scenario.name}'",
-        out / "distributions",
-    )
     print(report)
     print(
         f"computed {len(computed)} runs, reused {len(specs) - len(computed)}"
@@ -241,30 +221,16 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
     return 0
 
 
-def _check_same_sweep(path: Path, description: dict[str, Any]) -> None:
-    """A folder holds one sweep: more runs or controllers may be added, but
-    the scenario, seed, duration and draw model must match."""
-    if not path.is_file():
-        return
-    previous = json.loads(path.read_text())
-    for key in ("scenario", "seed", "duration_s"):
-        if previous.get(key) != description[key]:
-            raise ConfigError(
-                f"{path.parent} holds a sweep with {key} = "
-                f"{previous.get(key)!r}, not {description[key]!r}; use "
-                "another --out"
-            )
-    if previous.get("draw_model") != description["draw_model"]:
-        raise ConfigError(
-            f"{path.parent} holds a sweep of another draw model (its "
-            "sweep.json has it); use another --out"
-        )
+def _command_line(arguments: argparse.Namespace) -> str:
+    """The command as typed (for the reports' "Produced by")."""
+    return "drake-smpc " + " ".join(
+        sys.argv[1:] if arguments.argv is None else arguments.argv
+    )
 
 
 def run_compare(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.figures import write_figures
-    from drake_smpc.reporting.run_files import write_run
-    from drake_smpc.reporting.tables import markdown_report, terminal_rows
+    from drake_smpc.reporting.study_files import write_comparison
+    from drake_smpc.reporting.tables import terminal_rows
     from drake_smpc.studies.compare import Comparison
 
     if arguments.config:
@@ -284,26 +250,10 @@ def run_compare(arguments: argparse.Namespace) -> int:
             arguments, duration, f"{controller:>15} on {scenario}"
         ),
     )
-    for scenario in scenarios:
-        for controller in controllers:
-            result = comparison.run(scenario, controller)
-            # Written as each run ends: an interrupted comparison keeps them.
-            write_run(
-                result,
-                out / "runs" / result.metrics["scenario"] / controller,
-                figures=False,
-            )
-    scenarios = list(comparison.results)  # by name (a --config's too)
-    figure_scenario = "nominal" if "nominal" in scenarios else scenarios[0]
-    figures = write_figures(comparison, figure_scenario, controllers, out)
-    metrics = comparison.metrics(scenarios)
-    write_json(out / "comparison.json", metrics)
-    command = "drake-smpc " + " ".join(
-        sys.argv[1:] if arguments.argv is None else arguments.argv
+    metrics, figures = write_comparison(
+        comparison, scenarios, controllers, out, _command_line(arguments)
     )
-    report = markdown_report(metrics, command)
-    write_text(out / "comparison.md", report)
-    for scenario in scenarios:
+    for scenario in metrics:
         print(f"\nscenario '{scenario}'")
         print("\n".join(terminal_rows(metrics[scenario])))
     stems = sorted({path.stem for path in figures})
@@ -312,4 +262,26 @@ def run_compare(arguments: argparse.Namespace) -> int:
         f"{', '.join(stems)} (PNG and SVG) and "
         "runs/<scenario>/<controller>/{metrics.json,log.npz}"
     )
+    return 0
+
+
+def run_results(arguments: argparse.Namespace) -> int:
+    from drake_smpc.reporting.results import write_results
+
+    out = output_folder(arguments.out)
+    bars = []
+
+    def progress(label: str):
+        def update(done: int, total: int, name: str) -> None:
+            if not bars or bars[-1][0] != label:
+                bar = progress_bar(arguments, total, label, "runs")
+                bars.append((label, bar))
+            bars[-1][1].update(done, name)
+
+        return update
+
+    written = write_results(out, short=arguments.short, progress=progress)
+    for _, bar in bars:
+        bar.close()
+    print(f"wrote {written[0]} and {', '.join(p.name for p in written[1:])}")
     return 0

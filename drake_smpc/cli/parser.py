@@ -10,6 +10,7 @@ from drake_smpc.cli.commands import (
     run_controllers,
     run_diagram,
     run_modes,
+    run_results,
     run_simulate,
     run_sweep_command,
 )
@@ -127,6 +128,7 @@ def make_parser() -> argparse.ArgumentParser:
     _add_modes(commands)
     _add_bench(commands)
     _add_controllers(commands)
+    _add_results(commands)
     return parser
 
 
@@ -312,3 +314,25 @@ def _add_controllers(commands) -> None:
         None,
     )
     listing.set_defaults(run=run_controllers)
+
+
+def _add_results(commands) -> None:
+    """The ``results`` command's options."""
+    results = _command(
+        commands,
+        "results",
+        "regenerate every table and figure the README quotes (compare "
+        "--scenario all, every named scenario, the two 50-draw sweeps, the "
+        "constraint study) into one folder, with an index",
+        None,
+        common=False,
+    )
+    results.add_argument(
+        "--short",
+        action="store_true",
+        help="a token size of each study (0.2 s runs, one draw): shows the "
+        "command works, in seconds",
+    )
+    results.add_argument("--out", required=True, help="output folder")
+    results.add_argument("--quiet", action="store_true", help="no progress")
+    results.set_defaults(run=run_results, plugin=[])

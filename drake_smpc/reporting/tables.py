@@ -186,3 +186,28 @@ def mode_table_lines(
     if len(modes) > len(rows):
         lines.append(f"  ... {len(modes) - len(rows)} more in the JSON file")
     return lines
+
+
+def scenario_table(metrics: dict[str, dict[str, Any]], command: str) -> str:
+    """SM-ATMPC on every named scenario (the README's scenario table), as
+    a Markdown document: {scenario: metrics} → one row each."""
+    lines = [
+        "# SM-ATMPC on every named scenario",
+        "",
+        f"Produced by {command}. Per-joint values are joint by joint.",
+        "",
+        "| scenario | joints | settling time [s] | steady RMSE [rad] "
+        "| q / q̇ violation | MPC fallbacks | integrator steps | status |",
+        "|" + "---|" * 8,
+    ]
+    for name, m in metrics.items():
+        lines.append(
+            f"| {name} | {len(m['joints'])} "
+            f"| {_joints(m['settling_time_s'], '.2f')} "
+            f"| {_joints(m['rmse_steady_rad'], '.1e')} "
+            f"| {m['max_position_violation_rad']:.3g} / "
+            f"{m['max_velocity_violation_rad_s']:.3g} "
+            f"| {_or_na(m['mpc_failures'])} | {m['integrator_steps']} "
+            f"| {m['status']} |"
+        )
+    return "\n".join(lines) + "\n"

@@ -182,10 +182,21 @@ def run_sweep(
     """Runs every spec without a result file on Dask; returns the names of
     the runs computed now (finished ones are skipped). ``progress(done,
     total, name)``, if given, is called as each run ends (the CLI draws a
-    ``ProgressBar`` of runs with it)."""
+    ``ProgressBar`` of runs with it). ``workers=0`` without a scheduler
+    runs them one after another in this process, without Dask (the same
+    records: each run is fixed by its spec)."""
     pending = [s for s in specs if not _finished(result_path(out, s))]
     computed: list[str] = []
     if not pending:
+        return computed
+    if scheduler is None and workers == 0:
+        for spec in pending:
+            _write_record(result_path(out, spec), run_one(spec))
+            computed.append(spec.name)
+            if progress is not None:
+                progress(len(computed), len(pending), spec.name)
+            if on_result is not None:
+                on_result(spec)
         return computed
     from dask.distributed import as_completed
 

@@ -1,0 +1,233 @@
+"""``drake-smpc results``: every table and figure the README quotes,
+regenerated into one folder (docs/results/ in the repository), with the
+command that reproduces each and an index.
+
+The full setting is the README's: ``compare --scenario all`` (the paper's
+Table 1 and Fig. 5–9), SM-ATMPC on every named scenario, the two 50-draw
+sweeps and the constraint study (the sweep of
+docs/experiments/constraint-study.yaml with the ``reference`` draw model,
+seed 7). ``short`` runs each on a token size, so that a test can show the
+command works from end to end.
+"""
+
+from __future__ import annotations
+
+import datetime
+import subprocess
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from drake_smpc.closed_loop.registry import SM_ATMPC, controller_names
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import (
+    controller_params_for,
+    load_scenario,
+    load_scenario_source,
+    paper_scenario_names,
+    scenario_names,
+)
+from drake_smpc.errors import ConfigError
+from drake_smpc.io.files import write_text
+from drake_smpc.reporting.study_files import write_comparison, write_sweep
+from drake_smpc.reporting.tables import scenario_table
+from drake_smpc.studies.compare import Comparison
+from drake_smpc.studies.sweep.draws import load_draw_model
+from drake_smpc.studies.sweep.specs import draw_runs
+from drake_smpc.studies.sweep.summary import sweep_description
+
+REPOSITORY = Path(__file__).resolve().parents[2]
+CONSTRAINT_STUDY = REPOSITORY / "docs" / "experiments" / "constraint-study.yaml"
+
+
+@dataclass(frozen=True)
+class ResultsSize:
+    """How much of each study ``results`` runs."""
+
+    duration_s: float | None  # None: each scenario's own
+    sweep_runs: int
+    constraint_draws: int
+    workers: int  # 0: the sweeps run in this process, without Dask
+    scenarios: tuple[str, ...] | None  # None: every paper scenario
+    controllers: tuple[str, ...] | None  # None: every controller
+
+
+FULL = ResultsSize(None, 50, 200, 2, None, None)
+SHORT = ResultsSize(0.2, 1, 1, 0, ("nominal",), (SM_ATMPC, "pd"))
+
+
+def _git_commit() -> str:
+    try:
+        completed = subprocess.run(
+            ["git", "-C", str(REPOSITORY), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return completed.stdout.strip()
+
+
+def _comparison(out: Path, size: ResultsSize, command: str) -> list[str]:
+    scenarios = list(size.scenarios or paper_scenario_names())
+    params = controller_params_for(load_scenario(scenarios[0]))
+    controllers = list(size.controllers or controller_names(params))
+    comparison = Comparison(params, size.duration_s)
+    metrics, _ = write_comparison(
+        comparison, scenarios, controllers, out / "comparison", command
+    )
+    return list(metrics)
+
+
+def _scenarios(out: Path, size: ResultsSize) -> None:
+    names = list(size.scenarios or scenario_names())
+    rows: dict[str, dict[str, Any]] = {}
+    for name in names:
+        result = simulate(load_scenario(name), duration_s=size.duration_s)
+        rows[name] = result.metrics
+    write_text(out / "scenarios.md", scenario_table(rows, _SCENARIOS_COMMAND))
+
+
+_SCENARIOS_COMMAND = (
+    "one `drake-smpc simulate --scenario NAME --no-figures --out out/NAME`"
+    " per named scenario"
+)
+
+
+def _sweep(
+    out: Path,
+    source: str,
+    uncertainty: str,
+    runs: int,
+    seed: int,
+    controllers: list[str] | None,
+    size: ResultsSize,
+    command: str,
+    progress: Callable[[int, int, str], None] | None,
+) -> None:
+    scenario = load_scenario_source(source)
+    params = controller_params_for(scenario)
+    chosen = controllers or list(size.controllers or controller_names(params))
+    model = load_draw_model(uncertainty)
+    description = sweep_description(
+        source, runs, seed, chosen, size.duration_s, model
+    )
+    specs = draw_runs(source, runs, seed, chosen, model, size.duration_s)
+    write_sweep(
+        specs,
+        description,
+        out,
+        command,
+        f"{runs} draws of the '{uncertainty}' model, scenario "
+        f"'{scenario.name}'",
+        workers=size.workers,
+        progress=progress,
+    )
+
+
+def write_results(
+    out: Path,
+    short: bool = False,
+    progress: Callable[[str], Callable[[int, int, str], None] | None]
+    | None = None,
+) -> list[Path]:
+    """Writes every study into ``out`` and ``out/index.md``; returns the
+    index's path and the folders. ``progress(label)`` may give each sweep
+    its progress callback."""
+    if not CONSTRAINT_STUDY.is_file():
+        raise ConfigError(
+            "results needs the repository's "
+            "docs/experiments/constraint-study.yaml (run it from a source "
+            "checkout)"
+        )
+    size = SHORT if short else FULL
+    duration = (
+        "" if size.duration_s is None else f" --duration {size.duration_s:g}"
+    )
+    runs = size.sweep_runs
+    commands = {
+        "comparison": f"drake-smpc compare --scenario all{duration} "
+        f"--out {out}/comparison",
+        "sweep_full": f"drake-smpc sweep --runs {runs} --controller all"
+        f"{duration} --out {out}/sweep_full",
+        "sweep_mass": f"drake-smpc sweep --runs {runs} --uncertainty mass "
+        f"--controller all{duration} --out {out}/sweep_mass",
+        "constraint_study": "drake-smpc sweep --config "
+        "docs/experiments/constraint-study.yaml --uncertainty reference "
+        f"--runs {size.constraint_draws} --seed 7 --controller "
+        f"sm-atmpc,cmpc{duration} --out {out}/constraint_study",
+    }
+    progress = progress or (lambda label: None)
+    _comparison(out, size, commands["comparison"])
+    _scenarios(out, size)
+    for label, uncertainty in (("sweep_full", "full"), ("sweep_mass", "mass")):
+        _sweep(
+            out / label,
+            "nominal",
+            uncertainty,
+            runs,
+            0,
+            None,
+            size,
+            commands[label],
+            progress(label),
+        )
+    _sweep(
+        out / "constraint_study",
+        str(CONSTRAINT_STUDY),
+        "reference",
+        size.constraint_draws,
+        7,
+        [SM_ATMPC, "cmpc"],
+        size,
+        commands["constraint_study"],
+        progress("constraint_study"),
+    )
+    index = out / "index.md"
+    write_text(index, _index(commands, short, runs))
+    return [index, *(out / name for name in commands)]
+
+
+def _index(commands: dict[str, str], short: bool, runs: int) -> str:
+    when = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    rows = [
+        (
+            "the paper's Table 1 and Fig. 5–9",
+            "comparison/comparison.md",
+            f"`{commands['comparison']}`",
+        ),
+        (
+            "SM-ATMPC on every named scenario",
+            "scenarios.md",
+            _SCENARIOS_COMMAND,
+        ),
+        (
+            f"{runs} draws of the full uncertainty model",
+            "sweep_full/summary.md",
+            f"`{commands['sweep_full']}`",
+        ),
+        (
+            f"{runs} draws of the mass model",
+            "sweep_mass/summary.md",
+            f"`{commands['sweep_mass']}`",
+        ),
+        (
+            "the constraint study (docs/method.md §14.5)",
+            "constraint_study/summary.md",
+            f"`{commands['constraint_study']}`",
+        ),
+    ]
+    lines = [
+        "# Results",
+        "",
+        f"Written by `drake-smpc results{' --short' if short else ''}` on "
+        f"{when}, commit {_git_commit()}. Each file says the command that "
+        "reproduces it.",
+        "",
+        "| result | file | command |",
+        "|---|---|---|",
+        *(f"| {what} | [{path}]({path}) | {how} |" for what, path, how in rows),
+    ]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,26 @@
+"""``drake-smpc results --short``: every study the README quotes, from end
+to end on a token size, and an index whose every link is a written file."""
+
+import re
+
+import pytest
+
+from drake_smpc.cli import main
+
+
+@pytest.mark.slow
+def test_results_short_writes_every_linked_file(tmp_path, capsys):
+    out = tmp_path / "results"
+    assert main(["results", "--short", "--quiet", "--out", str(out)]) == 0
+    index = (out / "index.md").read_text()
+    links = re.findall(r"\]\(([^)]+)\)", index)
+    assert len(links) == 5
+    for link in links:
+        text = (out / link).read_text()
+        assert "Produced by" in text and "|---|" in text, link
+    assert "sm-atmpc" in (out / "constraint_study" / "summary.md").read_text()
+    for stem in ("fig5_tracking_errors", "fig6_torques_reference_change"):
+        assert (out / "comparison" / f"{stem}.png").stat().st_size > 10_000
+    for study in ("sweep_full", "sweep_mass", "constraint_study"):
+        assert (out / study / "distributions.png").is_file()
+    assert f"wrote {out}/index.md" in capsys.readouterr().out
