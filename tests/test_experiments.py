@@ -16,6 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from drake_smpc.config.loading import (
@@ -34,7 +35,12 @@ IN_PROCESS = {
 
 
 def test_every_script_is_covered():
-    covered = {*IN_PROCESS, "constraint_study.py", "metrics_drift.py"}
+    covered = {
+        *IN_PROCESS,
+        "constraint_study.py",
+        "metrics_drift.py",
+        "log_identity.py",
+    }
     assert {path.name for path in EXPERIMENTS.glob("*.py")} == covered
 
 
@@ -100,3 +106,20 @@ def test_experiment_files_load():
     load_scenario_file(EXPERIMENTS / "constraint-study.yaml")
     for name in ("gamma_f_1000.yaml", "soft_constraints.yaml"):
         load_controller_params(EXPERIMENTS / name)
+
+
+def test_log_identity_finds_no_difference_and_one(monkeypatch, tmp_path):
+    """Two runs of the same checkout compare equal; a changed array and a
+    changed metric are both found (exit 1)."""
+    monkeypatch.setenv("DRAKE_SMPC_EXPERIMENT_SMOKE", "1")
+    path = str(EXPERIMENTS / "log_identity.py")
+    script = runpy.run_path(path)
+    for label in ("a", "b"):
+        script["run"](tmp_path / label)
+    assert script["compare"](tmp_path / "a", tmp_path / "b") == 0
+    changed = tmp_path / "b" / "nominal" / "pd.npz"
+    with np.load(changed) as logs:
+        arrays = dict(logs)
+    arrays["q"] = arrays["q"] + 1e-15
+    np.savez(changed, **arrays)
+    assert script["compare"](tmp_path / "a", tmp_path / "b") == 1

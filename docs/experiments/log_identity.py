@@ -1,0 +1,100 @@
+"""Is behaviour unchanged? Every named scenario × every controller, their
+deterministic logs and metrics, saved by one checkout and compared with
+another's bit for bit (the check the layout issue asks for).
+
+    .venv/bin/python docs/experiments/log_identity.py run OUT_DIR
+    .venv/bin/python docs/experiments/log_identity.py compare OLD_DIR NEW_DIR
+
+``run`` writes OUT_DIR/<scenario>/<controller>.npz (``log.npz``'s arrays)
+and .json (metrics.json without the wall-clock fields). ``compare`` prints
+each array or metric that differs and exits 1 if any does; a metric the
+new checkout adds is not a difference. To check a change, run ``run`` on a
+checkout from before it (``git worktree add``, then ``PYTHONPATH`` to it)
+and on one after.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+# DRAKE_SMPC_EXPERIMENT_SMOKE=1: a few seconds, for tests/test_experiments.py.
+SMOKE = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
+WALL_CLOCK = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
+
+
+def run(out: Path) -> None:
+    from drake_smpc.closed_loop.registry import controller_names
+    from drake_smpc.closed_loop.simulation import simulate, split_timing
+    from drake_smpc.config.loading import (
+        controller_params_for,
+        load_scenario,
+        scenario_names,
+    )
+
+    for name in ["nominal"] if SMOKE else scenario_names():
+        scenario = load_scenario(name)
+        params = controller_params_for(scenario)
+        controllers = ["pd"] if SMOKE else controller_names(params)
+        for controller in controllers:
+            result = simulate(
+                scenario,
+                params,
+                controller=controller,
+                duration_s=0.2 if SMOKE else None,
+            )
+            signals, _ = split_timing(result.logs)
+            folder = out / name
+            folder.mkdir(parents=True, exist_ok=True)
+            np.savez(folder / f"{controller}.npz", **signals)
+            metrics = {
+                key: value
+                for key, value in result.metrics.items()
+                if key not in WALL_CLOCK
+            }
+            (folder / f"{controller}.json").write_text(
+                json.dumps(metrics, sort_keys=True, default=str)
+            )
+            print(name, controller, result.metrics["status"], flush=True)
+
+
+def compare(old: Path, new: Path) -> int:
+    differences, arrays = 0, 0
+    for before_path in sorted(old.rglob("*.npz")):
+        after_path = new / before_path.relative_to(old)
+        run_name = before_path.relative_to(old).with_suffix("")
+        if not after_path.exists():
+            print(f"{run_name}: missing")
+            differences += 1
+            continue
+        with np.load(before_path) as before, np.load(after_path) as after:
+            unmatched = set(before.files) ^ set(after.files)
+            if unmatched:
+                print(f"{run_name}: arrays {sorted(unmatched)} unmatched")
+                differences += 1
+            for key in set(before.files) & set(after.files):
+                arrays += 1
+                if not np.array_equal(before[key], after[key], equal_nan=True):
+                    print(f"{run_name}: {key} differs")
+                    differences += 1
+        metrics = [
+            json.loads(path.with_suffix(".json").read_text())
+            for path in (before_path, after_path)
+        ]
+        changed = [k for k in metrics[0] if metrics[0][k] != metrics[1].get(k)]
+        if changed:
+            print(f"{run_name}: metrics {changed} differ")
+            differences += 1
+    print(f"{arrays} arrays compared, {differences} differences")
+    return 1 if differences else 0
+
+
+if __name__ == "__main__":
+    if sys.argv[1] == "run":
+        run(Path(sys.argv[2]))
+    else:
+        sys.exit(compare(Path(sys.argv[2]), Path(sys.argv[3])))
