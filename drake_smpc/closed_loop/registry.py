@@ -200,62 +200,51 @@ BUILT_IN_COLORS = {
     COMPUTED_TORQUE: "#8c564b",
 }
 OTHER_COLORS = ("#17becf", "#bcbd22", "#e377c2", "#393b79")
+MPC = {"mpc_variant": True}  # one of Fig. 7's MPC formulations
+
+
+def _entry(
+    name: str, build, label: str, summary: str, choice: type, **more
+) -> ControllerEntry:
+    """A built-in entry: its validator, colour and the given identity."""
+    return ControllerEntry(
+        name,
+        build,
+        validate=_validator(name),
+        summary=summary,
+        label=label,
+        color=BUILT_IN_COLORS.get(name, ""),
+        choice=choice,
+        **more,
+    )
 
 
 def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
+    tube = "the paper's sliding-mode adaptive tube MPC"
     entries = [
-        ControllerEntry(
-            SM_ATMPC,
-            build_sm_atmpc,
-            validate=_validator(SM_ATMPC),
-            summary="the paper's sliding-mode adaptive tube MPC",
-            label="SM-ATMPC",
-            color=BUILT_IN_COLORS[SM_ATMPC],
-            choice=SmAtmpc,
-            mpc_variant=True,
-        ),
-        ControllerEntry(
-            PD,
-            build_pd,
-            validate=_validator(PD),
-            summary="PD baseline",
-            label="PD",
-            color=BUILT_IN_COLORS[PD],
-            choice=Pd,
-        ),
-        ControllerEntry(
-            ANNC,
-            build_annc,
-            validate=_validator(ANNC),
-            summary="adaptive NN control baseline",
-            label="ANNC",
-            color=BUILT_IN_COLORS[ANNC],
-            choice=Annc,
-        ),
+        _entry(SM_ATMPC, build_sm_atmpc, "SM-ATMPC", tube, SmAtmpc, **MPC),
+        _entry(PD, build_pd, "PD", "PD baseline", Pd),
+        _entry(ANNC, build_annc, "ANNC", "adaptive NN control baseline", Annc),
     ]
     entries += [
-        ControllerEntry(
+        _entry(
             variant,
             cmpc_builder(variant),
-            validate=_validator(variant),
-            summary="constrained-MPC baseline (standard cost)",
-            label=variant.upper(),
-            color=BUILT_IN_COLORS.get(variant, ""),
-            choice=Cmpc,
-            mpc_variant=True,
+            variant.upper(),
+            "constrained-MPC baseline (standard cost)",
+            Cmpc,
+            **MPC,
         )
         for variant in params.cmpc
     ]
     entries.append(
-        ControllerEntry(
+        _entry(
             COMPUTED_TORQUE,
             ComputedTorqueController,
+            "computed torque",
+            "Drake's InverseDynamicsController, wrong-mass model",
+            ComputedTorque,
             models_gravity=True,
-            validate=_validator(COMPUTED_TORQUE),
-            summary="Drake's InverseDynamicsController, wrong-mass model",
-            label="computed torque",
-            color=BUILT_IN_COLORS[COMPUTED_TORQUE],
-            choice=ComputedTorque,
         )
     )
     return {entry.name: entry for entry in entries}
