@@ -376,7 +376,7 @@ def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):
     assert "holds a sweep with seed = 0" in capsys.readouterr().err
 
 
-def test_a_sweep_without_dask_writes_the_same_records(tmp_path):
+def test_a_sweep_without_dask_writes_the_same_records(tmp_path, scheduler):
     """workers=0: the runs one after another in this process give the
     records a Dask sweep gives (each run is fixed by its spec)."""
     specs = draw_runs("nominal", 2, 5, ["pd"], duration_s=0.2)
@@ -384,7 +384,7 @@ def test_a_sweep_without_dask_writes_the_same_records(tmp_path):
         spec.name for spec in specs
     ]
     serial = load_records(tmp_path / "serial", specs)
-    run_sweep(specs, tmp_path / "dask", workers=1)
+    run_sweep(specs, tmp_path / "dask", scheduler=scheduler)
     distributed = load_records(tmp_path / "dask", specs)
     assert [comparable(r["metrics"]) for r in serial] == [
         comparable(r["metrics"]) for r in distributed
