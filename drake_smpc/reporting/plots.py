@@ -59,12 +59,51 @@ def _save(figure, path_stem: Path) -> list[Path]:
     return paths
 
 
-def _finish(figure, axes, title: str, path_stem: Path) -> list[Path]:
-    """Grid on every axis, the title, a tight layout; saved as PNG + SVG."""
+# The margins every figure gets [in]: room for the y labels and tick
+# labels on the left, the x labels below, the title above, and between
+# the axes for their titles and labels. Fixed, so that no layout solver
+# draws the figure once more before it is saved (tight_layout did: 40 %
+# of a tracking figure's time).
+MARGINS_IN = {
+    "left": 0.85,
+    "right": 0.2,
+    "bottom": 0.55,
+    "top": 0.8,
+    "between_columns": 1.0,
+    "between_rows": 0.4,
+}
+
+
+def _fixed_layout(figure, axes, **margins_in: float) -> None:
+    """``subplots_adjust`` with ``MARGINS_IN`` (``margins_in`` overriding
+    some) for the axes' grid."""
+    rows, columns = np.atleast_2d(axes).shape
+    width, height = figure.get_size_inches()
+    margins = MARGINS_IN | margins_in
+    inner_width = width - margins["left"] - margins["right"]
+    inner_height = height - margins["bottom"] - margins["top"]
+    axis_width = (
+        inner_width - (columns - 1) * margins["between_columns"]
+    ) / columns
+    axis_height = (inner_height - (rows - 1) * margins["between_rows"]) / rows
+    figure.subplots_adjust(
+        left=margins["left"] / width,
+        right=1.0 - margins["right"] / width,
+        bottom=margins["bottom"] / height,
+        top=1.0 - margins["top"] / height,
+        wspace=margins["between_columns"] / axis_width,
+        hspace=margins["between_rows"] / axis_height,
+    )
+
+
+def _finish(
+    figure, axes, title: str, path_stem: Path, **margins_in: float
+) -> list[Path]:
+    """Grid on every axis, the title, fixed margins; saved as PNG + SVG."""
     for axis in np.ravel(axes):
         axis.grid(True, lw=0.3, alpha=0.6)
     figure.suptitle(title)
-    figure.tight_layout()
+    _fixed_layout(figure, axes, **margins_in)
     return _save(figure, path_stem)
 
 
@@ -344,4 +383,7 @@ def plot_sweep_distributions(
             axis.set_yscale("log")
         axis.set_ylabel(label)
         axis.tick_params(axis="x", rotation=30)
-    return _finish(figure, axes, title, path_stem)
+        for tick in axis.get_xticklabels():
+            tick.set_horizontalalignment("right")
+    # Room for the rotated controller names below the axes.
+    return _finish(figure, axes, title, path_stem, bottom=1.15, left=1.0)
