@@ -35,18 +35,23 @@ def run(out: Path) -> None:
         load_scenario,
         scenario_names,
     )
+    from drake_smpc.errors import ConfigError
 
     for name in ["nominal"] if SMOKE else scenario_names():
         scenario = load_scenario(name)
         params = controller_params_for(scenario)
         controllers = ["pd"] if SMOKE else controller_names(params)
         for controller in controllers:
-            result = simulate(
-                scenario,
-                params,
-                controller=controller,
-                duration_s=0.2 if SMOKE else None,
-            )
+            try:
+                result = simulate(
+                    scenario,
+                    params,
+                    controller=controller,
+                    duration_s=0.2 if SMOKE else None,
+                )
+            except ConfigError as error:  # e.g. no PD gains for 7 joints
+                print(name, controller, f"not run: {error}", flush=True)
+                continue
             signals, _ = split_timing(result.logs)
             folder = out / name
             folder.mkdir(parents=True, exist_ok=True)
