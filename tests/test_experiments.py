@@ -3,16 +3,14 @@ their figures; a rename in the package must not break them silently).
 
 The scripts run in this process (``runpy``) with
 ``DRAKE_SMPC_EXPERIMENT_SMOKE=1``, which shortens their runs to seconds;
-the constraint study, whose draws go to a process pool, runs as its own
-process on one draw. Each must finish and print its table; their YAML
-files must load.
+the constraint study on one draw and one worker (in this process). Each
+must finish and print its table; their YAML files must load.
 """
 
 from __future__ import annotations
 
 import json
 import runpy
-import subprocess
 import sys
 from pathlib import Path
 
@@ -77,29 +75,17 @@ def test_metrics_drift_reports_the_difference(monkeypatch, capsys, tmp_path):
     assert "settling_time_s" in printed and "0.0200 s" in printed, printed
 
 
-def test_constraint_study_runs_one_draw(tmp_path):
-    completed = subprocess.run(
-        [
-            sys.executable,
-            str(EXPERIMENTS / "constraint_study.py"),
-            "--draws",
-            "1",
-            "--duration",
-            "0.2",
-            "--controllers",
-            "sm-atmpc",
-            "--workers",
-            "1",
-            "--out",
-            str(tmp_path / "study"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert completed.returncode == 0, completed.stderr
-    assert (tmp_path / "study" / "records.jsonl").read_text().strip()
-    assert (tmp_path / "study" / "distributions.png").is_file()
+def test_constraint_study_runs_one_draw(monkeypatch, capsys, tmp_path):
+    path = EXPERIMENTS / "constraint_study.py"
+    arguments = ["--draws", "1", "--duration", "0.2", "--workers", "1"]
+    arguments += ["--controllers", "sm-atmpc", "--out", str(tmp_path / "s")]
+    monkeypatch.setattr(sys, "argv", [str(path), *arguments])
+    with pytest.raises(SystemExit) as exit_status:
+        runpy.run_path(str(path), run_name="__main__")
+    assert exit_status.value.code == 0
+    assert (tmp_path / "s" / "records.jsonl").read_text().strip()
+    assert (tmp_path / "s" / "distributions.png").is_file()
+    assert '"sm-atmpc"' in capsys.readouterr().out
 
 
 def test_experiment_files_load():

@@ -28,6 +28,7 @@ and ``distributions.png``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import json
 import multiprocessing
@@ -218,8 +219,13 @@ def main(argv: list[str] | None = None) -> int:
         )
         if (spec.index, spec.controller) not in done
     ]
-    with store.open("a") as sink, multiprocessing.Pool(args.workers) as pool:
-        for record in pool.imap_unordered(run, jobs):
+    with store.open("a") as sink, contextlib.ExitStack() as stack:
+        if args.workers > 1:
+            pool = stack.enter_context(multiprocessing.Pool(args.workers))
+            records = pool.imap_unordered(run, jobs)
+        else:  # in this process
+            records = map(run, jobs)
+        for record in records:
             done[(record["index"], record["controller"])] = record
             sink.write(json.dumps(record) + "\n")
             sink.flush()
