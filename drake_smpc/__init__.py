@@ -16,7 +16,7 @@ does not load Drake):
 The README's "Code map" says which folder holds which block of the paper.
 Modules of the flat layout before 0.2 (``drake_smpc.diagram``,
 ``drake_smpc.mpc``, ...) still import, with a DeprecationWarning naming
-their new place (``_MOVED``).
+their new places (``_MOVED``): their names are the real objects.
 """
 
 import importlib.abc
@@ -41,35 +41,57 @@ _PUBLIC = {
 }
 __all__ = sorted(_PUBLIC)
 
-# The flat modules of the layout before 0.2 → where their code lives now.
+# The flat modules of the layout before 0.2 → the modules their names
+# live in now, searched in this order.
 _MOVED = {
-    "annc_law": "systems.baselines.annc_law",
-    "arm_description": "arm.description",
-    "auxiliary": "systems.auxiliary",
-    "auxiliary_law": "systems.auxiliary.law",
-    "baselines": "systems.baselines",
-    "bench": "studies.bench.report",
-    "checks": "systems.checks",
-    "comparison": "studies.compare",
-    "controllers": "closed_loop.registry",
-    "diagram": "closed_loop.diagram",
-    "draw_model": "studies.sweep.draws",
-    "drawing": "reporting.drawing",
-    "hofa_model": "systems.hofa_model",
-    "leaf_systems": "systems.leaf_systems",
-    "metrics": "closed_loop.metrics",
-    "mpc": "systems.mpc",
-    "plant": "arm.plant",
-    "plotting": "reporting.plots",
-    "progress": "reporting.progress",
-    "rbf": "systems.auxiliary.rbf",
-    "reference": "systems.reference",
-    "run_files": "reporting.run_files",
-    "sensors": "systems.sensors",
-    "simulation": "closed_loop.simulation",
-    "stiffness": "studies.stiffness",
-    "sweep": "studies.sweep.run",
-    "visualization": "closed_loop.meshcat",
+    "annc_law": ("systems.baselines.annc_law",),
+    "arm_description": ("arm.description",),
+    "auxiliary": ("systems.auxiliary.model", "systems.auxiliary.controller"),
+    "auxiliary_law": ("systems.auxiliary.law",),
+    "baselines": ("systems.baselines.pd", "systems.baselines.annc"),
+    "bench": ("studies.bench.measure", "studies.bench.report"),
+    "checks": ("systems.checks",),
+    "comparison": ("studies.compare", "reporting.figures", "reporting.tables"),
+    "controllers": (
+        "closed_loop.registry",
+        "systems.contract",
+        "systems.sm_atmpc",
+        "systems.baselines.cmpc",
+        "systems.baselines.computed_torque",
+    ),
+    "diagram": ("closed_loop.diagram", "systems.sources", "closed_loop.wiring"),
+    "draw_model": ("studies.sweep.draws",),
+    "drawing": ("reporting.drawing",),
+    "hofa_model": ("systems.hofa_model",),
+    "leaf_systems": ("systems.leaf_systems",),
+    "metrics": ("closed_loop.metrics",),
+    "mpc": (
+        "systems.mpc.system",
+        "systems.mpc.qp",
+        "systems.mpc.formulations",
+        "systems.mpc.preview",
+        "systems.mpc.rows",
+        "systems.mpc.program",
+    ),
+    "plant": ("arm.plant",),
+    "plotting": ("reporting.plots",),
+    "progress": ("reporting.progress",),
+    "rbf": ("systems.auxiliary.rbf",),
+    "reference": ("systems.reference",),
+    "run_files": ("reporting.run_files", "io.files"),
+    "sensors": ("systems.sensors",),
+    "simulation": (
+        "closed_loop.simulation",
+        "closed_loop.divergence",
+        "closed_loop.diagram",
+    ),
+    "stiffness": ("studies.stiffness",),
+    "sweep": (
+        "studies.sweep.run",
+        "studies.sweep.specs",
+        "studies.sweep.summary",
+    ),
+    "visualization": ("closed_loop.meshcat", "reporting.replay"),
 }
 
 
@@ -80,8 +102,9 @@ def __getattr__(name: str):
 
 
 class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    """``import drake_smpc.diagram`` gives ``drake_smpc.closed_loop.diagram``
-    (the same module object), with a DeprecationWarning."""
+    """``import drake_smpc.diagram`` gives a forwarding module whose names
+    are the ones of the modules ``_MOVED`` lists (the real objects, looked
+    up on first use), with a DeprecationWarning naming them."""
 
     def find_spec(self, fullname, path=None, target=None):
         package, _, name = fullname.rpartition(".")
@@ -90,17 +113,29 @@ class _MovedModuleFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         return importlib.util.spec_from_loader(fullname, self)
 
     def create_module(self, spec):
-        name = spec.name.rpartition(".")[2]
-        new = f"{__name__}.{_MOVED[name]}"
-        warnings.warn(
-            f"{spec.name} moved to {new}; import it from there",
-            DeprecationWarning,
-            stacklevel=3,
-        )
-        return import_module(new)
+        return None  # the default module object
 
     def exec_module(self, module) -> None:
-        pass  # the module is the new one, already executed
+        old = module.__name__.rpartition(".")[2]
+        places = [f"{__name__}.{place}" for place in _MOVED[old]]
+        warnings.warn(
+            f"{module.__name__} is gone; its names are in "
+            f"{', '.join(places)}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+
+        def forward(name: str):
+            for place in places:
+                found = import_module(place)
+                if hasattr(found, name):
+                    return getattr(found, name)
+            raise AttributeError(
+                f"{module.__name__} (moved to {', '.join(places)}) has no "
+                f"'{name}'; the README's Code map says where things are"
+            )
+
+        module.__getattr__ = forward
 
 
 if not any(isinstance(f, _MovedModuleFinder) for f in sys.meta_path):

@@ -149,3 +149,18 @@ def test_one_yaml_path_reads_anchors_floats_and_merges_the_choice(tmp_path):
     path.write_text("controller: !Pd {kp: [1.0, 2.0, two]}\n")
     with pytest.raises(ConfigError, match=r"'controller.kp\[2\]' must be a"):
         load_scenario_file(path)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ('duration_s: "5"\n', r"'duration_s' must be a number, got '5'"),
+        ("controller: {_tag: Pd}\n", "given with a YAML tag"),
+        ("controller: !Pd\n", r"not valid YAML \(line 1\)"),
+    ],
+)
+def test_what_is_not_a_number_or_a_tag_is_named(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_scenario_file(path)

@@ -238,15 +238,21 @@ def test_readme_import_works(statement):
 
 
 @pytest.mark.parametrize(
-    "old, new",
+    "old, name, new",
     [
-        ("drake_smpc.diagram", "drake_smpc.closed_loop.diagram"),
-        ("drake_smpc.mpc", "drake_smpc.systems.mpc"),
-        ("drake_smpc.controllers", "drake_smpc.closed_loop.registry"),
+        ("drake_smpc.diagram", "build_closed_loop", "closed_loop.diagram"),
+        ("drake_smpc.diagram", "TrajectoryValueSource", "systems.sources"),
+        ("drake_smpc.mpc", "SlidingModeQp", "systems.mpc.formulations"),
+        ("drake_smpc.controllers", "check_port_contract", "systems.contract"),
+        ("drake_smpc.sweep", "summarize", "studies.sweep.summary"),
     ],
 )
-def test_a_moved_module_imports_with_a_warning(old, new):
+def test_a_moved_module_forwards_its_names_with_a_warning(old, name, new):
     sys.modules.pop(old, None)  # imported before: import it afresh
-    with pytest.warns(DeprecationWarning, match=new):
+    with pytest.warns(DeprecationWarning, match=old):
         module = importlib.import_module(old)
-    assert module is importlib.import_module(new)
+    real = importlib.import_module(f"drake_smpc.{new}")
+    assert getattr(module, name) is getattr(real, name)
+    assert real.__spec__.name == f"drake_smpc.{new}"  # not renamed
+    with pytest.raises(AttributeError, match="Code map"):
+        module.NoSuchName  # noqa: B018

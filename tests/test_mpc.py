@@ -10,6 +10,7 @@ from pydrake.systems.analysis import Simulator
 from scipy.signal import cont2discrete
 
 from drake_smpc.closed_loop.diagram import build_closed_loop
+from drake_smpc.closed_loop.simulation import timing_logs
 from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     controller_params_for,
@@ -586,3 +587,5 @@ def test_solve_times_are_a_side_channel_not_state():
     np.testing.assert_array_equal(states[0], states[1])
     statistics = mpc.GetOutputPort("solver_statistics")
     assert statistics.size() == len(STATISTICS_FIELDS) == 4
+    kept = timing_logs(closed_loop, until_s=0.05)["mpc_solve_at_s"]
+    np.testing.assert_allclose(kept, 0.01 * np.arange(6), atol=1e-12)

@@ -274,6 +274,8 @@ def run_results(arguments: argparse.Namespace) -> int:
     def progress(label: str):
         def update(done: int, total: int, name: str) -> None:
             if not bars or bars[-1][0] != label:
+                if bars:
+                    bars[-1][1].close()  # the study before has ended
                 bar = progress_bar(arguments, total, label, "runs")
                 bars.append((label, bar))
             bars[-1][1].update(done, name)
@@ -281,7 +283,7 @@ def run_results(arguments: argparse.Namespace) -> int:
         return update
 
     written = write_results(out, short=arguments.short, progress=progress)
-    for _, bar in bars:
-        bar.close()
+    if bars:
+        bars[-1][1].close()
     print(f"wrote {written[0]} and {', '.join(p.name for p in written[1:])}")
     return 0

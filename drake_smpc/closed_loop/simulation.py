@@ -146,16 +146,20 @@ def effective_simulator_config(simulator: Simulator) -> dict[str, Any]:
     return {field.name: getattr(config, field.name) for field in fields}
 
 
-def timing_logs(closed_loop: ClosedLoop) -> dict[str, np.ndarray]:
-    """The MPC's solve times of the last run (``TIMING_LOGS``; none for a
-    controller without an MPC)."""
+def timing_logs(
+    closed_loop: ClosedLoop, until_s: float = np.inf
+) -> dict[str, np.ndarray]:
+    """The MPC's solve times of the last run up to ``until_s`` (the logs'
+    end: a diverged run's logs stop at its last finite sample)
+    (``TIMING_LOGS``; none for a controller without an MPC)."""
     if closed_loop.mpc is None:
         return {}
     times = closed_loop.mpc.solve_times.arrays()
+    kept = times["time"] <= until_s
     return {
-        "mpc_solve_at_s": times["time"],
-        "mpc_solve_time_s": times["solve_time_s"],
-        "mpc_osqp_solve_time_s": times["osqp_solve_time_s"],
+        "mpc_solve_at_s": times["time"][kept],
+        "mpc_solve_time_s": times["solve_time_s"][kept],
+        "mpc_osqp_solve_time_s": times["osqp_solve_time_s"][kept],
     }
 
 
@@ -168,10 +172,11 @@ def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
         "mpc_solve_time_s": None,
         "nn_nodes": None,
     }
-    if "mpc_solve_time_s" in logs:
-        # The statistics last logged, and every solve's wall time.
+    if "mpc_failures_total" in logs and len(logs["mpc_failures_total"]):
+        # The statistics last logged.
         metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
         metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
+    if "mpc_solve_time_s" in logs:  # every solve's wall time
         metrics["mpc_solve_time_s"] = solve_time_summary(
             logs["mpc_solve_time_s"]
         )
@@ -264,7 +269,8 @@ def simulate_closed_loop(
     stopped_at = float(context.get_time())
     if divergence is not None:
         logs = finite_prefix(logs)
-    logs |= timing_logs(closed_loop)
+    end = float(logs["time"][-1]) if len(logs["time"]) else -np.inf
+    logs |= timing_logs(closed_loop, until_s=end)
     metrics = _run_metrics(
         closed_loop, scenario, logs, duration, divergence, stopped_at
     )

@@ -4,6 +4,7 @@ made before ``yaml_load_typed`` types it, so every mistake names its field.
 
 import dataclasses
 import math
+import re
 import types as types_module
 import typing
 from pathlib import Path
@@ -20,12 +21,16 @@ TAG_KEY = "_tag"  # how Drake's yaml_load_data reports a !Tag
 def read_yaml(text: str, path: Path):
     """The plain data of a YAML text, read by Drake's own loader
     (``yaml_load_data``: a ``!Tag`` becomes a ``_tag`` entry of its
-    mapping), so the check below sees what ``yaml_load_typed`` will."""
+    mapping), so the check below sees what ``yaml_load_typed`` will.
+    Top-level keys that start with ``_`` are dropped, as Drake's loaders
+    do (they hold YAML anchors)."""
     try:
         data = yaml_load_data(text)
     except YAMLError as error:
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
-        raise ConfigError(f"{path}: not valid YAML: {first}") from None
+        mark = getattr(error, "problem_mark", None)
+        where = "" if mark is None else f" (line {mark.line + 1})"
+        raise ConfigError(f"{path}: not valid YAML{where}: {first}") from None
     return {} if data is None else data
 
 
@@ -34,20 +39,27 @@ def untagged(block: dict) -> dict:
     return {key: value for key, value in block.items() if key != TAG_KEY}
 
 
+# A float as YAML 1.2 writes one (1e6, 1.0e-4, .5, .inf): PyYAML's YAML 1.1
+# rules, which Drake's loader uses, leave some of them strings, which
+# Drake's typed loader then converts; other strings are not numbers.
+_FLOAT = re.compile(
+    r"""[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN)""",
+    re.X,
+)
+
+
 def _number(value) -> bool:
-    """A number as Drake's typed loader reads one: an int or float, or a
-    string it converts (YAML 1.1 leaves ``1e6`` a string)."""
+    """A number as Drake's typed loader reads one: an int or a float, or a
+    string in YAML 1.2's float syntax."""
     if isinstance(value, bool):
         return False
     if isinstance(value, int | float):
         return True
-    if isinstance(value, str):
-        try:
-            float(value)
-        except ValueError:
-            return False
-        return True
-    return False
+    return isinstance(value, str) and _FLOAT.fullmatch(value) is not None
 
 
 def choice_member(block: dict, path: Path | str = "") -> type:
@@ -61,7 +73,13 @@ def _union_member(field_type, value, where: str, path: Path):
     members = [m for m in typing.get_args(field_type) if m is not type(None)]
     if not isinstance(value, dict) or TAG_KEY not in value:
         return members[0]
-    tag = str(value[TAG_KEY]).removeprefix("!")
+    tag = value[TAG_KEY]
+    if not (isinstance(tag, str) and tag.startswith("!")):
+        raise ConfigError(
+            f"{path}: '{where}' has a field '{TAG_KEY}': a type is given "
+            "with a YAML tag (!Name {...}), not a field"
+        )
+    tag = tag.removeprefix("!")
     for member in members:
         if member.__name__ == tag:
             return member
