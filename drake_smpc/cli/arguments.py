@@ -142,6 +142,34 @@ def progress_bar(arguments, total: float, label: str, unit: str = "s"):
     return ProgressBar(total, label, enabled, unit=unit)
 
 
+class RunBars:
+    """Progress bars over runs for the CLI's studies: ``for_study(label)``
+    gives the callback ``run_sweep`` calls as each run ends. A study's bar
+    is made at its first finished run (when the runs left are known), and
+    closed when the next study starts or by ``close``."""
+
+    def __init__(self, arguments: argparse.Namespace) -> None:
+        self._arguments = arguments
+        self._label: str | None = None
+        self._bar = None
+
+    def for_study(self, label: str):
+        def update(done: int, total: int, name: str) -> None:
+            if label != self._label:
+                self.close()
+                self._bar = progress_bar(self._arguments, total, label, "runs")
+                self._label = label
+            self._bar.update(done, name)
+
+        return update
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+            self._label = None
+
+
 def start_meshcat(arguments: argparse.Namespace):
     if not (arguments.meshcat or arguments.meshcat_html):
         return None

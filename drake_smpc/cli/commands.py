@@ -10,6 +10,7 @@ from pathlib import Path
 
 from drake_smpc.cli.arguments import (
     EXIT_DIVERGED,
+    RunBars,
     finish_meshcat,
     output_file,
     output_folder,
@@ -193,13 +194,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         arguments.duration,
         arguments.params,
     )
-    bars = []  # made when the sweep knows how many runs are left
-
-    def progress(done: int, total: int, name: str) -> None:
-        if not bars:
-            bars.append(progress_bar(arguments, total, "sweep", unit="runs"))
-        bars[0].update(done, name)
-
+    bars = RunBars(arguments)
     report, computed = write_sweep(
         specs,
         description,
@@ -209,10 +204,9 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         f"'{scenario.name}'",
         scheduler=arguments.scheduler,
         workers=arguments.workers,
-        progress=progress,
+        progress=bars.for_study("sweep"),
     )
-    for bar in bars:
-        bar.close()
+    bars.close()
     print(report)
     print(
         f"computed {len(computed)} runs, reused {len(specs) - len(computed)}"
@@ -269,21 +263,8 @@ def run_results(arguments: argparse.Namespace) -> int:
     from drake_smpc.reporting.results import write_results
 
     out = output_folder(arguments.out)
-    bars = []
-
-    def progress(label: str):
-        def update(done: int, total: int, name: str) -> None:
-            if not bars or bars[-1][0] != label:
-                if bars:
-                    bars[-1][1].close()  # the study before has ended
-                bar = progress_bar(arguments, total, label, "runs")
-                bars.append((label, bar))
-            bars[-1][1].update(done, name)
-
-        return update
-
-    written = write_results(out, short=arguments.short, progress=progress)
-    if bars:
-        bars[-1][1].close()
+    bars = RunBars(arguments)
+    written = write_results(out, short=arguments.short, progress=bars.for_study)
+    bars.close()
     print(f"wrote {written[0]} and {', '.join(p.name for p in written[1:])}")
     return 0

@@ -70,22 +70,28 @@ def _git_commit() -> str:
     return completed.stdout.strip()
 
 
-def _comparison(out: Path, size: ResultsSize, command: str) -> list[str]:
+def _comparison(out: Path, size: ResultsSize, command: str) -> Comparison:
     scenarios = list(size.scenarios or paper_scenario_names())
     params = controller_params_for(load_scenario(scenarios[0]))
     controllers = list(size.controllers or controller_names(params))
     comparison = Comparison(params, size.duration_s)
-    metrics, _ = write_comparison(
+    write_comparison(
         comparison, scenarios, controllers, out / "comparison", command
     )
-    return list(metrics)
+    return comparison
 
 
-def _scenarios(out: Path, size: ResultsSize) -> None:
+def _scenarios(out: Path, size: ResultsSize, comparison: Comparison) -> None:
+    """SM-ATMPC on every named scenario; a run the comparison made with the
+    scenario's own parameters is reused, not simulated again."""
     names = list(size.scenarios or scenario_names())
     rows: dict[str, dict[str, Any]] = {}
     for name in names:
-        result = simulate(load_scenario(name), duration_s=size.duration_s)
+        scenario = load_scenario(name)
+        if controller_params_for(scenario) == comparison.params:
+            result = comparison.run(name, SM_ATMPC)
+        else:
+            result = simulate(scenario, duration_s=size.duration_s)
         rows[name] = result.metrics
     write_text(out / "scenarios.md", scenario_table(rows, _SCENARIOS_COMMAND))
 
@@ -160,8 +166,8 @@ def write_results(
         f"sm-atmpc,cmpc{duration} --out {out}/constraint_study",
     }
     progress = progress or (lambda label: None)
-    _comparison(out, size, commands["comparison"])
-    _scenarios(out, size)
+    comparison = _comparison(out, size, commands["comparison"])
+    _scenarios(out, size, comparison)
     for label, uncertainty in (("sweep_full", "full"), ("sweep_mass", "mass")):
         _sweep(
             out / label,
