@@ -73,7 +73,7 @@ _MOVED = {
         "systems.mpc.rows",
         "systems.mpc.program",
     ),
-    "plant": ("arm.plant",),
+    "plant": ("arm.plant", "arm.uncertainty"),
     "plotting": ("reporting.plots",),
     "progress": ("reporting.progress",),
     "rbf": ("systems.auxiliary.rbf",),

@@ -12,11 +12,11 @@ import drake_smpc
 from drake_smpc.arm.description import MODELS_DIRECTORY, model_file_texts
 from drake_smpc.arm.plant import (
     add_arm,
-    apply_plant_options,
     joint_limits,
     make_arm_plant,
     urdf_path,
 )
+from drake_smpc.arm.uncertainty import apply_plant_options
 from drake_smpc.config.scenario import PlantOptions
 
 GRAVITY = 9.81

@@ -13,6 +13,7 @@ from drake_smpc.config.loading import (
     load_controller_params,
     load_scenario,
 )
+from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_atomically
 
 
@@ -154,21 +155,29 @@ def test_bad_configuration_is_one_line_and_exit_2(
     assert not (tmp_path / "out" / "metrics.json").exists()
 
 
-def test_urdf_without_actuators_is_rejected(tmp_path, run_cli):
+def test_urdf_without_transmissions_gets_one_actuator_per_joint(tmp_path):
+    # Real descriptions carry no <transmission>: the loader adds the
+    # actuators, with the URDF's effort limits.
+    from drake_smpc.arm.plant import joint_limits, make_arm_plant
+
     urdf = tmp_path / "bare.urdf"
     urdf.write_text(NO_ACTUATOR_URDF)
-    (tmp_path / "s.yaml").write_text(
-        f"plant: {{model: {urdf}}}\n"
-        "reference: {offset: [0.1], amplitude: [0.1], phase: [0.0]}\n"
-        "initial_offset: [0.0]\n"
-        "constraints: {position_rad: [1.5], velocity_rad_s: [1.5]}\n"
-    )
-    completed = run_cli(
-        ["simulate", "--config", tmp_path / "s.yaml", "--out", tmp_path / "out"]
-    )
-    assert completed.returncode == 2
-    assert "0 actuators for 1 joints" in completed.stderr
-    assert len(completed.stderr.strip().splitlines()) == 1
+    plant = make_arm_plant(str(urdf))
+    assert plant.num_actuators() == 1
+    assert joint_limits(plant).effort_nm.tolist() == [10.0]
+
+
+def test_joint_without_effort_limit_is_rejected(tmp_path):
+    from drake_smpc.arm.plant import make_arm_plant
+
+    urdf = tmp_path / "bare.urdf"
+    urdf.write_text(NO_ACTUATOR_URDF.replace(' effort="10"', ""))
+    with pytest.raises(ConfigError) as error:
+        make_arm_plant(str(urdf))
+    message = str(error.value)
+    assert "joint 'joint1' has no effort limit" in message
+    assert "plant.arm.effort_limit_nm" in message
+    assert "\n" not in message
 
 
 def test_unknown_controller_exits_2(tmp_path, run_cli):

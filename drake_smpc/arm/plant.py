@@ -1,11 +1,13 @@
-"""The simulated arm: a continuous MultibodyPlant loaded from ``models/``.
+"""The simulated arm: a continuous MultibodyPlant loaded from a shipped
+model in ``models/`` or from a user's arm description (``loading.py``).
 
-``add_arm`` puts the "true" arm into a builder, built once from the URDF;
+``add_arm`` puts the "true" arm into a builder, built once from the model;
 its uncertainty (scaled link masses and inertias, an unmodelled payload,
-scaled joint damping) is set per Context by ``apply_plant_options``, so one
-diagram serves every draw of a sweep. ``make_arm_plant`` builds a
-stand-alone finalized plant (used by the firmware gravity compensation, the
-computed-torque controller's model and tests);
+scaled joint damping) is set per Context by ``apply_plant_options``
+(``uncertainty.py``), so one diagram serves every draw of a sweep.
+``make_arm_plant`` builds a stand-alone finalized plant (used by the
+firmware gravity compensation, the computed-torque controller's model and
+tests);
 ``add_firmware_gravity_compensation`` adds the robot's own gravity
 feed-forward, computed on a separate copy of the nominal arm
 (docs/method.md §8).
@@ -15,39 +17,39 @@ The controllers never read the true plant's M, C or G: only its state.
 
 from __future__ import annotations
 
-import functools
 import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RollPitchYaw, RotationMatrix
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph,
     MultibodyPlant,
 )
-from pydrake.multibody.tree import (
-    BodyIndex,
-    RotationalInertia,
-    SpatialInertia,
-)
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Gain, SharedPointerSystem
 
-from drake_smpc.arm.description import (
-    BASE_LINK_NAME,
-    FLANGE_LINK_NAME,
-    MODELS_DIRECTORY,
+from drake_smpc.arm.description import MODELS_DIRECTORY
+from drake_smpc.arm.loading import (
+    LoadedArm,
+    add_arm_model,
+    check_moving_mass,
 )
+from drake_smpc.arm.model_file import (
+    make_package_map,
+    model_path,
+    usable_model_text,
+)
+from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.scenario import ARM_MODELS, PlantOptions
 from drake_smpc.errors import ConfigError
 
 PAYLOAD_BODY_NAME = "payload"
 
 
-# The payload is a small solid sphere centred on the flange.
+# The payload is a small solid sphere centred on the tool frame.
 PAYLOAD_RADIUS_M = 0.03
 
 
@@ -94,71 +96,72 @@ def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
     return ElementTree.tostring(root, encoding="unicode")
 
 
-def _populate(
+def arm_description(
+    model: str | PlantOptions | ArmDescription,
+) -> ArmDescription:
+    """The arm description of a shipped model's name, a ``.urdf`` path,
+    a ``PlantOptions`` (its ``arm``, else its ``model``) or a description
+    itself."""
+    if isinstance(model, ArmDescription):
+        return model
+    if isinstance(model, PlantOptions):
+        if model.arm is not None:
+            return model.arm
+        model = model.model
+    return ArmDescription(model_file=str(urdf_path(model)))
+
+
+def populate_arm(
     plant: MultibodyPlant,
-    model: str,
-    payload_kg: float,
-    mass_scale: float,
+    model: str | PlantOptions | ArmDescription,
+    payload_kg: float = 0.0,
+    mass_scale: float = 1.0,
     damping_scale: float = 1.0,
     payload_body: bool = False,
-) -> None:
-    """Parses the URDF, welds the base, adds the payload and finalizes.
+) -> LoadedArm:
+    """Loads the arm (``add_arm_model``), adds the payload and finalizes.
 
     ``payload_body``: add the payload body (massless until a Context gives
-    it a mass) whenever the model has a flange."""
-    path = urdf_path(model)
-    try:
-        if mass_scale == 1.0 and damping_scale == 1.0:
-            (instance,) = Parser(plant).AddModels(str(path))
-        else:
-            (instance,) = Parser(plant).AddModelsFromString(
-                scaled_urdf(path.read_text(), mass_scale, damping_scale),
-                "urdf",
-            )
-    except (RuntimeError, ElementTree.ParseError) as error:
-        first_line = str(error).strip().splitlines()[0]
-        raise ConfigError(
-            f"{path}: cannot parse the URDF: {first_line}"
-        ) from None
-    if not plant.HasFrameNamed(BASE_LINK_NAME, instance):
-        raise ConfigError(
-            f"{path}: no link '{BASE_LINK_NAME}' to weld to the world"
-        )
-    plant.WeldFrames(
-        plant.world_frame(), plant.GetFrameByName(BASE_LINK_NAME, instance)
-    )
-    has_flange = plant.HasFrameNamed(FLANGE_LINK_NAME, instance)
-    if payload_kg > 0.0 and not has_flange:
-        raise ConfigError(
-            f"{path}: no link '{FLANGE_LINK_NAME}' to carry the payload"
-        )
-    if payload_kg > 0.0 or (payload_body and has_flange):
+    it a mass) at the tool frame."""
+    arm = arm_description(model)
+    text = None
+    if mass_scale != 1.0 or damping_scale != 1.0:
+        text = _scaled_text(arm, mass_scale, damping_scale)
+    loaded = add_arm_model(plant, arm, text)
+    if payload_kg > 0.0 or payload_body:
         payload = plant.AddRigidBody(
-            PAYLOAD_BODY_NAME, instance, _payload_inertia(payload_kg)
+            PAYLOAD_BODY_NAME, loaded.instance, payload_inertia(payload_kg)
         )
-        plant.WeldFrames(
-            plant.GetFrameByName(FLANGE_LINK_NAME, instance),
-            payload.body_frame(),
-        )
+        plant.WeldFrames(loaded.tool_body.body_frame(), payload.body_frame())
     plant.Finalize()
-    if plant.num_actuators() == 0 or (
-        plant.num_actuators() != plant.num_velocities()
-    ):
+    check_moving_mass(plant, loaded)
+    return loaded
+
+
+def _scaled_text(
+    arm: ArmDescription, mass_scale: float, damping_scale: float
+) -> str:
+    """The model's URDF text with masses and damping scaled."""
+    packages = make_package_map(arm)
+    path = model_path(arm, packages)
+    if path.suffix.lower() != ".urdf":
         raise ConfigError(
-            f"{path}: {plant.num_actuators()} actuators for "
-            f"{plant.num_velocities()} joints (every moving joint needs a "
-            "<transmission>)"
+            f"{path}: a model with scaled masses or damping (the "
+            "computed-torque model, plant.mass_scale in a stand-alone plant) "
+            "needs a URDF"
         )
+    text = usable_model_text(path, packages, always=True)
+    return scaled_urdf(text, mass_scale, damping_scale)
 
 
-def _payload_inertia(payload_kg: float) -> SpatialInertia:
+def payload_inertia(payload_kg: float) -> SpatialInertia:
     if payload_kg == 0.0:
         return SpatialInertia.Zero()
     return SpatialInertia.SolidSphereWithMass(payload_kg, PAYLOAD_RADIUS_M)
 
 
 def make_arm_plant(
-    model: str,
+    model: str | PlantOptions | ArmDescription,
     payload_kg: float = 0.0,
     mass_scale: float = 1.0,
     damping_scale: float = 1.0,
@@ -166,12 +169,14 @@ def make_arm_plant(
     """A finalized continuous plant, not part of any diagram, with its
     masses, payload and damping built in (from a rewritten URDF)."""
     plant = MultibodyPlant(time_step=0.0)
-    _populate(plant, model, payload_kg, mass_scale, damping_scale)
+    populate_arm(plant, model, payload_kg, mass_scale, damping_scale)
     return plant
 
 
 def nominal_mass_matrix(
-    model: str, positions: np.ndarray, payload_kg: float = 0.0
+    model: str | PlantOptions | ArmDescription,
+    positions: np.ndarray,
+    payload_kg: float = 0.0,
 ) -> np.ndarray:
     """M(q) of the nominal arm (nominal masses, a ``payload_kg`` point mass
     at the flange, default none) [kg·m²]: the controllers' model of the
@@ -190,105 +195,8 @@ def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
-    _populate(plant, options.model, 0.0, 1.0, payload_body=True)
-    if options.payload_kg > 0.0 and not plant.HasBodyNamed(PAYLOAD_BODY_NAME):
-        raise ConfigError(
-            f"plant.model {options.model}: no link '{FLANGE_LINK_NAME}' to "
-            "carry the payload"
-        )
+    populate_arm(plant, options, 0.0, 1.0, payload_body=True)
     return plant
-
-
-@dataclass(frozen=True)
-class UrdfInertial:
-    """A link's ``<inertial>`` as the URDF states it (mass [kg], centre of
-    mass [m] and its frame's roll-pitch-yaw [rad], central inertia
-    [kg·m²])."""
-
-    mass_kg: float
-    center_of_mass_m: tuple[float, float, float]
-    rpy_rad: tuple[float, float, float]
-    inertia: dict[str, float]
-
-    def scaled(self, mass_scale: float) -> SpatialInertia:
-        """The spatial inertia with mass and inertia × ``mass_scale``,
-        computed the way Drake's URDF parser computes it (so a scale of 1,
-        or a scaled URDF, gives bit-identical numbers)."""
-        inertia = {k: v * mass_scale for k, v in self.inertia.items()}
-        central = RotationalInertia(
-            inertia["ixx"],
-            inertia["iyy"],
-            inertia["izz"],
-            inertia["ixy"],
-            inertia["ixz"],
-            inertia["iyz"],
-        ).ReExpress(RotationMatrix(RollPitchYaw(self.rpy_rad)))
-        return SpatialInertia.MakeFromCentralInertia(
-            self.mass_kg * mass_scale, np.array(self.center_of_mass_m), central
-        )
-
-
-@functools.lru_cache(maxsize=8)
-def urdf_inertials(model: str) -> dict[str, UrdfInertial]:
-    """Link name → its URDF ``<inertial>`` (links without one are left
-    out)."""
-    root = ElementTree.parse(urdf_path(model)).getroot()
-    inertials = {}
-    for link in root.iter("link"):
-        inertial = link.find("inertial")
-        if inertial is None:
-            continue
-        origin = inertial.find("origin")
-        attributes = {} if origin is None else origin.attrib
-        inertia = inertial.find("inertia").attrib
-        inertials[link.get("name")] = UrdfInertial(
-            mass_kg=float(inertial.find("mass").get("value")),
-            center_of_mass_m=_triple(attributes.get("xyz")),
-            rpy_rad=_triple(attributes.get("rpy")),
-            inertia={
-                key: float(inertia.get(key, 0.0))
-                for key in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
-            },
-        )
-    return inertials
-
-
-def _triple(text: str | None) -> tuple[float, float, float]:
-    values = [float(v) for v in (text or "0 0 0").split()]
-    return (values[0], values[1], values[2])
-
-
-def apply_plant_options(
-    plant: MultibodyPlant, context, options: PlantOptions
-) -> None:
-    """Sets ``options``' uncertainty in the plant's ``context``, from the
-    URDF's values: every link's mass and inertia × mass_scale (the centre
-    of mass stays), the payload's mass
-    (a solid sphere at the flange) and every joint's damping ×
-    damping_scale (``RigidBody.SetSpatialInertiaInBodyFrame``,
-    ``Joint.SetDampingVector``)."""
-    has_payload = plant.HasBodyNamed(PAYLOAD_BODY_NAME)
-    if options.payload_kg > 0.0 and not has_payload:
-        raise ConfigError(
-            f"the arm has no link '{FLANGE_LINK_NAME}' to carry the payload"
-        )
-    inertials = urdf_inertials(options.model)
-    for index in range(1, plant.num_bodies()):  # 0 is the world
-        body = plant.get_body(BodyIndex(index))
-        if body.name() == PAYLOAD_BODY_NAME:
-            body.SetSpatialInertiaInBodyFrame(
-                context, _payload_inertia(options.payload_kg)
-            )
-        elif body.name() in inertials:
-            body.SetSpatialInertiaInBodyFrame(
-                context, inertials[body.name()].scaled(options.mass_scale)
-            )
-    for index in plant.GetJointIndices():
-        joint = plant.get_joint(index)
-        if joint.num_velocities() > 0:
-            joint.SetDampingVector(
-                context, joint.default_damping_vector() * options.damping_scale
-            )
 
 
 def joint_limits(plant: MultibodyPlant) -> JointLimits:
@@ -312,7 +220,7 @@ def joint_limits(plant: MultibodyPlant) -> JointLimits:
 
 def add_firmware_gravity_compensation(
     builder: DiagramBuilder,
-    model: str,
+    model: str | PlantOptions | ArmDescription,
     fraction: float,
     arm_state: OutputPort,
 ) -> OutputPort:

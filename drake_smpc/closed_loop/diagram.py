@@ -40,9 +40,9 @@ from pydrake.trajectories import Trajectory
 from drake_smpc.arm.plant import (
     JointLimits,
     add_arm,
-    apply_plant_options,
     joint_limits,
 )
+from drake_smpc.arm.uncertainty import apply_plant_options
 from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
 from drake_smpc.closed_loop.metrics import outside_limits
 from drake_smpc.closed_loop.registry import ControllerEntry, find_controller
@@ -282,7 +282,7 @@ def build_closed_loop(
         add_meshcat_visualizers(
             builder,
             meshcat,
-            scenario.plant.model,
+            scenario.plant,
             output_or_none(controller_system, "nominal_state"),
         )
     sinks = (

@@ -12,14 +12,13 @@ from pydrake.geometry import (
     Role,
     SceneGraph,
 )
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import SharedPointerSystem
 from pydrake.systems.rendering import MultibodyPositionToGeometryPose
 
-from drake_smpc.arm.description import BASE_LINK_NAME
-from drake_smpc.arm.plant import urdf_path
+from drake_smpc.arm.plant import populate_arm
+from drake_smpc.config.scenario import PlantOptions
 
 ACTUAL_PREFIX = "arm"
 NOMINAL_PREFIX = "nominal_arm"
@@ -30,7 +29,7 @@ RECORDING_FRAMES_PER_SECOND = 32.0
 def add_meshcat_visualizers(
     builder: DiagramBuilder,
     meshcat: Meshcat,
-    model: str,
+    model: str | PlantOptions,
     nominal_state: OutputPort | None,
 ) -> None:
     """Adds the actual arm's visualizer (and the nominal ghost's)."""
@@ -49,11 +48,7 @@ def add_meshcat_visualizers(
     ghost = MultibodyPlant(time_step=0.0)
     ghost.set_name("nominal_arm")
     ghost.RegisterAsSourceForSceneGraph(ghost_scene_graph)
-    (instance,) = Parser(ghost).AddModels(str(urdf_path(model)))
-    ghost.WeldFrames(
-        ghost.world_frame(), ghost.GetFrameByName(BASE_LINK_NAME, instance)
-    )
-    ghost.Finalize()
+    populate_arm(ghost, model)
     SharedPointerSystem.AddToBuilder(builder, ghost)
     to_pose = builder.AddNamedSystem(
         "nominal_arm_pose",

@@ -78,7 +78,7 @@ def add_actuation(
         builder.Connect(actuation, plant.get_actuation_input_port())
         return None
     gravity = add_firmware_gravity_compensation(
-        builder, scenario.plant.model, fraction, plant.get_state_output_port()
+        builder, scenario.plant, fraction, plant.get_state_output_port()
     )
     total = builder.AddNamedSystem(
         "actuation_sum", Adder(2, plant.num_actuators())

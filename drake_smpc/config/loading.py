@@ -60,11 +60,33 @@ def load_scenario_file(path: str | Path) -> "Scenario":
         return scenario
     if "name" not in data:
         scenario.name = path.stem
-    model = Path(scenario.plant.model)
-    if scenario.plant.model.endswith(".urdf") and not model.is_absolute():
-        # A relative URDF path means: next to the scenario file.
-        scenario.plant.model = str((path.parent / model).resolve())
+    _resolve_model_paths(scenario.plant, data.get("plant"), path)
     return scenario
+
+
+def _resolve_model_paths(options: PlantOptions, data, path: Path) -> None:
+    """A relative model, model file or package path means: next to the
+    scenario file. ConfigError for a file that gives both ``model`` and
+    ``arm``."""
+    folder = path.parent
+    model = Path(options.model)
+    if options.model.endswith(".urdf") and not model.is_absolute():
+        options.model = str((folder / model).resolve())
+    if options.arm is None:
+        return
+    if isinstance(data, dict) and "model" in data:
+        raise ConfigError(
+            f"{path}: plant gives both 'model' and 'arm'; an arm description "
+            "names its own model_file"
+        )
+    arm = options.arm
+    if not arm.model_file.startswith("package://"):
+        arm.model_file = str((folder / arm.model_file).resolve())
+    arm.package_xml = [str((folder / p).resolve()) for p in arm.package_xml]
+    arm.package_paths = {
+        name: str((folder / p).resolve())
+        for name, p in arm.package_paths.items()
+    }
 
 
 def _scenario_defaults(data: dict) -> "Scenario":

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.choices import ControllerChoice
 from drake_smpc.config.requirements import (
     require,
@@ -86,8 +87,8 @@ class PlantOptions:
         model: URDF stem in ``models/`` (``xmate7pro_like_3dof`` drives
             joints 2, 4, 6; ``xmate7pro_like`` all seven), or the path of
             a user's ``.urdf`` (a relative path is taken from the
-            scenario file's folder) (links ``base_link`` and, for a payload,
-            ``flange``; a ``<transmission>`` per moving joint).
+            scenario file's folder) whose root link is welded to the world
+            and whose ``flange`` link, if any, carries the payload.
         payload_kg: unmodelled point mass at the flange.
         gravity_compensation: fraction of the arm's own gravity torque that
             the robot's firmware feeds forward (docs/method.md §8); 0 turns it
@@ -96,6 +97,9 @@ class PlantOptions:
             (the firmware's gravity model keeps the nominal masses).
         damping_scale: every joint's damping (the unmodelled friction) is
             multiplied by this.
+        arm: a user's arm description (``ArmDescription``: any model file
+            Drake reads, package paths, driven and locked joints, frames,
+            limits), in place of ``model``.
     """
 
     model: str = "xmate7pro_like_3dof"
@@ -103,8 +107,11 @@ class PlantOptions:
     gravity_compensation: float = 0.9
     mass_scale: float = 1.0
     damping_scale: float = 1.0
+    arm: ArmDescription | None = None
 
     def validate(self) -> None:
+        if self.arm is not None:
+            self.arm.validate()
         require(
             self.model in ARM_MODELS or self.model.endswith(".urdf"),
             f"plant.model '{self.model}' is not one of: "

@@ -132,7 +132,7 @@ def tube_mpc(
     inertia = None
     if needs_inertia_model(setting.params.auxiliary):
         inertia = nominal_mass_matrix(
-            setting.scenario.plant.model,
+            setting.scenario.plant,
             setting.reference.value(0.0)[:, 0],
             setting.params.auxiliary.inertia_model_payload_kg,
         )

@@ -36,7 +36,7 @@ class ComputedTorqueController(Diagram):
         gains = setting.params.computed_torque
         n = setting.num_joints
         controller_plant: MultibodyPlant = make_arm_plant(
-            setting.scenario.plant.model,
+            setting.scenario.plant,
             mass_scale=1.0 + gains.model_mass_error,
         )
         builder = DiagramBuilder()

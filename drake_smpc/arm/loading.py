@@ -1,0 +1,341 @@
+"""Loading an arm description into a MultibodyPlant, the way real
+descriptions come: a world joint or none, massless frames and links,
+``package://`` meshes, no transmissions.
+
+``add_arm_model`` parses the model (through ``model_file.py``), welds its
+base to the world unless the model already fixes it, welds every joint
+that is not driven at its locked position (so it costs nothing), adds one
+actuator per driven joint (with the model's effort limit, or the
+description's) and sets the description's limit overrides. The plant is
+not finalized; ``check_moving_mass`` checks it once it is. Every problem
+is a ConfigError of one line naming the link, joint or field.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ElementTree
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import PackageMap, Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Joint, ModelInstanceIndex, RigidBody
+
+from drake_smpc.arm.model_file import (
+    make_package_map,
+    model_path,
+    usable_model_text,
+)
+from drake_smpc.config.arm import ArmDescription
+from drake_smpc.errors import ConfigError
+
+DRIVABLE_JOINT_TYPES = ("revolute", "prismatic")
+FLANGE_LINK_NAME = "flange"
+
+
+@dataclass(frozen=True)
+class LoadedArm:
+    """What ``add_arm_model`` put into the plant."""
+
+    instance: ModelInstanceIndex
+    path: Path
+    driven_joints: tuple[str, ...]
+    tool_body: RigidBody
+
+
+def parse_model(
+    plant: MultibodyPlant,
+    path: Path,
+    text: str | None,
+    packages: PackageMap,
+) -> ModelInstanceIndex:
+    """The one model instance of ``path`` (or of its rewritten ``text``)."""
+    parser = Parser(plant)
+    parser.package_map().AddMap(packages)
+    try:
+        if text is None:
+            instances = parser.AddModels(str(path))
+        else:
+            file_type = path.suffix.lower().removeprefix(".")
+            instances = parser.AddModelsFromString(text, file_type)
+    except (RuntimeError, ElementTree.ParseError) as error:
+        first_line = str(error).strip().splitlines()[0]
+        raise ConfigError(
+            f"{path}: cannot parse the model: {first_line}"
+        ) from None
+    if len(instances) != 1:
+        raise ConfigError(
+            f"{path}: holds {len(instances)} models; an arm description "
+            "needs exactly one"
+        )
+    return instances[0]
+
+
+def _joints(plant: MultibodyPlant, instance) -> list[Joint]:
+    return [plant.get_joint(i) for i in plant.GetJointIndices(instance)]
+
+
+def _inboard_joints(plant, instance) -> dict[int, Joint]:
+    """Child body index → the joint that carries it."""
+    return {int(j.child_body().index()): j for j in _joints(plant, instance)}
+
+
+def _depth(body: RigidBody, inboard: dict[int, Joint]) -> int:
+    depth = 0
+    while int(body.index()) in inboard:
+        body = inboard[int(body.index())].parent_body()
+        depth += 1
+    return depth
+
+
+def _base_body(plant, instance, arm: ArmDescription, path: Path) -> RigidBody:
+    """The link welded to the world: ``arm.base_frame`` or the root."""
+    inboard = _inboard_joints(plant, instance)
+    world = int(plant.world_body().index())
+    if arm.base_frame:
+        if not plant.HasBodyNamed(arm.base_frame, instance):
+            raise ConfigError(
+                f"plant.arm.base_frame: {path} has no link '{arm.base_frame}'"
+            )
+        return plant.GetBodyByName(arm.base_frame, instance)
+    roots = [
+        plant.get_body(index)
+        for index in plant.GetBodyIndices(instance)
+        if int(index) not in inboard
+        or int(inboard[int(index)].parent_body().index()) == world
+    ]
+    if len(roots) != 1:
+        names = ", ".join(body.name() for body in roots)
+        raise ConfigError(
+            f"{path}: {len(roots)} root links ({names}); name the base in "
+            "plant.arm.base_frame"
+        )
+    return roots[0]
+
+
+def _fix_base(plant, instance, base: RigidBody, path: Path) -> None:
+    """Welds ``base`` to the world unless the model's own joint does."""
+    joint = _inboard_joints(plant, instance).get(int(base.index()))
+    if joint is None:
+        plant.WeldFrames(plant.world_frame(), base.body_frame())
+    elif joint.parent_body().index() != plant.world_body().index():
+        raise ConfigError(
+            f"{path}: base link '{base.name()}' hangs on joint "
+            f"'{joint.name()}' from '{joint.parent_body().name()}'; the base "
+            "must be a root link"
+        )
+    elif joint.num_velocities() > 0:
+        raise ConfigError(
+            f"{path}: joint '{joint.name()}' ({joint.type_name()}) lets the "
+            f"base '{base.name()}' move; the base must be fixed to the world"
+        )
+
+
+def movable_joints(plant, instance) -> list[Joint]:
+    """The joints with a velocity, base to tip (by their depth)."""
+    inboard = _inboard_joints(plant, instance)
+    joints = [j for j in _joints(plant, instance) if j.num_velocities() > 0]
+    return sorted(joints, key=lambda j: _depth(j.child_body(), inboard))
+
+
+def _driven(
+    joints: list[Joint], arm: ArmDescription, path: Path
+) -> list[Joint]:
+    names = [j.name() for j in joints]
+    for joint in joints:
+        if joint.type_name() not in DRIVABLE_JOINT_TYPES and (
+            not arm.driven_joints or joint.name() in arm.driven_joints
+        ):
+            raise ConfigError(
+                f"{path}: joint '{joint.name()}' is {joint.type_name()}; only "
+                f"{' and '.join(DRIVABLE_JOINT_TYPES)} joints can be driven"
+            )
+    for name in [*arm.driven_joints, *arm.locked_positions]:
+        if name not in names:
+            raise ConfigError(
+                f"plant.arm: {path} has no movable joint '{name}'; its movable "
+                f"joints are: {', '.join(names)}"
+            )
+    if not arm.driven_joints:
+        return joints
+    ordered = [name for name in names if name in arm.driven_joints]
+    if ordered != list(arm.driven_joints):
+        raise ConfigError(
+            "plant.arm.driven_joints: list them base to tip: "
+            f"{', '.join(ordered)}"
+        )
+    return [j for j in joints if j.name() in arm.driven_joints]
+
+
+def _locked_pose(joint: Joint, position: float) -> RigidTransform:
+    """X_FM of ``joint`` at ``position``."""
+    if joint.type_name() == "revolute":
+        return RigidTransform(
+            RotationMatrix(AngleAxis(position, joint.revolute_axis()))
+        )
+    return RigidTransform(position * joint.translation_axis())
+
+
+def _lock(plant, joints: list[Joint], arm: ArmDescription, path: Path) -> None:
+    """Welds every joint of ``joints`` at its locked position."""
+    for joint in joints:
+        position = float(arm.locked_positions.get(joint.name(), 0.0))
+        if joint.type_name() not in DRIVABLE_JOINT_TYPES:
+            raise ConfigError(
+                f"{path}: joint '{joint.name()}' is {joint.type_name()}; only "
+                "revolute and prismatic joints can be locked"
+            )
+        lower = joint.position_lower_limits()[0]
+        upper = joint.position_upper_limits()[0]
+        if not lower <= position <= upper:
+            raise ConfigError(
+                f"plant.arm.locked_positions.{joint.name()} = {position:g} is "
+                f"outside the joint's limits [{lower:g}, {upper:g}]"
+            )
+        for index in plant.GetJointActuatorIndices():
+            if plant.get_joint_actuator(index).joint().index() == joint.index():
+                plant.RemoveJointActuator(plant.get_joint_actuator(index))
+        parent, child = joint.frame_on_parent(), joint.frame_on_child()
+        pose = _locked_pose(joint, position)
+        plant.RemoveJoint(joint)
+        plant.WeldFrames(parent, child, pose)
+
+
+def _file_effort_limits(path: Path) -> dict[str, float]:
+    """Joint name → effort limit as a URDF (``<limit effort>``) or
+    SDFormat (``<axis><limit><effort>``) file states it."""
+    if path.suffix.lower() not in (".urdf", ".sdf"):
+        return {}
+    limits = {}
+    for joint in ElementTree.parse(path).getroot().iter("joint"):
+        urdf = joint.find("limit")
+        sdf = joint.find("axis/limit/effort")
+        text = urdf.get("effort") if urdf is not None else None
+        text = sdf.text if sdf is not None else text
+        if text is not None and joint.get("name"):
+            limits[joint.get("name")] = float(text)
+    return limits
+
+
+def _effort_limits(
+    plant, driven, arm: ArmDescription, path: Path
+) -> list[float]:
+    if arm.effort_limit_nm:
+        _require_one_each(arm.effort_limit_nm, driven, "effort_limit_nm")
+        return [float(v) for v in arm.effort_limit_nm]
+    from_actuators = {
+        plant.get_joint_actuator(i).joint().name(): (
+            plant.get_joint_actuator(i).effort_limit()
+        )
+        for i in plant.GetJointActuatorIndices()
+    }
+    from_file = _file_effort_limits(path)
+    limits = []
+    for joint in driven:
+        limit = from_actuators.get(joint.name(), from_file.get(joint.name()))
+        if limit is None or not (0.0 < limit < np.inf):
+            raise ConfigError(
+                f"{path}: joint '{joint.name()}' has no effort limit; give "
+                "plant.arm.effort_limit_nm (one per driven joint)"
+            )
+        limits.append(float(limit))
+    return limits
+
+
+def _actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
+    """One actuator per driven joint, in their order (the actuation vector
+    is then ordered like the velocities)."""
+    efforts = _effort_limits(plant, driven, arm, path)
+    existing = [
+        plant.get_joint_actuator(i)
+        for i in plant.GetJointActuatorIndices()
+        if plant.get_joint_actuator(i).model_instance() == instance
+    ]
+    if not arm.effort_limit_nm and [a.joint().name() for a in existing] == [
+        j.name() for j in driven
+    ]:
+        return
+    for actuator in existing:
+        plant.RemoveJointActuator(actuator)
+    for joint, effort in zip(driven, efforts, strict=True):
+        plant.AddJointActuator(f"{joint.name()}_actuator", joint, effort)
+
+
+def _require_one_each(values, driven, name: str) -> None:
+    if len(values) != len(driven):
+        raise ConfigError(
+            f"plant.arm.{name} has {len(values)} entries for "
+            f"{len(driven)} driven joints"
+        )
+
+
+def _override_limits(driven: list[Joint], arm: ArmDescription) -> None:
+    if arm.velocity_limit_rad_s:
+        _require_one_each(
+            arm.velocity_limit_rad_s, driven, "velocity_limit_rad_s"
+        )
+        for joint, limit in zip(driven, arm.velocity_limit_rad_s, strict=True):
+            joint.set_velocity_limits([-limit], [limit])
+    if arm.position_limit_rad:
+        _require_one_each(arm.position_limit_rad, driven, "position_limit_rad")
+        for joint, limit in zip(driven, arm.position_limit_rad, strict=True):
+            joint.set_position_limits([-limit], [limit])
+
+
+def _tool_body(plant, instance, arm, driven, path: Path) -> RigidBody:
+    """``arm.tool_frame``, else ``flange``, else the deepest link."""
+    name = arm.tool_frame or FLANGE_LINK_NAME
+    if plant.HasBodyNamed(name, instance):
+        return plant.GetBodyByName(name, instance)
+    if arm.tool_frame:
+        raise ConfigError(
+            f"plant.arm.tool_frame: {path} has no link '{arm.tool_frame}'"
+        )
+    inboard = _inboard_joints(plant, instance)
+    bodies = [plant.get_body(i) for i in plant.GetBodyIndices(instance)]
+    return max(bodies, key=lambda body: _depth(body, inboard))
+
+
+def add_arm_model(
+    plant: MultibodyPlant, arm: ArmDescription, text: str | None = None
+) -> LoadedArm:
+    """Parses ``arm`` into ``plant`` (not finalized): base fixed, the
+    joints not driven welded, one actuator per driven joint, the limit
+    overrides set. ``text``: the model's text to parse in place of the
+    file (e.g. with scaled masses)."""
+    packages = make_package_map(arm)
+    path = model_path(arm, packages)
+    if text is None:
+        text = usable_model_text(path, packages)
+    instance = parse_model(plant, path, text, packages)
+    _fix_base(plant, instance, _base_body(plant, instance, arm, path), path)
+    joints = movable_joints(plant, instance)
+    driven = _driven(joints, arm, path)
+    driven_names = {j.name() for j in driven}
+    _lock(plant, [j for j in joints if j.name() not in driven_names], arm, path)
+    if not driven:
+        raise ConfigError(f"{path}: no joint to drive")
+    _actuate(plant, instance, driven, arm, path)
+    _override_limits(driven, arm)
+    return LoadedArm(
+        instance=instance,
+        path=path,
+        driven_joints=tuple(j.name() for j in driven),
+        tool_body=_tool_body(plant, instance, arm, driven, path),
+    )
+
+
+def check_moving_mass(plant: MultibodyPlant, loaded: LoadedArm) -> None:
+    """ConfigError naming a driven joint that moves no mass (every link
+    beyond it massless): M(q) would be singular."""
+    context = plant.CreateDefaultContext()
+    diagonal = np.diag(plant.CalcMassMatrix(context))
+    for name, value in zip(loaded.driven_joints, diagonal, strict=True):
+        if not value > 1e-9:
+            raise ConfigError(
+                f"{loaded.path}: joint '{name}' moves no mass (every link "
+                "beyond it is massless); give those links an <inertial>"
+            )
