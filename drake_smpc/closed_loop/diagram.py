@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import sys
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -137,8 +138,10 @@ class ClosedLoop:
 
     def set_initial_conditions(self, context: Context) -> None:
         """Seeds the random sources, sets the true arm's masses, payload
-        and damping (``plant_options``), sets x(0) and lets the controller
-        start from it (``set_initial_state``, if it has one)."""
+        and damping (``plant_options``) and x(0), and runs the diagram's
+        initialization events, by which the controller starts from the
+        measured state (SM-ATMPC: x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))), as a
+        plain ``Simulator`` does at ``Initialize()``."""
         self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
         # The scenario's disturbance and noise are then seeded again from a
         # generator of their own, so that their realization depends on the
@@ -156,10 +159,18 @@ class ClosedLoop:
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
         initialize = getattr(self.controller_system, "set_initial_state", None)
         if initialize is not None:
+            warnings.warn(
+                f"controller '{self.controller}': set_initial_state is "
+                "deprecated; declare an initialization event that reads "
+                "estimated_state (as SM-ATMPC does)",
+                DeprecationWarning,
+                stacklevel=2,
+            )
             initialize(
                 self.controller_system.GetMyMutableContextFromRoot(context),
                 self.initial_state,
             )
+        self.diagram.ExecuteInitializationEvents(context)
 
 
 def joint_labels(closed_loop: ClosedLoop) -> list[str]:
@@ -288,6 +299,8 @@ def build_closed_loop(
     sinks = (
         add_loggers(builder, signals, scenario.log_period_s) if loggers else {}
     )
+    start = initial_state(scenario, reference)
+    plant.SetDefaultPositions(start[: plant.num_positions()])
     diagram = builder.Build()
     diagram.set_name("closed_loop")
     closed_loop = ClosedLoop(
@@ -298,7 +311,7 @@ def build_closed_loop(
         entry=entry,
         reference=reference,
         limits=limits,
-        initial_state=initial_state(scenario, reference),
+        initial_state=start,
         seed=scenario.seed,
         plant_options=copy.deepcopy(scenario.plant),
         loggers=sinks,

@@ -4,6 +4,8 @@
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from drake_smpc.config.requirements import (
     require,
     require_length,
@@ -13,6 +15,7 @@ from drake_smpc.config.requirements import (
 # The open choices of the auxiliary controller (AuxiliaryParams).
 FEEDBACK_UNITS = ("acceleration", "torque")
 ADAPTATION_ERRORS = ("prediction", "tube")
+INERTIA_MODELS = ("constant", "configuration")
 
 
 @dataclass
@@ -164,9 +167,11 @@ class AuxiliaryParams:
     """Node-adaptive RBF auxiliary controller, docs/method.md §4–§5.
 
     Tube γ(t) = tube_amplitude e^{−tube_decay_rate t} + tube_floor (PAPER).
-    Gains K1, K2 are diagonals (PAPER values for 3 joints; empty lists take
-    the paper's values for 3 joints). ``node_growth_period_s`` is how often
-    the growth rule (§5.2) is checked.
+    Gains K1, K2 are diagonals (PAPER values for 3 joints); an empty list
+    gives every joint ``default_k1`` or ``default_k2`` (with
+    ``feedback_units: acceleration`` both are rates in 1/s whatever the
+    joint's inertia, so one value serves any arm). ``node_growth_period_s``
+    is how often the growth rule (§5.2) is checked.
 
     The choices the paper leaves open (README, "Design choices"; the first
     reconstruction's are in ``params/reconstruction-v1.yaml``):
@@ -179,9 +184,13 @@ class AuxiliaryParams:
             −(K2 z + â1 χ1) in N·m (docs/method.md §4.4).
         inertia_prior: B̂(q) = M̂ + Ŵ_Bᵀ(φ_B ⊗ ·): the network learns the
             inertia error instead of the whole inertia from zero.
-        inertia_estimate_kg_m2: M̂ = diag(this) [kg·m²]; empty: the nominal
-            arm's whole mass matrix at q_d(0) (the controller's model of
-            the arm; it never reads the true plant).
+        inertia_estimate_kg_m2: M̂ = diag(this) [kg·m²]; empty: the
+            mass matrix of the controller's model of the arm (it never
+            reads the true plant), as ``inertia_model`` says.
+        inertia_model: ``"constant"``: M̂ = M(q_d(0)); ``"configuration"``:
+            M̂ = M(q̄), the model's mass matrix at the nominal configuration,
+            refreshed every ``inertia_update_period_s`` (docs/method.md
+            §14.2).
         inertia_model_payload_kg: the payload [kg] the controller's model
             of the arm carries at the flange when M̂ comes from that model
             (docs/method.md §14.5): 0 models none; the default 0.5 kg puts
@@ -203,12 +212,16 @@ class AuxiliaryParams:
     tube_floor: float = 0.5
     k1: list[float] = field(default_factory=lambda: [1.5, 1.0, 1.0])
     k2: list[float] = field(default_factory=lambda: [25.0, 6.0, 10.0])
+    default_k1: float = 0.0
+    default_k2: float = 0.0
     tube_clip: float = 1e-6
     node_growth_period_s: float = 0.01
     feedback_units: str = "acceleration"
     inertia_prior: bool = True
     inertia_estimate_kg_m2: list[float] = field(default_factory=list)
     inertia_model_payload_kg: float = 0.5
+    inertia_model: str = "constant"
+    inertia_update_period_s: float = 0.01
     adaptation_error: str = "prediction"
     prediction_gain: float = 200.0
     f_network: RbfNetworkParams = field(
@@ -230,11 +243,36 @@ class AuxiliaryParams:
         default_factory=ConstraintLayerParams
     )
 
+    def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
+        """(K1, K2) diagonals for ``num_joints`` joints (1/s with
+        acceleration feedback)."""
+        return tuple(
+            np.asarray(values, dtype=float)
+            if values
+            else np.full(num_joints, default)
+            for values, default in (
+                (self.k1, self.default_k1),
+                (self.k2, self.default_k2),
+            )
+        )
+
     def validate(self, num_joints: int) -> None:
         for name in ("k1", "k2"):
             values = getattr(self, name)
+            if not values:
+                default = f"default_{name}"
+                require_positive(getattr(self, default), f"auxiliary.{default}")
+                continue
             require_length(values, num_joints, f"auxiliary.{name}")
             require_positive(values, f"auxiliary.{name}")
+        require(
+            self.inertia_model in INERTIA_MODELS,
+            f"auxiliary.inertia_model '{self.inertia_model}' is not one of: "
+            f"{', '.join(INERTIA_MODELS)}",
+        )
+        require_positive(
+            self.inertia_update_period_s, "auxiliary.inertia_update_period_s"
+        )
         require_positive(self.tube_floor, "auxiliary.tube_floor")
         require(
             self.tube_amplitude >= 0, "auxiliary.tube_amplitude must be ≥ 0"

@@ -47,14 +47,17 @@ class HofaNominalModel(LinearSystem):
 
     Inputs:
         u0: τ̄, the HOFA virtual input, size n [rad/s²]
-            (``get_input_port()``; the SM-ATMPC block names it
+            (``get_input_port(0)``; the SM-ATMPC block names it
             ``nominal_input`` where it exports it).
+        estimated_state: the measured [q; q̇], size 2n, read only at
+            initialization (no feedthrough); optional.
     Outputs:
         y0: x̄ = [q̄; q̄̇], size 2n [rad, rad/s] (``get_output_port()``;
             exported as ``nominal_state``).
     State:
-        continuous x̄ = [q̄; q̄̇], size 2n. Set it to the arm's initial state
-        (x̄(0) = x(0), docs/method.md §4.1) with ``set_initial_state``.
+        continuous x̄ = [q̄; q̄̇], size 2n. An initialization event sets
+        x̄(0) = x(0) from ``estimated_state`` when it is connected
+        (docs/method.md §4.1); ``set_initial_state`` sets it by hand.
     """
 
     def __init__(self, a0: np.ndarray, a1: np.ndarray) -> None:
@@ -72,14 +75,32 @@ class HofaNominalModel(LinearSystem):
         )
         self._a0, self._a1 = a0, a1
         self._num_joints = inputs
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", states
+        )
+        self.DeclareInitializationUnrestrictedUpdateEvent(
+            self._start_at_measured_state
+        )
 
     @property
     def num_joints(self) -> int:
         return self._num_joints
 
+    def get_input_port(self, port_index: int = 0):
+        """The port ``port_index``; without one, τ̄ (``u0``), as before the
+        model had its ``estimated_state`` input."""
+        return super().get_input_port(port_index)
+
     def state_space(self) -> tuple[np.ndarray, np.ndarray]:
         """Ā and B̄ of eq (7)."""
         return hofa_state_space(self._a0, self._a1)
+
+    def _start_at_measured_state(self, context: Context, state) -> None:
+        """x̄(0) = the measured x(0) (nothing if it is not connected)."""
+        if self._estimated_state_port.HasValue(context):
+            state.get_mutable_continuous_state().SetFromVector(
+                self._estimated_state_port.Eval(context)
+            )
 
     def set_initial_state(
         self, context: Context, nominal_state: np.ndarray

@@ -7,12 +7,12 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import (
-    Context,
     Diagram,
     DiagramBuilder,
 )
 
 from drake_smpc.arm.plant import (
+    make_arm_plant,
     nominal_mass_matrix,
 )
 from drake_smpc.systems.auxiliary.controller import (
@@ -66,11 +66,14 @@ class TubeMpcController(Diagram):
         nominal_state = hofa_model.get_output_port()
         nominal_input = mpc.GetOutputPort("nominal_input")
         builder.Connect(nominal_state, mpc.GetInputPort("nominal_state"))
-        builder.Connect(nominal_input, hofa_model.get_input_port())
+        builder.Connect(nominal_input, hofa_model.get_input_port(0))
         builder.Connect(nominal_input, auxiliary.GetInputPort("nominal_input"))
         builder.Connect(nominal_state, auxiliary.GetInputPort("nominal_state"))
         builder.ExportInput(
             auxiliary.GetInputPort("estimated_state"), "estimated_state"
+        )
+        builder.ConnectInput(
+            "estimated_state", hofa_model.GetInputPort("estimated_state")
         )
         builder.ExportInput(
             mpc.GetInputPort("reference_trajectory"), "reference_trajectory"
@@ -87,17 +90,6 @@ class TubeMpcController(Diagram):
         for name in ("deviation", "tube_radius", "node_counts", "tube_clipped"):
             builder.ExportOutput(auxiliary.GetOutputPort(name), name)
         builder.BuildInto(self)
-
-    def set_initial_state(self, context: Context, state: np.ndarray) -> None:
-        """x̄(0) = x(0) and the identifier's v̂(0) = q̇(0)."""
-        n = self.auxiliary.num_joints
-        self.hofa_model.set_initial_state(
-            self.GetMutableSubsystemContext(self.hofa_model, context), state
-        )
-        self.auxiliary.set_initial_velocity(
-            self.GetMutableSubsystemContext(self.auxiliary, context),
-            state[n:],
-        )
 
 
 def _diagonal(values: list[float], size: int) -> np.ndarray:
@@ -129,22 +121,29 @@ def tube_mpc(
     a0: np.ndarray,
     a1: np.ndarray,
 ) -> TubeMpcController:
-    inertia = None
-    if needs_inertia_model(setting.params.auxiliary):
+    params = setting.params.auxiliary
+    inertia = controller_plant = None
+    if needs_inertia_model(params):
         inertia = nominal_mass_matrix(
             setting.scenario.plant,
             setting.reference.value(0.0)[:, 0],
-            setting.params.auxiliary.inertia_model_payload_kg,
+            params.inertia_model_payload_kg,
+        )
+    if params.inertia_model == "configuration":
+        controller_plant = make_arm_plant(
+            setting.scenario.plant,
+            payload_kg=params.inertia_model_payload_kg,
         )
     position_limit, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
-        setting.params.auxiliary,
+        params,
         a0,
         a1,
         setting.limits.effort_nm,
         inertia_estimate=inertia,
         position_limit_rad=position_limit,
         velocity_limit_rad_s=velocity_limit,
+        controller_plant=controller_plant,
     )
     return TubeMpcController(
         NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import (
     Context,
     DiscreteValues,
@@ -18,6 +19,7 @@ from pydrake.systems.framework import (
 )
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
 from drake_smpc.systems.auxiliary.law import (
     evaluate_law,
     load_compiled_law,
@@ -59,7 +61,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
     B̂ = M̂ + network (``inertia_prior``) or the network alone; e_a = M̂ e_p,
     e_p = q̇ − v̂ from the identifier M̂ v̂̇ = τ − F̂ − B̂_net q̄̈ + M̂ L e_p with
     Γ / (1 + ‖regressor‖²) (``adaptation_error: prediction``), or e_a = a2 z
-    (``tube``). M̂ is the constant inertia estimate given at construction.
+    (``tube``). M̂ is the constant inertia estimate given at construction,
+    or, with ``inertia_model: configuration``, the controller plant's mass
+    matrix M(q̄) at the nominal configuration, refreshed every
+    ``inertia_update_period_s``.
 
     With ``constraint_layer.enabled`` (docs/method.md §14.5) the tube's
     commanded acceleration q̄̈ − (K2 z + â1 χ1) is kept inside control
@@ -89,7 +94,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             joint velocity v̂ (n) [rad/s].
         discrete: F̂ centers (capacity_f × (4n+1)), B̂ centers
             (capacity_B × n), active node counts [l_f, l_B]. The growth rule
-            (44)–(46) runs every ``node_growth_period_s``.
+            (44)–(46) runs every ``node_growth_period_s``. With
+            ``inertia_model: configuration``, also [M̂; M̂⁻¹] (2 n × n,
+            row-major) [kg·m², 1/(kg·m²)].
     """
 
     def __init__(
@@ -101,10 +108,14 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         inertia_estimate: np.ndarray | None = None,
         position_limit_rad: np.ndarray | None = None,
         velocity_limit_rad_s: np.ndarray | None = None,
+        controller_plant: MultibodyPlant | None = None,
     ) -> None:
         """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
         ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
         (torque feedback, no prior, tube error) use none.
+        ``controller_plant``: the controller's own model of the arm (a
+        finalized MultibodyPlant with n positions), needed by
+        ``inertia_model: configuration``.
         ``position_limit_rad``, ``velocity_limit_rad_s``: the joint
         constraints (n each), needed by the constraint layer."""
         super().__init__()
@@ -126,6 +137,13 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._f_weight_size = self._f.capacity * n
         self._b_weight_size = self._b.capacity * n * n
         self._weight_size = self._f_weight_size + self._b_weight_size
+        self._inertia_model = ConfigurationInertia.maybe(
+            params, controller_plant, n
+        )
+        if self._inertia_model is not None and inertia_estimate is None:
+            inertia_estimate = self._inertia_model.split(
+                self._inertia_model.value_at(np.zeros(n))
+            )[0]
         self._constants = law_constants(
             params,
             self._a0,
@@ -154,6 +172,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             "feedforward_torque", n
         )
         self._no_feedforward = np.zeros(n)
+        if self._predicts:
+            self.DeclareInitializationUnrestrictedUpdateEvent(
+                self._start_identifier
+            )
         self.DeclareContinuousState(state_size)
         self._f_centers_index = self.DeclareDiscreteState(
             padded_centers(f_centers, self._f.capacity).reshape(-1)
@@ -169,6 +191,24 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             offset_sec=0.0,
             update=self._grow_nodes,
         )
+        self._inertia_index = None
+        if self._inertia_model is not None:
+            self._inertia_index = self.DeclareDiscreteState(
+                np.concatenate(
+                    [
+                        self._constants.inertia.reshape(-1),
+                        self._constants.inverse_inertia.reshape(-1),
+                    ]
+                )
+            )
+            self.DeclareInitializationDiscreteUpdateEvent(
+                self._initialize_inertia
+            )
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=params.inertia_update_period_s,
+                offset_sec=0.0,
+                update=self._update_inertia,
+            )
         self._active_centers_cache = self.DeclareCacheEntry(
             description="active RBF centers",
             value_producer=ValueProducer(
@@ -195,6 +235,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
                 self._nominal_state_port.ticket(),
                 self._nominal_input_port.ticket(),
                 self._feedforward_port.ticket(),
+                self.xd_ticket(),
             },
         )
         self.DeclareVectorOutputPort(
@@ -269,6 +310,13 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         b_weights = weights[self._f_weight_size : self._weight_size]
         return f_weights, b_weights.reshape(-1, n)
 
+    def _start_identifier(self, context: Context, state) -> None:
+        """v̂(0) = the measured q̇(0)."""
+        velocity = self._estimated_state_port.Eval(context)[self._num_joints :]
+        vector = state.get_mutable_continuous_state().get_mutable_vector()
+        for joint, value in enumerate(velocity):
+            vector.SetAtIndex(self._weight_size + joint, value)
+
     def set_initial_velocity(
         self, context: Context, velocity: np.ndarray
     ) -> None:
@@ -314,8 +362,7 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             centers.f_network,
             centers.b_network,
             constants.joint_gains,
-            constants.inertia,
-            constants.inverse_inertia,
+            *self._inertia(context),
             constants.scalars,
             constants.layout,
             value.get_mutable_value().values,
@@ -330,6 +377,31 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             ),
             context,
             "auxiliary_controller",
+        )
+
+    def _inertia(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
+        """(M̂, M̂⁻¹): the constants, or the ones held in ``context``."""
+        if self._inertia_index is None:
+            return self._constants.inertia, self._constants.inverse_inertia
+        values = context.get_discrete_state(self._inertia_index).value()
+        return self._inertia_model.split(values)
+
+    def _initialize_inertia(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """M̂(0) = M(q(0)), the measured configuration."""
+        self._set_inertia(self._estimated_state_port, context, discrete_state)
+
+    def _update_inertia(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """M̂ = M(q̄) of the controller plant (q̄ from ``nominal_state``)."""
+        self._set_inertia(self._nominal_state_port, context, discrete_state)
+
+    def _set_inertia(self, port, context, discrete_state) -> None:
+        positions = port.Eval(context)[: self._num_joints]
+        discrete_state.get_mutable_vector(self._inertia_index).SetFromVector(
+            self._inertia_model.value_at(positions)
         )
 
     def _feedforward(self, context: Context) -> np.ndarray:

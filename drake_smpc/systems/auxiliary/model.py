@@ -181,11 +181,12 @@ def law_constants(
     limits, Γ per output joint (the columns of Ŵ_f and Ŵ_B), the barrier
     limits, M̂ and the weight layout (Ŵ_f's size, all weights' size)."""
     n = len(effort_limit)
+    k1, k2 = params.joint_gains(n)
     return pack_constants(
         params,
         {
-            K1: params.k1,
-            K2: params.k2,
+            K1: k1,
+            K2: k2,
             A0: a0,
             A1: a1,
             EFFORT_LIMIT: effort_limit,
