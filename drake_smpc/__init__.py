@@ -9,6 +9,10 @@ does not load Drake):
 - ``write_run``: its files (``reporting/run_files.py``);
 - ``register_controller``, ``ControllerSetting``: your own controller
   (``closed_loop/registry.py``, ``systems/contract.py``);
+- ``ArmDescription``, ``populate_arm``, ``make_arm_plant``,
+  ``make_controller``: your own arm, and any controller for your own
+  diagram (``config/arm.py``, ``arm/plant.py``,
+  ``closed_loop/constructors.py``);
 - ``load_scenario``, ``load_scenario_file``, ``load_controller_params``:
   the configuration (``config/``);
 - ``ConfigError``, ``DivergenceError``: the error types (``errors.py``).
@@ -33,6 +37,10 @@ _PUBLIC = {
     "write_run": "drake_smpc.reporting.run_files",
     "register_controller": "drake_smpc.closed_loop.registry",
     "ControllerSetting": "drake_smpc.systems.contract",
+    "make_controller": "drake_smpc.closed_loop.constructors",
+    "ArmDescription": "drake_smpc.config.arm",
+    "make_arm_plant": "drake_smpc.arm.plant",
+    "populate_arm": "drake_smpc.arm.plant",
     "load_scenario": "drake_smpc.config",
     "load_scenario_file": "drake_smpc.config",
     "load_controller_params": "drake_smpc.config",

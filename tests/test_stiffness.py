@@ -125,12 +125,21 @@ def test_modes_of_a_linear_system_are_its_eigenvalues():
         modes_of(diagram, context, names[:3])
 
 
-def test_the_tube_loop_is_well_damped_and_not_stiff():
+@pytest.mark.parametrize(
+    "name, times",
+    [
+        ("nominal", [0.3, 1.0, 3.0, 9.5]),
+        # With a constant M̂ (params/controllers_7dof.yaml) the 7-joint loop
+        # had a 1404 1/s mode and ζ = 0.22 at t = 2 s, 2706 1/s at 3 s.
+        ("seven-joint", [0.3, 1.0, 2.0, 3.0]),
+    ],
+)
+def test_the_tube_loop_is_well_damped_and_not_stiff(name, times):
     # Issue acceptance: every oscillatory mode below 100 rad/s has ζ ≥ 0.4,
-    # and no mode is faster than 500 1/s, at t = 0.3, 1, 3 and 9.5 s.
-    scenario = load_scenario("nominal")
+    # and no mode is faster than 500 1/s.
+    scenario = load_scenario(name)
     report = modes_along_run(
-        scenario, scenario_controller_params(scenario), [0.3, 1.0, 3.0, 9.5]
+        scenario, scenario_controller_params(scenario), times
     )
     for entry in report:
         modes = entry["modes"]

@@ -22,7 +22,12 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Joint, ModelInstanceIndex, RigidBody
+from pydrake.multibody.tree import (
+    BodyIndex,
+    Joint,
+    ModelInstanceIndex,
+    RigidBody,
+)
 
 from drake_smpc.arm.model_file import (
     make_package_map,
@@ -34,6 +39,7 @@ from drake_smpc.errors import ConfigError
 
 DRIVABLE_JOINT_TYPES = ("revolute", "prismatic")
 FLANGE_LINK_NAME = "flange"
+PAYLOAD_BODY_NAME = "payload"
 
 
 @dataclass(frozen=True)
@@ -285,18 +291,47 @@ def _override_limits(driven: list[Joint], arm: ArmDescription) -> None:
             joint.set_position_limits([-limit], [limit])
 
 
-def _tool_body(plant, instance, arm, driven, path: Path) -> RigidBody:
-    """``arm.tool_frame``, else ``flange``, else the deepest link."""
-    name = arm.tool_frame or FLANGE_LINK_NAME
-    if plant.HasBodyNamed(name, instance):
-        return plant.GetBodyByName(name, instance)
-    if arm.tool_frame:
+def tool_body(
+    plant: MultibodyPlant, tool_frame: str = "", instance=None
+) -> RigidBody:
+    """The link that carries a payload: ``tool_frame``, else ``flange``,
+    else the deepest link (the payload body itself left out)."""
+    name = tool_frame or FLANGE_LINK_NAME
+    if instance is None:
+        found = plant.HasBodyNamed(name)
+    else:
+        found = plant.HasBodyNamed(name, instance)
+    if found:
+        return (
+            plant.GetBodyByName(name)
+            if instance is None
+            else plant.GetBodyByName(name, instance)
+        )
+    if tool_frame:
+        raise ConfigError(f"tool frame: the arm has no link '{tool_frame}'")
+    inboard = {
+        int(plant.get_joint(j).child_body().index()): plant.get_joint(j)
+        for j in plant.GetJointIndices()
+    }
+    indices = (
+        plant.GetBodyIndices(instance)
+        if instance is not None
+        else range(1, plant.num_bodies())
+    )
+    bodies = [
+        plant.get_body(BodyIndex(int(i)))
+        for i in indices
+        if plant.get_body(BodyIndex(int(i))).name() != PAYLOAD_BODY_NAME
+    ]
+    return max(bodies, key=lambda body: _depth(body, inboard))
+
+
+def _tool_body_of(plant, instance, arm: ArmDescription, path: Path):
+    if arm.tool_frame and not plant.HasBodyNamed(arm.tool_frame, instance):
         raise ConfigError(
             f"plant.arm.tool_frame: {path} has no link '{arm.tool_frame}'"
         )
-    inboard = _inboard_joints(plant, instance)
-    bodies = [plant.get_body(i) for i in plant.GetBodyIndices(instance)]
-    return max(bodies, key=lambda body: _depth(body, inboard))
+    return tool_body(plant, arm.tool_frame, instance)
 
 
 def add_arm_model(
@@ -324,7 +359,7 @@ def add_arm_model(
         instance=instance,
         path=path,
         driven_joints=tuple(j.name() for j in driven),
-        tool_body=_tool_body(plant, instance, arm, driven, path),
+        tool_body=_tool_body_of(plant, instance, arm, path),
     )
 
 

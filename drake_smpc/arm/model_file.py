@@ -134,9 +134,14 @@ def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
         )
     counts = {item: dropped.count(item) for item in dict.fromkeys(dropped)}
     listed = ", ".join(f"{n} {item}" for item, n in counts.items())
+    why = []
+    if any(item.startswith("collision") for item in dropped):
+        why.append("the simulation has no contact")
+    if any(item.startswith("visual") for item in dropped):
+        why.append("the arm is drawn without them")
     print(
-        f"warning: {path}: dropped meshes Drake cannot use: {listed} (the "
-        "simulation has no contact; the arm is drawn without them)",
+        f"warning: {path}: dropped meshes Drake cannot use: {listed} "
+        f"({'; '.join(why)})",
         file=sys.stderr,
     )
     return ElementTree.tostring(root, encoding="unicode")

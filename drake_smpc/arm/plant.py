@@ -33,6 +33,7 @@ from pydrake.systems.primitives import Gain, SharedPointerSystem
 
 from drake_smpc.arm.description import MODELS_DIRECTORY
 from drake_smpc.arm.loading import (
+    PAYLOAD_BODY_NAME,
     LoadedArm,
     add_arm_model,
     check_moving_mass,
@@ -45,9 +46,6 @@ from drake_smpc.arm.model_file import (
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.scenario import ARM_MODELS, PlantOptions
 from drake_smpc.errors import ConfigError
-
-PAYLOAD_BODY_NAME = "payload"
-
 
 # The payload is a small solid sphere centred on the tool frame.
 PAYLOAD_RADIUS_M = 0.03

@@ -19,6 +19,7 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
+from drake_smpc.arm.model_file import make_package_map, model_path
 from drake_smpc.arm.plant import (
     PAYLOAD_BODY_NAME,
     arm_description,
@@ -124,9 +125,12 @@ def _scaled_inertia_function(options: PlantOptions):
     """body, scale → its scaled spatial inertia: from a URDF's own numbers
     (bit-identical to Drake's parser at scale 1), else from the body's
     default spatial inertia."""
-    model_file = arm_description(options).model_file
+    arm = arm_description(options)
+    model_file = model_path(arm, make_package_map(arm))
     inertials = (
-        urdf_inertials(model_file) if model_file.endswith(".urdf") else {}
+        urdf_inertials(str(model_file))
+        if model_file.suffix.lower() == ".urdf"
+        else {}
     )
 
     def scaled(body: RigidBody, mass_scale: float) -> SpatialInertia:

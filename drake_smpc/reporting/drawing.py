@@ -16,6 +16,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from pydrake.systems.framework import Diagram
+
 from drake_smpc.closed_loop.diagram import ClosedLoop
 from drake_smpc.errors import ConfigError
 
@@ -53,14 +55,22 @@ def stable_dot(dot: str) -> str:
 
 
 def diagram_dot(
-    closed_loop: ClosedLoop, max_depth: int = 1, all_plant_ports: bool = False
+    closed_loop: ClosedLoop | Diagram,
+    max_depth: int = 1,
+    all_plant_ports: bool = False,
 ) -> str:
-    """The closed loop's block diagram as DOT text: ``max_depth=1`` draws
-    the controller as one block (reference → controller → arm → back),
-    ``max_depth=2`` opens it (SM-ATMPC's MPC, HOFA model and auxiliary
-    controller). The plant's unconnected ports (about 20 of its 34) are
-    left out unless ``all_plant_ports``; its block says how many."""
-    dot = closed_loop.diagram.GetGraphvizString(
+    """The block diagram of a closed loop, or of any Diagram (one built by
+    hand), as DOT text: ``max_depth=1`` draws the controller as one block
+    (reference → controller → arm → back), ``max_depth=2`` opens it
+    (SM-ATMPC's MPC, HOFA model and auxiliary controller). A plant's
+    unconnected ports (about 20 of its 34) are left out unless
+    ``all_plant_ports``; its block says how many."""
+    diagram = (
+        closed_loop.diagram
+        if isinstance(closed_loop, ClosedLoop)
+        else closed_loop
+    )
+    dot = diagram.GetGraphvizString(
         max_depth=max_depth, options=GRAPHVIZ_OPTIONS
     )
     if not all_plant_ports:

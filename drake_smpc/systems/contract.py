@@ -19,9 +19,12 @@ the closed loop connects each one it finds:
         (n), solver_statistics (4), deviation (2n), tube_radius (1),
         node_counts (1 or 2), tube_clipped (1).
 
-A controller may also define ``set_initial_state(context, x0)`` (``context``
-its own, ``x0`` = [q(0); q̇(0)]); the closed loop calls it on every fresh
-context (SM-ATMPC starts its nominal model at x̄(0) = x(0)).
+A controller starts from the measured state by Drake's initialization
+events (``DeclareInitializationUnrestrictedUpdateEvent`` reading
+``estimated_state``: SM-ATMPC sets x̄(0) = x(0) and v̂(0) = q̇(0)), so a
+plain ``Simulator(diagram)`` starts it correctly. (A controller's
+``set_initial_state(context, x0)`` is still called, with a
+DeprecationWarning.)
 
 ``ControllerSetting`` is what every controller builder receives.
 """
@@ -30,14 +33,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import (
     PortDataType,
     System,
 )
 from pydrake.trajectories import Trajectory
 
+from drake_smpc.arm.loading import tool_body
 from drake_smpc.arm.plant import (
     JointLimits,
+    arm_description,
+    make_arm_plant,
 )
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
@@ -64,16 +72,37 @@ DIAGNOSTIC_PORTS = (
 
 @dataclass
 class ControllerSetting:
-    """What every controller is built from: the scenario, the parameter
-    table, the reference (for what a controller needs at build time, e.g.
-    q_d(0); the running reference comes through the ports), the arm's
-    limits from its URDF and its number of actuated joints."""
+    """What every controller is built from: the scenario (its constraints;
+    its arm unless ``robot`` is given), the parameter table, the reference
+    (for what a controller needs at build time, e.g. q_d(0); the running
+    reference comes through the ports), the arm's limits from its model
+    and its number of actuated joints.
+
+    ``robot``: the controller's own model of the arm, a finalized
+    MultibodyPlant whose actuated joints are the driven ones (given by
+    ``make_controller``); None: the scenario's arm (``scenario.plant``)
+    with nominal masses. ``tool_body``: ``robot``'s link that carries the
+    model payload (None: ``flange``, else the last link)."""
 
     scenario: Scenario
     params: ControllerParams
     reference: Trajectory
     limits: JointLimits
     num_joints: int
+    robot: MultibodyPlant | None = None
+    tool_body: RigidBody | None = None
+
+
+def controller_arm_model(
+    setting: ControllerSetting,
+) -> tuple[MultibodyPlant, RigidBody]:
+    """(plant, tool link) of the controller's model of the arm: ``robot``,
+    else the scenario's arm with nominal masses and no payload."""
+    if setting.robot is not None:
+        return setting.robot, setting.tool_body or tool_body(setting.robot)
+    plant = make_arm_plant(setting.scenario.plant)
+    arm = arm_description(setting.scenario.plant)
+    return plant, tool_body(plant, arm.tool_frame)
 
 
 def check_port_contract(system: System, name: str, num_joints: int) -> None:

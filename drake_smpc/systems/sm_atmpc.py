@@ -11,15 +11,16 @@ from pydrake.systems.framework import (
     DiagramBuilder,
 )
 
-from drake_smpc.arm.plant import (
-    make_arm_plant,
-    nominal_mass_matrix,
-)
+from drake_smpc.arm.plant import nominal_mass_matrix
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
+from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
 from drake_smpc.systems.auxiliary.model import needs_inertia_model
-from drake_smpc.systems.contract import ControllerSetting
+from drake_smpc.systems.contract import (
+    ControllerSetting,
+    controller_arm_model,
+)
 from drake_smpc.systems.hofa_model import HofaNominalModel
 from drake_smpc.systems.mpc.formulations import SlidingModeQp
 from drake_smpc.systems.mpc.qp import NominalMpcQp
@@ -114,6 +115,21 @@ def constraint_arrays(
     )
 
 
+def _initial_inertia(setting: ControllerSetting, robot, tool) -> np.ndarray:
+    """M̂ at q_d(0) of the controller's model with the model payload: the
+    constant estimate, or the configuration model's value before its
+    initialization event."""
+    params = setting.params.auxiliary
+    start = setting.reference.value(0.0)[:, 0]
+    if setting.robot is None:
+        return nominal_mass_matrix(
+            setting.scenario.plant, start, params.inertia_model_payload_kg
+        )
+    return ConfigurationInertia(
+        robot, setting.num_joints, tool, params.inertia_model_payload_kg
+    ).matrix_at(start)
+
+
 def tube_mpc(
     setting: ControllerSetting,
     qp: NominalMpcQp,
@@ -122,18 +138,11 @@ def tube_mpc(
     a1: np.ndarray,
 ) -> TubeMpcController:
     params = setting.params.auxiliary
-    inertia = controller_plant = None
+    robot = tool = inertia = None
+    if params.inertia_model == "configuration" or setting.robot is not None:
+        robot, tool = controller_arm_model(setting)
     if needs_inertia_model(params):
-        inertia = nominal_mass_matrix(
-            setting.scenario.plant,
-            setting.reference.value(0.0)[:, 0],
-            params.inertia_model_payload_kg,
-        )
-    if params.inertia_model == "configuration":
-        controller_plant = make_arm_plant(
-            setting.scenario.plant,
-            payload_kg=params.inertia_model_payload_kg,
-        )
+        inertia = _initial_inertia(setting, robot, tool)
     position_limit, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         params,
@@ -143,7 +152,8 @@ def tube_mpc(
         inertia_estimate=inertia,
         position_limit_rad=position_limit,
         velocity_limit_rad_s=velocity_limit,
-        controller_plant=controller_plant,
+        controller_plant=robot,
+        tool_body=tool,
     )
     return TubeMpcController(
         NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name

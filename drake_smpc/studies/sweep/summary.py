@@ -125,13 +125,15 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
         tubes = [m["tube_violation_fraction"] for m in runs]
         summary[controller] = {
             "runs": len(runs),
-            # A settling time equal to the duration means "never settled".
+            # A settling time equal to the duration means "never settled";
+            # a run shorter than 2 s cannot show that it stays settled.
             "settled_by_2s": float(
                 np.mean(
                     [
                         s is not None
                         and s <= SETTLE_BY_S
                         and s < m["duration_s"]
+                        and m["duration_s"] > SETTLE_BY_S
                         and m["status"] == "ok"
                         for s, m in zip(settling, runs, strict=True)
                     ]

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import (
     Context,
     DiscreteValues,
-    LeafSystem,
     ValueProducer,
 )
 
@@ -32,7 +32,6 @@ from drake_smpc.systems.auxiliary.model import (
     TubeShape,
     barrier_limits,
     check_capacities,
-    continuous_state_label,
     controller_inertia_model,
     grown_center,
     law_constants,
@@ -43,10 +42,11 @@ from drake_smpc.systems.auxiliary.rbf import (
     paper_b_network_centers,
     paper_f_network_centers,
 )
+from drake_smpc.systems.auxiliary.state_access import AuxiliaryStateAccess
 from drake_smpc.systems.checks import require_finite_ports
 
 
-class NodeAdaptiveAuxiliaryController(LeafSystem):
+class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
     """Tube controller with node-adaptive RBF networks (docs/method.md eq 48).
 
     τ = F̂(X) + B̂(q) q̄̈ − τ_fb, saturated at the effort limits, with
@@ -109,13 +109,15 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         position_limit_rad: np.ndarray | None = None,
         velocity_limit_rad_s: np.ndarray | None = None,
         controller_plant: MultibodyPlant | None = None,
+        tool_body: RigidBody | None = None,
     ) -> None:
         """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
         ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
         (torque feedback, no prior, tube error) use none.
         ``controller_plant``: the controller's own model of the arm (a
         finalized MultibodyPlant with n positions), needed by
-        ``inertia_model: configuration``.
+        ``inertia_model: configuration``; ``tool_body``: its link that
+        carries the model payload (``inertia_model_payload_kg``).
         ``position_limit_rad``, ``velocity_limit_rad_s``: the joint
         constraints (n each), needed by the constraint layer."""
         super().__init__()
@@ -138,12 +140,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
         self._b_weight_size = self._b.capacity * n * n
         self._weight_size = self._f_weight_size + self._b_weight_size
         self._inertia_model = ConfigurationInertia.maybe(
-            params, controller_plant, n
+            params, controller_plant, n, tool_body
         )
         if self._inertia_model is not None and inertia_estimate is None:
-            inertia_estimate = self._inertia_model.split(
-                self._inertia_model.value_at(np.zeros(n))
-            )[0]
+            inertia_estimate = self._inertia_model.matrix_at(np.zeros(n))
         self._constants = law_constants(
             params,
             self._a0,
@@ -191,23 +191,13 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             offset_sec=0.0,
             update=self._grow_nodes,
         )
-        self._inertia_index = None
         if self._inertia_model is not None:
-            self._inertia_index = self.DeclareDiscreteState(
-                np.concatenate(
-                    [
-                        self._constants.inertia.reshape(-1),
-                        self._constants.inverse_inertia.reshape(-1),
-                    ]
-                )
-            )
-            self.DeclareInitializationDiscreteUpdateEvent(
-                self._initialize_inertia
-            )
-            self.DeclarePeriodicDiscreteUpdateEvent(
-                period_sec=params.inertia_update_period_s,
-                offset_sec=0.0,
-                update=self._update_inertia,
+            self._inertia_model.declare_state(
+                self,
+                (self._constants.inertia, self._constants.inverse_inertia),
+                params.inertia_update_period_s,
+                self._estimated_state_port,
+                self._nominal_state_port,
             )
         self._active_centers_cache = self.DeclareCacheEntry(
             description="active RBF centers",
@@ -265,67 +255,6 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
             prerequisites_of_calc=terms,
         )
 
-    # ------------------------------------------------------------ access
-    @property
-    def num_joints(self) -> int:
-        return self._num_joints
-
-    def node_counts(self, context: Context) -> tuple[int, int]:
-        """Active (l_f, l_B) in ``context``."""
-        counts = context.get_discrete_state(self._node_counts_index).value()
-        return int(counts[0]), int(counts[1])
-
-    def weights(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        """(Ŵ_f, Ŵ_B) of the active nodes in ``context``."""
-        f_weights, b_weights = self._split_weights(
-            context.get_continuous_state_vector().CopyToVector()
-        )
-        l_f, l_b = self.node_counts(context)
-        return f_weights[:l_f], b_weights[: l_b * self._num_joints]
-
-    def weight_name(
-        self, index: int, joint_labels: list[str] | None = None
-    ) -> str:
-        """What continuous state ``index`` is: 'W_f[node k, joint j]' or
-        'W_B[node k, q̄̈ of joint i, joint j]' (0-based nodes; joints by
-        ``joint_labels``, else by position 0..n−1)."""
-        n = self._num_joints
-        labels = joint_labels or [str(joint) for joint in range(n)]
-        if len(labels) != n:
-            raise ValueError(f"need {n} joint labels, got {len(labels)}")
-        if not 0 <= index < self.num_continuous_states():
-            raise IndexError(f"no continuous state {index}")
-        return continuous_state_label(
-            index,
-            labels,
-            self._f_weight_size,
-            self._weight_size,
-        )
-
-    def _split_weights(
-        self, weights: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        n = self._num_joints
-        f_weights = weights[: self._f_weight_size].reshape(-1, n)
-        b_weights = weights[self._f_weight_size : self._weight_size]
-        return f_weights, b_weights.reshape(-1, n)
-
-    def _start_identifier(self, context: Context, state) -> None:
-        """v̂(0) = the measured q̇(0)."""
-        velocity = self._estimated_state_port.Eval(context)[self._num_joints :]
-        vector = state.get_mutable_continuous_state().get_mutable_vector()
-        for joint, value in enumerate(velocity):
-            vector.SetAtIndex(self._weight_size + joint, value)
-
-    def set_initial_velocity(
-        self, context: Context, velocity: np.ndarray
-    ) -> None:
-        """v̂(0) = q̇(0) for the identifier (nothing without one)."""
-        if self._predicts:
-            state = context.get_mutable_continuous_state_vector()
-            for joint, value in enumerate(velocity):
-                state.SetAtIndex(self._weight_size + joint, value)
-
     def _centers(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         l_f, l_b = self.node_counts(context)
         f_centers = (
@@ -381,28 +310,9 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
 
     def _inertia(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """(M̂, M̂⁻¹): the constants, or the ones held in ``context``."""
-        if self._inertia_index is None:
+        if self._inertia_model is None:
             return self._constants.inertia, self._constants.inverse_inertia
-        values = context.get_discrete_state(self._inertia_index).value()
-        return self._inertia_model.split(values)
-
-    def _initialize_inertia(
-        self, context: Context, discrete_state: DiscreteValues
-    ) -> None:
-        """M̂(0) = M(q(0)), the measured configuration."""
-        self._set_inertia(self._estimated_state_port, context, discrete_state)
-
-    def _update_inertia(
-        self, context: Context, discrete_state: DiscreteValues
-    ) -> None:
-        """M̂ = M(q̄) of the controller plant (q̄ from ``nominal_state``)."""
-        self._set_inertia(self._nominal_state_port, context, discrete_state)
-
-    def _set_inertia(self, port, context, discrete_state) -> None:
-        positions = port.Eval(context)[: self._num_joints]
-        discrete_state.get_mutable_vector(self._inertia_index).SetFromVector(
-            self._inertia_model.value_at(positions)
-        )
+        return self._inertia_model.in_context(context)
 
     def _feedforward(self, context: Context) -> np.ndarray:
         if not self._feedforward_port.HasValue(context):

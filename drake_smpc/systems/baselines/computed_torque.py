@@ -21,7 +21,9 @@ from drake_smpc.systems.contract import ControllerSetting
 
 class ComputedTorqueController(Diagram):
     """Drake's ``InverseDynamicsController`` on a wrong-mass controller
-    plant (link masses × (1 + model_mass_error)), which this block owns.
+    plant (link masses × (1 + model_mass_error)), which this block owns;
+    given the controller's own model of the arm (``setting.robot``), on
+    that model as it is.
 
     Inputs:
         estimated_state: measured [q; q̇], size 2n [rad, rad/s].
@@ -35,7 +37,7 @@ class ComputedTorqueController(Diagram):
         super().__init__()
         gains = setting.params.computed_torque
         n = setting.num_joints
-        controller_plant: MultibodyPlant = make_arm_plant(
+        controller_plant: MultibodyPlant = setting.robot or make_arm_plant(
             setting.scenario.plant,
             mass_scale=1.0 + gains.model_mass_error,
         )

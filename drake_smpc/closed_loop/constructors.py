@@ -1,0 +1,128 @@
+"""Controllers for a user's own diagram, built the way Drake builds its
+own: from the controller's model of the arm, like
+``InverseDynamicsController(robot, kp, ki, kd, ...)``.
+
+    controller = builder.AddSystem(
+        make_controller(robot, "sm-atmpc", params, constraints)
+    )
+
+The result is a Diagram (or LeafSystem) with the port contract of
+``systems/contract.py`` and a name (``sm_atmpc``, ``pd``, ...); it starts
+from the measured state by its own initialization events, so a plain
+``Simulator(diagram)`` runs it with no extra call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import System
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_smpc.arm.loading import tool_body
+from drake_smpc.arm.plant import joint_limits
+from drake_smpc.closed_loop.registry import find_controller
+from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
+from drake_smpc.config.params import ControllerParams
+from drake_smpc.config.scenario import JointConstraints, Scenario
+from drake_smpc.errors import ConfigError
+from drake_smpc.systems.contract import ControllerSetting, check_port_contract
+
+# The parameter file that serves any arm (params/any-arm.yaml).
+ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
+
+
+def default_constraints(robot: MultibodyPlant) -> JointConstraints:
+    """The model's own position and velocity limits (ConfigError if a
+    driven joint has none)."""
+    limits = joint_limits(robot)
+    for name, values in (
+        ("position", limits.position_rad),
+        ("velocity", limits.velocity_rad_s),
+    ):
+        if not np.all(np.isfinite(values)):
+            raise ConfigError(
+                f"the robot model has no {name} limit on some driven joint "
+                f"({values.tolist()}); pass constraints=JointConstraints(...)"
+            )
+    return JointConstraints(
+        position_rad=limits.position_rad.tolist(),
+        velocity_rad_s=limits.velocity_rad_s.tolist(),
+    )
+
+
+def _check_robot(robot: MultibodyPlant) -> int:
+    if not robot.is_finalized():
+        raise ConfigError("the robot model must be finalized (Finalize())")
+    n = robot.num_actuators()
+    if n == 0 or robot.num_positions() != n or robot.num_velocities() != n:
+        raise ConfigError(
+            f"the robot model has {robot.num_positions()} positions, "
+            f"{robot.num_velocities()} velocities and {n} actuators; the "
+            "controller needs one actuator per driven joint and every other "
+            "joint welded (ArmDescription.driven_joints / locked_positions)"
+        )
+    return n
+
+
+def make_controller(
+    robot: MultibodyPlant,
+    controller: str = "sm-atmpc",
+    params: ControllerParams | None = None,
+    constraints: JointConstraints | None = None,
+    initial_positions: np.ndarray | None = None,
+    tool_frame: str = "",
+) -> System:
+    """A built-in or registered controller for ``robot``.
+
+    Args:
+        robot: the controller's own model of the arm (it may differ from
+            the simulated one): a finalized MultibodyPlant with one
+            actuator per joint (``make_arm_plant(ArmDescription(...))``
+            welds the others).
+        controller: ``sm-atmpc``, ``pd``, ``annc``, a CMPC variant,
+            ``computed-torque`` (on ``robot`` as it is) or a registered one.
+        params: the parameter table (default: ``params/any-arm.yaml``,
+            which serves any arm).
+        constraints: the joint constraints the MPCs keep (default: the
+            model's position and velocity limits).
+        initial_positions: where the arm starts [rad] (default: the
+            model's default positions), for what a controller fixes at
+            build time (a constant M̂); the running state comes through
+            ``estimated_state``.
+        tool_frame: the link that carries the model payload (default:
+            ``flange``, else the last link).
+
+    Raises ConfigError for a robot without one actuator per joint, an
+    unknown controller, or parameters or constraints of the wrong size.
+    """
+    n = _check_robot(robot)
+    params = params or load_controller_params(ANY_ARM_PARAMS)
+    constraints = constraints or default_constraints(robot)
+    constraints.validate(n)
+    entry = find_controller(controller, params)
+    if entry.validate is not None:
+        entry.validate(params, n)
+    start = (
+        robot.GetDefaultPositions()
+        if initial_positions is None
+        else np.asarray(initial_positions, dtype=float)
+    )
+    if start.shape != (n,):
+        raise ConfigError(
+            f"initial_positions has shape {start.shape}; the robot has {n} "
+            "joints"
+        )
+    setting = ControllerSetting(
+        scenario=Scenario(constraints=constraints),
+        params=params,
+        reference=PiecewisePolynomial(start.reshape(-1, 1)),
+        limits=joint_limits(robot),
+        num_joints=n,
+        robot=robot,
+        tool_body=tool_body(robot, tool_frame),
+    )
+    system = entry.build(setting)
+    check_port_contract(system, controller, n)
+    system.set_name(controller.replace("-", "_"))
+    return system

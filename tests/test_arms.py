@@ -1,0 +1,328 @@
+"""Bring your own arm: a description written the way third-party ones are
+(examples/six_joint_description: a world joint, massless frames,
+package:// meshes with STL collision geometry, no transmissions), loaded
+from YAML and from Python, driven on 3 joints and on all 6 with one
+parameter file (params/any-arm.yaml)."""
+
+import copy
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, VectorLogSink
+
+from drake_smpc.arm.loading import tool_body
+from drake_smpc.arm.plant import (
+    add_firmware_gravity_compensation,
+    joint_limits,
+    make_arm_plant,
+    populate_arm,
+)
+from drake_smpc.closed_loop.constructors import make_controller
+from drake_smpc.closed_loop.metrics import compute_metrics
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.arm import ArmDescription
+from drake_smpc.config.loading import (
+    controller_params_for,
+    load_scenario_file,
+)
+from drake_smpc.errors import ConfigError
+from drake_smpc.reporting.drawing import diagram_dot
+from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
+from drake_smpc.systems.reference import make_reference
+from drake_smpc.systems.sources import DesiredTrajectory
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+PACKAGE = EXAMPLES / "six_joint_description"
+URDF = PACKAGE / "urdf" / "six_joint_arm.urdf"
+PITCH_JOINTS = ["shoulder_lift_joint", "elbow_joint", "wrist_1_joint"]
+LOCKED = {
+    "shoulder_pan_joint": 0.3,
+    "wrist_2_joint": 0.5,
+    "wrist_3_joint": -0.2,
+}
+SCENARIOS = {
+    3: EXAMPLES / "six_joint_arm.yaml",
+    6: EXAMPLES / "six_joint_arm_all_joints.yaml",
+}
+
+
+def third_party_arm(**changes) -> ArmDescription:
+    arm = ArmDescription(
+        model_file="package://six_joint_description/urdf/six_joint_arm.urdf",
+        package_xml=[str(PACKAGE / "package.xml")],
+        tool_frame="tool0",
+    )
+    for name, value in changes.items():
+        setattr(arm, name, value)
+    return arm
+
+
+def test_a_third_party_description_loads_as_it_comes():
+    # World joint, massless base_link/flange/tool0, no <transmission>.
+    plant = make_arm_plant(third_party_arm())
+    assert plant.num_positions() == plant.num_actuators() == 6
+    limits = joint_limits(plant)
+    np.testing.assert_array_equal(limits.effort_nm, [150] * 3 + [28] * 3)
+    np.testing.assert_array_equal(limits.velocity_rad_s, [3.15] * 6)
+    # One actuator per joint, in the velocities' order: B = I.
+    np.testing.assert_array_equal(plant.MakeActuationMatrix(), np.eye(6))
+
+
+def test_unusable_meshes_are_dropped_with_one_warning(tmp_path, capfd):
+    copied = tmp_path / "six_joint_description"
+    shutil.copytree(PACKAGE, copied)
+    arm = third_party_arm(package_xml=[str(copied / "package.xml")])
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    populate_arm(plant, arm)
+    make_arm_plant(arm)
+    lines = capfd.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert "dropped meshes Drake cannot use: 7 collision (.stl)" in lines[0]
+    # The visual meshes (OBJ) stay: the arm is drawn.
+    bodies = [
+        plant.get_body(i)
+        for i in plant.GetBodyIndices(
+            plant.GetModelInstanceByName("six_joint_arm")
+        )
+    ]
+    assert sum(len(plant.GetVisualGeometriesForBody(b)) for b in bodies) == 7
+    assert plant.num_collision_geometries() == 0
+
+
+def _kinematics(plant, positions):
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, positions)
+    tool = plant.GetBodyByName("tool0").EvalPoseInWorld(context)
+    return (
+        tool.GetAsMatrix4(),
+        plant.CalcMassMatrix(context),
+        plant.CalcGravityGeneralizedForces(context),
+    )
+
+
+def test_locked_joints_are_welded_at_their_positions():
+    full = make_arm_plant(third_party_arm())
+    locked = make_arm_plant(
+        third_party_arm(driven_joints=PITCH_JOINTS, locked_positions=LOCKED)
+    )
+    assert locked.num_positions() == 3
+    driven = [1, 2, 3]
+    for seed in range(5):
+        pitch = np.random.default_rng(seed).uniform(-1.5, 1.5, 3)
+        all_positions = np.array([0.3, *pitch, 0.5, -0.2])
+        pose6, mass6, gravity6 = _kinematics(full, all_positions)
+        pose3, mass3, gravity3 = _kinematics(locked, pitch)
+        np.testing.assert_allclose(pose3, pose6, atol=1e-12)
+        np.testing.assert_allclose(
+            mass3, mass6[np.ix_(driven, driven)], atol=1e-12
+        )
+        np.testing.assert_allclose(gravity3, gravity6[driven], atol=1e-12)
+
+
+def test_the_model_payload_through_the_tool_jacobian_is_a_payload_body():
+    arm = third_party_arm(driven_joints=PITCH_JOINTS, locked_positions=LOCKED)
+    robot = make_arm_plant(arm)
+    with_body = make_arm_plant(arm, payload_kg=0.5)
+    model = ConfigurationInertia(robot, 3, tool_body(robot, "tool0"), 0.5)
+    context = with_body.CreateDefaultContext()
+    for positions in ([0.0, 0.0, 0.0], [-0.5, 0.8, 0.3], [1.0, -1.2, 0.7]):
+        with_body.SetPositions(context, positions)
+        np.testing.assert_allclose(
+            model.matrix_at(np.array(positions)),
+            with_body.CalcMassMatrix(context),
+            atol=1e-12,
+        )
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"driven_joints": ["nope"]}, "has no movable joint 'nope'"),
+        (
+            {"driven_joints": ["elbow_joint", "shoulder_lift_joint"]},
+            "list them base to tip: shoulder_lift_joint, elbow_joint",
+        ),
+        (
+            {
+                "driven_joints": ["elbow_joint"],
+                "locked_positions": {"elbow_joint": 0.0},
+            },
+            "both in driven_joints and in locked_positions",
+        ),
+        (
+            {"locked_positions": {"nope": 0.0}, "driven_joints": PITCH_JOINTS},
+            "has no movable joint 'nope'",
+        ),
+        (
+            {
+                "driven_joints": ["shoulder_lift_joint"],
+                "locked_positions": {"elbow_joint": 5.0},
+            },
+            "locked_positions.elbow_joint = 5 is outside the joint's limits",
+        ),
+        ({"package_xml": []}, "unknown package 'six_joint_description'"),
+        ({"base_frame": "nope"}, "base_frame: "),
+        ({"tool_frame": "nope"}, "tool_frame: "),
+        ({"effort_limit_nm": [1.0]}, "effort_limit_nm has 1 entries for 6"),
+        ({"model_file": "arm.stl"}, "must be a .urdf, .sdf, .xml file"),
+    ],
+)
+def test_a_bad_description_is_one_line_naming_it(changes, message):
+    arm = third_party_arm(**changes)
+    with pytest.raises(ConfigError) as error:
+        arm.validate()
+        make_arm_plant(arm)
+    assert message in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def test_a_joint_that_moves_no_mass_is_named(tmp_path):
+    copied = tmp_path / "six_joint_description"
+    shutil.copytree(PACKAGE, copied)
+    urdf = copied / "urdf" / "six_joint_arm.urdf"
+    text = urdf.read_text()
+    start = text.index('<link name="wrist_3_link">')
+    end = text.index("</inertial>", start) + len("</inertial>")
+    urdf.write_text(text[:start] + '<link name="wrist_3_link">' + text[end:])
+    arm = third_party_arm(package_xml=[str(copied / "package.xml")])
+    with pytest.raises(
+        ConfigError, match="joint 'wrist_3_joint' moves no mass"
+    ):
+        make_arm_plant(arm)
+
+
+def test_a_scenario_gives_model_or_arm_not_both(tmp_path):
+    (tmp_path / "s.yaml").write_text(
+        "plant: {model: xmate7pro_like, arm: {model_file: a.urdf}}\n"
+    )
+    with pytest.raises(ConfigError, match="both 'model' and 'arm'"):
+        load_scenario_file(tmp_path / "s.yaml")
+
+
+def _check_tracking(metrics, num_joints):
+    assert len(metrics["settling_time_s"]) == num_joints
+    assert max(metrics["settling_time_s"]) <= 1.0
+    assert max(metrics["rmse_steady_rad"]) <= 1e-3
+    assert metrics["max_position_violation_rad"] == 0.0
+    assert metrics["max_velocity_violation_rad_s"] == 0.0
+    assert metrics["tube_violation_fraction"] == 0.0
+
+
+@pytest.fixture(
+    scope="module", params=[3, 6], ids=["3 of 6 joints", "6 joints"]
+)
+def yaml_run(request):
+    scenario = load_scenario_file(SCENARIOS[request.param])
+    return request.param, scenario, simulate(scenario)
+
+
+def test_the_arm_tracks_from_yaml(yaml_run):
+    num_joints, scenario, result = yaml_run
+    assert result.closed_loop.plant.num_actuators() == num_joints
+    _check_tracking(result.metrics, num_joints)
+
+
+def _hand_built(scenario):
+    """The user's way: plant, firmware gravity, controller from its own
+    model of the arm, reference, loggers, all by hand."""
+    arm = scenario.plant.arm
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    populate_arm(plant, arm)
+    reference = make_reference(scenario.reference)
+    start = reference.value(0.0)[:, 0]
+    controller = builder.AddSystem(
+        make_controller(
+            make_arm_plant(arm),
+            "sm-atmpc",
+            controller_params_for(scenario),
+            scenario.constraints,
+            initial_positions=start,
+        )
+    )
+    desired = builder.AddNamedSystem(
+        "desired_trajectory", DesiredTrajectory(reference)
+    )
+    builder.Connect(
+        desired.GetOutputPort("reference_trajectory"),
+        controller.GetInputPort("reference_trajectory"),
+    )
+    builder.Connect(
+        plant.get_state_output_port(),
+        controller.GetInputPort("estimated_state"),
+    )
+    gravity = add_firmware_gravity_compensation(
+        builder,
+        arm,
+        scenario.plant.gravity_compensation,
+        plant.get_state_output_port(),
+    )
+    total = builder.AddSystem(Adder(2, plant.num_actuators()))
+    builder.Connect(
+        controller.GetOutputPort("actuation"), total.get_input_port(0)
+    )
+    builder.Connect(gravity, total.get_input_port(1))
+    builder.Connect(gravity, controller.GetInputPort("feedforward_torque"))
+    builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
+    loggers = {}
+    for name, port in (
+        ("state", plant.get_state_output_port()),
+        ("desired", desired.GetOutputPort("desired_state")),
+        ("torque", controller.GetOutputPort("actuation")),
+        ("xe", controller.GetOutputPort("deviation")),
+        ("gamma", controller.GetOutputPort("tube_radius")),
+        ("clipped", controller.GetOutputPort("tube_clipped")),
+    ):
+        loggers[name] = builder.AddSystem(
+            VectorLogSink(port.size(), scenario.log_period_s)
+        )
+        builder.Connect(port, loggers[name].get_input_port())
+    plant.SetDefaultPositions(start + np.asarray(scenario.initial_offset))
+    return builder.Build(), controller, loggers
+
+
+def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
+    yaml_run,
+):
+    num_joints, scenario, result = yaml_run
+    diagram, controller, loggers = _hand_built(copy.deepcopy(scenario))
+    assert controller.get_name() == "sm_atmpc"
+    assert "sm_atmpc" in diagram_dot(diagram)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    simulator.AdvanceTo(scenario.duration_s)
+    context = simulator.get_context()
+
+    def data(name):
+        return loggers[name].FindLog(context).data()
+
+    n = num_joints
+    logs = {
+        "time": loggers["state"].FindLog(context).sample_times(),
+        "q": data("state")[:n],
+        "v": data("state")[n:],
+        "q_d": data("desired")[:n],
+        "v_d": data("desired")[n:],
+        "tau": data("torque"),
+        "xe": data("xe"),
+        "gamma": data("gamma")[0],
+        "tube_clipped": data("clipped")[0],
+    }
+    metrics = compute_metrics(
+        logs,
+        np.asarray(scenario.constraints.position_rad),
+        np.asarray(scenario.constraints.velocity_rad_s),
+        scenario.duration_s,
+    )
+    _check_tracking(metrics, num_joints)
+    for key in ("settling_time_s", "rmse_steady_rad", "max_abs_torque_nm"):
+        np.testing.assert_allclose(
+            metrics[key], result.metrics[key], rtol=0, atol=1e-9, err_msg=key
+        )
+    np.testing.assert_allclose(logs["q"], result.logs["q"], rtol=0, atol=1e-9)
