@@ -119,6 +119,23 @@ def _sanitize(root, folder: Path, packages, where: str) -> list[str]:
 
 
 @functools.lru_cache(maxsize=32)
+def _warn_dropped(path: Path, dropped: tuple[str, ...]) -> None:
+    """One warning line per model file and process."""
+    counts = {item: dropped.count(item) for item in dict.fromkeys(dropped)}
+    listed = ", ".join(f"{n} {item}" for item, n in counts.items())
+    why = []
+    if any(item.startswith("collision") for item in dropped):
+        why.append("the simulation has no contact")
+    if any(item.startswith("visual") for item in dropped):
+        why.append("the arm is drawn without them")
+    print(
+        f"warning: {path}: dropped meshes Drake cannot use: {listed} "
+        f"({'; '.join(why)})",
+        file=sys.stderr,
+    )
+
+
+@functools.lru_cache(maxsize=32)
 def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
     packages = PackageMap.MakeEmpty()
     for name, folder in package_items:
@@ -132,18 +149,7 @@ def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
         return (
             ElementTree.tostring(root, encoding="unicode") if always else None
         )
-    counts = {item: dropped.count(item) for item in dict.fromkeys(dropped)}
-    listed = ", ".join(f"{n} {item}" for item, n in counts.items())
-    why = []
-    if any(item.startswith("collision") for item in dropped):
-        why.append("the simulation has no contact")
-    if any(item.startswith("visual") for item in dropped):
-        why.append("the arm is drawn without them")
-    print(
-        f"warning: {path}: dropped meshes Drake cannot use: {listed} "
-        f"({'; '.join(why)})",
-        file=sys.stderr,
-    )
+    _warn_dropped(path, tuple(dropped))
     return ElementTree.tostring(root, encoding="unicode")
 
 

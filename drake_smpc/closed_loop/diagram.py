@@ -174,12 +174,18 @@ class ClosedLoop:
 
 
 def joint_labels(closed_loop: ClosedLoop) -> list[str]:
-    """'joint 2', 'joint 4', … for the actuated joints of the arm."""
+    """'joint 2', 'joint 4', … for the actuated joints of the arm (joints
+    named 'jointN'), else the joints' own names ('elbow_joint')."""
     plant = closed_loop.plant
-    return [
-        "joint "
-        + plant.get_joint_actuator(index).joint().name().removeprefix("joint")
+    names = [
+        plant.get_joint_actuator(index).joint().name()
         for index in plant.GetJointActuatorIndices()
+    ]
+    return [
+        "joint " + name.removeprefix("joint")
+        if name.startswith("joint")
+        else name
+        for name in names
     ]
 
 

@@ -9,7 +9,7 @@ from drake_smpc.closed_loop.simulation import (
     SimulationResult,
     joint_labels,
 )
-from drake_smpc.config.loading import load_scenario
+from drake_smpc.config.scenario import QuinticWaypoints
 from drake_smpc.reporting.plots import (
     plot_errors,
     plot_robustness,
@@ -28,9 +28,19 @@ def _logs(results: dict[str, SimulationResult], names) -> dict[str, dict]:
 
 
 def write_figures(
-    comparison: Comparison, scenario: str, controllers: list[str], out: Path
+    comparison: Comparison,
+    scenario: str,
+    controllers: list[str],
+    out: Path,
+    own_scenario_only: bool = False,
 ) -> list[Path]:
-    """Fig. 5–9 (those the controller selection allows)."""
+    """Fig. 5–9 (those the controller selection allows).
+
+    Fig. 6, 8 and 9 come from the shipped reference-change, disturbance
+    and noise scenarios; with ``own_scenario_only`` (a user's scenario
+    file, perhaps of another arm) nothing else is run, and each of them is
+    drawn from ``scenario`` itself only if it has what the figure shows
+    (waypoints, a disturbance, observation noise)."""
     results = comparison.results[scenario]
     labels = joint_labels(next(iter(results.values())).closed_loop)
     paths = plot_errors(
@@ -51,22 +61,54 @@ def write_figures(
         )
     if SM_ATMPC not in controllers:
         return paths
+    sources = _figure_sources(comparison, scenario, own_scenario_only)
     changing = [name for name in (ANNC, SM_ATMPC) if name in controllers]
-    for name in changing:
-        comparison.run(REFERENCE_CHANGE_SCENARIO, name)
-    paths += plot_torques(
-        _logs(comparison.results[REFERENCE_CHANGE_SCENARIO], changing),
-        "Fig. 6: controller torques when the reference changes",
-        labels,
-        out / "fig6_torques_reference_change",
-    )
-    for number, robustness in ((8, DISTURBANCE_SCENARIO), (9, NOISE_SCENARIO)):
-        result = comparison.run(robustness, SM_ATMPC)
-        description = load_scenario(robustness).description
+    if sources[6] is not None:
+        torques = {
+            name: _result(comparison, sources[6], name) for name in changing
+        }
+        paths += plot_torques(
+            _logs(torques, changing),
+            "Fig. 6: controller torques when the reference changes",
+            labels,
+            out / "fig6_torques_reference_change",
+        )
+    for number in (8, 9):
+        if sources[number] is None:
+            continue
+        result = _result(comparison, sources[number], SM_ATMPC)
         paths += plot_robustness(
             result.logs,
-            f"Fig. {number}: SM-ATMPC, {description}",
+            f"Fig. {number}: SM-ATMPC, {result.scenario.description}",
             labels,
-            out / f"fig{number}_{robustness}",
+            out / f"fig{number}_{result.scenario.name}",
         )
     return paths
+
+
+def _result(
+    comparison: Comparison, scenario: str, controller: str
+) -> SimulationResult:
+    """The run made already (by scenario name), else a new one."""
+    made = comparison.results.get(scenario, {})
+    if controller in made:
+        return made[controller]
+    return comparison.run(scenario, controller)
+
+
+def _figure_sources(
+    comparison: Comparison, scenario: str, own_scenario_only: bool
+) -> dict[int, str | None]:
+    """The scenario each of Fig. 6, 8, 9 is drawn from (None: not drawn)."""
+    if not own_scenario_only:
+        return {
+            6: REFERENCE_CHANGE_SCENARIO,
+            8: DISTURBANCE_SCENARIO,
+            9: NOISE_SCENARIO,
+        }
+    config = next(iter(comparison.results[scenario].values())).scenario
+    return {
+        6: scenario if isinstance(config.reference, QuinticWaypoints) else None,
+        8: scenario if config.disturbance.amplitude_nm > 0.0 else None,
+        9: scenario if config.observation_noise.relative > 0.0 else None,
+    }
