@@ -1,0 +1,230 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: py:percent
+#   kernelspec:
+#     display_name: Python 3
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Bring your own arm: SM-ATMPC on a Drake MultibodyPlant
+#
+# This notebook drives an arm that is not ours with the paper's
+# sliding-mode adaptive tube MPC, in a diagram built by hand, the way a
+# Drake user builds one. The arm, `six_joint_description/`, is written the
+# way third-party robot descriptions are: a `world` joint, massless frames
+# (`base_link`, `flange`, `tool0`), `package://` mesh paths with STL
+# collision meshes, and no `<transmission>` elements. Its kinematics and
+# masses are close to a UR5's.
+#
+# `jupytext --to ipynb examples/bring_your_own_arm.py` makes it a notebook;
+# the test suite executes it (`tests/test_notebook.py`).
+
+# %%
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from IPython.display import SVG, display
+from pydot import graph_from_dot_data
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import VectorLogSink
+
+from drake_smpc import (
+    ArmDescription,
+    make_arm_plant,
+    make_controller,
+    populate_arm,
+)
+from drake_smpc.config import JointConstraints, Sinusoid
+from drake_smpc.reporting.drawing import diagram_dot
+from drake_smpc.systems.reference import make_reference
+from drake_smpc.systems.sources import DesiredTrajectory
+
+PACKAGE = Path("six_joint_description").resolve()
+
+# %% [markdown]
+# ## 1. The arm description
+#
+# The model file is given by its `package://` URL and the package by its
+# `package.xml`. We drive the three pitch joints; the pan joint and the two
+# wrist rolls are welded at the positions given (a locked joint costs
+# nothing). The collision meshes are STL files, which Drake cannot make
+# convex: they are dropped with one warning (the simulation has no contact).
+
+# %%
+arm = ArmDescription(
+    model_file="package://six_joint_description/urdf/six_joint_arm.urdf",
+    package_xml=[str(PACKAGE / "package.xml")],
+    driven_joints=["shoulder_lift_joint", "elbow_joint", "wrist_1_joint"],
+    locked_positions={"shoulder_pan_joint": 0.0, "wrist_2_joint": 0.5},
+    tool_frame="tool0",
+)
+
+# %% [markdown]
+# ## 2. The plant and the controller, by hand
+#
+# The simulated arm goes into the builder with its SceneGraph. The
+# controller gets its *own* model of the arm (`make_arm_plant`: a separate,
+# finalized plant) and is built like Drake's
+# `InverseDynamicsController(robot, ...)`. Here that model is wrong the way
+# real ones are: its link masses are 20 % low. `params/any-arm.yaml`
+# serves any arm: its gains are rates in 1/s and its inertia estimate is
+# the model's mass matrix at the nominal configuration, M̂(q̄).
+
+# %%
+reference = make_reference(
+    Sinusoid(
+        offset=[-0.5, 0.8, 0.3],
+        amplitude=[0.3, 0.4, 0.4],
+        frequency_hz=0.2,
+        phase=[0.0, 0.785, 1.571],
+    )
+)
+start = reference.value(0.0)[:, 0]
+constraints = JointConstraints(
+    position_rad=[2.5, 2.5, 2.5], velocity_rad_s=[1.5, 1.5, 1.5]
+)
+
+
+def build(controller_name: str):
+    """The closed loop with one controller, ready for a Simulator."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    populate_arm(plant, arm)
+    controller = builder.AddSystem(
+        make_controller(
+            make_arm_plant(arm, mass_scale=0.8),
+            controller_name,
+            None,  # the parameters: params/any-arm.yaml
+            constraints,
+            initial_positions=start,
+        )
+    )
+    desired = builder.AddNamedSystem(
+        "desired_trajectory", DesiredTrajectory(reference)
+    )
+    for name in (
+        "reference_trajectory",
+        "desired_state",
+        "desired_acceleration",
+    ):
+        if controller.HasInputPort(name):
+            builder.Connect(
+                desired.GetOutputPort(name), controller.GetInputPort(name)
+            )
+    builder.Connect(
+        plant.get_state_output_port(),
+        controller.GetInputPort("estimated_state"),
+    )
+    builder.Connect(
+        controller.GetOutputPort("actuation"), plant.get_actuation_input_port()
+    )
+    signals = {
+        "state": plant.get_state_output_port(),
+        "desired": desired.GetOutputPort("desired_state"),
+    }
+    for name in ("deviation", "tube_radius"):
+        if controller.HasOutputPort(name):
+            signals[name] = controller.GetOutputPort(name)
+    loggers = {}
+    for name, port in signals.items():
+        loggers[name] = builder.AddNamedSystem(
+            f"{name}_logger", VectorLogSink(port.size(), 0.01)
+        )
+        builder.Connect(port, loggers[name].get_input_port())
+    # The arm starts 0.1 rad away from the reference, at rest.
+    plant.SetDefaultPositions(start + np.array([0.1, -0.1, 0.1]))
+    diagram = builder.Build()
+    diagram.set_name("closed_loop")
+    return diagram, loggers
+
+
+diagram, loggers = build("sm-atmpc")
+
+# %% [markdown]
+# ## 3. The diagram
+#
+# Every block has the paper's name; inside `sm_atmpc` (depth 2) are the
+# sliding-mode MPC, the HOFA nominal model and the auxiliary controller.
+
+# %%
+display(SVG(graph_from_dot_data(diagram_dot(diagram))[0].create_svg()))
+
+# %% [markdown]
+# ## 4. Simulate with a plain `Simulator`
+#
+# No extra call: the controller starts from the measured state by its own
+# initialization events (x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))).
+
+
+# %%
+def run(diagram, loggers, duration_s=4.0):
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(duration_s)
+    context = simulator.get_context()
+    time = loggers["state"].FindLog(context).sample_times()
+    logs = {
+        name: logger.FindLog(context).data() for name, logger in loggers.items()
+    }
+    return time, logs
+
+
+time, logs = run(diagram, loggers)
+error = logs["state"][:3] - logs["desired"][:3]
+steady = time >= 2.0
+rmse = np.sqrt(np.mean(error[:, steady] ** 2, axis=1))
+print("steady RMSE per joint [rad]:", np.array2string(rmse, precision=6))
+assert np.all(rmse < 1e-3)
+
+# %% [markdown]
+# ## 5. Tracking and the tube
+#
+# The error |q − q_d| per joint, and the deviation from the nominal model
+# |x_e| against the tube radius γ(t) the auxiliary controller keeps it in.
+
+# %%
+labels = arm.driven_joints
+figure, axes = plt.subplots(1, 2, figsize=(11, 3.5))
+for joint, label in enumerate(labels):
+    axes[0].semilogy(time, np.abs(error[joint]) + 1e-9, label=label)
+    axes[1].semilogy(time, np.abs(logs["deviation"][joint]) + 1e-9, label=label)
+axes[1].semilogy(time, logs["tube_radius"][0], "k--", label="γ(t)")
+axes[0].set(xlabel="time [s]", ylabel="|q − q_d| [rad]", title="tracking")
+axes[1].set(xlabel="time [s]", ylabel="|x_e| [rad]", title="tube")
+for axis in axes:
+    axis.legend(fontsize=8)
+    axis.grid(alpha=0.3)
+plt.show()
+
+# %% [markdown]
+# ## 6. Swap in a baseline
+#
+# Every built-in controller has the same port contract: Drake's own
+# computed-torque controller (`InverseDynamicsController` on the same
+# wrong-mass model) drops into the same diagram.
+
+# %%
+baseline, baseline_loggers = build("computed-torque")
+time_b, logs_b = run(baseline, baseline_loggers)
+error_b = logs_b["state"][:3] - logs_b["desired"][:3]
+rmse_b = np.sqrt(np.mean(error_b[:, time_b >= 2.0] ** 2, axis=1))
+print(
+    "computed torque, steady RMSE [rad]:", np.array2string(rmse_b, precision=6)
+)
+
+figure, axes = plt.subplots(1, 3, figsize=(12, 3), sharey=True)
+for joint, label in enumerate(labels):
+    axes[joint].semilogy(time, np.abs(error[joint]) + 1e-9, label="SM-ATMPC")
+    axes[joint].semilogy(
+        time_b, np.abs(error_b[joint]) + 1e-9, label="computed torque"
+    )
+    axes[joint].set(title=label, xlabel="time [s]")
+    axes[joint].grid(alpha=0.3)
+axes[0].set_ylabel("|q − q_d| [rad]")
+axes[0].legend(fontsize=8)
+plt.show()
