@@ -68,7 +68,10 @@ def test_the_scenarios_simulator_config_drives_the_simulator(tmp_path):
 
 
 def test_a_params_file_states_only_what_differs_from_the_scenarios(tmp_path):
+    # A scenario naming a per-joint table (the 7-joint design before
+    # any-arm.yaml, whose k2 has 7 entries).
     seven = load_scenario("seven-joint")
+    seven.controller_params = "controllers_7dof.yaml"
     table = load_controller_params(PARAMS_DIRECTORY / "controllers_7dof.yaml")
     path = tmp_path / "p.yaml"
     path.write_text("mpc: {max_nominal_input: 8.0}\n")
