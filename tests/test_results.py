@@ -14,13 +14,15 @@ def test_results_short_writes_every_linked_file(tmp_path, capsys):
     assert main(["results", "--short", "--quiet", "--out", str(out)]) == 0
     index = (out / "index.md").read_text()
     links = re.findall(r"\]\(([^)]+)\)", index)
-    assert len(links) == 5
+    assert len(links) == 7
     for link in links:
         text = (out / link).read_text()
         assert "Produced by" in text and "|---|" in text, link
     assert "sm-atmpc" in (out / "constraint_study" / "summary.md").read_text()
     for stem in ("fig5_tracking_errors", "fig6_torques_reference_change"):
         assert (out / "comparison" / f"{stem}.png").stat().st_size > 10_000
-    for study in ("sweep_full", "sweep_mass", "constraint_study"):
+    assert "six-joint-arm-all-joints" in (out / "arms.md").read_text()
+    studies = ("sweep_full", "sweep_mass", "sweep_seven_joint")
+    for study in (*studies, "constraint_study"):
         assert (out / study / "distributions.png").is_file()
     assert f"wrote {out}/index.md" in capsys.readouterr().out

@@ -322,8 +322,9 @@ def _add_results(commands) -> None:
         commands,
         "results",
         "regenerate every table and figure the README quotes (compare "
-        "--scenario all, every named scenario, the two 50-draw sweeps, the "
-        "constraint study) into one folder, with an index",
+        "--scenario all, every named scenario, the three 50-draw sweeps, "
+        "the user's-arm examples, the constraint study) into one folder, "
+        "with an index",
         None,
         common=False,
     )

@@ -4,7 +4,8 @@ command that reproduces each and an index.
 
 The full setting is the README's: ``compare --scenario all`` (the paper's
 Table 1 and Fig. 5–9), SM-ATMPC on every named scenario, the two 50-draw
-sweeps and the constraint study (the sweep of
+sweeps, the 7-joint sweep, the user's-arm examples and the constraint
+study (the sweep of
 docs/experiments/constraint-study.yaml with the ``reference`` draw model,
 seed 7). ``short`` runs each on a token size, so that a test can show the
 command works from end to end.
@@ -39,6 +40,9 @@ from drake_smpc.studies.sweep.summary import sweep_description
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 CONSTRAINT_STUDY = REPOSITORY / "docs" / "experiments" / "constraint-study.yaml"
+EXAMPLES = REPOSITORY / "examples"
+# The user's-arm examples (README, "Bring your own arm").
+ARM_EXAMPLES = ("six_joint_arm.yaml", "six_joint_arm_all_joints.yaml")
 
 
 @dataclass(frozen=True)
@@ -95,6 +99,22 @@ def _scenarios(out: Path, size: ResultsSize, comparison: Comparison) -> None:
         rows[name] = result.metrics
     write_text(out / "scenarios.md", scenario_table(rows, _SCENARIOS_COMMAND))
 
+
+def _arms(out: Path, size: ResultsSize) -> None:
+    """SM-ATMPC on the user's-arm examples (params/any-arm.yaml)."""
+    rows = {}
+    for name in ARM_EXAMPLES:
+        scenario = load_scenario_source(str(EXAMPLES / name))
+        rows[scenario.name] = simulate(
+            scenario, duration_s=size.duration_s
+        ).metrics
+    write_text(out / "arms.md", scenario_table(rows, _ARMS_COMMAND))
+
+
+_ARMS_COMMAND = (
+    "one `drake-smpc simulate --config examples/FILE.yaml --no-figures "
+    "--out out/FILE` per example"
+)
 
 _SCENARIOS_COMMAND = (
     "one `drake-smpc simulate --scenario NAME --no-figures --out out/NAME`"
@@ -160,6 +180,8 @@ def write_results(
         f"{duration} --out {out}/sweep_full",
         "sweep_mass": f"drake-smpc sweep --runs {runs} --uncertainty mass "
         f"--controller all{duration} --out {out}/sweep_mass",
+        "sweep_seven_joint": f"drake-smpc sweep --scenario seven-joint "
+        f"--runs {runs}{duration} --out {out}/sweep_seven_joint",
         "constraint_study": "drake-smpc sweep --config "
         "docs/experiments/constraint-study.yaml --uncertainty reference "
         f"--runs {size.constraint_draws} --seed 7 --controller "
@@ -181,6 +203,18 @@ def write_results(
             progress(label),
         )
     _sweep(
+        out / "sweep_seven_joint",
+        "seven-joint",
+        "full",
+        runs,
+        0,
+        [SM_ATMPC],
+        size,
+        commands["sweep_seven_joint"],
+        progress("sweep_seven_joint"),
+    )
+    _arms(out, size)
+    _sweep(
         out / "constraint_study",
         str(CONSTRAINT_STUDY),
         "reference",
@@ -193,7 +227,7 @@ def write_results(
     )
     index = out / "index.md"
     write_text(index, _index(commands, short, runs))
-    return [index, *(out / name for name in commands)]
+    return [index, out / "arms.md", *(out / name for name in commands)]
 
 
 def _index(commands: dict[str, str], short: bool, runs: int) -> str:
@@ -218,6 +252,16 @@ def _index(commands: dict[str, str], short: bool, runs: int) -> str:
             f"{runs} draws of the mass model",
             "sweep_mass/summary.md",
             f"`{commands['sweep_mass']}`",
+        ),
+        (
+            f"{runs} draws of the full model on the 7-joint arm (SM-ATMPC)",
+            "sweep_seven_joint/summary.md",
+            f"`{commands['sweep_seven_joint']}`",
+        ),
+        (
+            "SM-ATMPC on a user's arm (README, \"Bring your own arm\")",
+            "arms.md",
+            _ARMS_COMMAND,
         ),
         (
             "the constraint study (docs/method.md §14.5)",
