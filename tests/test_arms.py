@@ -326,3 +326,23 @@ def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
             metrics[key], result.metrics[key], rtol=0, atol=1e-9, err_msg=key
         )
     np.testing.assert_allclose(logs["q"], result.logs["q"], rtol=0, atol=1e-9)
+
+
+def test_an_arm_too_weak_for_the_nominal_input_is_warned_about(capfd):
+    # ū = 10 rad/s² through M̂ needs 45 N·m at the shoulder lift here.
+    arm = third_party_arm(
+        driven_joints=PITCH_JOINTS,
+        locked_positions=LOCKED,
+        effort_limit_nm=[5.0, 150.0, 28.0],
+    )
+    robot = make_arm_plant(arm)
+    capfd.readouterr()
+    make_controller(robot, initial_positions=np.array([-0.5, 0.8, 0.3]))
+    err = capfd.readouterr().err
+    assert "needs more than the effort limit of joint(s) 1 (" in err
+    assert "lower mpc.max_nominal_input" in err
+    make_controller(
+        make_arm_plant(third_party_arm(driven_joints=PITCH_JOINTS)),
+        initial_positions=np.array([-0.5, 0.8, 0.3]),
+    )
+    assert "effort limit" not in capfd.readouterr().err

@@ -5,6 +5,8 @@ the HOFA nominal model, and the node-adaptive auxiliary controller.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from pydrake.systems.framework import (
     Diagram,
@@ -130,6 +132,26 @@ def _initial_inertia(setting: ControllerSetting, robot, tool) -> np.ndarray:
     ).matrix_at(start)
 
 
+def _warn_if_effort_falls_short(
+    setting: ControllerSetting, inertia: np.ndarray
+) -> None:
+    """One warning line when the nominal's full input ū, applied to every
+    joint at once through M̂(q_d(0)), needs more than a joint's effort
+    limit (the tube controller would then saturate on every fast nominal
+    motion): lower ``mpc.max_nominal_input`` for that arm."""
+    u_bar = setting.params.mpc.max_nominal_input
+    share = np.abs(inertia).sum(axis=1) * u_bar / setting.limits.effort_nm
+    over = np.flatnonzero(share > 1.0)
+    if over.size:
+        joints = ", ".join(f"{j + 1} ({share[j]:.0%})" for j in over)
+        print(
+            f"warning: M̂ ū (ū = mpc.max_nominal_input = {u_bar:g} rad/s²) "
+            f"needs more than the effort limit of joint(s) {joints}; "
+            "lower mpc.max_nominal_input for this arm",
+            file=sys.stderr,
+        )
+
+
 def tube_mpc(
     setting: ControllerSetting,
     qp: NominalMpcQp,
@@ -143,6 +165,7 @@ def tube_mpc(
         robot, tool = controller_arm_model(setting)
     if needs_inertia_model(params):
         inertia = _initial_inertia(setting, robot, tool)
+        _warn_if_effort_falls_short(setting, inertia)
     position_limit, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         params,
