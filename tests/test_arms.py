@@ -146,7 +146,8 @@ def test_the_model_payload_through_the_tool_jacobian_is_a_payload_body():
         ({"driven_joints": ["nope"]}, "has no movable joint 'nope'"),
         (
             {"driven_joints": ["elbow_joint", "shoulder_lift_joint"]},
-            "list them base to tip: shoulder_lift_joint, elbow_joint",
+            "list them in the model's order (its velocities'): "
+            "shoulder_lift_joint, elbow_joint",
         ),
         (
             {
@@ -339,10 +340,147 @@ def test_an_arm_too_weak_for_the_nominal_input_is_warned_about(capfd):
     capfd.readouterr()
     make_controller(robot, initial_positions=np.array([-0.5, 0.8, 0.3]))
     err = capfd.readouterr().err
-    assert "needs more than the effort limit of joint(s) 1 (" in err
+    assert "needs more than the effort limit of driven joint(s) 1 (" in err
     assert "lower mpc.max_nominal_input" in err
     make_controller(
         make_arm_plant(third_party_arm(driven_joints=PITCH_JOINTS)),
         initial_positions=np.array([-0.5, 0.8, 0.3]),
     )
     assert "effort limit" not in capfd.readouterr().err
+
+
+def _link(name, mass=1.0, inertia=True):
+    tensor = (
+        '<inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>'
+        if inertia
+        else ""
+    )
+    # The centre of mass 0.3 m out: a point mass still has inertia about
+    # the joint.
+    return (
+        f'<link name="{name}"><inertial><origin xyz="0 0 0.3"/>'
+        f'<mass value="{mass}"/>{tensor}</inertial></link>'
+    )
+
+
+def _joint(name, parent, child, effort):
+    return (
+        f'<joint name="{name}" type="revolute"><parent link="{parent}"/>'
+        f'<child link="{child}"/><axis xyz="0 1 0"/><origin xyz="0 0 0.5"/>'
+        f'<limit lower="-2" upper="2" effort="{effort}" velocity="1"/></joint>'
+    )
+
+
+def test_a_branched_arm_gets_its_actuators_in_the_velocities_order(tmp_path):
+    # Two branches off the base: Drake orders the velocities depth first
+    # (a1, a2, b1, b2), not by depth (a1, b1, a2, b2); B must be I and
+    # each joint keep its own effort limit.
+    urdf = tmp_path / "branched.urdf"
+    urdf.write_text(
+        '<robot name="branched">'
+        + "".join(_link(n) for n in ("base", "a1", "a2", "b1", "b2"))
+        + _joint("ja1", "base", "a1", 10)
+        + _joint("ja2", "a1", "a2", 11)
+        + _joint("jb1", "base", "b1", 20)
+        + _joint("jb2", "b1", "b2", 21)
+        + "</robot>"
+    )
+    plant = make_arm_plant(str(urdf))
+    np.testing.assert_array_equal(plant.MakeActuationMatrix(), np.eye(4))
+    effort = {
+        plant.get_joint_actuator(i).joint().name(): (
+            plant.get_joint_actuator(i).effort_limit()
+        )
+        for i in plant.GetJointActuatorIndices()
+    }
+    assert effort == {"ja1": 10, "ja2": 11, "jb1": 20, "jb2": 21}
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        assert actuator.input_start() == actuator.joint().velocity_start()
+
+
+def test_a_link_with_a_mass_and_no_inertia_tensor_runs(tmp_path):
+    # Drake takes <inertial><mass/></inertial> as a point mass; the
+    # uncertainty per Context and the scaled model must too.
+    urdf = tmp_path / "point.urdf"
+    urdf.write_text(
+        '<robot name="point">'
+        + _link("base")
+        + _link("upper")
+        + _link("lower", inertia=False)
+        + _joint("j1", "base", "upper", 40)
+        + _joint("j2", "upper", "lower", 20)
+        + "</robot>"
+    )
+    scenario = load_scenario_file(SCENARIOS[3])
+    scenario.plant = type(scenario.plant)(model=str(urdf), mass_scale=1.2)
+    scenario.reference.offset = [0.2, 0.3]
+    scenario.reference.amplitude = [0.2, 0.2]
+    scenario.reference.phase = [0.0, 0.0]
+    scenario.initial_offset = [0.0, 0.0]
+    scenario.constraints.position_rad = [1.5, 1.5]
+    scenario.constraints.velocity_rad_s = [1.0, 1.0]
+    result = simulate(scenario, duration_s=0.3)
+    assert result.metrics["status"] == "ok"
+    assert make_arm_plant(str(urdf), mass_scale=0.8).num_actuators() == 2
+
+
+def test_a_link_not_on_the_base_tree_is_named(tmp_path):
+    urdf = tmp_path / "two_trees.urdf"
+    urdf.write_text(
+        '<robot name="two">'
+        + "".join(_link(n) for n in ("base", "a1", "loose", "b1"))
+        + _joint("ja1", "base", "a1", 10)
+        + _joint("jb1", "loose", "b1", 10)
+        + "</robot>"
+    )
+    with pytest.raises(ConfigError, match="2 root links"):
+        make_arm_plant(str(urdf))
+    arm = ArmDescription(model_file=str(urdf), base_frame="base")
+    with pytest.raises(ConfigError, match="link.s. loose would float free"):
+        make_arm_plant(arm)
+
+
+def _sdf_link(name: str, height: float, mass: float, visual: str = "") -> str:
+    return (
+        f'<link name="{name}"><pose>0 0 {height} 0 0 0</pose><inertial>'
+        f"<pose>0 0 0.2 0 0 0</pose><mass>{mass}</mass><inertia><ixx>0.01"
+        "</ixx><iyy>0.01</iyy><izz>0.01</izz></inertia></inertial>"
+        f"{visual}</link>"
+    )
+
+
+def _sdf_joint(name: str, parent: str, child: str, effort: float) -> str:
+    return (
+        f'<joint name="{name}" type="revolute"><parent>{parent}</parent>'
+        f"<child>{child}</child><axis><xyz>0 1 0</xyz><limit><lower>-2"
+        f"</lower><upper>2</upper><effort>{effort}</effort><velocity>2"
+        "</velocity></limit></axis></joint>"
+    )
+
+
+MISSING_VISUAL = (
+    '<visual name="v"><geometry><mesh><uri>model://nothing/here.obj</uri>'
+    "</mesh></geometry></visual>"
+)
+SDF_ARM = (
+    '<?xml version="1.0"?><sdf version="1.9"><model name="sdf_arm">'
+    + _sdf_link("base", 0.0, 2.0)
+    + _sdf_link("l1", 0.5, 1.0, MISSING_VISUAL)
+    + _sdf_link("l2", 1.0, 1.0)
+    + _sdf_joint("j1", "base", "l1", 30)
+    + _sdf_joint("j2", "l1", "l2", 15)
+    + "</model></sdf>"
+)
+
+
+def test_an_sdformat_arm_with_a_model_uri_loads(tmp_path, capfd):
+    (tmp_path / "arm.sdf").write_text(SDF_ARM)
+    arm = ArmDescription(
+        model_file=str(tmp_path / "arm.sdf"),
+        package_paths={"nothing": str(tmp_path)},
+    )
+    plant = make_arm_plant(arm)
+    np.testing.assert_array_equal(joint_limits(plant).effort_nm, [30, 15])
+    # The model:// visual mesh is not there: dropped, with one warning.
+    assert "1 visual (missing)" in capfd.readouterr().err

@@ -3,15 +3,18 @@ from top to bottom in a Jupyter kernel: any error in a cell fails."""
 
 from pathlib import Path
 
-import jupytext
-from nbclient import NotebookClient
+import pytest
+
+# The test extras ([test] in pyproject.toml) install them; CI has them.
+jupytext = pytest.importorskip("jupytext")
+nbclient = pytest.importorskip("nbclient")
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def test_the_tutorial_notebook_runs(tmp_path):
     notebook = jupytext.read(EXAMPLES / "bring_your_own_arm.py")
-    client = NotebookClient(
+    client = nbclient.NotebookClient(
         notebook,
         timeout=600,
         kernel_name="python3",

@@ -17,7 +17,6 @@ import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import PackageMap, Parser
@@ -29,6 +28,7 @@ from pydrake.multibody.tree import (
     RigidBody,
 )
 
+from drake_smpc.arm.actuation import actuate, override_limits
 from drake_smpc.arm.model_file import (
     make_package_map,
     model_path,
@@ -60,8 +60,8 @@ def parse_model(
 ) -> ModelInstanceIndex:
     """The one model instance of ``path`` (or of its rewritten ``text``)."""
     parser = Parser(plant)
-    parser.package_map().AddMap(packages)
     try:
+        parser.package_map().AddMap(packages)  # may clash with Drake's own
         if text is None:
             instances = parser.AddModels(str(path))
         else:
@@ -116,8 +116,8 @@ def _base_body(plant, instance, arm: ArmDescription, path: Path) -> RigidBody:
     if len(roots) != 1:
         names = ", ".join(body.name() for body in roots)
         raise ConfigError(
-            f"{path}: {len(roots)} root links ({names}); name the base in "
-            "plant.arm.base_frame"
+            f"{path}: {len(roots)} root links ({names}); the model must be "
+            "one tree on one base link"
         )
     return roots[0]
 
@@ -167,12 +167,6 @@ def _driven(
             )
     if not arm.driven_joints:
         return joints
-    ordered = [name for name in names if name in arm.driven_joints]
-    if ordered != list(arm.driven_joints):
-        raise ConfigError(
-            "plant.arm.driven_joints: list them base to tip: "
-            f"{', '.join(ordered)}"
-        )
     return [j for j in joints if j.name() in arm.driven_joints]
 
 
@@ -208,87 +202,6 @@ def _lock(plant, joints: list[Joint], arm: ArmDescription, path: Path) -> None:
         pose = _locked_pose(joint, position)
         plant.RemoveJoint(joint)
         plant.WeldFrames(parent, child, pose)
-
-
-def _file_effort_limits(path: Path) -> dict[str, float]:
-    """Joint name → effort limit as a URDF (``<limit effort>``) or
-    SDFormat (``<axis><limit><effort>``) file states it."""
-    if path.suffix.lower() not in (".urdf", ".sdf"):
-        return {}
-    limits = {}
-    for joint in ElementTree.parse(path).getroot().iter("joint"):
-        urdf = joint.find("limit")
-        sdf = joint.find("axis/limit/effort")
-        text = urdf.get("effort") if urdf is not None else None
-        text = sdf.text if sdf is not None else text
-        if text is not None and joint.get("name"):
-            limits[joint.get("name")] = float(text)
-    return limits
-
-
-def _effort_limits(
-    plant, driven, arm: ArmDescription, path: Path
-) -> list[float]:
-    if arm.effort_limit_nm:
-        _require_one_each(arm.effort_limit_nm, driven, "effort_limit_nm")
-        return [float(v) for v in arm.effort_limit_nm]
-    from_actuators = {
-        plant.get_joint_actuator(i).joint().name(): (
-            plant.get_joint_actuator(i).effort_limit()
-        )
-        for i in plant.GetJointActuatorIndices()
-    }
-    from_file = _file_effort_limits(path)
-    limits = []
-    for joint in driven:
-        limit = from_actuators.get(joint.name(), from_file.get(joint.name()))
-        if limit is None or not (0.0 < limit < np.inf):
-            raise ConfigError(
-                f"{path}: joint '{joint.name()}' has no effort limit; give "
-                "plant.arm.effort_limit_nm (one per driven joint)"
-            )
-        limits.append(float(limit))
-    return limits
-
-
-def _actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
-    """One actuator per driven joint, in their order (the actuation vector
-    is then ordered like the velocities)."""
-    efforts = _effort_limits(plant, driven, arm, path)
-    existing = [
-        plant.get_joint_actuator(i)
-        for i in plant.GetJointActuatorIndices()
-        if plant.get_joint_actuator(i).model_instance() == instance
-    ]
-    if not arm.effort_limit_nm and [a.joint().name() for a in existing] == [
-        j.name() for j in driven
-    ]:
-        return
-    for actuator in existing:
-        plant.RemoveJointActuator(actuator)
-    for joint, effort in zip(driven, efforts, strict=True):
-        plant.AddJointActuator(f"{joint.name()}_actuator", joint, effort)
-
-
-def _require_one_each(values, driven, name: str) -> None:
-    if len(values) != len(driven):
-        raise ConfigError(
-            f"plant.arm.{name} has {len(values)} entries for "
-            f"{len(driven)} driven joints"
-        )
-
-
-def _override_limits(driven: list[Joint], arm: ArmDescription) -> None:
-    if arm.velocity_limit_rad_s:
-        _require_one_each(
-            arm.velocity_limit_rad_s, driven, "velocity_limit_rad_s"
-        )
-        for joint, limit in zip(driven, arm.velocity_limit_rad_s, strict=True):
-            joint.set_velocity_limits([-limit], [limit])
-    if arm.position_limit_rad:
-        _require_one_each(arm.position_limit_rad, driven, "position_limit_rad")
-        for joint, limit in zip(driven, arm.position_limit_rad, strict=True):
-            joint.set_position_limits([-limit], [limit])
 
 
 def tool_body(
@@ -334,17 +247,9 @@ def _tool_body_of(plant, instance, arm: ArmDescription, path: Path):
     return tool_body(plant, arm.tool_frame, instance)
 
 
-def add_arm_model(
-    plant: MultibodyPlant, arm: ArmDescription, text: str | None = None
-) -> LoadedArm:
-    """Parses ``arm`` into ``plant`` (not finalized): base fixed, the
-    joints not driven welded, one actuator per driven joint, the limit
-    overrides set. ``text``: the model's text to parse in place of the
-    file (e.g. with scaled masses)."""
-    packages = make_package_map(arm)
-    path = model_path(arm, packages)
-    if text is None:
-        text = usable_model_text(path, packages)
+def _prepare(plant, arm: ArmDescription, path, text, packages):
+    """Parses, fixes the base and welds the joints not driven; returns
+    (instance, driven joints)."""
     instance = parse_model(plant, path, text, packages)
     _fix_base(plant, instance, _base_body(plant, instance, arm, path), path)
     joints = movable_joints(plant, instance)
@@ -353,24 +258,49 @@ def add_arm_model(
     _lock(plant, [j for j in joints if j.name() not in driven_names], arm, path)
     if not driven:
         raise ConfigError(f"{path}: no joint to drive")
-    _actuate(plant, instance, driven, arm, path)
-    _override_limits(driven, arm)
-    return LoadedArm(
-        instance=instance,
-        path=path,
-        driven_joints=tuple(j.name() for j in driven),
-        tool_body=_tool_body_of(plant, instance, arm, path),
+    return instance, driven
+
+
+def _velocity_order(arm: ArmDescription, path, text, packages) -> list[str]:
+    """The driven joints in the order of the finalized plant's velocities
+    (Drake's topological order, which on a branched tree is not the
+    joints' depth): learnt from a probe plant, so that the actuators are
+    added in that order and B = I."""
+    probe = MultibodyPlant(time_step=0.0)
+    instance, driven = _prepare(probe, arm, path, text, packages)
+    probe.Finalize()
+    return sorted(
+        (joint.name() for joint in driven),
+        key=lambda name: probe.GetJointByName(name, instance).velocity_start(),
     )
 
 
-def check_moving_mass(plant: MultibodyPlant, loaded: LoadedArm) -> None:
-    """ConfigError naming a driven joint that moves no mass (every link
-    beyond it massless): M(q) would be singular."""
-    context = plant.CreateDefaultContext()
-    diagonal = np.diag(plant.CalcMassMatrix(context))
-    for name, value in zip(loaded.driven_joints, diagonal, strict=True):
-        if not value > 1e-9:
-            raise ConfigError(
-                f"{loaded.path}: joint '{name}' moves no mass (every link "
-                "beyond it is massless); give those links an <inertial>"
-            )
+def add_arm_model(
+    plant: MultibodyPlant, arm: ArmDescription, text: str | None = None
+) -> LoadedArm:
+    """Parses ``arm`` into ``plant`` (not finalized): base fixed, the
+    joints not driven welded, one actuator per driven joint in the order
+    of the plant's velocities, the limit overrides set. ``text``: the
+    model's text to parse in place of the file (e.g. with scaled
+    masses)."""
+    arm.validate()
+    packages = make_package_map(arm)
+    path = model_path(arm, packages)
+    if text is None:
+        text = usable_model_text(path, packages)
+    order = _velocity_order(arm, path, text, packages)
+    if arm.driven_joints and list(arm.driven_joints) != order:
+        raise ConfigError(
+            "plant.arm.driven_joints: list them in the model's order (its "
+            f"velocities'): {', '.join(order)}"
+        )
+    instance, _ = _prepare(plant, arm, path, text, packages)
+    driven = [plant.GetJointByName(name, instance) for name in order]
+    actuate(plant, instance, driven, arm, path)
+    override_limits(driven, arm)
+    return LoadedArm(
+        instance=instance,
+        path=path,
+        driven_joints=tuple(order),
+        tool_body=_tool_body_of(plant, instance, arm, path),
+    )

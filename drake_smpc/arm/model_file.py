@@ -30,27 +30,39 @@ def make_package_map(arm: ArmDescription) -> PackageMap:
     for xml in arm.package_xml:
         if not Path(xml).is_file():
             raise ConfigError(f"plant.arm.package_xml: not found: {xml}")
-        packages.AddPackageXml(xml)
+        _add_package(packages.AddPackageXml, "package_xml", xml)
     for name, folder in arm.package_paths.items():
         if not Path(folder).is_dir():
             raise ConfigError(
                 f"plant.arm.package_paths.{name}: not a folder: {folder}"
             )
-        packages.Add(name, folder)
+        _add_package(packages.Add, f"package_paths.{name}", name, folder)
     return packages
 
 
+def _add_package(add, field: str, *arguments) -> None:
+    try:
+        add(*arguments)
+    except RuntimeError as error:  # a bad package.xml, a name given twice
+        first = (str(error).strip().splitlines() or ["?"])[0]
+        raise ConfigError(f"plant.arm.{field}: {first}") from None
+
+
 def resolve_url(url: str, packages: PackageMap, where: str) -> Path:
-    """The file a ``package://`` URL names (ConfigError for an unknown
-    package, naming ``where`` the URL came from)."""
-    name = url.removeprefix("package://").split("/", 1)[0]
+    """The file a ``package://`` (or ``model://``) URL names (ConfigError
+    for an unknown package, naming ``where`` the URL came from)."""
+    name = url.split("://", 1)[1].split("/", 1)[0]
     if not packages.Contains(name):
         raise ConfigError(
             f"{where}: unknown package '{name}' in {url}; give its "
             "package.xml in plant.arm.package_xml or its folder in "
             "plant.arm.package_paths"
         )
-    return Path(packages.ResolveUrl(url))
+    try:
+        return Path(packages.ResolveUrl(url))
+    except RuntimeError:  # the file does not exist: say where it would be
+        rest = url.split("://", 1)[1].split("/", 1)
+        return Path(packages.GetPath(name)) / (rest[1] if len(rest) > 1 else "")
 
 
 def model_path(arm: ArmDescription, packages: PackageMap) -> Path:
@@ -79,8 +91,12 @@ def _mesh_references(root: ElementTree.Element):
                     yield element, parent, kind, sdf_uri, None
 
 
+# URIs the package map resolves (SDFormat's model:// too).
+PACKAGE_SCHEMES = ("package://", "model://")
+
+
 def _mesh_file(name: str, folder: Path, packages: PackageMap, where: str):
-    if name.startswith("package://"):
+    if name.startswith(PACKAGE_SCHEMES):
         return resolve_url(name, packages, where)
     path = Path(name.removeprefix("file://"))
     return path if path.is_absolute() else folder / path
@@ -110,7 +126,7 @@ def _sanitize(root, folder: Path, packages, where: str) -> list[str]:
         if reason is not None:
             parent.remove(element)
             dropped.append(f"{kind} ({reason})")
-        elif not name.startswith("package://"):
+        elif not name.startswith(PACKAGE_SCHEMES):
             if attribute:
                 holder.set(attribute, str(path))
             else:

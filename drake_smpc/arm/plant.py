@@ -31,12 +31,12 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Gain, SharedPointerSystem
 
+from drake_smpc.arm.actuation import check_actuated, check_moving_mass
 from drake_smpc.arm.description import MODELS_DIRECTORY
 from drake_smpc.arm.loading import (
     PAYLOAD_BODY_NAME,
     LoadedArm,
     add_arm_model,
-    check_moving_mass,
 )
 from drake_smpc.arm.model_file import (
     make_package_map,
@@ -83,9 +83,10 @@ def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
     root = ElementTree.fromstring(text)
     for inertial in root.iter("inertial"):
         mass = inertial.find("mass")
-        mass.set("value", repr(float(mass.get("value")) * mass_scale))
+        if mass is not None:
+            mass.set("value", repr(float(mass.get("value")) * mass_scale))
         inertia = inertial.find("inertia")
-        for key, value in inertia.attrib.items():
+        for key, value in ({} if inertia is None else inertia.attrib).items():
             inertia.set(key, repr(float(value) * mass_scale))
     for dynamics in root.iter("dynamics"):
         damping = dynamics.get("damping")
@@ -132,6 +133,7 @@ def populate_arm(
         )
         plant.WeldFrames(loaded.tool_body.body_frame(), payload.body_frame())
     plant.Finalize()
+    check_actuated(plant, loaded)
     check_moving_mass(plant, loaded)
     return loaded
 
@@ -176,9 +178,9 @@ def nominal_mass_matrix(
     positions: np.ndarray,
     payload_kg: float = 0.0,
 ) -> np.ndarray:
-    """M(q) of the nominal arm (nominal masses, a ``payload_kg`` point mass
-    at the flange, default none) [kg·m²]: the controllers' model of the
-    arm, never the simulated one."""
+    """M(q) of the nominal arm (nominal masses, a ``payload_kg`` solid
+    sphere at the tool frame, default none) [kg·m²]: the controllers' model
+    of the arm, never the simulated one."""
     plant = make_arm_plant(model, payload_kg=payload_kg)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, positions)
@@ -187,9 +189,8 @@ def nominal_mass_matrix(
 
 def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     """Adds the true arm (continuous, with a SceneGraph) named ``plant``:
-    the URDF's nominal arm plus a massless payload body at the flange (if
-    it has one). ``apply_plant_options`` makes it ``options``' arm in a
-    Context."""
+    the model's nominal arm plus a massless payload body at the tool frame.
+    ``apply_plant_options`` makes it ``options``' arm in a Context."""
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")

@@ -70,10 +70,11 @@ def urdf_inertials(urdf_file: str) -> dict[str, UrdfInertial]:
             continue
         origin = inertial.find("origin")
         attributes = {} if origin is None else origin.attrib
-        inertia = inertial.find("inertia").attrib
         mass = inertial.find("mass")
         if mass is None or float(mass.get("value", 0.0)) <= 0.0:
             continue
+        tensor = inertial.find("inertia")
+        inertia = {} if tensor is None else tensor.attrib  # none: a point
         inertials[link.get("name")] = UrdfInertial(
             mass_kg=float(mass.get("value")),
             center_of_mass_m=_triple(attributes.get("xyz")),

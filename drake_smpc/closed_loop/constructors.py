@@ -90,8 +90,11 @@ def make_controller(
             model's default positions), for what a controller fixes at
             build time (a constant M̂); the running state comes through
             ``estimated_state``.
-        tool_frame: the link that carries the model payload (default:
-            ``flange``, else the last link).
+        tool_frame: the link that carries the model payload
+            (``auxiliary.inertia_model_payload_kg``, default 0.5 kg; default
+            link: ``flange``, else the last link). A ``robot`` that already
+            carries a payload body gets it on top: give a bare model, or set
+            that field to 0.
 
     Raises ConfigError for a robot without one actuator per joint, an
     unknown controller, or parameters or constraints of the wrong size.

@@ -17,6 +17,7 @@ after the paper's blocks, so the drawing reads like the block diagram.
 from __future__ import annotations
 
 import copy
+import re
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -162,8 +163,9 @@ class ClosedLoop:
             warnings.warn(
                 f"controller '{self.controller}': set_initial_state is "
                 "deprecated; declare an initialization event that reads "
-                "estimated_state (as SM-ATMPC does)",
-                DeprecationWarning,
+                "estimated_state (as SM-ATMPC does); it runs before the "
+                "diagram's initialization events, which may overwrite it",
+                FutureWarning,
                 stacklevel=2,
             )
             initialize(
@@ -175,7 +177,8 @@ class ClosedLoop:
 
 def joint_labels(closed_loop: ClosedLoop) -> list[str]:
     """'joint 2', 'joint 4', … for the actuated joints of the arm (joints
-    named 'jointN'), else the joints' own names ('elbow_joint')."""
+    named 'jointN'), else the joints' own names ('elbow_joint',
+    'joint_a1')."""
     plant = closed_loop.plant
     names = [
         plant.get_joint_actuator(index).joint().name()
@@ -183,7 +186,7 @@ def joint_labels(closed_loop: ClosedLoop) -> list[str]:
     ]
     return [
         "joint " + name.removeprefix("joint")
-        if name.startswith("joint")
+        if re.fullmatch(r"joint\d+", name)
         else name
         for name in names
     ]

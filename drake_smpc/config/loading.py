@@ -80,7 +80,7 @@ def _resolve_model_paths(options: PlantOptions, data, path: Path) -> None:
             "names its own model_file"
         )
     arm = options.arm
-    if not arm.model_file.startswith("package://"):
+    if arm.model_file and not arm.model_file.startswith("package://"):
         arm.model_file = str((folder / arm.model_file).resolve())
     arm.package_xml = [str((folder / p).resolve()) for p in arm.package_xml]
     arm.package_paths = {

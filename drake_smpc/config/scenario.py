@@ -89,7 +89,8 @@ class PlantOptions:
             a user's ``.urdf`` (a relative path is taken from the
             scenario file's folder) whose root link is welded to the world
             and whose ``flange`` link, if any, carries the payload.
-        payload_kg: unmodelled point mass at the flange.
+        payload_kg: unmodelled payload [kg], a solid sphere at the tool
+            frame (``flange``, or the arm description's ``tool_frame``).
         gravity_compensation: fraction of the arm's own gravity torque that
             the robot's firmware feeds forward (docs/method.md §8); 0 turns it
             off.

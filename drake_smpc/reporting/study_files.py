@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from drake_smpc.config.loading import scenario_names
+from drake_smpc.config.loading import paper_scenario_names
 from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_json, write_text
 from drake_smpc.reporting.figures import write_figures
@@ -47,8 +47,10 @@ def write_comparison(
             )
     names = list(comparison.results)  # by name (a file's too)
     figure_scenario = "nominal" if "nominal" in names else names[0]
-    # A scenario file (a user's, perhaps of another arm): nothing else runs.
-    own = any(source not in scenario_names() for source in scenarios)
+    # A scenario file (a user's), or a shipped one of another arm than the
+    # paper's (seven-joint): nothing else runs.
+    paper = paper_scenario_names()
+    own = any(source not in paper for source in scenarios)
     figures = write_figures(
         comparison, figure_scenario, controllers, out, own_scenario_only=own
     )

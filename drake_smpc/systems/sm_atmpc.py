@@ -146,7 +146,8 @@ def _warn_if_effort_falls_short(
         joints = ", ".join(f"{j + 1} ({share[j]:.0%})" for j in over)
         print(
             f"warning: M̂ ū (ū = mpc.max_nominal_input = {u_bar:g} rad/s²) "
-            f"needs more than the effort limit of joint(s) {joints}; "
+            f"needs more than the effort limit of driven joint(s) {joints} "
+            "(counted from 1); "
             "lower mpc.max_nominal_input for this arm",
             file=sys.stderr,
         )

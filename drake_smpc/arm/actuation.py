@@ -1,0 +1,136 @@
+"""The actuators and limits of a loaded arm: one actuator per driven joint
+with its effort limit (the model's or the description's), the limit
+overrides, and the checks on the finalized plant (B = I, no free body,
+every driven joint moves some mass).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Joint
+
+from drake_smpc.config.arm import ArmDescription
+from drake_smpc.errors import ConfigError
+
+if TYPE_CHECKING:
+    from drake_smpc.arm.loading import LoadedArm
+
+
+def _file_effort_limits(path: Path) -> dict[str, float]:
+    """Joint name → effort limit as a URDF (``<limit effort>``) or
+    SDFormat (``<axis><limit><effort>``) file states it."""
+    if path.suffix.lower() not in (".urdf", ".sdf"):
+        return {}
+    limits = {}
+    for joint in ElementTree.parse(path).getroot().iter("joint"):
+        urdf = joint.find("limit")
+        sdf = joint.find("axis/limit/effort")
+        text = urdf.get("effort") if urdf is not None else None
+        text = sdf.text if sdf is not None else text
+        if text is not None and joint.get("name"):
+            limits[joint.get("name")] = float(text)
+    return limits
+
+
+def _effort_limits(
+    plant, driven, arm: ArmDescription, path: Path
+) -> list[float]:
+    if arm.effort_limit_nm:
+        _require_one_each(arm.effort_limit_nm, driven, "effort_limit_nm")
+        return [float(v) for v in arm.effort_limit_nm]
+    from_actuators = {
+        plant.get_joint_actuator(i).joint().name(): (
+            plant.get_joint_actuator(i).effort_limit()
+        )
+        for i in plant.GetJointActuatorIndices()
+    }
+    from_file = _file_effort_limits(path)
+    limits = []
+    for joint in driven:
+        limit = from_actuators.get(joint.name(), from_file.get(joint.name()))
+        if limit is None or not (0.0 < limit < np.inf):
+            raise ConfigError(
+                f"{path}: joint '{joint.name()}' has no effort limit; give "
+                "plant.arm.effort_limit_nm (one per driven joint)"
+            )
+        limits.append(float(limit))
+    return limits
+
+
+def actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
+    """One actuator per driven joint, in their order (the actuation vector
+    is then ordered like the velocities)."""
+    efforts = _effort_limits(plant, driven, arm, path)
+    existing = [
+        plant.get_joint_actuator(i)
+        for i in plant.GetJointActuatorIndices()
+        if plant.get_joint_actuator(i).model_instance() == instance
+    ]
+    if not arm.effort_limit_nm and [a.joint().name() for a in existing] == [
+        j.name() for j in driven
+    ]:
+        return
+    for actuator in existing:
+        plant.RemoveJointActuator(actuator)
+    for joint, effort in zip(driven, efforts, strict=True):
+        plant.AddJointActuator(f"{joint.name()}_actuator", joint, effort)
+
+
+def _require_one_each(values, driven, name: str) -> None:
+    if len(values) != len(driven):
+        raise ConfigError(
+            f"plant.arm.{name} has {len(values)} entries for "
+            f"{len(driven)} driven joints"
+        )
+
+
+def override_limits(driven: list[Joint], arm: ArmDescription) -> None:
+    if arm.velocity_limit_rad_s:
+        _require_one_each(
+            arm.velocity_limit_rad_s, driven, "velocity_limit_rad_s"
+        )
+        for joint, limit in zip(driven, arm.velocity_limit_rad_s, strict=True):
+            joint.set_velocity_limits([-limit], [limit])
+    if arm.position_limit_rad:
+        _require_one_each(arm.position_limit_rad, driven, "position_limit_rad")
+        for joint, limit in zip(driven, arm.position_limit_rad, strict=True):
+            joint.set_position_limits([-limit], [limit])
+
+
+def check_actuated(plant: MultibodyPlant, loaded: LoadedArm) -> None:
+    """ConfigError unless every velocity has its own actuator (B = I): a
+    free body (a second root link) or a joint left without one."""
+    free = [
+        plant.get_body(index).name() for index in plant.GetFloatingBaseBodies()
+    ]
+    if free:
+        raise ConfigError(
+            f"{loaded.path}: link(s) {', '.join(free)} would float free (not "
+            "connected to the base); the model must be one tree on its base"
+        )
+    n = plant.num_velocities()
+    if plant.num_actuators() != n or not np.array_equal(
+        plant.MakeActuationMatrix(), np.eye(n)
+    ):
+        raise ConfigError(
+            f"{loaded.path}: {plant.num_actuators()} actuators for {n} "
+            "velocities, not one per joint in the velocities' order"
+        )
+
+
+def check_moving_mass(plant: MultibodyPlant, loaded: LoadedArm) -> None:
+    """ConfigError naming a driven joint that moves no mass (every link
+    beyond it massless): M(q) would be singular."""
+    context = plant.CreateDefaultContext()
+    diagonal = np.diag(plant.CalcMassMatrix(context))
+    for name, value in zip(loaded.driven_joints, diagonal, strict=True):
+        if not value > 1e-9:
+            raise ConfigError(
+                f"{loaded.path}: joint '{name}' moves no mass (every link "
+                "beyond it is massless); give those links an <inertial>"
+            )
