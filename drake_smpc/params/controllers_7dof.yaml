@@ -45,6 +45,7 @@ auxiliary:
   feedback_units: acceleration    # PROPOSED, as controllers.yaml
   inertia_prior: true
   inertia_estimate_kg_m2: []      # the nominal arm's M(q_d(0))
+  inertia_model: constant         # stated, so that --params over any-arm.yaml reruns this design
   inertia_model_payload_kg: 0.0   # the scenario carries no payload
   adaptation_error: prediction
   # L [1/s]: ζ = 0.7 at ω = 60 rad/s, not the 3-joint set's ω = 100, ζ = 1.5.
