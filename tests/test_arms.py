@@ -28,6 +28,7 @@ from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.loading import (
     controller_params_for,
+    load_controller_params,
     load_scenario_file,
 )
 from drake_smpc.errors import ConfigError
@@ -329,23 +330,38 @@ def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
     np.testing.assert_allclose(logs["q"], result.logs["q"], rtol=0, atol=1e-9)
 
 
-def test_an_arm_too_weak_for_the_nominal_input_is_warned_about(capfd):
-    # ū = 10 rad/s² through M̂ needs 45 N·m at the shoulder lift here.
+def test_the_nominal_input_bound_follows_from_a_weak_arm(capfd):
+    # ū = 10 rad/s² through M̂ needs 45 N·m at the shoulder lift here: with
+    # a 5 N·m motor any-arm.yaml takes ū from the arm (half the effort
+    # limit); a fixed ū (controllers.yaml) is warned about.
     arm = third_party_arm(
         driven_joints=PITCH_JOINTS,
         locked_positions=LOCKED,
         effort_limit_nm=[5.0, 150.0, 28.0],
     )
     robot = make_arm_plant(arm)
+    start = np.array([-0.5, 0.8, 0.3])
     capfd.readouterr()
-    make_controller(robot, initial_positions=np.array([-0.5, 0.8, 0.3]))
+    derived = make_controller(robot, initial_positions=start)
+    inertia = ConfigurationInertia(robot, 3, tool_body(robot, "tool0"), 0.5)
+    row_sum = np.abs(inertia.matrix_at(start)).sum(axis=1)[0]
+    assert derived.mpc.qp.params.max_nominal_input == pytest.approx(
+        0.5 * 5.0 / row_sum, rel=1e-12
+    )
+    assert "effort limit" not in capfd.readouterr().err
+    fixed = make_controller(
+        robot,
+        params=load_controller_params(),
+        initial_positions=start,
+    )
+    assert fixed.mpc.qp.params.max_nominal_input == 10.0
     err = capfd.readouterr().err
     assert "needs more than the effort limit of driven joint(s) 1 (" in err
-    assert "lower mpc.max_nominal_input" in err
-    make_controller(
+    strong = make_controller(
         make_arm_plant(third_party_arm(driven_joints=PITCH_JOINTS)),
-        initial_positions=np.array([-0.5, 0.8, 0.3]),
+        initial_positions=start,
     )
+    assert strong.mpc.qp.params.max_nominal_input == 10.0  # capped
     assert "effort limit" not in capfd.readouterr().err
 
 

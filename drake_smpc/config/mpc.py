@@ -85,6 +85,11 @@ class SlidingModeMpcParams:
         input_regularization: ρ, weight of ‖U − U_ref‖² (×Δt).
         position_margin_rad / velocity_margin_rad_s: δ_q, δ_v tightening.
         max_nominal_input: ū, bound on |τ̄| [rad/s²].
+        max_nominal_input_effort_share: s > 0 makes ū follow from the arm:
+            ū = min(max_nominal_input, s · min_j τ_max,j / Σ_k |M̂_jk|), M̂
+            at q_d(0), so that M̂ ū of all joints at once takes at most the
+            share s of any joint's effort limit (docs/method.md §14.7);
+            0: ū = max_nominal_input.
         braking_rows: also keep |q̄_j + (q̇̄_max / ū) q̄̇_j| ≤ q̄_max at every
             predicted step (docs/method.md §14.5): the nominal can then
             always brake within its tightened limits with |τ̄| ≤ ū, so the
@@ -136,6 +141,7 @@ class SlidingModeMpcParams:
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
     osqp: OsqpOptions = field(default_factory=OsqpOptions)
+    max_nominal_input_effort_share: float = 0.0
 
     def num_steps(self) -> int:
         """N = T / Δt (checked to be whole by ``validate_controller``)."""
@@ -156,6 +162,10 @@ class SlidingModeMpcParams:
         ):
             require_positive(getattr(self, name), f"mpc.{name}")
         require(self.position_margin_rad >= 0, "mpc.position_margin_rad ≥ 0")
+        require(
+            0.0 <= self.max_nominal_input_effort_share <= 1.0,
+            "mpc.max_nominal_input_effort_share must be in [0, 1] (0: off)",
+        )
         require(
             self.velocity_approach_rate >= 0,
             "mpc.velocity_approach_rate must be ≥ 0 (0: off)",

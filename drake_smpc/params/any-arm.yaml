@@ -18,7 +18,12 @@ mpc:
   input_regularization: 0.01     # PROPOSED: ρ
   position_margin_rad: 0.05      # PROPOSED: δ_q
   velocity_margin_rad_s: 0.15    # PROPOSED: δ_v (v2 before §14.5: 0.05); room for the arm's lead, §14.5
-  max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] (v1: 30); M̂ ū uses < 45 % of the effort limits
+  max_nominal_input: 10.0        # PROPOSED: ū [rad/s²] at most (v1: 30)
+  # PROPOSED (§14.7): ū from the arm, so that M̂(q_d(0)) ū of every joint at
+  # once takes at most half of any joint's effort limit (the paper's arm:
+  # 46 % at 10 rad/s², so ū stays 10 there, on seven-joint and on the
+  # examples' six-joint arm); a weaker arm gets a smaller ū.
+  max_nominal_input_effort_share: 0.5
   braking_rows: true        # PROPOSED (§14.5): |q̄ + (q̄̇max/ū) q̄̇| ≤ q̄max, feasible for any reference
   velocity_approach_rate: 10.0   # PROPOSED (§14.5): κ_n [1/s], the nominal nears q̄̇max exponentially
   input_rate_limit: 200.0        # PROPOSED (§14.5): J [rad/s³], ū reached in 50 ms

@@ -5,6 +5,7 @@ the HOFA nominal model, and the node-adaptive auxiliary controller.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 
 import numpy as np
@@ -14,11 +15,15 @@ from pydrake.systems.framework import (
 )
 
 from drake_smpc.arm.plant import nominal_mass_matrix
+from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
 from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
-from drake_smpc.systems.auxiliary.model import needs_inertia_model
+from drake_smpc.systems.auxiliary.model import (
+    controller_inertia_model,
+    needs_inertia_model,
+)
 from drake_smpc.systems.contract import (
     ControllerSetting,
     controller_arm_model,
@@ -132,25 +137,45 @@ def _initial_inertia(setting: ControllerSetting, robot, tool) -> np.ndarray:
     ).matrix_at(start)
 
 
-def _warn_if_effort_falls_short(
-    setting: ControllerSetting, inertia: np.ndarray
-) -> None:
-    """One warning line when the nominal's full input ū, applied to every
-    joint at once through M̂(q_d(0)), needs more than a joint's effort
-    limit (the tube controller would then saturate on every fast nominal
-    motion): lower ``mpc.max_nominal_input`` for that arm."""
-    u_bar = setting.params.mpc.max_nominal_input
-    share = np.abs(inertia).sum(axis=1) * u_bar / setting.limits.effort_nm
+def _effort_share(setting: ControllerSetting, u_bar: float) -> np.ndarray:
+    """Per joint, the share of its effort limit that M̂(q_d(0)) ū of all
+    joints at once takes."""
+    params = setting.params.auxiliary
+    robot = tool = None
+    if setting.robot is not None:
+        robot, tool = controller_arm_model(setting)
+    inertia = (
+        controller_inertia_model(params, None, setting.num_joints)
+        if params.inertia_estimate_kg_m2
+        else _initial_inertia(setting, robot, tool)
+    )
+    return np.abs(inertia).sum(axis=1) * u_bar / setting.limits.effort_nm
+
+
+def mpc_params_for_arm(setting: ControllerSetting) -> SlidingModeMpcParams:
+    """The MPC's parameters with ū for this arm: with
+    ``max_nominal_input_effort_share`` s > 0, ū = min(max_nominal_input,
+    s · min_j τ_max,j / Σ_k |M̂_jk|); a warning line if M̂ ū needs more than
+    a joint's effort limit."""
+    mpc = setting.params.mpc
+    share = _effort_share(setting, mpc.max_nominal_input)
+    if mpc.max_nominal_input_effort_share > 0.0:
+        u_bar = mpc.max_nominal_input * min(
+            1.0, mpc.max_nominal_input_effort_share / share.max()
+        )
+        mpc = dataclasses.replace(mpc, max_nominal_input=float(u_bar))
+        share = share * u_bar / setting.params.mpc.max_nominal_input
     over = np.flatnonzero(share > 1.0)
     if over.size:
         joints = ", ".join(f"{j + 1} ({share[j]:.0%})" for j in over)
         print(
-            f"warning: M̂ ū (ū = mpc.max_nominal_input = {u_bar:g} rad/s²) "
-            f"needs more than the effort limit of driven joint(s) {joints} "
-            "(counted from 1); "
-            "lower mpc.max_nominal_input for this arm",
+            f"warning: M̂ ū (ū = mpc.max_nominal_input = "
+            f"{mpc.max_nominal_input:g} rad/s²) needs more than the effort "
+            f"limit of driven joint(s) {joints} (counted from 1); lower "
+            "mpc.max_nominal_input, or set mpc.max_nominal_input_effort_share",
             file=sys.stderr,
         )
+    return mpc
 
 
 def tube_mpc(
@@ -166,7 +191,6 @@ def tube_mpc(
         robot, tool = controller_arm_model(setting)
     if needs_inertia_model(params):
         inertia = _initial_inertia(setting, robot, tool)
-        _warn_if_effort_falls_short(setting, inertia)
     position_limit, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         params,
@@ -194,6 +218,10 @@ def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
         else np.full(n, params.mpc.default_sliding_gain)
     )
     qp = SlidingModeQp(
-        a_bar, b_bar, params.mpc, sliding_gain, *constraint_arrays(setting)
+        a_bar,
+        b_bar,
+        mpc_params_for_arm(setting),
+        sliding_gain,
+        *constraint_arrays(setting),
     )
     return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1)

@@ -16,6 +16,7 @@ from drake_smpc.systems.sm_atmpc import (
     TubeMpcController,
     constraint_arrays,
     hofa_matrices,
+    mpc_params_for_arm,
     tube_mpc,
 )
 
@@ -29,7 +30,7 @@ def cmpc_builder(variant: str) -> Callable[[ControllerSetting], System]:
         qp = ConstrainedMpcQp(
             a_bar,
             b_bar,
-            params.mpc,
+            mpc_params_for_arm(setting),
             params.cmpc[variant],
             *constraint_arrays(setting),
         )
