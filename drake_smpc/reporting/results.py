@@ -108,7 +108,14 @@ def _arms(out: Path, size: ResultsSize) -> None:
         rows[scenario.name] = simulate(
             scenario, duration_s=size.duration_s
         ).metrics
-    write_text(out / "arms.md", scenario_table(rows, _ARMS_COMMAND))
+    write_text(
+        out / "arms.md",
+        scenario_table(
+            rows,
+            _ARMS_COMMAND,
+            "SM-ATMPC on a user's arm (params/any-arm.yaml)",
+        ),
+    )
 
 
 _ARMS_COMMAND = (
@@ -259,7 +266,7 @@ def _index(commands: dict[str, str], short: bool, runs: int) -> str:
             f"`{commands['sweep_seven_joint']}`",
         ),
         (
-            "SM-ATMPC on a user's arm (README, \"Bring your own arm\")",
+            'SM-ATMPC on a user\'s arm (README, "Bring your own arm")',
             "arms.md",
             _ARMS_COMMAND,
         ),

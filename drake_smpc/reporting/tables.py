@@ -188,11 +188,15 @@ def mode_table_lines(
     return lines
 
 
-def scenario_table(metrics: dict[str, dict[str, Any]], command: str) -> str:
+def scenario_table(
+    metrics: dict[str, dict[str, Any]],
+    command: str,
+    title: str = "SM-ATMPC on every named scenario",
+) -> str:
     """SM-ATMPC on every named scenario (the README's scenario table), as
     a Markdown document: {scenario: metrics} → one row each."""
     lines = [
-        "# SM-ATMPC on every named scenario",
+        f"# {title}",
         "",
         f"Produced by {command}. Per-joint values are joint by joint.",
         "",
