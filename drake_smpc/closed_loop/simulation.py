@@ -55,18 +55,6 @@ class SimulationResult:
         return self.metrics["integrator_steps"]
 
 
-
-
-
-
-
-
-
-
-
-
-
-
 def make_simulator(
     closed_loop: ClosedLoop, config: SimulatorConfig
 ) -> Simulator:
