@@ -10,7 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.plant import (
+    AddMultibodyPlantSceneGraph,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import RevoluteJoint, SpatialInertia
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, VectorLogSink
@@ -413,6 +417,36 @@ def test_a_branched_arm_gets_its_actuators_in_the_velocities_order(tmp_path):
     for index in plant.GetJointActuatorIndices():
         actuator = plant.get_joint_actuator(index)
         assert actuator.input_start() == actuator.joint().velocity_start()
+
+
+def test_a_robot_model_with_actuators_out_of_order_is_refused():
+    # A user's own plant whose actuators are not in the velocities' order
+    # (B ≠ I): the controller's τ, in joint order, would drive the wrong
+    # joints.
+    robot = MultibodyPlant(time_step=0.0)
+    instance = robot.AddModelInstance("branched")
+    parent = robot.world_body()
+    joints = []
+    for name in ("a1", "a2"):
+        body = robot.AddRigidBody(
+            name, instance, SpatialInertia.SolidSphereWithMass(1.0, 0.1)
+        )
+        joints.append(
+            robot.AddJoint(
+                RevoluteJoint(
+                    f"j{name}",
+                    parent.body_frame(),
+                    body.body_frame(),
+                    [0.0, 1.0, 0.0],
+                )
+            )
+        )
+        parent = body
+    for joint in reversed(joints):
+        robot.AddJointActuator(f"{joint.name()}_motor", joint, 10.0)
+    robot.Finalize()
+    with pytest.raises(ConfigError, match="not one per joint in the velo"):
+        make_controller(robot, constraints=None, initial_positions=[0, 0])
 
 
 def test_a_link_with_a_mass_and_no_inertia_tensor_runs(tmp_path):

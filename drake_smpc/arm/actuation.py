@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -16,9 +15,6 @@ from pydrake.multibody.tree import Joint
 
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.errors import ConfigError
-
-if TYPE_CHECKING:
-    from drake_smpc.arm.loading import LoadedArm
 
 
 def _file_effort_limits(path: Path) -> dict[str, float]:
@@ -102,7 +98,21 @@ def override_limits(driven: list[Joint], arm: ArmDescription) -> None:
             joint.set_position_limits([-limit], [limit])
 
 
-def check_actuated(plant: MultibodyPlant, loaded: LoadedArm) -> None:
+def check_one_actuator_per_velocity(plant: MultibodyPlant, where) -> None:
+    """ConfigError unless the actuation matrix is the identity: one
+    actuator per velocity, in the velocities' order (the controllers' τ is
+    in joint order)."""
+    n = plant.num_velocities()
+    if plant.num_actuators() != n or not np.array_equal(
+        plant.MakeActuationMatrix(), np.eye(n)
+    ):
+        raise ConfigError(
+            f"{where}: {plant.num_actuators()} actuators for {n} velocities, "
+            "not one per joint in the velocities' order"
+        )
+
+
+def check_actuated(plant: MultibodyPlant, path: Path) -> None:
     """ConfigError unless every velocity has its own actuator (B = I): a
     free body (a second root link) or a joint left without one."""
     free = [
@@ -110,27 +120,22 @@ def check_actuated(plant: MultibodyPlant, loaded: LoadedArm) -> None:
     ]
     if free:
         raise ConfigError(
-            f"{loaded.path}: link(s) {', '.join(free)} would float free (not "
+            f"{path}: link(s) {', '.join(free)} would float free (not "
             "connected to the base); the model must be one tree on its base"
         )
-    n = plant.num_velocities()
-    if plant.num_actuators() != n or not np.array_equal(
-        plant.MakeActuationMatrix(), np.eye(n)
-    ):
-        raise ConfigError(
-            f"{loaded.path}: {plant.num_actuators()} actuators for {n} "
-            "velocities, not one per joint in the velocities' order"
-        )
+    check_one_actuator_per_velocity(plant, path)
 
 
-def check_moving_mass(plant: MultibodyPlant, loaded: LoadedArm) -> None:
+def check_moving_mass(
+    plant: MultibodyPlant, path: Path, driven_joints: tuple[str, ...]
+) -> None:
     """ConfigError naming a driven joint that moves no mass (every link
     beyond it massless): M(q) would be singular."""
     context = plant.CreateDefaultContext()
     diagonal = np.diag(plant.CalcMassMatrix(context))
-    for name, value in zip(loaded.driven_joints, diagonal, strict=True):
+    for name, value in zip(driven_joints, diagonal, strict=True):
         if not value > 1e-9:
             raise ConfigError(
-                f"{loaded.path}: joint '{name}' moves no mass (every link "
+                f"{path}: joint '{name}' moves no mass (every link "
                 "beyond it is massless); give those links an <inertial>"
             )

@@ -133,8 +133,8 @@ def populate_arm(
         )
         plant.WeldFrames(loaded.tool_body.body_frame(), payload.body_frame())
     plant.Finalize()
-    check_actuated(plant, loaded)
-    check_moving_mass(plant, loaded)
+    check_actuated(plant, loaded.path)
+    check_moving_mass(plant, loaded.path, loaded.driven_joints)
     return loaded
 
 

@@ -19,6 +19,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import System
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_smpc.arm.actuation import check_one_actuator_per_velocity
 from drake_smpc.arm.loading import tool_body
 from drake_smpc.arm.plant import joint_limits
 from drake_smpc.closed_loop.registry import find_controller
@@ -62,6 +63,7 @@ def _check_robot(robot: MultibodyPlant) -> int:
             "controller needs one actuator per driven joint and every other "
             "joint welded (ArmDescription.driven_joints / locked_positions)"
         )
+    check_one_actuator_per_velocity(robot, "the robot model")
     return n
 
 
