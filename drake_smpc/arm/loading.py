@@ -7,7 +7,7 @@ base to the world unless the model already fixes it, welds every joint
 that is not driven at its locked position (so it costs nothing), adds one
 actuator per driven joint (with the model's effort limit, or the
 description's) and sets the description's limit overrides. The plant is
-not finalized; ``check_moving_mass`` checks it once it is. Every problem
+not finalized; ``actuation.py`` checks it once it is. Every problem
 is a ConfigError of one line naming the link, joint or field.
 """
 
@@ -80,11 +80,27 @@ def parse_model(
     return instances[0]
 
 
-def _joints(plant: MultibodyPlant, instance) -> list[Joint]:
-    return [plant.get_joint(i) for i in plant.GetJointIndices(instance)]
+def _joints(plant: MultibodyPlant, instance=None) -> list[Joint]:
+    """The joints of ``instance`` (None: of the whole plant)."""
+    indices = (
+        plant.GetJointIndices()
+        if instance is None
+        else plant.GetJointIndices(instance)
+    )
+    return [plant.get_joint(i) for i in indices]
 
 
-def _inboard_joints(plant, instance) -> dict[int, Joint]:
+def _bodies(plant: MultibodyPlant, instance=None) -> list[RigidBody]:
+    """The bodies of ``instance`` (None: all but the world)."""
+    indices = (
+        range(1, plant.num_bodies())
+        if instance is None
+        else plant.GetBodyIndices(instance)
+    )
+    return [plant.get_body(BodyIndex(int(i))) for i in indices]
+
+
+def _inboard_joints(plant, instance=None) -> dict[int, Joint]:
     """Child body index → the joint that carries it."""
     return {int(j.child_body().index()): j for j in _joints(plant, instance)}
 
@@ -108,10 +124,10 @@ def _base_body(plant, instance, arm: ArmDescription, path: Path) -> RigidBody:
             )
         return plant.GetBodyByName(arm.base_frame, instance)
     roots = [
-        plant.get_body(index)
-        for index in plant.GetBodyIndices(instance)
-        if int(index) not in inboard
-        or int(inboard[int(index)].parent_body().index()) == world
+        body
+        for body in _bodies(plant, instance)
+        if int(body.index()) not in inboard
+        or int(inboard[int(body.index())].parent_body().index()) == world
     ]
     if len(roots) != 1:
         names = ", ".join(body.name() for body in roots)
@@ -151,13 +167,12 @@ def _driven(
     joints: list[Joint], arm: ArmDescription, path: Path
 ) -> list[Joint]:
     names = [j.name() for j in joints]
-    for joint in joints:
-        if joint.type_name() not in DRIVABLE_JOINT_TYPES and (
-            not arm.driven_joints or joint.name() in arm.driven_joints
-        ):
+    for joint in joints:  # each is driven or locked
+        if joint.type_name() not in DRIVABLE_JOINT_TYPES:
             raise ConfigError(
                 f"{path}: joint '{joint.name()}' is {joint.type_name()}; only "
-                f"{' and '.join(DRIVABLE_JOINT_TYPES)} joints can be driven"
+                f"{' and '.join(DRIVABLE_JOINT_TYPES)} joints can be driven "
+                "or locked"
             )
     for name in [*arm.driven_joints, *arm.locked_positions]:
         if name not in names:
@@ -180,14 +195,10 @@ def _locked_pose(joint: Joint, position: float) -> RigidTransform:
 
 
 def _lock(plant, joints: list[Joint], arm: ArmDescription, path: Path) -> None:
-    """Welds every joint of ``joints`` at its locked position."""
+    """Welds every joint of ``joints`` (revolute or prismatic, checked by
+    ``_driven``) at its locked position."""
     for joint in joints:
         position = float(arm.locked_positions.get(joint.name(), 0.0))
-        if joint.type_name() not in DRIVABLE_JOINT_TYPES:
-            raise ConfigError(
-                f"{path}: joint '{joint.name()}' is {joint.type_name()}; only "
-                "revolute and prismatic joints can be locked"
-            )
         lower = joint.position_lower_limits()[0]
         upper = joint.position_upper_limits()[0]
         if not lower <= position <= upper:
@@ -205,46 +216,27 @@ def _lock(plant, joints: list[Joint], arm: ArmDescription, path: Path) -> None:
 
 
 def tool_body(
-    plant: MultibodyPlant, tool_frame: str = "", instance=None
+    plant: MultibodyPlant,
+    tool_frame: str = "",
+    instance=None,
+    where: str = "tool frame",
 ) -> RigidBody:
     """The link that carries a payload: ``tool_frame``, else ``flange``,
-    else the deepest link (the payload body itself left out)."""
+    else the deepest link (the payload body itself left out); ``where``
+    names the setting in the error for a missing ``tool_frame``."""
     name = tool_frame or FLANGE_LINK_NAME
-    if instance is None:
-        found = plant.HasBodyNamed(name)
-    else:
-        found = plant.HasBodyNamed(name, instance)
-    if found:
-        return (
-            plant.GetBodyByName(name)
-            if instance is None
-            else plant.GetBodyByName(name, instance)
-        )
-    if tool_frame:
-        raise ConfigError(f"tool frame: the arm has no link '{tool_frame}'")
-    inboard = {
-        int(plant.get_joint(j).child_body().index()): plant.get_joint(j)
-        for j in plant.GetJointIndices()
-    }
-    indices = (
-        plant.GetBodyIndices(instance)
-        if instance is not None
-        else range(1, plant.num_bodies())
-    )
     bodies = [
-        plant.get_body(BodyIndex(int(i)))
-        for i in indices
-        if plant.get_body(BodyIndex(int(i))).name() != PAYLOAD_BODY_NAME
+        body
+        for body in _bodies(plant, instance)
+        if body.name() != PAYLOAD_BODY_NAME
     ]
+    for body in bodies:
+        if body.name() == name:
+            return body
+    if tool_frame:
+        raise ConfigError(f"{where}: the arm has no link '{tool_frame}'")
+    inboard = _inboard_joints(plant)
     return max(bodies, key=lambda body: _depth(body, inboard))
-
-
-def _tool_body_of(plant, instance, arm: ArmDescription, path: Path):
-    if arm.tool_frame and not plant.HasBodyNamed(arm.tool_frame, instance):
-        raise ConfigError(
-            f"plant.arm.tool_frame: {path} has no link '{arm.tool_frame}'"
-        )
-    return tool_body(plant, arm.tool_frame, instance)
 
 
 def _prepare(plant, arm: ArmDescription, path, text, packages):
@@ -302,5 +294,7 @@ def add_arm_model(
         instance=instance,
         path=path,
         driven_joints=tuple(order),
-        tool_body=_tool_body_of(plant, instance, arm, path),
+        tool_body=tool_body(
+            plant, arm.tool_frame, instance, f"plant.arm.tool_frame: {path}"
+        ),
     )
