@@ -122,43 +122,39 @@ def constraint_arrays(
     )
 
 
-def _initial_inertia(setting: ControllerSetting, robot, tool) -> np.ndarray:
-    """M̂ at q_d(0) of the controller's model with the model payload: the
+def start_inertia(setting: ControllerSetting) -> np.ndarray:
+    """M̂ at q_d(0): ``auxiliary.inertia_estimate_kg_m2`` as a diagonal,
+    else the controller's model of the arm with the model payload (the
     constant estimate, or the configuration model's value before its
-    initialization event."""
+    initialization event). Computed once per build: it sizes ū and starts
+    the auxiliary controller."""
     params = setting.params.auxiliary
+    if params.inertia_estimate_kg_m2:
+        return controller_inertia_model(params, None, setting.num_joints)
     start = setting.reference.value(0.0)[:, 0]
     if setting.robot is None:
         return nominal_mass_matrix(
             setting.scenario.plant, start, params.inertia_model_payload_kg
         )
+    robot, tool = controller_arm_model(setting)
     return ConfigurationInertia(
         robot, setting.num_joints, tool, params.inertia_model_payload_kg
     ).matrix_at(start)
 
 
-def _effort_share(setting: ControllerSetting, u_bar: float) -> np.ndarray:
-    """Per joint, the share of its effort limit that M̂(q_d(0)) ū of all
-    joints at once takes."""
-    params = setting.params.auxiliary
-    robot = tool = None
-    if setting.robot is not None:
-        robot, tool = controller_arm_model(setting)
-    inertia = (
-        controller_inertia_model(params, None, setting.num_joints)
-        if params.inertia_estimate_kg_m2
-        else _initial_inertia(setting, robot, tool)
-    )
-    return np.abs(inertia).sum(axis=1) * u_bar / setting.limits.effort_nm
-
-
-def mpc_params_for_arm(setting: ControllerSetting) -> SlidingModeMpcParams:
-    """The MPC's parameters with ū for this arm: with
-    ``max_nominal_input_effort_share`` s > 0, ū = min(max_nominal_input,
-    s · min_j τ_max,j / Σ_k |M̂_jk|); a warning line if M̂ ū needs more than
-    a joint's effort limit."""
+def mpc_params_for_arm(
+    setting: ControllerSetting, inertia: np.ndarray
+) -> SlidingModeMpcParams:
+    """The MPC's parameters with ū for this arm (``inertia``: M̂ at q_d(0),
+    ``start_inertia``): with ``max_nominal_input_effort_share`` s > 0,
+    ū = min(max_nominal_input, s · min_j τ_max,j / Σ_k |M̂_jk|); a warning
+    line if M̂ ū needs more than a joint's effort limit."""
     mpc = setting.params.mpc
-    share = _effort_share(setting, mpc.max_nominal_input)
+    share = (
+        np.abs(inertia).sum(axis=1)
+        * mpc.max_nominal_input
+        / setting.limits.effort_nm
+    )
     if mpc.max_nominal_input_effort_share > 0.0:
         u_bar = mpc.max_nominal_input * min(
             1.0, mpc.max_nominal_input_effort_share / share.max()
@@ -184,20 +180,23 @@ def tube_mpc(
     mpc_name: str,
     a0: np.ndarray,
     a1: np.ndarray,
+    inertia: np.ndarray,
 ) -> TubeMpcController:
+    """The tube MPC around ``qp``; ``inertia``: M̂ at q_d(0)
+    (``start_inertia``)."""
     params = setting.params.auxiliary
-    robot = tool = inertia = None
-    if params.inertia_model == "configuration" or setting.robot is not None:
+    robot = tool = None
+    if params.inertia_model == "configuration":
         robot, tool = controller_arm_model(setting)
-    if needs_inertia_model(params):
-        inertia = _initial_inertia(setting, robot, tool)
     position_limit, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         params,
         a0,
         a1,
         setting.limits.effort_nm,
-        inertia_estimate=inertia,
+        # A diagonal inertia_estimate_kg_m2, or no M̂ at all (v1), the
+        # controller takes from params itself.
+        inertia_estimate=inertia if needs_inertia_model(params) else None,
         position_limit_rad=position_limit,
         velocity_limit_rad_s=velocity_limit,
         controller_plant=robot,
@@ -217,11 +216,12 @@ def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
         if params.mpc.sliding_gain
         else np.full(n, params.mpc.default_sliding_gain)
     )
+    inertia = start_inertia(setting)
     qp = SlidingModeQp(
         a_bar,
         b_bar,
-        mpc_params_for_arm(setting),
+        mpc_params_for_arm(setting, inertia),
         sliding_gain,
         *constraint_arrays(setting),
     )
-    return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1)
+    return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1, inertia)

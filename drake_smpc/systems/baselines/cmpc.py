@@ -17,6 +17,7 @@ from drake_smpc.systems.sm_atmpc import (
     constraint_arrays,
     hofa_matrices,
     mpc_params_for_arm,
+    start_inertia,
     tube_mpc,
 )
 
@@ -27,13 +28,14 @@ def cmpc_builder(variant: str) -> Callable[[ControllerSetting], System]:
         §3.6)."""
         params = setting.params
         a0, a1, a_bar, b_bar = hofa_matrices(setting)
+        inertia = start_inertia(setting)
         qp = ConstrainedMpcQp(
             a_bar,
             b_bar,
-            mpc_params_for_arm(setting),
+            mpc_params_for_arm(setting, inertia),
             params.cmpc[variant],
             *constraint_arrays(setting),
         )
-        return tube_mpc(setting, qp, "constrained_mpc", a0, a1)
+        return tube_mpc(setting, qp, "constrained_mpc", a0, a1, inertia)
 
     return build_cmpc
