@@ -65,7 +65,7 @@ def write_figures(
     changing = [name for name in (ANNC, SM_ATMPC) if name in controllers]
     if sources[6] is not None:
         torques = {
-            name: _result(comparison, sources[6], name) for name in changing
+            name: comparison.run(sources[6], name) for name in changing
         }
         paths += plot_torques(
             _logs(torques, changing),
@@ -76,7 +76,7 @@ def write_figures(
     for number in (8, 9):
         if sources[number] is None:
             continue
-        result = _result(comparison, sources[number], SM_ATMPC)
+        result = comparison.run(sources[number], SM_ATMPC)
         paths += plot_robustness(
             result.logs,
             f"Fig. {number}: SM-ATMPC, {result.scenario.description}",
@@ -84,16 +84,6 @@ def write_figures(
             out / f"fig{number}_{result.scenario.name}",
         )
     return paths
-
-
-def _result(
-    comparison: Comparison, scenario: str, controller: str
-) -> SimulationResult:
-    """The run made already (by scenario name), else a new one."""
-    made = comparison.results.get(scenario, {})
-    if controller in made:
-        return made[controller]
-    return comparison.run(scenario, controller)
 
 
 def _figure_sources(

@@ -36,8 +36,12 @@ class Comparison:
 
     def run(self, scenario: str, controller: str) -> SimulationResult:
         """Simulates (scenario, controller) once; later calls reuse it.
-        ``scenario``: a shipped scenario's name or a scenario file's path;
-        results are kept under the scenario's name."""
+        ``scenario``: a shipped scenario's name or a scenario file's path,
+        or the name of a scenario run already (a file's too); results are
+        kept under the scenario's name."""
+        made = self.results.get(scenario, {})
+        if controller in made:
+            return made[controller]
         config = load_scenario_source(scenario)
         scenario = config.name
         by_controller = self.results.setdefault(scenario, {})
