@@ -51,7 +51,7 @@ def _add_package(add, field: str, *arguments) -> None:
 def resolve_url(url: str, packages: PackageMap, where: str) -> Path:
     """The file a ``package://`` (or ``model://``) URL names (ConfigError
     for an unknown package, naming ``where`` the URL came from)."""
-    name = url.split("://", 1)[1].split("/", 1)[0]
+    name, _, rest = url.split("://", 1)[1].partition("/")
     if not packages.Contains(name):
         raise ConfigError(
             f"{where}: unknown package '{name}' in {url}; give its "
@@ -61,8 +61,7 @@ def resolve_url(url: str, packages: PackageMap, where: str) -> Path:
     try:
         return Path(packages.ResolveUrl(url))
     except RuntimeError:  # the file does not exist: say where it would be
-        rest = url.split("://", 1)[1].split("/", 1)
-        return Path(packages.GetPath(name)) / (rest[1] if len(rest) > 1 else "")
+        return Path(packages.GetPath(name)) / rest
 
 
 def model_path(arm: ArmDescription, packages: PackageMap) -> Path:
@@ -161,11 +160,10 @@ def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
     except ElementTree.ParseError as error:
         raise ConfigError(f"{path}: not valid XML: {error}") from None
     dropped = _sanitize(root, path.parent, packages, str(path))
-    if not dropped:
-        return (
-            ElementTree.tostring(root, encoding="unicode") if always else None
-        )
-    _warn_dropped(path, tuple(dropped))
+    if dropped:
+        _warn_dropped(path, tuple(dropped))
+    elif not always:
+        return None
     return ElementTree.tostring(root, encoding="unicode")
 
 

@@ -1,7 +1,7 @@
 """An arm description: a robot's own model file, and how the loop drives it.
 
-The shipped arms are descriptions too (``shipped_arm``); a user's arm is
-given in a scenario as ``plant: {arm: {model_file: ..., ...}}``.
+The shipped arms are descriptions too (``arm.plant.arm_description``); a
+user's arm is given in a scenario as ``plant: {arm: {model_file: ...}}``.
 """
 
 from dataclasses import dataclass, field
@@ -34,7 +34,7 @@ class ArmDescription:
             link. A model that already fixes it to the world (a URDF
             ``world`` joint) is left as it is.
         tool_frame: the link that carries a payload; empty: ``flange`` if
-            the model has one, else the last link of the driven chain.
+            the model has one, else the deepest link.
         effort_limit_nm, velocity_limit_rad_s, position_limit_rad: one per
             driven joint, in place of the model's limits (empty: the
             model's; a joint with no effort limit in its model needs one).
@@ -77,15 +77,3 @@ class ArmDescription:
             require_positive(
                 self.position_limit_rad, "plant.arm.position_limit_rad"
             )
-
-    def overrides(self) -> dict[str, list[float]]:
-        """The limits this description sets in place of the model's."""
-        return {
-            name: getattr(self, name)
-            for name in (
-                "effort_limit_nm",
-                "velocity_limit_rad_s",
-                "position_limit_rad",
-            )
-            if getattr(self, name)
-        }

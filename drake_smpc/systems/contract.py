@@ -24,7 +24,7 @@ events (``DeclareInitializationUnrestrictedUpdateEvent`` reading
 ``estimated_state``: SM-ATMPC sets x̄(0) = x(0) and v̂(0) = q̇(0)), so a
 plain ``Simulator(diagram)`` starts it correctly. (A controller's
 ``set_initial_state(context, x0)`` is still called, with a
-DeprecationWarning.)
+FutureWarning.)
 
 ``ControllerSetting`` is what every controller builder receives.
 """
@@ -44,8 +44,7 @@ from pydrake.trajectories import Trajectory
 from drake_smpc.arm.loading import tool_body
 from drake_smpc.arm.plant import (
     JointLimits,
-    arm_description,
-    make_arm_plant,
+    populate_arm,
 )
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
@@ -100,9 +99,9 @@ def controller_arm_model(
     else the scenario's arm with nominal masses and no payload."""
     if setting.robot is not None:
         return setting.robot, setting.tool_body or tool_body(setting.robot)
-    plant = make_arm_plant(setting.scenario.plant)
-    arm = arm_description(setting.scenario.plant)
-    return plant, tool_body(plant, arm.tool_frame)
+    plant = MultibodyPlant(time_step=0.0)
+    loaded = populate_arm(plant, setting.scenario.plant)
+    return plant, loaded.tool_body
 
 
 def check_port_contract(system: System, name: str, num_joints: int) -> None:

@@ -12,14 +12,16 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, RigidBody
 from pydrake.systems.framework import Context, InputPort, LeafSystem
 
+from drake_smpc.arm.plant import PAYLOAD_RADIUS_M
 from drake_smpc.config.auxiliary import AuxiliaryParams
 from drake_smpc.errors import ConfigError
 
 
 class ConfigurationInertia:
     """M̂(q) and M̂⁻¹(q) of ``plant`` (n positions, n velocities) carrying
-    ``payload_kg``, a solid sphere of ``payload_radius_m`` centred on
-    ``tool_body``'s origin: M̂ = M(q) + m J_vᵀJ_v + (2/5) m r² J_ωᵀJ_ω.
+    ``payload_kg``, a solid sphere of ``payload_radius_m`` (the simulated
+    payload's, ``arm/plant.py``) centred on ``tool_body``'s origin:
+    M̂ = M(q) + m J_vᵀJ_v + (2/5) m r² J_ωᵀJ_ω.
 
     The plant's own scratch Context is a cache for CalcMassMatrix, not
     state: every value the law reads lives in the system's Context.
@@ -31,7 +33,7 @@ class ConfigurationInertia:
         num_joints: int,
         tool_body: RigidBody | None = None,
         payload_kg: float = 0.0,
-        payload_radius_m: float = 0.03,
+        payload_radius_m: float = PAYLOAD_RADIUS_M,
     ) -> None:
         self._plant = plant
         self._context = plant.CreateDefaultContext()

@@ -62,18 +62,21 @@ class AuxiliaryStateAccess(LeafSystem):
         return f_weights, b_weights.reshape(-1, n)
 
     def _start_identifier(self, context: Context, state) -> None:
-        """v̂(0) = the measured q̇(0)."""
-        velocity = self._estimated_state_port.Eval(context)[self._num_joints :]
-        vector = state.get_mutable_continuous_state().get_mutable_vector()
-        for joint, value in enumerate(velocity):
-            vector.SetAtIndex(self._weight_size + joint, value)
+        """v̂(0) = the measured q̇(0) (an initialization event)."""
+        self._write_predicted_velocity(
+            state.get_mutable_continuous_state().get_mutable_vector(),
+            self._estimated_state_port.Eval(context)[self._num_joints :],
+        )
 
     def set_initial_velocity(
         self, context: Context, velocity: np.ndarray
     ) -> None:
-        """v̂(0) = q̇(0) for the identifier (nothing without one)."""
+        """v̂(0) = q̇(0) for the identifier (nothing without one), by hand."""
         if self._predicts:
-            state = context.get_mutable_continuous_state_vector()
-            for joint, value in enumerate(velocity):
-                state.SetAtIndex(self._weight_size + joint, value)
+            self._write_predicted_velocity(
+                context.get_mutable_continuous_state_vector(), velocity
+            )
 
+    def _write_predicted_velocity(self, vector, velocity) -> None:
+        for joint, value in enumerate(velocity):
+            vector.SetAtIndex(self._weight_size + joint, value)
