@@ -301,7 +301,7 @@ def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
     assert controller.get_name() == "sm_atmpc"
     assert "sm_atmpc" in diagram_dot(diagram)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    ApplySimulatorConfig(scenario.chosen_simulator_config(), simulator)
     simulator.AdvanceTo(scenario.duration_s)
     context = simulator.get_context()
 

@@ -83,6 +83,13 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     for moment in ("start", "end"):
         speed = report[f"machine_speed_at_{moment}"]
         assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]
+    for label in ("with_figure", "no_figures"):
+        entry = report["simulate_command"][label]
+        assert entry["process_wall_time_s"] > entry["simulation_wall_time_s"]
+    figure = report["tracking_figure"]
+    assert figure["duration_s"] == 0.3 and figure["png"] > 0
+    assert figure["png+svg"] > 0
+    assert report["probe_scale"] > 0
     sweep = report["sweep"]
     assert sweep["runs"] == 7 * sweep["runs_per_controller"] == 7
     assert sweep["wall_time_s"] > max(sweep["mean_run_wall_time_s"].values())

@@ -46,6 +46,7 @@ def test_simulate_writes_metrics_log_and_figure(tmp_path, capsys):
                 "nominal",
                 "--duration",
                 "1.0",
+                "--svg",
                 "--out",
                 str(out),
             ]
@@ -106,6 +107,9 @@ def test_config_file_and_seed(tmp_path):
     assert metrics["scenario"] == "short"
     assert metrics["seed"] == 4
     assert metrics["duration_s"] == 0.3
+    # a held signal and no simulator_config: fixed-step RK2 at 1 ms
+    assert metrics["simulator_config"]["max_step_size"] == 0.001
+    assert metrics["integrator_steps"] == 300
 
 
 @pytest.mark.parametrize(
@@ -185,8 +189,19 @@ def test_metrics_state_the_effective_simulator_config(tmp_path):
     out = tmp_path / "run"
     arguments = ["simulate", "--scenario", "disturbance", "--no-figures"]
     assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0
-    config = json.loads((out / "metrics.json").read_text())["simulator_config"]
-    scenario = load_scenario("disturbance").simulator_config
+    metrics = json.loads((out / "metrics.json").read_text())
+    config = metrics["simulator_config"]
+    scenario = load_scenario("disturbance").chosen_simulator_config()
     assert config["integration_scheme"] == scenario.integration_scheme
     assert config["max_step_size"] == scenario.max_step_size
     assert config["use_error_control"] == scenario.use_error_control
+    # the shipped disturbance scenario states none: it is derived
+    assert (config["integration_scheme"], config["max_step_size"]) == (
+        "runge_kutta2",
+        0.001,
+    )
+    assert not config["use_error_control"]
+    assert metrics["simulator_config_choice"] == (
+        "derived: fixed-step runge_kutta2 at 1 ms, for the disturbance held "
+        "every 1 ms"
+    )

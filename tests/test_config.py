@@ -16,7 +16,12 @@ from drake_smpc.config.loading import (
     load_scenario_file,
     selected_controller,
 )
-from drake_smpc.config.scenario import QuinticWaypoints, Sinusoid
+from drake_smpc.config.scenario import (
+    QuinticWaypoints,
+    Sinusoid,
+    default_simulator_config,
+    simulator_config_choice,
+)
 from drake_smpc.errors import ConfigError
 
 
@@ -59,12 +64,75 @@ def test_the_scenarios_simulator_config_drives_the_simulator(tmp_path):
     scenario = load_scenario_file(path)
     assert scenario.simulator_config.accuracy == 1e-4  # the default kept
     loop = build_closed_loop(scenario, load_controller_params(), "pd")
-    simulator = make_simulator(loop, scenario.simulator_config)
+    simulator = make_simulator(loop, scenario.chosen_simulator_config())
     integrator = simulator.get_integrator()
     assert type(integrator).__name__.startswith("RungeKutta2Integrator")
     assert integrator.get_maximum_step_size() == 0.001
     simulator.AdvanceTo(0.01)
     assert integrator.get_num_steps_taken() == 10
+
+
+def _steps_of(scenario, duration_s: float) -> tuple[str, int, float, bool]:
+    loop = build_closed_loop(scenario, load_controller_params(), "pd")
+    simulator = make_simulator(loop, scenario.chosen_simulator_config())
+    simulator.AdvanceTo(duration_s)
+    integrator = simulator.get_integrator()
+    return (
+        type(integrator).__name__,
+        integrator.get_num_steps_taken(),
+        integrator.get_maximum_step_size(),
+        integrator.get_fixed_step_mode(),
+    )
+
+
+@pytest.mark.parametrize(
+    "held, expected_step_s",
+    [
+        ("disturbance: {amplitude_nm: 0.5}\n", 0.001),
+        ("observation_noise: {relative: 0.001, period_s: 0.0005}\n", 0.0005),
+        # a long hold period is cut into equal steps ≤ 2 ms
+        ("disturbance: {amplitude_nm: 0.5, period_s: 0.005}\n", 0.005 / 3),
+    ],
+)
+def test_a_scenario_without_simulator_config_steps_at_its_hold_period(
+    tmp_path, held, expected_step_s
+):
+    path = tmp_path / "held.yaml"
+    path.write_text(held)
+    scenario = load_scenario_file(path)
+    assert scenario.simulator_config is None
+    name, steps, step, fixed = _steps_of(scenario, 0.01)
+    assert name.startswith("RungeKutta2Integrator") and fixed
+    assert step == pytest.approx(expected_step_s, rel=1e-12)
+    assert steps == round(0.01 / expected_step_s)
+    assert "derived: fixed-step runge_kutta2" in simulator_config_choice(
+        scenario
+    )
+
+
+def test_a_scenario_without_held_signals_gets_the_default_integrator(tmp_path):
+    path = tmp_path / "smooth.yaml"
+    path.write_text("duration_s: 1.0\n")
+    scenario = load_scenario_file(path)
+    name, _, step, fixed = _steps_of(scenario, 0.01)
+    assert name.startswith("RungeKutta3Integrator") and not fixed
+    assert step == default_simulator_config().max_step_size
+    assert "default" in simulator_config_choice(scenario)
+
+
+def test_a_written_simulator_config_wins_over_the_derived_one(tmp_path):
+    path = tmp_path / "own.yaml"
+    path.write_text(
+        "disturbance: {amplitude_nm: 0.5}\n"
+        "simulator_config: {integration_scheme: runge_kutta3}\n"
+    )
+    scenario = load_scenario_file(path)
+    name, _, step, fixed = _steps_of(scenario, 0.01)
+    assert name.startswith("RungeKutta3Integrator") and not fixed
+    assert step == default_simulator_config().max_step_size  # merged
+    assert simulator_config_choice(scenario) == (
+        "the scenario's simulator_config"
+    )
 
 
 def test_a_params_file_states_only_what_differs_from_the_scenarios(tmp_path):

@@ -18,12 +18,10 @@ def test_write_run_writes_the_cli_files_and_removes_stale_timing(tmp_path):
     result = simulate(scenario, params, duration_s=0.2, controller="pd")
     written = write_run(result, tmp_path)
     names = sorted(path.name for path in written)
-    assert names == [
-        "log.npz",
-        "metrics.json",
-        "tracking.png",
-        "tracking.svg",
-    ]
+    assert names == ["log.npz", "metrics.json", "tracking.png"]
+    svg = write_run(result, tmp_path, figure_formats=("png", "svg"))
+    assert (tmp_path / "tracking.svg") in svg
+    assert (tmp_path / "tracking.svg").read_text().startswith("<?xml")
     assert not (tmp_path / "solver_timing.npz").exists()
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["controller"] == "pd"

@@ -70,10 +70,11 @@ def _run(scenario, controller=None, on_start=None) -> tuple[float, int, int]:
         controller=controller,
         loggers=False,
     )
-    make_simulator(closed_loop, scenario.simulator_config).AdvanceTo(0.5)
+    config = scenario.chosen_simulator_config()
+    make_simulator(closed_loop, config).AdvanceTo(0.5)
     if on_start is not None:
         on_start()
-    simulator = make_simulator(closed_loop, scenario.simulator_config)
+    simulator = make_simulator(closed_loop, config)
     start = time.perf_counter()
     simulator.AdvanceTo(scenario.duration_s)
     wall = time.perf_counter() - start

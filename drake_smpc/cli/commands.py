@@ -59,7 +59,12 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     bar.close()
     if meshcat is not None:
         finish_meshcat(arguments, meshcat)
-    written = write_run(result, out, figures=not arguments.no_figures)
+    written = write_run(
+        result,
+        out,
+        figures=not arguments.no_figures,
+        figure_formats=("png", "svg") if arguments.svg else ("png",),
+    )
     print("\n".join(run_summary_lines(result.metrics)))
     print(f"wrote {out}/" + ", ".join(path.name for path in written))
     if result.metrics["status"] != "ok":

@@ -165,7 +165,13 @@ def _add_simulate(commands) -> None:
     simulate.add_argument(
         "--no-figures",
         action="store_true",
-        help="write metrics and logs only, not tracking.png/svg (batch use)",
+        help="write metrics and logs only, not tracking.png (batch use)",
+    )
+    simulate.add_argument(
+        "--svg",
+        action="store_true",
+        help="also write tracking.svg (vector; drawing it costs as much "
+        "as the PNG)",
     )
     simulate.set_defaults(run=run_simulate)
 

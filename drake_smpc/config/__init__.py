@@ -70,6 +70,9 @@ from drake_smpc.config.scenario import (
     Scenario,
     Sinusoid,
     default_simulator_config,
+    derived_simulator_config,
+    held_signal_periods,
+    simulator_config_choice,
 )
 
 __all__ = [
@@ -110,6 +113,9 @@ __all__ = [
     "SmAtmpc",
     "controller_params_for",
     "default_simulator_config",
+    "derived_simulator_config",
+    "held_signal_periods",
+    "simulator_config_choice",
     "load_controller_params",
     "load_scenario",
     "load_scenario_file",

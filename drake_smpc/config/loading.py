@@ -9,7 +9,12 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 
 from drake_smpc.config.params import CMPC_VARIANTS, ControllerParams
-from drake_smpc.config.scenario import ARM_MODELS, PlantOptions, Scenario
+from drake_smpc.config.scenario import (
+    ARM_MODELS,
+    PlantOptions,
+    Scenario,
+    default_simulator_config,
+)
 from drake_smpc.config.schema import (
     check_schema,
     choice_member,
@@ -94,6 +99,10 @@ def _scenario_defaults(data: dict) -> "Scenario":
     selects) holds the named parameter table's values, so that
     ``yaml_load_typed`` merges the file's choice into them."""
     defaults = Scenario()
+    if "simulator_config" in data:
+        # A partial block keeps our default's other fields (max step 10 ms),
+        # not SimulatorConfig()'s; an absent one stays None (derived).
+        defaults.simulator_config = default_simulator_config()
     block = data.get("controller")
     if not isinstance(block, dict):
         return defaults

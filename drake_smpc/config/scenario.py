@@ -2,6 +2,7 @@
 disturbance, noise, simulator settings and the controller it runs).
 """
 
+import math
 from dataclasses import dataclass, field
 
 from pydrake.systems.analysis import SimulatorConfig
@@ -183,6 +184,64 @@ def default_simulator_config() -> SimulatorConfig:
     )
 
 
+# A scenario with a sample-and-hold signal (a disturbance or noise redrawn
+# every period_s) and no simulator_config integrates with this scheme at a
+# fixed step: error control would restart at every redraw (README,
+# "Performance": 0.5–0.7x real time at 1 ms against 2.5x fixed-step). RK2
+# is the integrator table's choice at 1 ms; its real-axis stability bound
+# |hλ| ≤ 2 at the loop's fastest mode (≤ 460 1/s on the shipped and
+# example arms, `drake-smpc modes`) allows h ≤ 4.3 ms, so the step is kept
+# ≤ 2 ms, a factor 2 inside it: a longer hold period is cut into equal
+# steps.
+HELD_SIGNAL_SCHEME = "runge_kutta2"
+MAX_HELD_SIGNAL_STEP_S = 0.002
+
+
+def held_signal_periods(scenario: "Scenario") -> dict[str, float]:
+    """The sample-and-hold signals ``scenario`` has, by name, with their
+    redraw periods [s]: the disturbance if its amplitude is > 0, the
+    observation noise if its level is > 0."""
+    periods = {}
+    if scenario.disturbance.amplitude_nm > 0:
+        periods["disturbance"] = scenario.disturbance.period_s
+    if scenario.observation_noise.relative > 0:
+        periods["observation_noise"] = scenario.observation_noise.period_s
+    return periods
+
+
+def derived_simulator_config(scenario: "Scenario") -> SimulatorConfig:
+    """The SimulatorConfig of a scenario that states none: fixed-step
+    ``HELD_SIGNAL_SCHEME`` at its shortest hold period (cut into equal
+    steps ≤ ``MAX_HELD_SIGNAL_STEP_S``) when it has sample-and-hold
+    signals, else ``default_simulator_config()``."""
+    periods = held_signal_periods(scenario)
+    if not periods:
+        return default_simulator_config()
+    period = min(periods.values())
+    steps = math.ceil(period / MAX_HELD_SIGNAL_STEP_S - 1e-9)
+    return SimulatorConfig(
+        integration_scheme=HELD_SIGNAL_SCHEME,
+        max_step_size=period / steps,
+        accuracy=default_simulator_config().accuracy,
+        use_error_control=False,
+    )
+
+
+def simulator_config_choice(scenario: "Scenario") -> str:
+    """Why the run integrates as it does, in one line (metrics.json)."""
+    if scenario.simulator_config is not None:
+        return "the scenario's simulator_config"
+    periods = held_signal_periods(scenario)
+    if not periods:
+        return "the default: error-controlled runge_kutta3"
+    name = min(periods, key=periods.get)
+    step = derived_simulator_config(scenario).max_step_size
+    return (
+        f"derived: fixed-step {HELD_SIGNAL_SCHEME} at {step * 1e3:g} ms, "
+        f"for the {name} held every {periods[name] * 1e3:g} ms"
+    )
+
+
 @dataclass
 class Scenario:
     """One closed-loop experiment: the reference, the arm and its troubles.
@@ -191,7 +250,9 @@ class Scenario:
     ``controller_params`` names the parameter file (in
     ``drake_smpc/params``) used when none is given; empty means the paper's
     3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
-    ``SimulatorConfig`` (integration scheme, accuracy, maximum step);
+    ``SimulatorConfig`` (integration scheme, accuracy, maximum step); when
+    it is None the run derives one from the scenario
+    (``chosen_simulator_config``);
     ``log_period_s`` the sampling period of every logger; ``divergence``
     when a run stops as diverged. ``controller`` (a ``ControllerChoice``,
     e.g. ``!Pd {kp: [...]}``) selects the controller the commands run by
@@ -214,14 +275,19 @@ class Scenario:
         default_factory=ObservationNoise
     )
     controller_params: str = ""
-    simulator_config: SimulatorConfig = field(
-        default_factory=lambda: default_simulator_config()
-    )
+    simulator_config: SimulatorConfig | None = None
     log_period_s: float = 0.01
     divergence: DivergenceBounds = field(
         default_factory=lambda: DivergenceBounds()
     )
     controller: ControllerChoice | None = None
+
+    def chosen_simulator_config(self) -> SimulatorConfig:
+        """``simulator_config``, or the one derived from the scenario's
+        sample-and-hold signals when it is None."""
+        if self.simulator_config is not None:
+            return self.simulator_config
+        return derived_simulator_config(self)
 
     def validate(self, num_joints: int) -> None:
         """Sizes and signs for an arm of ``num_joints``."""
@@ -233,13 +299,14 @@ class Scenario:
         require_length(self.initial_offset, num_joints, "initial_offset")
         self.constraints.validate(num_joints)
         require_positive(self.duration_s, "duration_s")
-        require_positive(
-            self.simulator_config.max_step_size,
-            "simulator_config.max_step_size",
-        )
-        require_positive(
-            self.simulator_config.accuracy, "simulator_config.accuracy"
-        )
+        if self.simulator_config is not None:
+            require_positive(
+                self.simulator_config.max_step_size,
+                "simulator_config.max_step_size",
+            )
+            require_positive(
+                self.simulator_config.accuracy, "simulator_config.accuracy"
+            )
         require_positive(self.log_period_s, "log_period_s")
         self.divergence.validate()
         self.plant.validate()

@@ -12,6 +12,12 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import (
+    FixedLocator,
+    FuncFormatter,
+    MaxNLocator,
+    NullLocator,
+)
 
 from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
 from drake_smpc.closed_loop.registry import controller_style
@@ -43,15 +49,21 @@ def _subplots(rows: int, columns: int, **options):
     return figure, figure.subplots(rows, columns, **options)
 
 
-def _save(figure, path_stem: Path) -> list[Path]:
-    """PNG and SVG, each written to a temporary name and renamed (an
-    interrupted run never leaves a half-written figure)."""
+FIGURE_FORMATS = ("png", "svg")
+
+
+def _save(
+    figure, path_stem: Path, formats: tuple[str, ...] = FIGURE_FORMATS
+) -> list[Path]:
+    """The figure in each of ``formats`` (PNG and SVG by default), each
+    written to a temporary name and renamed (an interrupted run never
+    leaves a half-written figure)."""
     paths = []
-    for suffix in (".png", ".svg"):
-        path = path_stem.with_suffix(suffix)
+    for kind in formats:
+        path = path_stem.with_suffix(f".{kind}")
         write_atomically(
             path,
-            lambda temporary, kind=suffix[1:]: figure.savefig(
+            lambda temporary, kind=kind: figure.savefig(
                 temporary, dpi=110, format=kind
             ),
         )
@@ -96,15 +108,50 @@ def _fixed_layout(figure, axes, **margins_in: float) -> None:
     )
 
 
+# Ticks cost more than data here: matplotlib makes each tick of each axis
+# a set of artists (two marks, a grid line, two labels), and drawing them
+# was over half of a tracking figure's time. So every axis gets a few major
+# ticks and no minor ones; a symmetric-log axis ticks its decades with
+# plain labels (its default labels are mathtext, typeset one by one).
+TIME_TICKS = 5
+VALUE_TICKS = 4
+SYMLOG_TICKS = (-1.0, -DEVIATION_LINEAR_RANGE, 0.0, DEVIATION_LINEAR_RANGE, 1.0)
+
+
+def _plain_number(value: float, _position=None) -> str:
+    return f"{value:g}"
+
+
+def _few_ticks(axis) -> None:
+    """A handful of major ticks, no minor ones (see TIME_TICKS)."""
+    axis.xaxis.set_major_locator(MaxNLocator(TIME_TICKS))
+    axis.xaxis.set_minor_locator(NullLocator())
+    if axis.get_yscale() == "symlog":
+        axis.yaxis.set_major_locator(FixedLocator(SYMLOG_TICKS))
+        axis.yaxis.set_major_formatter(FuncFormatter(_plain_number))
+    elif axis.get_yscale() == "linear":
+        axis.yaxis.set_major_locator(MaxNLocator(VALUE_TICKS))
+    axis.yaxis.set_minor_locator(NullLocator())
+
+
 def _finish(
-    figure, axes, title: str, path_stem: Path, **margins_in: float
+    figure,
+    axes,
+    title: str,
+    path_stem: Path,
+    formats: tuple[str, ...] = FIGURE_FORMATS,
+    time_axes: bool = True,
+    **margins_in: float,
 ) -> list[Path]:
-    """Grid on every axis, the title, fixed margins; saved as PNG + SVG."""
+    """Grid on every axis (with few ticks if they are ``time_axes``), the
+    title, fixed margins; saved in ``formats``."""
     for axis in np.ravel(axes):
         axis.grid(True, lw=0.3, alpha=0.6)
+        if time_axes:
+            _few_ticks(axis)
     figure.suptitle(title)
     _fixed_layout(figure, axes, **margins_in)
-    return _save(figure, path_stem)
+    return _save(figure, path_stem, formats)
 
 
 def _limit_lines(axis, limit: float) -> None:
@@ -205,9 +252,11 @@ def plot_run(
     title: str,
     joint_labels: list[str],
     path_stem: Path,
+    formats: tuple[str, ...] = FIGURE_FORMATS,
 ) -> list[Path]:
     """Fig. 3 style: positions, velocities, tracking errors and (for tube
-    controllers) x_e1, x_e2 inside ±γ(t); one column per joint."""
+    controllers) x_e1, x_e2 inside ±γ(t); one column per joint. Written
+    in ``formats`` (``RUN_FIGURE_FORMATS`` is what a run writes)."""
     n = logs["q"].shape[0]
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
@@ -229,7 +278,7 @@ def plot_run(
     axes[2, 0].legend(loc="best", fontsize=8)
     if has_tube:
         axes[3, 0].legend(loc="lower right", fontsize=8)
-    return _finish(figure, axes, title, path_stem)
+    return _finish(figure, axes, title, path_stem, formats)
 
 
 def plot_errors(
@@ -386,4 +435,12 @@ def plot_sweep_distributions(
         for tick in axis.get_xticklabels():
             tick.set_horizontalalignment("right")
     # Room for the rotated controller names below the axes.
-    return _finish(figure, axes, title, path_stem, bottom=1.15, left=1.0)
+    return _finish(
+        figure,
+        axes,
+        title,
+        path_stem,
+        time_axes=False,
+        bottom=1.15,
+        left=1.0,
+    )

@@ -2,10 +2,11 @@
 
 ``write_run(result, out_dir)`` writes one simulation's ``metrics.json``,
 ``log.npz`` (deterministic signals), ``solver_timing.npz`` (wall-clock
-solve times, only for controllers with an MPC) and ``tracking.png/.svg``
-(the paper's Fig. 3). The CLI's ``simulate`` calls it, ``compare`` for
-every run (``DIR/runs/<scenario>/<controller>/``, without figures); Python
-users call it on the ``SimulationResult`` that ``simulate`` returns.
+solve times, only for controllers with an MPC) and ``tracking.png`` (the
+paper's Fig. 3; ``tracking.svg`` too on request). The CLI's ``simulate``
+calls it, ``compare`` for every run (``DIR/runs/<scenario>/<controller>/``,
+without figures); Python users call it on the ``SimulationResult`` that
+``simulate`` returns.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ METRICS_FILE = "metrics.json"
 LOG_FILE = "log.npz"
 TIMING_FILE = "solver_timing.npz"
 TRACKING_FIGURE = "tracking"
+# What a run draws unless asked for more: the PNG. The SVG copy costs as
+# much again (matplotlib draws the figure once per format).
+RUN_FIGURE_FORMATS = ("png",)
 
 
 def write_run(
@@ -32,15 +36,16 @@ def write_run(
     out_dir: str | Path,
     title: str | None = None,
     figures: bool = True,
+    figure_formats: tuple[str, ...] = RUN_FIGURE_FORMATS,
 ) -> list[Path]:
     """Writes one run's files into ``out_dir`` (created if needed) and
     returns their paths. ``title`` heads the tracking figure (default:
-    "<controller>, scenario '<name>'"); ``figures=False`` leaves it out. A
+    "<controller>, scenario '<name>'"), written in ``figure_formats``
+    (``("png", "svg")`` adds the vector copy); ``figures=False`` leaves it
+    out. A
     ``solver_timing.npz`` left by an earlier run in the same folder is
     removed when this run has none."""
-    from drake_smpc.closed_loop.diagram import joint_labels
     from drake_smpc.closed_loop.simulation import split_timing
-    from drake_smpc.reporting.plots import plot_run
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -56,6 +61,9 @@ def write_run(
         (out / TIMING_FILE).unlink(missing_ok=True)
     if not figures:
         return written
+    from drake_smpc.closed_loop.diagram import joint_labels
+    from drake_smpc.reporting.plots import plot_run  # matplotlib: ~1 s
+
     constraints = result.scenario.constraints
     written += plot_run(
         result.logs,
@@ -64,5 +72,6 @@ def write_run(
         title or f"{metrics['controller']}, scenario '{metrics['scenario']}'",
         joint_labels(result.closed_loop),
         out / TRACKING_FIGURE,
+        figure_formats,
     )
     return written

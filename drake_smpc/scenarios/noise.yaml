@@ -14,13 +14,11 @@ plant: {model: xmate7pro_like_3dof, payload_kg: 0.0, gravity_compensation: 0.9}
 disturbance: {amplitude_nm: 0.0}        # uniform random torque, redrawn every 1 ms
 observation_noise: {relative: 0.02}     # q_meas = q (1 + relative ξ), ξ ~ U(-1, 1) every 1 ms
 # The signal is held for 1 ms, so the integrator must stop at every
-# redraw anyway: fixed-step RK2 at the hold period, the fastest candidate
+# redraw anyway: fixed-step RK2 at the hold period is the fastest candidate
 # within the tolerances (settling time ±0.01 s, steady RMSE ±5 %) of a
 # 1e-7-accuracy reference run, moves them by 0.000 s and 0.00 % here at
 # 60 % of the error-controlled default's cost; RK3 costs 1.5×
 # more, Euler breaks the RMSE tolerance (docs/experiments/integrators.py;
 # table in the README, "Performance").
-simulator_config:
-  integration_scheme: runge_kutta2
-  max_step_size: 0.001
-  use_error_control: false
+# No simulator_config: a scenario with a held signal integrates like this
+# by itself (config/scenario.py, derived_simulator_config).

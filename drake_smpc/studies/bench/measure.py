@@ -5,7 +5,10 @@ loop speed, integrators, stiffness, machine speed, sweep speed.
 from __future__ import annotations
 
 import copy
+import json
 import statistics
+import subprocess
+import sys
 import tempfile
 import time as wall_clock
 from pathlib import Path
@@ -224,7 +227,7 @@ def integrator_comparison(
     """The same SM-ATMPC run with each of ``INTEGRATION_SCHEMES`` at
     accuracy 1e-2 (the loosest) and the default."""
     comparison = {}
-    default = load_scenario(scenario_name).simulator_config
+    default = load_scenario(scenario_name).chosen_simulator_config()
     for scheme in INTEGRATION_SCHEMES:
         for accuracy in (1e-2, default.accuracy):
             config = copy.deepcopy(default)
@@ -309,3 +312,76 @@ def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
             name: float(np.mean(times)) for name, times in per_run.items()
         },
     }
+
+
+# The machine the bench's targets are stated for: one plant derivative of
+# the probe (``machine_speed``) takes this long there.
+REFERENCE_PLANT_DERIVATIVE_S = 8e-6
+
+
+def probe_scale(report_speeds: list[dict[str, float]]) -> float:
+    """How much slower this machine ran than the reference one: the mean
+    probe reading over ``REFERENCE_PLANT_DERIVATIVE_S``. A real-time factor
+    times it, or a wall time divided by it, is the reference machine's."""
+    readings = [speed["plant_derivative_s"] for speed in report_speeds]
+    return float(np.mean(readings)) / REFERENCE_PLANT_DERIVATIVE_S
+
+
+def simulate_command_time(
+    scenario_name: str, duration_s: float
+) -> dict[str, Any]:
+    """What a user waits for: the wall time of the whole ``drake-smpc
+    simulate --scenario NAME --duration D`` process (import, build,
+    simulation, files and the tracking figure) beside the simulation's own
+    wall time (its metrics.json), and the same with ``--no-figures``."""
+    times = {}
+    with tempfile.TemporaryDirectory() as folder:
+        variants = (("with_figure", []), ("no_figures", ["--no-figures"]))
+        for label, extra in variants:
+            out = Path(folder) / label
+            command = [
+                sys.executable, "-m", "drake_smpc", "simulate", "--scenario",
+                scenario_name, "--duration", str(duration_s), "--quiet",
+                "--out", str(out), *extra,
+            ]  # fmt: skip
+            start = wall_clock.perf_counter()
+            subprocess.run(command, check=True, capture_output=True)
+            process = wall_clock.perf_counter() - start
+            metrics = json.loads((out / "metrics.json").read_text())
+            times[label] = {
+                "process_wall_time_s": process,
+                "simulation_wall_time_s": metrics["wall_time_s"],
+            }
+    return {"scenario": scenario_name, **times}
+
+
+def tracking_figure_time(
+    scenario_name: str, duration_s: float, repeats: int = 3
+) -> dict:
+    """The tracking figure (PNG, and PNG + SVG) of a ``duration_s`` run of
+    ``scenario_name``: the best of ``repeats`` draws of each."""
+    from drake_smpc.closed_loop.diagram import joint_labels
+    from drake_smpc.reporting.plots import plot_run
+
+    scenario = load_scenario(scenario_name)
+    closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
+    result = simulate_closed_loop(closed_loop, scenario, duration_s)
+    constraints = scenario.constraints
+    times: dict[str, Any] = {"duration_s": duration_s}
+    with tempfile.TemporaryDirectory() as folder:
+        for formats in (("png",), ("png", "svg")):
+            best = np.inf
+            for _ in range(repeats):
+                start = wall_clock.perf_counter()
+                plot_run(
+                    result.logs,
+                    np.asarray(constraints.position_rad),
+                    np.asarray(constraints.velocity_rad_s),
+                    "bench",
+                    joint_labels(closed_loop),
+                    Path(folder) / "tracking",
+                    formats,
+                )
+                best = min(best, wall_clock.perf_counter() - start)
+            times["+".join(formats)] = float(best)
+    return times

@@ -20,7 +20,10 @@ from drake_smpc.studies.bench.measure import (
     integrator_comparison,
     machine_speed,
     mpc_update_latency,
+    probe_scale,
+    simulate_command_time,
     sweep_speed,
+    tracking_figure_time,
 )
 
 
@@ -63,6 +66,12 @@ def run_benchmark(
         name: closed_loop_speed(name, SM_ATMPC, duration, repeats=loop_repeats)
         for name in scenario_names()
     }
+    report["simulate_command"] = simulate_command_time(
+        THREE_JOINT_SCENARIO, duration
+    )
+    report["tracking_figure"] = tracking_figure_time(
+        THREE_JOINT_SCENARIO, duration, repeats=1 if quick else 3
+    )
     report["sweep"] = sweep_speed(sweep_runs, duration)
     report["integrators_3_joints"] = integrator_comparison(
         THREE_JOINT_SCENARIO, duration / 2.5
@@ -71,6 +80,9 @@ def run_benchmark(
     scaling, iterations, setups = _mpc_scaling(updates)
     report["mpc_scaling_median_s"] = scaling
     report["machine_speed_at_end"] = machine_speed()
+    report["probe_scale"] = probe_scale(
+        [report["machine_speed_at_start"], report["machine_speed_at_end"]]
+    )
     report["mpc_scaling_osqp_iterations_median"] = iterations
     report["mpc_scaling_osqp_setup_time_median_s"] = setups
     return report
@@ -207,35 +219,84 @@ def _speed_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 f"median {entry['median_s'] * 1e6:6.0f} µs",
             )
         )
+    scale = report["probe_scale"]
+    rows.append(
+        (
+            "probe scale (this machine / 8 µs)",
+            f"{scale:.2f}: a real-time factor times it, a wall time divided "
+            "by it, is the reference machine's",
+        )
+    )
     for label, entry in report["closed_loop"].items():
         ours = entry["sm_atmpc"]
         rows.append(
             (
                 f"closed loop {label.replace('_', ' ')}",
-                f"{ours['realtime_factor']:5.1f}x real time, "
-                f"{ours['integrator_steps']} steps "
-                f"({entry['wall_time_ratio']:.0f}x Drake's ID controller)",
+                f"{ours['realtime_factor']:5.1f}x real time "
+                f"({ours['realtime_factor'] * scale:5.1f}x probe-scaled), "
+                f"{ours['integrator_steps']} steps, "
+                f"{ours['derivative_evaluations']} derivatives "
+                f"({entry['wall_time_ratio']:.2f}x Drake's ID controller, "
+                f"{entry['drake_inverse_dynamics_controller']['derivative_evaluations']}"
+                " derivatives)",
             )
         )
     sweep = report["sweep"]
     rows.append(
         (
             f"sweep --runs {sweep['runs_per_controller']} --controller all",
-            f"{sweep['wall_time_s']:5.1f} s wall for {sweep['runs']} runs "
-            f"of {sweep['duration_s']:g} s on {sweep['workers']} workers",
+            f"{sweep['wall_time_s']:5.1f} s wall "
+            f"({sweep['wall_time_s'] / scale:5.1f} s probe-scaled) for "
+            f"{sweep['runs']} runs of {sweep['duration_s']:g} s on "
+            f"{sweep['workers']} workers",
         )
     )
+    rows += _waiting_rows(report)
+    return rows
+
+
+def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
+    """The simulate command's process against its simulation, and the
+    tracking figure."""
+    scale = report["probe_scale"]
+    command = report["simulate_command"]
+    rows = []
+    for label, entry in command.items():
+        if label == "scenario":
+            continue
+        process = entry["process_wall_time_s"]
+        simulation = entry["simulation_wall_time_s"]
+        rows.append(
+            (
+                f"simulate --scenario {command['scenario']}, "
+                + label.replace("_", " "),
+                f"process {process:5.2f} s, simulation {simulation:5.2f} s: "
+                f"process = {(process - 1.5 * scale) / simulation:4.2f} x "
+                "simulation + 1.5 s probe-scaled",
+            )
+        )
+    figure = report["tracking_figure"]
+    for formats in ("png", "png+svg"):
+        rows.append(
+            (
+                f"tracking figure, {figure['duration_s']:g} s run, {formats}",
+                f"{figure[formats]:5.2f} s ({figure[formats] / scale:5.2f} s "
+                "probe-scaled)",
+            )
+        )
     return rows
 
 
 def _run_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
     """The named scenarios and the integrators."""
     rows = []
+    scale = report["probe_scale"]
     for name, entry in report["scenarios"].items():
         rows.append(
             (
                 f"scenario {name}",
-                f"{entry['realtime_factor']:5.1f}x real time, "
+                f"{entry['realtime_factor']:5.1f}x real time "
+                f"({entry['realtime_factor'] * scale:5.1f}x probe-scaled), "
                 f"{entry['integrator_steps']} steps",
             )
         )
