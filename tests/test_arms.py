@@ -5,20 +5,23 @@ from YAML and from Python, driven on 3 joints and on all 6 with one
 parameter file (params/any-arm.yaml)."""
 
 import copy
+import dataclasses
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from pydrake.geometry import Role
 from pydrake.multibody.plant import (
     AddMultibodyPlantSceneGraph,
     MultibodyPlant,
 )
-from pydrake.multibody.tree import RevoluteJoint, SpatialInertia
+from pydrake.multibody.tree import BodyIndex, RevoluteJoint, SpatialInertia
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, VectorLogSink
 
+from drake_smpc.arm.description import MODELS_DIRECTORY
 from drake_smpc.arm.loading import tool_body
 from drake_smpc.arm.plant import (
     add_firmware_gravity_compensation,
@@ -89,13 +92,9 @@ def test_unusable_meshes_are_dropped_with_one_warning(tmp_path, capfd):
     lines = capfd.readouterr().err.strip().splitlines()
     assert len(lines) == 1, lines
     assert "dropped meshes Drake cannot use: 7 collision (.stl)" in lines[0]
-    # The visual meshes (OBJ) stay: the arm is drawn.
-    bodies = [
-        plant.get_body(i)
-        for i in plant.GetBodyIndices(
-            plant.GetModelInstanceByName("six_joint_arm")
-        )
-    ]
+    # The visual meshes (OBJ) stay: the arm is drawn (the base's on the
+    # world body, which its welded link merged into).
+    bodies = [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())]
     assert sum(len(plant.GetVisualGeometriesForBody(b)) for b in bodies) == 7
     assert plant.num_collision_geometries() == 0
 
@@ -128,6 +127,86 @@ def test_locked_joints_are_welded_at_their_positions():
             mass3, mass6[np.ix_(driven, driven)], atol=1e-12
         )
         np.testing.assert_allclose(gravity3, gravity6[driven], atol=1e-12)
+
+
+MERGE_CASES = {
+    "paper arm, 3 of 7": ArmDescription(
+        model_file=str(MODELS_DIRECTORY / "xmate7pro_like_3dof.urdf")
+    ),
+    "third-party arm, 3 of 6": third_party_arm(
+        driven_joints=PITCH_JOINTS, locked_positions=LOCKED
+    ),
+    "third-party arm, 6 of 6": third_party_arm(),
+}
+
+
+def _drawn_arm(arm: ArmDescription):
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    populate_arm(plant, arm)
+    diagram = builder.Build()
+    return diagram, plant, scene_graph
+
+
+def _geometry_poses(diagram, plant, scene_graph, positions) -> np.ndarray:
+    """Every illustration geometry's world position and rotation, sorted."""
+    context = diagram.CreateDefaultContext()
+    plant.SetPositions(plant.GetMyContextFromRoot(context), positions)
+    query = scene_graph.get_query_output_port().Eval(
+        scene_graph.GetMyContextFromRoot(context)
+    )
+    inspector = query.inspector()
+    rows = []
+    for geometry in inspector.GetAllGeometryIds(Role.kIllustration):
+        pose = query.GetPoseInWorld(geometry)
+        rotation = pose.rotation().matrix().ravel()
+        rows.append(np.concatenate([pose.translation(), rotation]))
+    return np.array(sorted(rows, key=lambda row: tuple(np.round(row, 9))))
+
+
+@pytest.mark.parametrize("arm", MERGE_CASES.values(), ids=MERGE_CASES.keys())
+def test_welded_links_merge_into_one_body_with_the_same_dynamics(arm):
+    merged_parts = _drawn_arm(arm)
+    unmerged = dataclasses.replace(arm, merge_welded_links=False)
+    separate_parts = _drawn_arm(unmerged)
+    merged, separate = merged_parts[1], separate_parts[1]
+    assert merged.num_bodies() < separate.num_bodies()
+    assert merged.num_positions() == separate.num_positions()
+    contexts = merged.CreateDefaultContext(), separate.CreateDefaultContext()
+    generator = np.random.default_rng(7)
+    links = [body.name() for body in _all_bodies(separate)]
+    for _ in range(5):
+        positions = generator.uniform(-1.5, 1.5, merged.num_positions())
+        velocities = generator.uniform(-2.0, 2.0, merged.num_velocities())
+        terms = []
+        for plant, context in zip((merged, separate), contexts, strict=True):
+            plant.SetPositions(context, positions)
+            plant.SetVelocities(context, velocities)
+            terms.append(
+                [
+                    plant.CalcMassMatrix(context),
+                    plant.CalcBiasTerm(context),  # C(q, q̇) q̇
+                    plant.CalcGravityGeneralizedForces(context),
+                    *[  # every link's frame, merged away or not
+                        plant.GetFrameByName(name).CalcPoseInWorld(context)
+                        .GetAsMatrix4()
+                        for name in links
+                    ],
+                ]
+            )  # fmt: skip
+        for ours, theirs in zip(*terms, strict=True):
+            np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+        # the rendered arm: every geometry where it was
+        np.testing.assert_allclose(
+            _geometry_poses(*merged_parts, positions),
+            _geometry_poses(*separate_parts, positions),
+            rtol=0,
+            atol=1e-12,
+        )
+
+
+def _all_bodies(plant):
+    return [plant.get_body(BodyIndex(i)) for i in range(1, plant.num_bodies())]
 
 
 def test_the_model_payload_through_the_tool_jacobian_is_a_payload_body():
@@ -520,7 +599,8 @@ SDF_ARM = (
     + _sdf_link("l2", 1.0, 1.0)
     + _sdf_joint("j1", "base", "l1", 30)
     + _sdf_joint("j2", "l1", "l2", 15)
-    + "</model></sdf>"
+    + '<frame name="tool_tip" attached_to="l2"><pose>0 0 0.2 0 0 0</pose>'
+    "</frame></model></sdf>"
 )
 
 
@@ -534,3 +614,12 @@ def test_an_sdformat_arm_with_a_model_uri_loads(tmp_path, capfd):
     np.testing.assert_array_equal(joint_limits(plant).effort_nm, [30, 15])
     # The model:// visual mesh is not there: dropped, with one warning.
     assert "1 visual (missing)" in capfd.readouterr().err
+    # The base merged into the world; the model's own frame is kept.
+    assert plant.num_bodies() == 3
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, [0.4, -0.3])
+    tip = plant.GetFrameByName("tool_tip").CalcPoseInWorld(context)
+    l2 = plant.GetFrameByName("l2").CalcPoseInWorld(context)
+    np.testing.assert_allclose(
+        tip.translation(), l2.multiply([0.0, 0.0, 0.2]), atol=1e-12
+    )

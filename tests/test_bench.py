@@ -44,6 +44,7 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             repeats=20,
             sweep_runs=1,
             closed_loop_repeats=1,
+            simulate_variants=("with_figure",),  # one process of three
         ),
     )
     out = tmp_path / "bench.json"
@@ -83,12 +84,10 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     for moment in ("start", "end"):
         speed = report[f"machine_speed_at_{moment}"]
         assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]
-    for label in ("with_figure", "no_figures"):
-        entry = report["simulate_command"][label]
-        assert entry["process_wall_time_s"] > entry["simulation_wall_time_s"]
-    figure = report["tracking_figure"]
-    assert figure["duration_s"] == 0.3 and figure["png"] > 0
-    assert figure["png+svg"] > 0
+    command = report["simulate_command"]
+    assert command["duration_s"] == 0.3
+    entry = command["with_figure"]
+    assert entry["process_wall_time_s"] > entry["simulation_wall_time_s"]
     assert report["probe_scale"] > 0
     sweep = report["sweep"]
     assert sweep["runs"] == 7 * sweep["runs_per_controller"] == 7

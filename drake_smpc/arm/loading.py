@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import MultibodyPlant
@@ -29,6 +30,7 @@ from pydrake.multibody.tree import (
 )
 
 from drake_smpc.arm.actuation import actuate, override_limits
+from drake_smpc.arm.merging import add_merged_copy
 from drake_smpc.arm.model_file import (
     make_package_map,
     model_path,
@@ -253,40 +255,73 @@ def _prepare(plant, arm: ArmDescription, path, text, packages):
     return instance, driven
 
 
-def _velocity_order(arm: ArmDescription, path, text, packages) -> list[str]:
-    """The driven joints in the order of the finalized plant's velocities
-    (Drake's topological order, which on a branched tree is not the
-    joints' depth): learnt from a probe plant, so that the actuators are
-    added in that order and B = I."""
+def _probe(arm: ArmDescription, path, text, packages, geometry: bool):
+    """The model parsed, based and locked in a finalized plant of its own
+    (with a SceneGraph if ``geometry``): (plant, SceneGraph or None,
+    instance, driven joints)."""
     probe = MultibodyPlant(time_step=0.0)
+    scene_graph = None
+    if geometry:
+        scene_graph = SceneGraph()
+        probe.RegisterAsSourceForSceneGraph(scene_graph)
     instance, driven = _prepare(probe, arm, path, text, packages)
     probe.Finalize()
+    return probe, scene_graph, instance, driven
+
+
+def _velocity_order(probe, instance, driven) -> list[str]:
+    """The driven joints in the order of the finalized plant's velocities
+    (Drake's topological order, which on a branched tree is not the
+    joints' depth), so that the actuators are added in that order and
+    B = I."""
     return sorted(
         (joint.name() for joint in driven),
         key=lambda name: probe.GetJointByName(name, instance).velocity_start(),
     )
 
 
-def add_arm_model(
-    plant: MultibodyPlant, arm: ArmDescription, text: str | None = None
-) -> LoadedArm:
-    """Parses ``arm`` into ``plant`` (not finalized): base fixed, the
-    joints not driven welded, one actuator per driven joint in the order
-    of the plant's velocities, the limit overrides set. ``text``: the
-    model's text to parse in place of the file (e.g. with scaled
-    masses)."""
-    arm.validate()
-    packages = make_package_map(arm)
-    path = model_path(arm, packages)
-    if text is None:
-        text = usable_model_text(path, packages)
-    order = _velocity_order(arm, path, text, packages)
+def _load(plant, arm: ArmDescription, path, text, packages) -> tuple:
+    """Parses into ``plant`` (through a probe plant): (instance, driven
+    joint names in velocity order). With ``arm.merge_welded_links`` the
+    probe is copied with its welded links merged, keeping the tool link;
+    else the model is parsed into ``plant`` once more."""
+    probe, scene_graph, probe_instance, driven = _probe(
+        arm, path, text, packages, plant.geometry_source_is_registered()
+    )
+    order = _velocity_order(probe, probe_instance, driven)
     if arm.driven_joints and list(arm.driven_joints) != order:
         raise ConfigError(
             "plant.arm.driven_joints: list them in the model's order (its "
             f"velocities'): {', '.join(order)}"
         )
-    instance, _ = _prepare(plant, arm, path, text, packages)
+    if not arm.merge_welded_links:
+        instance, _ = _prepare(plant, arm, path, text, packages)
+        return instance, order
+    tool = tool_body(
+        probe, arm.tool_frame, probe_instance, f"plant.arm.tool_frame: {path}"
+    )
+    inspector = scene_graph.model_inspector() if scene_graph else None
+    instance = add_merged_copy(
+        probe, probe_instance, plant, frozenset({tool.name()}), inspector
+    )
+    return instance, order
+
+
+def add_arm_model(
+    plant: MultibodyPlant, arm: ArmDescription, text: str | None = None
+) -> LoadedArm:
+    """Parses ``arm`` into ``plant`` (not finalized): base fixed, the
+    joints not driven welded (and their links merged, unless
+    ``arm.merge_welded_links`` is false), one actuator per driven joint in
+    the order of the plant's velocities, the limit overrides set.
+    ``text``: the model's text to parse in place of the file (e.g. with
+    scaled masses)."""
+    arm.validate()
+    packages = make_package_map(arm)
+    path = model_path(arm, packages)
+    if text is None:
+        text = usable_model_text(path, packages)
+    instance, order = _load(plant, arm, path, text, packages)
     driven = [plant.GetJointByName(name, instance) for name in order]
     actuate(plant, instance, driven, arm, path)
     override_limits(driven, arm)

@@ -19,6 +19,7 @@ from pydrake.multibody.tree import (
     SpatialInertia,
 )
 
+from drake_smpc.arm.merging import Member, combined_inertia, merged_members
 from drake_smpc.arm.model_file import make_package_map, model_path
 from drake_smpc.arm.plant import (
     PAYLOAD_BODY_NAME,
@@ -133,10 +134,16 @@ def _scaled_inertia_function(options: PlantOptions):
         if model_file.suffix.lower() == ".urdf"
         else {}
     )
+    links = set(inertials)
 
     def scaled(body: RigidBody, mass_scale: float) -> SpatialInertia:
-        if body.name() in inertials:
-            return inertials[body.name()].scaled(mass_scale)
+        members = [
+            Member(name, pose, inertials[name].scaled(mass_scale))
+            for name, pose in merged_members(body.GetParentPlant(), body, links)
+            if name in inertials
+        ]
+        if members:  # a merged body sums its links the way the merge did
+            return combined_inertia(members)
         default = body.default_spatial_inertia()
         return SpatialInertia(
             default.get_mass() * mass_scale,

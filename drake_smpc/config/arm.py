@@ -38,6 +38,10 @@ class ArmDescription:
         effort_limit_nm, velocity_limit_rad_s, position_limit_rad: one per
             driven joint, in place of the model's limits (empty: the
             model's; a joint with no effort limit in its model needs one).
+        merge_welded_links: links joined by weld joints (the locked
+            joints' too) become one body with their combined inertia,
+            geometry and frames (``arm/merging.py``), so the plant walks
+            fewer bodies; false keeps every link a body of its own.
     """
 
     model_file: str = ""
@@ -50,6 +54,7 @@ class ArmDescription:
     effort_limit_nm: list[float] = field(default_factory=list)
     velocity_limit_rad_s: list[float] = field(default_factory=list)
     position_limit_rad: list[float] = field(default_factory=list)
+    merge_welded_links: bool = True
 
     def validate(self) -> None:
         require(bool(self.model_file), "plant.arm.model_file is required")

@@ -11,24 +11,21 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
-from matplotlib.ticker import (
-    FixedLocator,
-    FuncFormatter,
-    MaxNLocator,
-    NullLocator,
-)
 
 from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
 from drake_smpc.closed_loop.registry import controller_style
-from drake_smpc.io.files import write_atomically
+from drake_smpc.reporting.figure_layout import (
+    DEVIATION_LINEAR_RANGE,
+    FIGURE_FORMATS,
+    finish_figure,
+    subplots,
+)
 
 ACTUAL_COLOR = "#1f5fa8"
 NOMINAL_COLOR = "#e07b00"
 DESIRED_COLOR = "#333333"
 LIMIT_COLOR = "#c0392b"
 TUBE_COLOR = "#9ecae1"
-DEVIATION_LINEAR_RANGE = 1e-2
 ERROR_FLOOR = 1e-5
 
 
@@ -40,118 +37,6 @@ def controller_color(name: str) -> str:
 def controller_label(name: str) -> str:
     """How figures name the controller (its registry entry's label)."""
     return controller_style(name)[0]
-
-
-def _subplots(rows: int, columns: int, **options):
-    """(figure, axes) like ``pyplot.subplots``, without pyplot's state."""
-    figsize = options.pop("figsize")
-    figure = Figure(figsize=figsize)
-    return figure, figure.subplots(rows, columns, **options)
-
-
-FIGURE_FORMATS = ("png", "svg")
-
-
-def _save(
-    figure, path_stem: Path, formats: tuple[str, ...] = FIGURE_FORMATS
-) -> list[Path]:
-    """The figure in each of ``formats`` (PNG and SVG by default), each
-    written to a temporary name and renamed (an interrupted run never
-    leaves a half-written figure)."""
-    paths = []
-    for kind in formats:
-        path = path_stem.with_suffix(f".{kind}")
-        write_atomically(
-            path,
-            lambda temporary, kind=kind: figure.savefig(
-                temporary, dpi=110, format=kind
-            ),
-        )
-        paths.append(path)
-    return paths
-
-
-# The margins every figure gets [in]: room for the y labels and tick
-# labels on the left, the x labels below, the title above, and between
-# the axes for their titles and labels. Fixed, so that no layout solver
-# draws the figure once more before it is saved (tight_layout did: 40 %
-# of a tracking figure's time).
-MARGINS_IN = {
-    "left": 0.85,
-    "right": 0.2,
-    "bottom": 0.55,
-    "top": 0.8,
-    "between_columns": 1.0,
-    "between_rows": 0.4,
-}
-
-
-def _fixed_layout(figure, axes, **margins_in: float) -> None:
-    """``subplots_adjust`` with ``MARGINS_IN`` (``margins_in`` overriding
-    some) for the axes' grid."""
-    rows, columns = np.atleast_2d(axes).shape
-    width, height = figure.get_size_inches()
-    margins = MARGINS_IN | margins_in
-    inner_width = width - margins["left"] - margins["right"]
-    inner_height = height - margins["bottom"] - margins["top"]
-    axis_width = (
-        inner_width - (columns - 1) * margins["between_columns"]
-    ) / columns
-    axis_height = (inner_height - (rows - 1) * margins["between_rows"]) / rows
-    figure.subplots_adjust(
-        left=margins["left"] / width,
-        right=1.0 - margins["right"] / width,
-        bottom=margins["bottom"] / height,
-        top=1.0 - margins["top"] / height,
-        wspace=margins["between_columns"] / axis_width,
-        hspace=margins["between_rows"] / axis_height,
-    )
-
-
-# Ticks cost more than data here: matplotlib makes each tick of each axis
-# a set of artists (two marks, a grid line, two labels), and drawing them
-# was over half of a tracking figure's time. So every axis gets a few major
-# ticks and no minor ones; a symmetric-log axis ticks its decades with
-# plain labels (its default labels are mathtext, typeset one by one).
-TIME_TICKS = 5
-VALUE_TICKS = 4
-SYMLOG_TICKS = (-1.0, -DEVIATION_LINEAR_RANGE, 0.0, DEVIATION_LINEAR_RANGE, 1.0)
-
-
-def _plain_number(value: float, _position=None) -> str:
-    return f"{value:g}"
-
-
-def _few_ticks(axis) -> None:
-    """A handful of major ticks, no minor ones (see TIME_TICKS)."""
-    axis.xaxis.set_major_locator(MaxNLocator(TIME_TICKS))
-    axis.xaxis.set_minor_locator(NullLocator())
-    if axis.get_yscale() == "symlog":
-        axis.yaxis.set_major_locator(FixedLocator(SYMLOG_TICKS))
-        axis.yaxis.set_major_formatter(FuncFormatter(_plain_number))
-    elif axis.get_yscale() == "linear":
-        axis.yaxis.set_major_locator(MaxNLocator(VALUE_TICKS))
-    axis.yaxis.set_minor_locator(NullLocator())
-
-
-def _finish(
-    figure,
-    axes,
-    title: str,
-    path_stem: Path,
-    formats: tuple[str, ...] = FIGURE_FORMATS,
-    time_axes: bool = True,
-    **margins_in: float,
-) -> list[Path]:
-    """Grid on every axis (with few ticks if they are ``time_axes``), the
-    title, fixed margins; saved in ``formats``."""
-    for axis in np.ravel(axes):
-        axis.grid(True, lw=0.3, alpha=0.6)
-        if time_axes:
-            _few_ticks(axis)
-    figure.suptitle(title)
-    _fixed_layout(figure, axes, **margins_in)
-    return _save(figure, path_stem, formats)
 
 
 def _limit_lines(axis, limit: float) -> None:
@@ -261,7 +146,7 @@ def plot_run(
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
     rows = 5 if has_tube else 3
-    figure, axes = _subplots(
+    figure, axes = subplots(
         rows, n, figsize=(4.2 * n, 2.3 * rows), sharex=True, squeeze=False
     )
     for j in range(n):
@@ -278,7 +163,7 @@ def plot_run(
     axes[2, 0].legend(loc="best", fontsize=8)
     if has_tube:
         axes[3, 0].legend(loc="lower right", fontsize=8)
-    return _finish(figure, axes, title, path_stem, formats)
+    return finish_figure(figure, axes, title, path_stem, formats)
 
 
 def plot_errors(
@@ -289,7 +174,7 @@ def plot_errors(
 ) -> list[Path]:
     """|q − q_d| of several controllers, per joint, on a log scale."""
     n = len(joint_labels)
-    figure, axes = _subplots(
+    figure, axes = subplots(
         1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
     )
     for j, axis in enumerate(axes[0]):
@@ -308,7 +193,7 @@ def plot_errors(
         axis.set_ylim(ERROR_FLOOR, 1.0)
     axes[0, 0].set_ylabel(r"tracking error $|q - q_d|$ [rad]")
     axes[0, -1].legend(loc="upper right", fontsize=8)
-    return _finish(figure, axes, title, path_stem)
+    return finish_figure(figure, axes, title, path_stem)
 
 
 def plot_torques(
@@ -320,7 +205,7 @@ def plot_torques(
     """Controller torques of several controllers, per joint, with the
     reference above them (to show where it changes)."""
     n = len(joint_labels)
-    figure, axes = _subplots(
+    figure, axes = subplots(
         2,
         n,
         figsize=(4.6 * n, 5.6),
@@ -346,7 +231,7 @@ def plot_torques(
     axes[0, 0].set_ylabel("reference $q_d$ [rad]")
     axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")
     axes[1, -1].legend(loc="upper right", fontsize=8)
-    return _finish(figure, axes, title, path_stem)
+    return finish_figure(figure, axes, title, path_stem)
 
 
 def plot_robustness(
@@ -357,7 +242,7 @@ def plot_robustness(
 ) -> list[Path]:
     """One run under a disturbance: tracking error, x_e1 in ±γ, torque."""
     n = len(joint_labels)
-    figure, axes = _subplots(
+    figure, axes = subplots(
         3, n, figsize=(4.6 * n, 7.5), sharex=True, squeeze=False
     )
     for j in range(n):
@@ -371,7 +256,7 @@ def plot_robustness(
         axes[2, j].set_xlabel("time [s]")
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[1, 0].legend(loc="lower right", fontsize=8)
-    return _finish(figure, axes, title, path_stem)
+    return finish_figure(figure, axes, title, path_stem)
 
 
 def plot_sweep_distributions(
@@ -382,7 +267,7 @@ def plot_sweep_distributions(
     """Box plots per controller of the worst joint's settling time and
     steady RMSE over the sweep's runs (each run a dot)."""
     names = list(summary_runs)
-    figure, axes = _subplots(1, 2, figsize=(11.0, 4.2))
+    figure, axes = subplots(1, 2, figsize=(11.0, 4.2))
     for axis, key, label, log in (
         (axes[0], "settling_time_s", "settling time (worst joint) [s]", False),
         (
@@ -435,7 +320,7 @@ def plot_sweep_distributions(
         for tick in axis.get_xticklabels():
             tick.set_horizontalalignment("right")
     # Room for the rotated controller names below the axes.
-    return _finish(
+    return finish_figure(
         figure,
         axes,
         title,

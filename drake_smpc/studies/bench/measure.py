@@ -11,6 +11,7 @@ import subprocess
 import sys
 import tempfile
 import time as wall_clock
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.solvers import OsqpSolver
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_smpc.arm.plant import make_arm_plant
+from drake_smpc.arm.plant import arm_description, make_arm_plant
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.metrics import quantiles
 from drake_smpc.closed_loop.registry import SM_ATMPC
@@ -259,7 +260,10 @@ def machine_speed(repeats: int = 5000) -> dict[str, float]:
     varies up to 2x within an hour): one MultibodyPlant derivative
     evaluation of the 3-joint arm (C++, after a state change) and one small
     numpy expression (Python's per-call overhead)."""
-    plant = make_arm_plant(load_scenario(THREE_JOINT_SCENARIO).plant.model)
+    # The probe's plant keeps every link a body (10 bodies), as it was when
+    # the reference reading (8 µs) was taken: the merged arm is faster.
+    arm = arm_description(load_scenario(THREE_JOINT_SCENARIO).plant)
+    plant = make_arm_plant(replace(arm, merge_welded_links=False))
     context = plant.CreateDefaultContext()
     plant.get_actuation_input_port().FixValue(
         context, np.zeros(plant.num_actuators())
@@ -327,22 +331,33 @@ def probe_scale(report_speeds: list[dict[str, float]]) -> float:
     return float(np.mean(readings)) / REFERENCE_PLANT_DERIVATIVE_S
 
 
+# The simulate processes the bench times: their option and what it does.
+SIMULATE_VARIANTS = {
+    "no_figures": ["--no-figures"],
+    "with_figure": [],
+    "with_figure_and_svg": ["--svg"],
+}
+
+
 def simulate_command_time(
-    scenario_name: str, duration_s: float
+    scenario_name: str,
+    duration_s: float,
+    variants: tuple[str, ...] = tuple(SIMULATE_VARIANTS),
 ) -> dict[str, Any]:
     """What a user waits for: the wall time of the whole ``drake-smpc
     simulate --scenario NAME --duration D`` process (import, build,
     simulation, files and the tracking figure) beside the simulation's own
-    wall time (its metrics.json), and the same with ``--no-figures``."""
-    times = {}
+    wall time (its metrics.json), for each of ``variants`` (keys of
+    ``SIMULATE_VARIANTS``: with ``--no-figures``, as it comes with the PNG,
+    with ``--svg``). A figure costs the difference to ``--no-figures``."""
+    times: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as folder:
-        variants = (("with_figure", []), ("no_figures", ["--no-figures"]))
-        for label, extra in variants:
+        for label in variants:
             out = Path(folder) / label
             command = [
                 sys.executable, "-m", "drake_smpc", "simulate", "--scenario",
                 scenario_name, "--duration", str(duration_s), "--quiet",
-                "--out", str(out), *extra,
+                "--out", str(out), *SIMULATE_VARIANTS[label],
             ]  # fmt: skip
             start = wall_clock.perf_counter()
             subprocess.run(command, check=True, capture_output=True)
@@ -352,36 +367,4 @@ def simulate_command_time(
                 "process_wall_time_s": process,
                 "simulation_wall_time_s": metrics["wall_time_s"],
             }
-    return {"scenario": scenario_name, **times}
-
-
-def tracking_figure_time(
-    scenario_name: str, duration_s: float, repeats: int = 3
-) -> dict:
-    """The tracking figure (PNG, and PNG + SVG) of a ``duration_s`` run of
-    ``scenario_name``: the best of ``repeats`` draws of each."""
-    from drake_smpc.closed_loop.diagram import joint_labels
-    from drake_smpc.reporting.plots import plot_run
-
-    scenario = load_scenario(scenario_name)
-    closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
-    result = simulate_closed_loop(closed_loop, scenario, duration_s)
-    constraints = scenario.constraints
-    times: dict[str, Any] = {"duration_s": duration_s}
-    with tempfile.TemporaryDirectory() as folder:
-        for formats in (("png",), ("png", "svg")):
-            best = np.inf
-            for _ in range(repeats):
-                start = wall_clock.perf_counter()
-                plot_run(
-                    result.logs,
-                    np.asarray(constraints.position_rad),
-                    np.asarray(constraints.velocity_rad_s),
-                    "bench",
-                    joint_labels(closed_loop),
-                    Path(folder) / "tracking",
-                    formats,
-                )
-                best = min(best, wall_clock.perf_counter() - start)
-            times["+".join(formats)] = float(best)
-    return times
+    return {"scenario": scenario_name, "duration_s": duration_s, **times}

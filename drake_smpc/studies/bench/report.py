@@ -13,6 +13,7 @@ from drake_smpc.config.loading import (
 from drake_smpc.studies.bench.measure import (
     CLOSED_LOOP_REPEATS,
     SEVEN_JOINT_SCENARIO,
+    SIMULATE_VARIANTS,
     THREE_JOINT_SCENARIO,
     auxiliary_cost,
     closed_loop_speed,
@@ -23,7 +24,6 @@ from drake_smpc.studies.bench.measure import (
     probe_scale,
     simulate_command_time,
     sweep_speed,
-    tracking_figure_time,
 )
 
 
@@ -34,6 +34,7 @@ def run_benchmark(
     repeats: int | None = None,
     sweep_runs: int | None = None,
     closed_loop_repeats: int | None = None,
+    simulate_variants: tuple[str, ...] | None = None,
 ) -> dict[str, Any]:
     """Every figure of the benchmark, in one dictionary.
 
@@ -67,10 +68,9 @@ def run_benchmark(
         for name in scenario_names()
     }
     report["simulate_command"] = simulate_command_time(
-        THREE_JOINT_SCENARIO, duration
-    )
-    report["tracking_figure"] = tracking_figure_time(
-        THREE_JOINT_SCENARIO, duration, repeats=1 if quick else 3
+        THREE_JOINT_SCENARIO,
+        duration,
+        simulate_variants or tuple(SIMULATE_VARIANTS),
     )
     report["sweep"] = sweep_speed(sweep_runs, duration)
     report["integrators_3_joints"] = integrator_comparison(
@@ -262,7 +262,7 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
     command = report["simulate_command"]
     rows = []
     for label, entry in command.items():
-        if label == "scenario":
+        if label in ("scenario", "duration_s"):
             continue
         process = entry["process_wall_time_s"]
         simulation = entry["simulation_wall_time_s"]
@@ -275,13 +275,19 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 "simulation + 1.5 s probe-scaled",
             )
         )
-    figure = report["tracking_figure"]
-    for formats in ("png", "png+svg"):
+    if "no_figures" not in command:
+        return rows
+    bare = command["no_figures"]["process_wall_time_s"]
+    for label in ("with_figure", "with_figure_and_svg"):
+        if label not in command:
+            continue
+        figure = command[label]["process_wall_time_s"] - bare
         rows.append(
             (
-                f"tracking figure, {figure['duration_s']:g} s run, {formats}",
-                f"{figure[formats]:5.2f} s ({figure[formats] / scale:5.2f} s "
-                "probe-scaled)",
+                f"tracking figure ({label.replace('_', ' ')}), "
+                f"{command['duration_s']:g} s run",
+                f"{figure:5.2f} s ({figure / scale:5.2f} s probe-scaled; "
+                "the process's wall time less --no-figures')",
             )
         )
     return rows

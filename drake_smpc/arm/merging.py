@@ -1,0 +1,319 @@
+"""Welded links merged into one body (Drake 1.58 does not fuse them itself,
+drake#23245): the arm's locked joints cost nothing at run time.
+
+``add_merged_copy`` copies a finalized arm (the loader's probe plant) into
+the target plant with every cluster of links joined by weld joints made one
+rigid body: named after the cluster's inboard link, with the exact combined
+spatial inertia (``combined_inertia``), every visual and collision geometry
+of the cluster at its pose, and a ``FixedOffsetFrame`` named after each
+merged-away link, so frames are still found by their names. The movable
+joints (limits, damping, default positions) and actuators are copied; links
+listed in ``keep`` stay bodies of their own (the tool link, which carries
+the payload body).
+
+M(q), C(q, q̇)q̇ and G(q) equal the unmerged plant's to rounding error
+(``tests/test_arms.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.geometry import GeometryInstance
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import (
+    BodyIndex,
+    FixedOffsetFrame,
+    Joint,
+    ModelInstanceIndex,
+    PrismaticJoint,
+    RevoluteJoint,
+    RigidBody,
+    SpatialInertia,
+    WeldJoint,
+)
+
+# The loader refuses other movable joints, so these are all a copy meets but
+# the floating joints Finalize gave links left off the tree.
+COPIED_JOINT_TYPES = ("weld", "revolute", "prismatic")
+
+
+@dataclass(frozen=True)
+class Member:
+    """One link of a merged body: its name, pose in the merged body's
+    frame, and spatial inertia about its own origin in its own frame."""
+
+    name: str
+    pose_in_body: RigidTransform
+    spatial_inertia: SpatialInertia
+
+
+def combined_inertia(members: list[Member]) -> SpatialInertia:
+    """The spatial inertia of rigidly joined links about the merged body's
+    origin, in its frame: each link's re-expressed and shifted there, then
+    summed, in the members' order (so equal inputs give equal bits). One
+    member at the body's origin is its own inertia, unchanged."""
+    if len(members) == 1 and members[0].pose_in_body.IsExactlyIdentity():
+        return members[0].spatial_inertia
+    total = SpatialInertia.Zero()
+    for member in members:
+        pose = member.pose_in_body
+        total += member.spatial_inertia.ReExpress(pose.rotation()).Shift(
+            -pose.translation()
+        )
+    return total
+
+
+def _clusters(plant: MultibodyPlant, instance, keep: frozenset[str]):
+    """Body index → the index of its cluster's root: walk inboard through
+    weld joints, stopping at a movable joint, the world or a kept link."""
+    inboard = {
+        int(plant.get_joint(index).child_body().index()): plant.get_joint(index)
+        for index in plant.GetJointIndices()
+    }
+    world = int(plant.world_body().index())
+    roots = {world: world}
+    for index in plant.GetBodyIndices(instance):
+        body = plant.get_body(index)
+        while True:
+            joint = inboard.get(int(body.index()))
+            if joint is None or joint.num_velocities() > 0:
+                break
+            if body.name() in keep:
+                break
+            body = joint.parent_body()
+        roots[int(index)] = int(body.index())
+    return roots
+
+
+def _new_body(
+    source, context, root: RigidBody, members: list[RigidBody], target, instance
+) -> RigidBody:
+    X_RW = root.EvalPoseInWorld(context).inverse()
+    copied = [
+        Member(
+            body.name(),
+            RigidTransform()  # exactly, for the root
+            if body is members[0]
+            else X_RW @ body.EvalPoseInWorld(context),
+            body.default_spatial_inertia(),
+        )
+        for body in members
+    ]
+    new = target.AddRigidBody(root.name(), instance, combined_inertia(copied))
+    for member in copied[1:]:
+        target.AddFrame(
+            FixedOffsetFrame(member.name, new.body_frame(), member.pose_in_body)
+        )
+    return new
+
+
+def _frame(target, body: RigidBody, pose: RigidTransform, name, instance):
+    """``body``'s frame if ``pose`` is the identity, else a new frame of
+    ``instance``."""
+    if pose.IsExactlyIdentity():
+        return body.body_frame()
+    return target.AddFrame(
+        FixedOffsetFrame(name, body.body_frame(), pose, instance)
+    )
+
+
+def _copy_joint(joint: Joint, parent_frame, child_frame) -> Joint:
+    name = joint.name()
+    if joint.type_name() == "weld":
+        return WeldJoint(name, parent_frame, child_frame, joint.X_FM())
+    if joint.type_name() == "revolute":
+        copy = RevoluteJoint(
+            name,
+            parent_frame,
+            child_frame,
+            joint.revolute_axis(),
+            joint.default_damping(),
+        )
+    else:
+        copy = PrismaticJoint(
+            name,
+            parent_frame,
+            child_frame,
+            joint.translation_axis(),
+            damping=joint.default_damping(),
+        )
+    copy.set_position_limits(
+        joint.position_lower_limits(), joint.position_upper_limits()
+    )
+    copy.set_velocity_limits(
+        joint.velocity_lower_limits(), joint.velocity_upper_limits()
+    )
+    copy.set_acceleration_limits(
+        joint.acceleration_lower_limits(), joint.acceleration_upper_limits()
+    )
+    copy.set_default_positions(joint.default_positions())
+    return copy
+
+
+def _copy_geometry(source, inspector, body, new, pose, target) -> None:
+    """``body``'s visual and collision geometries onto ``new``, at
+    ``pose`` (``body``'s in ``new``), named after ``body`` when it is a
+    merged-away link (names are unique per body)."""
+    prefix = "" if body.name() == new.name() else f"{body.name()}_"
+    for geometry in source.GetVisualGeometriesForBody(body):
+        copy = GeometryInstance(
+            pose @ inspector.GetPoseInFrame(geometry),
+            inspector.GetShape(geometry),
+            prefix + inspector.GetName(geometry).split("::")[-1],
+        )
+        copy.set_illustration_properties(
+            inspector.GetIllustrationProperties(geometry)
+        )
+        target.RegisterVisualGeometry(new, copy)
+    for geometry in source.GetCollisionGeometriesForBody(body):
+        target.RegisterCollisionGeometry(
+            new,
+            pose @ inspector.GetPoseInFrame(geometry),
+            inspector.GetShape(geometry),
+            prefix + inspector.GetName(geometry).split("::")[-1],
+            inspector.GetProximityProperties(geometry),
+        )
+
+
+def add_merged_copy(
+    source: MultibodyPlant,
+    instance: ModelInstanceIndex,
+    target: MultibodyPlant,
+    keep: frozenset[str] = frozenset(),
+    inspector=None,
+) -> ModelInstanceIndex:
+    """Copies ``instance`` of the finalized ``source`` into ``target`` (not
+    finalized) with its welded links merged (module docstring); geometry
+    too if ``inspector`` (the source's SceneGraph inspector) is given and
+    ``target`` is registered with a SceneGraph. Returns the new instance."""
+    context = source.CreateDefaultContext()
+    roots = _clusters(source, instance, keep)
+    name = source.GetModelInstanceName(instance)
+    new_instance = target.AddModelInstance(name)
+    world = int(source.world_body().index())
+    new_bodies = {world: target.world_body()}
+    for index in source.GetBodyIndices(instance):  # links welded to the world
+        if roots[int(index)] == world:
+            body = source.get_body(index)
+            target.AddFrame(
+                FixedOffsetFrame(
+                    body.name(),
+                    target.world_frame(),
+                    body.EvalPoseInWorld(context),
+                    new_instance,
+                )
+            )
+    for root in sorted(set(roots.values()) - {world}):
+        members = [source.get_body(BodyIndex(root))] + [
+            source.get_body(index)
+            for index in source.GetBodyIndices(instance)
+            if roots[int(index)] == root and int(index) != root
+        ]
+        new_bodies[root] = _new_body(
+            source,
+            context,
+            source.get_body(BodyIndex(root)),
+            members,
+            target,
+            new_instance,
+        )
+    _copy_joints(
+        source, context, instance, roots, new_bodies, target, new_instance
+    )
+    _copy_frames(source, context, instance, roots, new_bodies, new_instance)
+    if inspector is not None and target.geometry_source_is_registered():
+        for index in source.GetBodyIndices(instance):
+            body = source.get_body(index)
+            root = source.get_body(BodyIndex(roots[int(index)]))
+            pose = root.EvalPoseInWorld(context).inverse() @ (
+                body.EvalPoseInWorld(context)
+            )
+            _copy_geometry(
+                source, inspector, body, new_bodies[int(root.index())], pose,
+                target,
+            )  # fmt: skip
+    for index in source.GetJointActuatorIndices(instance):
+        actuator = source.get_joint_actuator(index)
+        target.AddJointActuator(
+            actuator.name(),
+            target.GetJointByName(actuator.joint().name(), new_instance),
+            actuator.effort_limit(),
+        )
+    return new_instance
+
+
+def _copy_joints(
+    source, context, instance, roots, new_bodies, target, new_instance
+):
+    """Every joint between two clusters (movable ones, and welds to a kept
+    link or to the world), between frames on the merged bodies."""
+    for index in source.GetJointIndices(instance):
+        joint = source.get_joint(index)
+        parent = int(joint.parent_body().index())
+        child = int(joint.child_body().index())
+        if roots[parent] == roots[child]:
+            continue  # inside a merged body
+        if joint.type_name() not in COPIED_JOINT_TYPES:
+            continue  # Finalize's joint of a free link: it floats again
+        parent_root = source.get_body(BodyIndex(roots[parent]))
+        X_RP = parent_root.EvalPoseInWorld(context).inverse() @ (
+            joint.parent_body().EvalPoseInWorld(context)
+        )
+        parent_frame = _frame(
+            target,
+            new_bodies[roots[parent]],
+            X_RP @ joint.frame_on_parent().GetFixedPoseInBodyFrame(),
+            f"{joint.name()}_parent",
+            new_instance,
+        )
+        child_frame = _frame(
+            target,
+            new_bodies[child],
+            joint.frame_on_child().GetFixedPoseInBodyFrame(),
+            f"{joint.name()}_child",
+            new_instance,
+        )
+        target.AddJoint(_copy_joint(joint, parent_frame, child_frame))
+
+
+def merged_members(plant: MultibodyPlant, body: RigidBody, names) -> list:
+    """(link name, pose in ``body``) of the links of ``names`` that make up
+    ``body``: itself, then the frames ``add_merged_copy`` left for its
+    merged-away links, in the order they were merged."""
+    members = [(body.name(), RigidTransform())]
+    for index in plant.GetFrameIndices(body.model_instance()):
+        frame = plant.get_frame(index)
+        if (
+            frame.body().index() == body.index()
+            and not frame.is_body_frame()
+            and frame.name() in names
+        ):
+            members.append((frame.name(), frame.GetFixedPoseInBodyFrame()))
+    return members
+
+
+def _copy_frames(source, context, instance, roots, new_bodies, new_instance):
+    """The model's own frames (an SDFormat ``<frame>``, a parser's joint
+    frame) that the copy does not have yet, on the merged bodies."""
+    target = new_bodies[int(source.world_body().index())].GetParentPlant()
+    for index in source.GetFrameIndices(instance):
+        frame = source.get_frame(index)
+        if frame.is_body_frame() or target.HasFrameNamed(
+            frame.name(), new_instance
+        ):
+            continue
+        body = frame.body()
+        root = source.get_body(BodyIndex(roots[int(body.index())]))
+        X_RB = root.EvalPoseInWorld(context).inverse() @ (
+            body.EvalPoseInWorld(context)
+        )
+        target.AddFrame(
+            FixedOffsetFrame(
+                frame.name(),
+                new_bodies[int(root.index())].body_frame(),
+                X_RB @ frame.GetFixedPoseInBodyFrame(),
+                new_instance,
+            )
+        )
