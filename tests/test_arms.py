@@ -164,8 +164,51 @@ def _geometry_poses(diagram, plant, scene_graph, positions) -> np.ndarray:
     return np.array(sorted(rows, key=lambda row: tuple(np.round(row, 9))))
 
 
+def _joint_and_actuator_properties(plant) -> dict:
+    properties = {}
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 0:
+            continue
+        properties[joint.name()] = [
+            joint.default_damping_vector(),
+            joint.position_lower_limits(),
+            joint.position_upper_limits(),
+            joint.velocity_upper_limits(),
+            joint.acceleration_upper_limits(),
+            joint.default_positions(),
+        ]
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        properties[actuator.name()] = [
+            actuator.effort_limit(),
+            actuator.default_rotor_inertia(),
+            actuator.default_gear_ratio(),
+        ]
+    return properties
+
+
+def test_a_merged_arm_keeps_rotor_inertia_and_gear_ratio(tmp_path):
+    text = (MODELS_DIRECTORY / "xmate7pro_like_3dof.urdf").read_text()
+    text = text.replace(
+        "<mechanicalReduction>1</mechanicalReduction>",
+        '<drake:rotor_inertia value="0.05"/><drake:gear_ratio value="10"/>',
+    ).replace("<robot ", '<robot xmlns:drake="http://drake.mit.edu" ', 1)
+    (tmp_path / "geared.urdf").write_text(text)
+    arm = ArmDescription(model_file=str(tmp_path / "geared.urdf"))
+    plant = _check_merge(arm)
+    actuator = plant.get_joint_actuator(plant.GetJointActuatorIndices()[0])
+    assert actuator.default_gear_ratio() == 10.0
+
+
 @pytest.mark.parametrize("arm", MERGE_CASES.values(), ids=MERGE_CASES.keys())
 def test_welded_links_merge_into_one_body_with_the_same_dynamics(arm):
+    _check_merge(arm)
+
+
+def _check_merge(arm: ArmDescription):
+    """The merged arm against the same arm unmerged: fewer bodies, the same
+    M, C q̇, G, link frames, geometry, joints and actuators."""
     merged_parts = _drawn_arm(arm)
     unmerged = dataclasses.replace(arm, merge_welded_links=False)
     separate_parts = _drawn_arm(unmerged)
@@ -203,6 +246,13 @@ def test_welded_links_merge_into_one_body_with_the_same_dynamics(arm):
             rtol=0,
             atol=1e-12,
         )
+    ours = _joint_and_actuator_properties(merged)
+    theirs = _joint_and_actuator_properties(separate)
+    assert ours.keys() == theirs.keys()
+    for name, values in ours.items():
+        for value, expected in zip(values, theirs[name], strict=True):
+            np.testing.assert_array_equal(value, expected, err_msg=name)
+    return merged
 
 
 def _all_bodies(plant):

@@ -17,6 +17,7 @@ from drake_smpc.arm.plant import (
     urdf_path,
 )
 from drake_smpc.arm.uncertainty import apply_plant_options
+from drake_smpc.config.loading import load_scenario_file
 from drake_smpc.config.scenario import PlantOptions
 
 GRAVITY = 9.81
@@ -208,14 +209,33 @@ def test_unknown_model_is_a_clear_error():
         make_arm_plant("ur5")
 
 
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _example_arm(scenario: str, **changes) -> PlantOptions:
+    """The plant options of an example scenario (its arm's massless flange
+    merges into the last wrist link) with ``changes``."""
+    options = load_scenario_file(EXAMPLES / scenario).plant
+    for name, value in changes.items():
+        setattr(options, name, value)
+    return options
+
+
 @pytest.mark.parametrize(
     "options",
     [
         PlantOptions(),
         PlantOptions(mass_scale=1.2345678, payload_kg=1.3, damping_scale=0.6),
         PlantOptions(mass_scale=0.7123, damping_scale=1.41),
+        _example_arm(
+            "six_joint_arm.yaml",
+            mass_scale=1.2345678,
+            payload_kg=1.3,
+            damping_scale=0.6,
+        ),
+        _example_arm("six_joint_arm_all_joints.yaml", mass_scale=0.7123),
     ],
-    ids=["nominal", "heavy-payload", "light"],
+    ids=["nominal", "heavy-payload", "light", "example-3", "example-6"],
 )
 def test_per_context_uncertainty_is_the_rebuilt_arm_bit_for_bit(options):
     """One diagram, many draws: the Context's masses, payload and damping
@@ -226,7 +246,7 @@ def test_per_context_uncertainty_is_the_rebuilt_arm_bit_for_bit(options):
     context = plant.GetMyMutableContextFromRoot(diagram.CreateDefaultContext())
     apply_plant_options(plant, context, options)
     rebuilt = make_arm_plant(
-        options.model,
+        options,
         options.payload_kg,
         options.mass_scale,
         options.damping_scale,
@@ -234,7 +254,7 @@ def test_per_context_uncertainty_is_the_rebuilt_arm_bit_for_bit(options):
     rebuilt_context = rebuilt.CreateDefaultContext()
     generator = np.random.default_rng(3)
     for _ in range(5):
-        state = generator.uniform(-1.0, 1.0, 6)
+        state = generator.uniform(-1.0, 1.0, plant.num_multibody_states())
         plant.SetPositionsAndVelocities(context, state)
         rebuilt.SetPositionsAndVelocities(rebuilt_context, state)
         np.testing.assert_array_equal(

@@ -1,6 +1,7 @@
 """``drake-smpc results --short``: every study the README quotes, from end
 to end on a token size, and an index whose every link is a written file."""
 
+import json
 import re
 
 import pytest
@@ -19,6 +20,10 @@ def test_results_short_writes_every_linked_file(tmp_path, capsys):
         text = (out / link).read_text()
         assert "Produced by" in text and "|---|" in text, link
     assert "sm-atmpc" in (out / "constraint_study" / "summary.md").read_text()
+    # recorded by its path in the repository: a rerun in another checkout
+    # (or CI's clean clone) resumes the committed folder instead of refusing
+    recorded = json.loads((out / "constraint_study" / "sweep.json").read_text())
+    assert recorded["scenario"] == "docs/experiments/constraint-study.yaml"
     for stem in ("fig5_tracking_errors", "fig6_torques_reference_change"):
         assert (out / "comparison" / f"{stem}.png").stat().st_size > 10_000
     assert "six-joint-arm-all-joints" in (out / "arms.md").read_text()

@@ -22,6 +22,8 @@ def test_write_run_writes_the_cli_files_and_removes_stale_timing(tmp_path):
     svg = write_run(result, tmp_path, figure_formats=("png", "svg"))
     assert (tmp_path / "tracking.svg") in svg
     assert (tmp_path / "tracking.svg").read_text().startswith("<?xml")
+    write_run(result, tmp_path, figures=False)  # no stale figure stays
+    assert not list(tmp_path.glob("tracking.*"))
     assert not (tmp_path / "solver_timing.npz").exists()
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["controller"] == "pd"

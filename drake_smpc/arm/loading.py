@@ -282,9 +282,11 @@ def _velocity_order(probe, instance, driven) -> list[str]:
 
 def _load(plant, arm: ArmDescription, path, text, packages) -> tuple:
     """Parses into ``plant`` (through a probe plant): (instance, driven
-    joint names in velocity order). With ``arm.merge_welded_links`` the
-    probe is copied with its welded links merged, keeping the tool link;
-    else the model is parsed into ``plant`` once more."""
+    joint names in velocity order, the tool link's name, chosen on the
+    probe since merging changes the links' depths). With
+    ``arm.merge_welded_links`` the probe is copied with its welded links
+    merged, keeping the tool link; else the model is parsed into ``plant``
+    once more."""
     probe, scene_graph, probe_instance, driven = _probe(
         arm, path, text, packages, plant.geometry_source_is_registered()
     )
@@ -296,7 +298,7 @@ def _load(plant, arm: ArmDescription, path, text, packages) -> tuple:
         )
     if not arm.merge_welded_links:
         instance, _ = _prepare(plant, arm, path, text, packages)
-        return instance, order
+        return instance, order, arm.tool_frame
     tool = tool_body(
         probe, arm.tool_frame, probe_instance, f"plant.arm.tool_frame: {path}"
     )
@@ -304,7 +306,7 @@ def _load(plant, arm: ArmDescription, path, text, packages) -> tuple:
     instance = add_merged_copy(
         probe, probe_instance, plant, frozenset({tool.name()}), inspector
     )
-    return instance, order
+    return instance, order, tool.name()
 
 
 def add_arm_model(
@@ -321,7 +323,7 @@ def add_arm_model(
     path = model_path(arm, packages)
     if text is None:
         text = usable_model_text(path, packages)
-    instance, order = _load(plant, arm, path, text, packages)
+    instance, order, tool = _load(plant, arm, path, text, packages)
     driven = [plant.GetJointByName(name, instance) for name in order]
     actuate(plant, instance, driven, arm, path)
     override_limits(driven, arm)
@@ -330,6 +332,6 @@ def add_arm_model(
         path=path,
         driven_joints=tuple(order),
         tool_body=tool_body(
-            plant, arm.tool_frame, instance, f"plant.arm.tool_frame: {path}"
+            plant, tool, instance, f"plant.arm.tool_frame: {path}"
         ),
     )

@@ -52,8 +52,12 @@ class Member:
 def combined_inertia(members: list[Member]) -> SpatialInertia:
     """The spatial inertia of rigidly joined links about the merged body's
     origin, in its frame: each link's re-expressed and shifted there, then
-    summed, in the members' order (so equal inputs give equal bits). One
-    member at the body's origin is its own inertia, unchanged."""
+    summed, in the members' order (so equal inputs give equal bits). Links
+    without mass are left out (``+=`` renormalises by the total mass, so a
+    zero term would still move the last bits); one member at the body's
+    origin is its own inertia, unchanged."""
+    massive = [m for m in members if m.spatial_inertia.get_mass() > 0.0]
+    members = massive or members[:1]
     if len(members) == 1 and members[0].pose_in_body.IsExactlyIdentity():
         return members[0].spatial_inertia
     total = SpatialInertia.Zero()
@@ -110,10 +114,13 @@ def _new_body(
 
 
 def _frame(target, body: RigidBody, pose: RigidTransform, name, instance):
-    """``body``'s frame if ``pose`` is the identity, else a new frame of
-    ``instance``."""
+    """``body``'s frame if ``pose`` is the identity; the copy's frame
+    ``name`` if it has one (a merged-away link's frame, at this pose);
+    else a new frame ``name`` of ``instance``."""
     if pose.IsExactlyIdentity():
         return body.body_frame()
+    if target.HasFrameNamed(name, instance):
+        return target.GetFrameByName(name, instance)
     return target.AddFrame(
         FixedOffsetFrame(name, body.body_frame(), pose, instance)
     )
@@ -154,9 +161,14 @@ def _copy_joint(joint: Joint, parent_frame, child_frame) -> Joint:
 
 def _copy_geometry(source, inspector, body, new, pose, target) -> None:
     """``body``'s visual and collision geometries onto ``new``, at
-    ``pose`` (``body``'s in ``new``), named after ``body`` when it is a
-    merged-away link (names are unique per body)."""
+    ``pose`` (``body``'s in ``new``), with their illustration, perception
+    and proximity properties; named after ``body`` when it is a merged-away
+    link (names are unique per body), and after its model too on the world
+    body, which every model shares."""
     prefix = "" if body.name() == new.name() else f"{body.name()}_"
+    if new.index() == target.world_body().index():
+        model = source.GetModelInstanceName(body.model_instance())
+        prefix = f"{model}_{prefix}"
     for geometry in source.GetVisualGeometriesForBody(body):
         copy = GeometryInstance(
             pose @ inspector.GetPoseInFrame(geometry),
@@ -166,6 +178,9 @@ def _copy_geometry(source, inspector, body, new, pose, target) -> None:
         copy.set_illustration_properties(
             inspector.GetIllustrationProperties(geometry)
         )
+        perception = inspector.GetPerceptionProperties(geometry)
+        if perception is not None:
+            copy.set_perception_properties(perception)
         target.RegisterVisualGeometry(new, copy)
     for geometry in source.GetCollisionGeometriesForBody(body):
         target.RegisterCollisionGeometry(
@@ -235,13 +250,22 @@ def add_merged_copy(
                 target,
             )  # fmt: skip
     for index in source.GetJointActuatorIndices(instance):
-        actuator = source.get_joint_actuator(index)
-        target.AddJointActuator(
-            actuator.name(),
-            target.GetJointByName(actuator.joint().name(), new_instance),
-            actuator.effort_limit(),
-        )
+        _copy_actuator(source.get_joint_actuator(index), target, new_instance)
     return new_instance
+
+
+def _copy_actuator(actuator, target, instance) -> None:
+    """The actuator with its effort limit, rotor inertia, gear ratio and
+    PD gains (a discrete plant's)."""
+    copy = target.AddJointActuator(
+        actuator.name(),
+        target.GetJointByName(actuator.joint().name(), instance),
+        actuator.effort_limit(),
+    )
+    copy.set_default_rotor_inertia(actuator.default_rotor_inertia())
+    copy.set_default_gear_ratio(actuator.default_gear_ratio())
+    if actuator.has_controller():
+        copy.set_controller_gains(actuator.get_controller_gains())
 
 
 def _copy_joints(
@@ -265,14 +289,14 @@ def _copy_joints(
             target,
             new_bodies[roots[parent]],
             X_RP @ joint.frame_on_parent().GetFixedPoseInBodyFrame(),
-            f"{joint.name()}_parent",
+            joint.frame_on_parent().name(),
             new_instance,
         )
         child_frame = _frame(
             target,
             new_bodies[child],
             joint.frame_on_child().GetFixedPoseInBodyFrame(),
-            f"{joint.name()}_child",
+            joint.frame_on_child().name(),
             new_instance,
         )
         target.AddJoint(_copy_joint(joint, parent_frame, child_frame))

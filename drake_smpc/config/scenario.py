@@ -218,7 +218,7 @@ def derived_simulator_config(scenario: "Scenario") -> SimulatorConfig:
     if not periods:
         return default_simulator_config()
     period = min(periods.values())
-    steps = math.ceil(period / MAX_HELD_SIGNAL_STEP_S - 1e-9)
+    steps = max(1, math.ceil(period / MAX_HELD_SIGNAL_STEP_S - 1e-9))
     return SimulatorConfig(
         integration_scheme=HELD_SIGNAL_SCHEME,
         max_step_size=period / steps,

@@ -144,8 +144,13 @@ def _sweep(
     params = controller_params_for(scenario)
     chosen = controllers or list(size.controllers or controller_names(params))
     model = load_draw_model(uncertainty)
+    # A scenario file is recorded by its path in the repository, so that
+    # the committed sweep.json matches a rerun in any checkout.
+    recorded = source
+    if Path(source).is_absolute() and Path(source).is_relative_to(REPOSITORY):
+        recorded = str(Path(source).relative_to(REPOSITORY))
     description = sweep_description(
-        source, runs, seed, chosen, size.duration_s, model
+        recorded, runs, seed, chosen, size.duration_s, model
     )
     specs = draw_runs(source, runs, seed, chosen, model, size.duration_s)
     write_sweep(

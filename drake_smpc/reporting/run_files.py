@@ -59,6 +59,11 @@ def write_run(
         written.append(out / TIMING_FILE)
     else:
         (out / TIMING_FILE).unlink(missing_ok=True)
+    for kind in ("png", "svg"):  # an earlier run's figure would mislead
+        if not figures or kind not in figure_formats:
+            (out / TRACKING_FIGURE).with_suffix(f".{kind}").unlink(
+                missing_ok=True
+            )
     if not figures:
         return written
     from drake_smpc.closed_loop.diagram import joint_labels
