@@ -109,3 +109,13 @@ def test_log_identity_finds_no_difference_and_one(monkeypatch, tmp_path):
     arrays["q"] = arrays["q"] + 1e-15
     np.savez(changed, **arrays)
     assert script["compare"](tmp_path / "a", tmp_path / "b") == 1
+    # drift: zero for equal metrics, the size of a change where there is one
+    assert script["drift"](tmp_path / "a", tmp_path / "b")["rmse_rad"][0] == 0
+    metrics_path = changed.with_suffix(".json")
+    metrics = json.loads(metrics_path.read_text())
+    metrics["settling_time_s"][0] += 0.02
+    metrics["rmse_rad"][1] *= 1.05
+    metrics_path.write_text(json.dumps(metrics))
+    worst = script["drift"](tmp_path / "a", tmp_path / "b")
+    assert worst["settling_time_s"][0] == pytest.approx(0.02)
+    assert worst["rmse_rad"] == (pytest.approx(0.05), "nominal/pd")

@@ -4,13 +4,17 @@ another's bit for bit (the check the layout issue asks for).
 
     .venv/bin/python docs/experiments/log_identity.py run OUT_DIR
     .venv/bin/python docs/experiments/log_identity.py compare OLD_DIR NEW_DIR
+    .venv/bin/python docs/experiments/log_identity.py drift OLD_DIR NEW_DIR
 
 ``run`` writes OUT_DIR/<scenario>/<controller>.npz (``log.npz``'s arrays)
 and .json (metrics.json without the wall-clock fields). ``compare`` prints
 each array or metric that differs and exits 1 if any does; a metric the
 new checkout adds is not a difference. To check a change, run ``run`` on a
 checkout from before it (``git worktree add``, then ``PYTHONPATH`` to it)
-and on one after.
+and on one after. ``drift`` is for a change that is not meant to be
+bit-identical: for every metric, the largest difference over all runs
+(absolute for settling times and limit violations [s, rad, rad/s],
+relative otherwise) and the run it is in.
 """
 
 from __future__ import annotations
@@ -98,8 +102,50 @@ def compare(old: Path, new: Path) -> int:
     return 1 if differences else 0
 
 
+ABSOLUTE = ("settling_time_s", "max_position_violation_rad",
+            "max_velocity_violation_rad_s")  # fmt: skip
+
+
+def _numbers(value) -> list[float]:
+    values = value if isinstance(value, list) else [value]
+    return [
+        float(v)
+        for v in values
+        if isinstance(v, (int, float)) and not isinstance(v, bool)
+    ]
+
+
+def drift(old: Path, new: Path) -> dict[str, tuple[float, str]]:
+    """Metric → (largest difference, run) over the runs in both folders."""
+    worst: dict[str, tuple[float, str]] = {}
+    for before_path in sorted(old.rglob("*.json")):
+        after_path = new / before_path.relative_to(old)
+        if not after_path.exists():
+            continue
+        before = json.loads(before_path.read_text())
+        after = json.loads(after_path.read_text())
+        run_name = str(before_path.relative_to(old).with_suffix(""))
+        for key in before.keys() & after.keys():
+            xs, ys = _numbers(before[key]), _numbers(after[key])
+            if len(xs) != len(ys):
+                continue  # e.g. None against a number
+            for x, y in zip(xs, ys, strict=True):
+                if key in ABSOLUTE:
+                    difference = abs(x - y)
+                else:
+                    difference = abs(x - y) / abs(x) if x != y else 0.0
+                if difference > worst.get(key, (-1.0, ""))[0]:
+                    worst[key] = (difference, run_name)
+    for key, (difference, run_name) in sorted(worst.items()):
+        kind = "absolute" if key in ABSOLUTE else "relative"
+        print(f"{key:32s} {difference:.3g} ({kind}, {run_name})")
+    return worst
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "run":
         run(Path(sys.argv[2]))
+    elif sys.argv[1] == "drift":
+        drift(Path(sys.argv[2]), Path(sys.argv[3]))
     else:
         sys.exit(compare(Path(sys.argv[2]), Path(sys.argv[3])))
