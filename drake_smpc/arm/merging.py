@@ -91,26 +91,31 @@ def _clusters(plant: MultibodyPlant, instance, keep: frozenset[str]):
     return roots
 
 
-def _new_body(
-    source, context, root: RigidBody, members: list[RigidBody], target, instance
-) -> RigidBody:
-    X_RW = root.EvalPoseInWorld(context).inverse()
+def _pose_in_root(context, roots, body: RigidBody) -> RigidTransform:
+    """``body``'s pose in the frame of its cluster's root (exactly the
+    identity for the root itself)."""
+    root_index = roots[int(body.index())]
+    if root_index == int(body.index()):
+        return RigidTransform()
+    root = body.GetParentPlant().get_body(BodyIndex(root_index))
+    return root.EvalPoseInWorld(context).inverse() @ (
+        body.EvalPoseInWorld(context)
+    )
+
+
+def _new_body(context, roots, members: list[RigidBody], target, instance):
+    """One body for the cluster ``members`` (its root first), named after
+    the root, with their combined inertia."""
     copied = [
         Member(
             body.name(),
-            RigidTransform()  # exactly, for the root
-            if body is members[0]
-            else X_RW @ body.EvalPoseInWorld(context),
+            _pose_in_root(context, roots, body),
             body.default_spatial_inertia(),
         )
         for body in members
     ]
-    new = target.AddRigidBody(root.name(), instance, combined_inertia(copied))
-    for member in copied[1:]:
-        target.AddFrame(
-            FixedOffsetFrame(member.name, new.body_frame(), member.pose_in_body)
-        )
-    return new
+    inertia = combined_inertia(copied)
+    return target.AddRigidBody(members[0].name(), instance, inertia)
 
 
 def _frame(target, body: RigidBody, pose: RigidTransform, name, instance):
@@ -119,7 +124,7 @@ def _frame(target, body: RigidBody, pose: RigidTransform, name, instance):
     else a new frame ``name`` of ``instance``."""
     if pose.IsExactlyIdentity():
         return body.body_frame()
-    if target.HasFrameNamed(name, instance):
+    if target.HasFrameNamed(name, instance):  # copied by _copy_frames
         return target.GetFrameByName(name, instance)
     return target.AddFrame(
         FixedOffsetFrame(name, body.body_frame(), pose, instance)
@@ -209,17 +214,6 @@ def add_merged_copy(
     new_instance = target.AddModelInstance(name)
     world = int(source.world_body().index())
     new_bodies = {world: target.world_body()}
-    for index in source.GetBodyIndices(instance):  # links welded to the world
-        if roots[int(index)] == world:
-            body = source.get_body(index)
-            target.AddFrame(
-                FixedOffsetFrame(
-                    body.name(),
-                    target.world_frame(),
-                    body.EvalPoseInWorld(context),
-                    new_instance,
-                )
-            )
     for root in sorted(set(roots.values()) - {world}):
         members = [source.get_body(BodyIndex(root))] + [
             source.get_body(index)
@@ -227,27 +221,20 @@ def add_merged_copy(
             if roots[int(index)] == root and int(index) != root
         ]
         new_bodies[root] = _new_body(
-            source,
-            context,
-            source.get_body(BodyIndex(root)),
-            members,
-            target,
-            new_instance,
+            context, roots, members, target, new_instance
         )
+    _copy_frames(
+        source, context, instance, roots, new_bodies, target, new_instance
+    )
     _copy_joints(
         source, context, instance, roots, new_bodies, target, new_instance
     )
-    _copy_frames(source, context, instance, roots, new_bodies, new_instance)
     if inspector is not None and target.geometry_source_is_registered():
         for index in source.GetBodyIndices(instance):
             body = source.get_body(index)
-            root = source.get_body(BodyIndex(roots[int(index)]))
-            pose = root.EvalPoseInWorld(context).inverse() @ (
-                body.EvalPoseInWorld(context)
-            )
             _copy_geometry(
-                source, inspector, body, new_bodies[int(root.index())], pose,
-                target,
+                source, inspector, body, new_bodies[roots[int(index)]],
+                _pose_in_root(context, roots, body), target,
             )  # fmt: skip
     for index in source.GetJointActuatorIndices(instance):
         _copy_actuator(source.get_joint_actuator(index), target, new_instance)
@@ -281,10 +268,7 @@ def _copy_joints(
             continue  # inside a merged body
         if joint.type_name() not in COPIED_JOINT_TYPES:
             continue  # Finalize's joint of a free link: it floats again
-        parent_root = source.get_body(BodyIndex(roots[parent]))
-        X_RP = parent_root.EvalPoseInWorld(context).inverse() @ (
-            joint.parent_body().EvalPoseInWorld(context)
-        )
+        X_RP = _pose_in_root(context, roots, joint.parent_body())
         parent_frame = _frame(
             target,
             new_bodies[roots[parent]],
@@ -318,26 +302,31 @@ def merged_members(plant: MultibodyPlant, body: RigidBody, names) -> list:
     return members
 
 
-def _copy_frames(source, context, instance, roots, new_bodies, new_instance):
-    """The model's own frames (an SDFormat ``<frame>``, a parser's joint
-    frame) that the copy does not have yet, on the merged bodies."""
-    target = new_bodies[int(source.world_body().index())].GetParentPlant()
+def _copy_frames(
+    source, context, instance, roots, new_bodies, target, new_instance
+):
+    """Every frame of ``instance`` but its clusters' roots' body frames, on
+    the merged bodies under its own name: a merged-away link's body frame
+    (links welded to the world: on the world frame), the model's own
+    frames (an SDFormat ``<frame>``, a parser's joint frame). Frames the
+    copy has already (its ``__model__``) are left."""
     for index in source.GetFrameIndices(instance):
         frame = source.get_frame(index)
-        if frame.is_body_frame() or target.HasFrameNamed(
-            frame.name(), new_instance
-        ):
+        if target.HasFrameNamed(frame.name(), new_instance):
             continue
         body = frame.body()
-        root = source.get_body(BodyIndex(roots[int(body.index())]))
-        X_RB = root.EvalPoseInWorld(context).inverse() @ (
-            body.EvalPoseInWorld(context)
-        )
+        if frame.is_body_frame() and roots[int(body.index())] == int(
+            body.index()
+        ):
+            continue  # the merged body's own frame
+        pose = _pose_in_root(context, roots, body)
+        if not frame.is_body_frame():
+            pose = pose @ frame.GetFixedPoseInBodyFrame()
         target.AddFrame(
             FixedOffsetFrame(
                 frame.name(),
-                new_bodies[int(root.index())].body_frame(),
-                X_RB @ frame.GetFixedPoseInBodyFrame(),
+                new_bodies[roots[int(body.index())]].body_frame(),
+                pose,
                 new_instance,
             )
         )
