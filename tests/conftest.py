@@ -102,7 +102,15 @@ def run_cli(tmp_path, monkeypatch, capsys):
     for name in controllers.registered_controllers():
         if name not in registered:
             controllers.unregister_controller(name)
+    # String prefixes, not Path.is_relative_to: the session holds ~2000
+    # modules, and building a Path for each cost ~0.4 s per test.
+    # A plugin's __file__ starts with the folder as put on sys.path.
+    prefixes = tuple(
+        os.path.join(path, "")
+        for folder in plugin_folders
+        for path in {str(folder), os.path.realpath(folder)}
+    )
     for name, module in list(sys.modules.items()):
-        origin = Path(getattr(module, "__file__", None) or "/")
-        if any(origin.is_relative_to(folder) for folder in plugin_folders):
+        origin = getattr(module, "__file__", None)
+        if origin and origin.startswith(prefixes):
             del sys.modules[name]  # a plugin: imported afresh next time

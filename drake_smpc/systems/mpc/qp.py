@@ -24,6 +24,7 @@ from drake_smpc.systems.mpc.rows import (
     constant_input_bounds,
     constraint_rows,
     horizon_braking_reach,
+    input_rate_row_bounds,
     input_rate_steps,
     osqp_options,
     prediction_matrices,
@@ -89,6 +90,7 @@ class NominalMpcQp:
                 tightened, self.braking_coefficient, params, self.num_steps
             )
         )
+        self._negated_stacked_limit = -self._stacked_limit
         self._solver = OsqpSolver()
         self._solver_options = osqp_options(params.osqp)
         self._backup_solver = (
@@ -210,7 +212,6 @@ class NominalMpcQp:
         (``linear_map``); otherwise it is computed term by term, as a
         rebuilding MPC does.
         """
-        free_response = self.prediction_free @ nominal_state
         if in_place:
             linear_map, offset = self.linear_map()
             linear = (
@@ -221,13 +222,12 @@ class NominalMpcQp:
                 + offset
             )
         else:
-            linear = self._linear_term(free_response, virtual_state, reference)
-        free_rows = (
-            free_response
-            if self._row_map is None
-            else self.row_free @ nominal_state
-        )
-        lower = -self._stacked_limit - free_rows
+            linear = self._linear_term(
+                self.prediction_free @ nominal_state, virtual_state, reference
+            )
+        # row_free is prediction_free itself when the rows are the box.
+        free_rows = self.row_free @ nominal_state
+        lower = self._negated_stacked_limit - free_rows
         upper = self._stacked_limit - free_rows
         return linear, lower, upper
 
@@ -288,12 +288,19 @@ class NominalMpcQp:
             (rows,) = self._state_rows
             rows.evaluator().set_bounds(lower, upper)
         if self._rate_rows is not None:
-            n = self.num_joints
-            step = np.tile(self.rate_steps(nominal_state), self.num_steps)
-            start = np.zeros(self.num_inputs)
-            if previous_input is not None:
-                start[:n] = previous_input
-            self._rate_rows.evaluator().set_bounds(start - step, start + step)
+            if previous_input is None:
+                previous_input = np.zeros(self.num_joints)
+            self._rate_rows.evaluator().set_bounds(
+                *input_rate_row_bounds(
+                    self.params,
+                    nominal_state,
+                    self.tightened_state_limit,
+                    self.braking_coefficient,
+                    self._braking_reach,
+                    previous_input,
+                    self.num_steps,
+                )
+            )
 
     def rate_steps(self, nominal_state: np.ndarray) -> np.ndarray:
         """The bound on each joint's |τ̄_j − τ̄_{j−1}| [rad/s²] at
@@ -315,8 +322,8 @@ class NominalMpcQp:
 
     def solve(self, initial_inputs: np.ndarray | None = None) -> QpSolution:
         """Solves the program as last updated, warm-started from U."""
-        guess = None
-        if initial_inputs is not None:
+        guess = initial_inputs
+        if initial_inputs is not None and self.num_slacks:
             guess = np.concatenate([initial_inputs, np.zeros(self.num_slacks)])
         start = wall_clock.perf_counter()
         result = self._solver.Solve(self.program, guess, self._solver_options)

@@ -8,6 +8,7 @@ program from them once.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from pydrake.solvers import OsqpSolver, SolverOptions
 
 from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
@@ -179,21 +180,87 @@ def input_rate_steps(
     everywhere when w = 0. A joint whose braking row can be reached
     within the horizon is exempt (2ū): the rows' recursive feasibility
     needs an instant −ū there (``braking_reach``)."""
-    n = len(tightened) // 2
-    bound = params.input_rate_limit * params.period_s
-    free = 2.0 * params.max_nominal_input
-    band = params.input_rate_limit_band_rad_s
-    state = np.asarray(nominal_state, dtype=float)
+    return _rate_steps(
+        np.asarray(nominal_state, dtype=float),
+        tightened,
+        braking_coefficient,
+        braking_reach,
+        *_rate_settings(params),
+    )
+
+
+def input_rate_row_bounds(
+    params: SlidingModeMpcParams,
+    nominal_state: np.ndarray,
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    braking_reach: np.ndarray,
+    previous_input: np.ndarray,
+    num_steps: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) of the input-rate rows τ̄_j − τ̄_{j−1}, j = 0..N−1,
+    size nN: ± ``input_rate_steps``, about ``previous_input`` (τ̄_{−1})
+    for j = 0 and about 0 after. One compiled call: it runs every update."""
+    return _rate_row_bounds(
+        np.asarray(nominal_state, dtype=float),
+        tightened,
+        braking_coefficient,
+        braking_reach,
+        *_rate_settings(params),
+        np.asarray(previous_input, dtype=float),
+        num_steps,
+    )
+
+
+def _rate_settings(
+    params: SlidingModeMpcParams,
+) -> tuple[float, float, float, bool]:
+    """(J Δt, 2ū, w, exempt braking joints) for the compiled kernels."""
+    return (
+        params.input_rate_limit * params.period_s,
+        2.0 * params.max_nominal_input,
+        params.input_rate_limit_band_rad_s,
+        bool(params.braking_rows and params.rate_rows_exempt_braking),
+    )
+
+
+@njit(cache=True)
+def _rate_steps(
+    state, tightened, braking_coefficient, braking_reach, bound, free, band,
+    exempt_braking,
+):  # fmt: skip
+    n = tightened.shape[0] // 2
     share = 1.0
     if band > 0.0:
         share = near_limit_share(state[n : 2 * n], tightened[n:], band)
-    steps = np.full(n, bound + (1.0 - share) * max(free - bound, 0.0))
-    if params.braking_rows and params.rate_rows_exempt_braking:
-        position = tightened[:n]
-        reach = braking_reach
-        margin = position - np.abs(
-            state[:n] + braking_coefficient * state[n : 2 * n]
-        )
-        exempt = np.clip((2.0 * reach - margin) / reach, 0.0, 1.0)
-        steps += exempt * np.maximum(free - steps, 0.0)
+    steps = np.empty(n)
+    for j in range(n):
+        steps[j] = bound + (1.0 - share) * max(free - bound, 0.0)
+        if exempt_braking:
+            margin = tightened[j] - abs(
+                state[j] + braking_coefficient[j] * state[n + j]
+            )
+            reach = braking_reach[j]
+            exempt = min(max((2.0 * reach - margin) / reach, 0.0), 1.0)
+            steps[j] += exempt * max(free - steps[j], 0.0)
     return steps
+
+
+@njit(cache=True)
+def _rate_row_bounds(
+    state, tightened, braking_coefficient, braking_reach, bound, free, band,
+    exempt_braking, previous_input, num_steps,
+):  # fmt: skip
+    steps = _rate_steps(
+        state, tightened, braking_coefficient, braking_reach, bound, free,
+        band, exempt_braking,
+    )  # fmt: skip
+    n = steps.shape[0]
+    lower = np.empty(n * num_steps)
+    upper = np.empty(n * num_steps)
+    for k in range(num_steps):
+        for j in range(n):
+            start = previous_input[j] if k == 0 else 0.0
+            lower[k * n + j] = start - steps[j]
+            upper[k * n + j] = start + steps[j]
+    return lower, upper

@@ -166,22 +166,19 @@ class NominalMpc(LeafSystemWithoutContinuousState):
             )
             next_warm_start = np.tile(applied, self._qp.num_steps)
             failures += 1
-        discrete_state.get_mutable_vector(self._input_index).SetFromVector(
-            applied
-        )
-        discrete_state.get_mutable_vector(self._warm_start_index).SetFromVector(
-            next_warm_start
-        )
-        discrete_state.get_mutable_vector(
-            self._virtual_state_index
-        ).SetFromVector(next_virtual_state)
-        discrete_state.get_mutable_vector(self._statistics_index).SetFromVector(
-            [
-                float(solution.success),
-                float(solution.iterations),
-                failures,
-                backups + float(solution.backup),
-            ]
+        discrete_state.set_value(self._input_index, applied)
+        discrete_state.set_value(self._warm_start_index, next_warm_start)
+        discrete_state.set_value(self._virtual_state_index, next_virtual_state)
+        discrete_state.set_value(
+            self._statistics_index,
+            np.array(
+                [
+                    float(solution.success),
+                    float(solution.iterations),
+                    failures,
+                    backups + float(solution.backup),
+                ]
+            ),
         )
         self.solve_times.record(
             context.get_time(),
