@@ -45,6 +45,9 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
             sweep_runs=1,
             closed_loop_repeats=1,
             simulate_variants=("with_figure",),  # one process of three
+            # In this process: the Dask cluster has its own tests
+            # (tests/test_sweep.py), and two workers cost ~15 s of CPU.
+            sweep_workers=0,
         ),
     )
     out = tmp_path / "bench.json"

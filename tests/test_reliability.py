@@ -259,49 +259,34 @@ def test_tube_exit_is_clipped_counted_and_never_nan():
 
 
 @pytest.mark.slow
-def test_same_config_and_seed_give_bit_identical_logs(tmp_path):
-    # Two processes: determinism across interpreters (hash seeds, the
-    # compiled kernels' cache), which one process cannot show.
+def test_same_config_and_seed_give_bit_identical_logs(tmp_path, run_cli):
+    # Two interpreters: determinism across them (hash seeds, the compiled
+    # kernels' cache), which one process cannot show. Run "a" and the
+    # other seed run in this one, run "b" in a process of its own.
     config = tmp_path / "rough.yaml"
     config.write_text(
         "name: rough\nduration_s: 0.4\nseed: 11\n"
         "disturbance: {amplitude_nm: 2.0}\n"
         "observation_noise: {relative: 0.02}\n"
     )
-    runs = []
-    for label in ("a", "b"):
-        out = tmp_path / label
-        assert (
-            _cli(
-                "simulate",
-                "--no-figures",
-                "--config",
-                str(config),
-                "--out",
-                str(out),
-            ).returncode
-            == 0
-        )
-        runs.append(np.load(out / "log.npz"))
+
+    def arguments(out, *extra):
+        return [
+            "simulate", "--no-figures", "--config", str(config), *extra,
+            "--out", str(tmp_path / out),
+        ]  # fmt: skip
+
+    assert run_cli(arguments("a")).returncode == 0
+    assert _cli(*arguments("b")).returncode == 0
+    runs = [np.load(tmp_path / label / "log.npz") for label in ("a", "b")]
     assert runs[0].files == runs[1].files
     for name in runs[0].files:
         assert np.array_equal(runs[0][name], runs[1][name]), name
     # A different seed gives a different run.
-    out = tmp_path / "c"
-    assert (
-        _cli(
-            "simulate",
-            "--no-figures",
-            "--config",
-            str(config),
-            "--seed",
-            "12",
-            "--out",
-            str(out),
-        ).returncode
-        == 0
+    assert run_cli(arguments("c", "--seed", "12")).returncode == 0
+    assert not np.array_equal(
+        np.load(tmp_path / "c" / "log.npz")["q"], runs[0]["q"]
     )
-    assert not np.array_equal(np.load(out / "log.npz")["q"], runs[0]["q"])
 
 
 def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):

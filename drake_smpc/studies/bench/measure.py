@@ -283,10 +283,12 @@ def machine_speed(repeats: int = 5000) -> dict[str, float]:
     return {"plant_derivative_s": plant_cost, "numpy_expression_s": numpy_cost}
 
 
-def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
+def sweep_speed(
+    runs: int, duration_s: float, workers: int = SWEEP_WORKERS
+) -> dict[str, Any]:
     """Wall time of ``drake-smpc sweep --runs RUNS --controller all`` on
-    ``SWEEP_WORKERS`` local Dask workers (cluster start included), and
-    each controller's mean wall time per run."""
+    ``workers`` local Dask workers (cluster start included; 0: in this
+    process), and each controller's mean wall time per run."""
     from drake_smpc.closed_loop.registry import controller_names
     from drake_smpc.studies.sweep.run import load_records, run_sweep
     from drake_smpc.studies.sweep.specs import draw_runs
@@ -298,7 +300,7 @@ def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
     )
     with tempfile.TemporaryDirectory() as folder:
         start = wall_clock.perf_counter()
-        run_sweep(specs, Path(folder), workers=SWEEP_WORKERS)
+        run_sweep(specs, Path(folder), workers=workers)
         wall_time = wall_clock.perf_counter() - start
         records = load_records(Path(folder), specs)
     per_run: dict[str, list[float]] = {}
@@ -310,7 +312,7 @@ def sweep_speed(runs: int, duration_s: float) -> dict[str, Any]:
         "runs_per_controller": runs,
         "runs": len(specs),
         "duration_s": duration_s,
-        "workers": SWEEP_WORKERS,
+        "workers": workers,
         "wall_time_s": wall_time,
         "mean_run_wall_time_s": {
             name: float(np.mean(times)) for name, times in per_run.items()

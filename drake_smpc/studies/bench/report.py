@@ -14,6 +14,7 @@ from drake_smpc.studies.bench.measure import (
     CLOSED_LOOP_REPEATS,
     SEVEN_JOINT_SCENARIO,
     SIMULATE_VARIANTS,
+    SWEEP_WORKERS,
     THREE_JOINT_SCENARIO,
     auxiliary_cost,
     closed_loop_speed,
@@ -35,12 +36,14 @@ def run_benchmark(
     sweep_runs: int | None = None,
     closed_loop_repeats: int | None = None,
     simulate_variants: tuple[str, ...] | None = None,
+    sweep_workers: int = SWEEP_WORKERS,
 ) -> dict[str, Any]:
     """Every figure of the benchmark, in one dictionary.
 
     ``quick`` shortens the sequences (150 MPC updates, 2 s closed loops
     timed once each, a 2-draw sweep); the explicit sizes override them (for
-    tests). The full run's sweep is the issue's ``sweep --runs 50
+    tests; ``sweep_workers`` = 0 runs the sweep in this process). The
+    full run's sweep is the issue's ``sweep --runs 50
     --controller all``, its closed loops the median of
     ``CLOSED_LOOP_REPEATS``.
     """
@@ -72,7 +75,7 @@ def run_benchmark(
         duration,
         simulate_variants or tuple(SIMULATE_VARIANTS),
     )
-    report["sweep"] = sweep_speed(sweep_runs, duration)
+    report["sweep"] = sweep_speed(sweep_runs, duration, sweep_workers)
     report["integrators_3_joints"] = integrator_comparison(
         THREE_JOINT_SCENARIO, duration / 2.5
     )
