@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from drake_smpc.config.loading import (
 )
 from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_atomically
+
+REPOSITORY = Path(__file__).resolve().parents[1]
 
 
 def _cli(*arguments, cwd=None):
@@ -277,7 +280,9 @@ def test_same_config_and_seed_give_bit_identical_logs(tmp_path, run_cli):
         ]  # fmt: skip
 
     assert run_cli(arguments("a")).returncode == 0
-    assert _cli(*arguments("b")).returncode == 0
+    # From the checkout's root (run_cli moved into tmp_path), so that the
+    # process imports the same drake_smpc as this one.
+    assert _cli(*arguments("b"), cwd=REPOSITORY).returncode == 0
     runs = [np.load(tmp_path / label / "log.npz") for label in ("a", "b")]
     assert runs[0].files == runs[1].files
     for name in runs[0].files:

@@ -181,12 +181,11 @@ def input_rate_steps(
     within the horizon is exempt (2ū): the rows' recursive feasibility
     needs an instant −ū there (``braking_reach``)."""
     return _rate_steps(
-        np.asarray(nominal_state, dtype=float),
-        tightened,
-        braking_coefficient,
-        braking_reach,
-        *_rate_settings(params),
-    )
+        *_rate_arguments(
+            params, nominal_state, tightened, braking_coefficient,
+            braking_reach,
+        )
+    )  # fmt: skip
 
 
 def input_rate_row_bounds(
@@ -201,38 +200,65 @@ def input_rate_row_bounds(
     """(lower, upper) of the input-rate rows τ̄_j − τ̄_{j−1}, j = 0..N−1,
     size nN: ± ``input_rate_steps``, about ``previous_input`` (τ̄_{−1})
     for j = 0 and about 0 after. One compiled call: it runs every update."""
-    return _rate_row_bounds(
-        np.asarray(nominal_state, dtype=float),
+    arguments = _rate_arguments(
+        params, nominal_state, tightened, braking_coefficient, braking_reach
+    )
+    previous = np.asarray(previous_input, dtype=float)
+    if previous.shape != braking_reach.shape:
+        raise ValueError(
+            f"previous input of shape {previous.shape}, expected "
+            f"{braking_reach.shape}"
+        )
+    return _rate_row_bounds(*arguments, previous, int(num_steps))
+
+
+def _rate_arguments(
+    params: SlidingModeMpcParams,
+    nominal_state: np.ndarray,
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    braking_reach: np.ndarray,
+) -> tuple:
+    """The kernels' arguments: the state, the limits, J Δt, 2ū, the share
+    of the way to the speed limit (``near_limit_share``; 1 when w = 0) and
+    whether joints at their braking row are exempt. The share is computed
+    here, not inside the kernels: numba's cache of this module would not
+    see a change of the law's module."""
+    state = np.asarray(nominal_state, dtype=float)
+    n = len(braking_reach)
+    if state.shape != (2 * n,) or len(tightened) != 2 * n:
+        raise ValueError(
+            f"nominal state of shape {state.shape}, expected ({2 * n},)"
+        )
+    band = params.input_rate_limit_band_rad_s
+    share = 1.0
+    if band > 0.0:
+        share = near_limit_share(state[n:], tightened[n:], band)
+    return (
+        state,
         tightened,
         braking_coefficient,
         braking_reach,
-        *_rate_settings(params),
-        np.asarray(previous_input, dtype=float),
-        num_steps,
-    )
-
-
-def _rate_settings(
-    params: SlidingModeMpcParams,
-) -> tuple[float, float, float, bool]:
-    """(J Δt, 2ū, w, exempt braking joints) for the compiled kernels."""
-    return (
         params.input_rate_limit * params.period_s,
         2.0 * params.max_nominal_input,
-        params.input_rate_limit_band_rad_s,
+        share,
         bool(params.braking_rows and params.rate_rows_exempt_braking),
     )
 
 
 @njit(cache=True)
 def _rate_steps(
-    state, tightened, braking_coefficient, braking_reach, bound, free, band,
-    exempt_braking,
-):  # fmt: skip
-    n = tightened.shape[0] // 2
-    share = 1.0
-    if band > 0.0:
-        share = near_limit_share(state[n : 2 * n], tightened[n:], band)
+    state: np.ndarray,
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    braking_reach: np.ndarray,
+    bound: float,
+    free: float,
+    share: float,
+    exempt_braking: bool,
+) -> np.ndarray:
+    """``input_rate_steps`` on ``_rate_arguments``."""
+    n = braking_reach.shape[0]
     steps = np.empty(n)
     for j in range(n):
         steps[j] = bound + (1.0 - share) * max(free - bound, 0.0)
@@ -248,12 +274,21 @@ def _rate_steps(
 
 @njit(cache=True)
 def _rate_row_bounds(
-    state, tightened, braking_coefficient, braking_reach, bound, free, band,
-    exempt_braking, previous_input, num_steps,
-):  # fmt: skip
+    state: np.ndarray,
+    tightened: np.ndarray,
+    braking_coefficient: np.ndarray,
+    braking_reach: np.ndarray,
+    bound: float,
+    free: float,
+    share: float,
+    exempt_braking: bool,
+    previous_input: np.ndarray,
+    num_steps: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``input_rate_row_bounds`` on ``_rate_arguments``."""
     steps = _rate_steps(
         state, tightened, braking_coefficient, braking_reach, bound, free,
-        band, exempt_braking,
+        share, exempt_braking,
     )  # fmt: skip
     n = steps.shape[0]
     lower = np.empty(n * num_steps)
