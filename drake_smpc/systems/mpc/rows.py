@@ -199,7 +199,7 @@ def input_rate_row_bounds(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) of the input-rate rows τ̄_j − τ̄_{j−1}, j = 0..N−1,
     size nN: ± ``input_rate_steps``, about ``previous_input`` (τ̄_{−1})
-    for j = 0 and about 0 after. One compiled call: it runs every update."""
+    for j = 0 and about 0 after. Compiled: it runs every update."""
     arguments = _rate_arguments(
         params, nominal_state, tightened, braking_coefficient, braking_reach
     )
@@ -209,7 +209,7 @@ def input_rate_row_bounds(
             f"previous input of shape {previous.shape}, expected "
             f"{braking_reach.shape}"
         )
-    return _rate_row_bounds(*arguments, previous, int(num_steps))
+    return _rate_row_bounds(_rate_steps(*arguments), previous, int(num_steps))
 
 
 def _rate_arguments(
@@ -274,22 +274,9 @@ def _rate_steps(
 
 @njit(cache=True)
 def _rate_row_bounds(
-    state: np.ndarray,
-    tightened: np.ndarray,
-    braking_coefficient: np.ndarray,
-    braking_reach: np.ndarray,
-    bound: float,
-    free: float,
-    share: float,
-    exempt_braking: bool,
-    previous_input: np.ndarray,
-    num_steps: int,
+    steps: np.ndarray, previous_input: np.ndarray, num_steps: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``input_rate_row_bounds`` on ``_rate_arguments``."""
-    steps = _rate_steps(
-        state, tightened, braking_coefficient, braking_reach, bound, free,
-        share, exempt_braking,
-    )  # fmt: skip
+    """``input_rate_row_bounds`` from the steps ``_rate_steps`` gives."""
     n = steps.shape[0]
     lower = np.empty(n * num_steps)
     upper = np.empty(n * num_steps)
