@@ -104,4 +104,4 @@ def write_program(
 
 
 def solved(result: MathematicalProgramResult, inputs: np.ndarray) -> bool:
-    return bool(result.is_success()) and bool(np.all(np.isfinite(inputs)))
+    return bool(result.is_success()) and bool(np.isfinite(inputs).all())
