@@ -589,3 +589,29 @@ def test_solve_times_are_a_side_channel_not_state():
     assert statistics.size() == len(STATISTICS_FIELDS) == 4
     kept = timing_logs(closed_loop, until_s=0.05)["mpc_solve_at_s"]
     np.testing.assert_allclose(kept, 0.01 * np.arange(6), atol=1e-12)
+
+
+def test_update_writes_the_rate_rows_about_the_applied_input():
+    """The jerk rows bound τ̄_0 − τ̄_{−1} about the input applied last
+    period and τ̄_j − τ̄_{j−1} about 0 after, by the per-joint steps
+    (``rate_steps``), whatever the state; a previous input of the wrong
+    size is refused rather than read out of bounds."""
+    qp = _default_qp()
+    reference = ReferencePreview(
+        states=np.zeros((6, 5)),
+        feedforward=np.zeros((3, 5)),
+        current_state=np.zeros(6),
+    )
+    generator = np.random.default_rng(5)
+    rows = qp._rate_rows.evaluator()
+    for _ in range(20):
+        limits = np.r_[1.4, 1.9, 1.9, 1.3, 1.3, 1.3]
+        state = generator.uniform(-1.0, 1.0, 6) * limits
+        previous = generator.uniform(-10.0, 10.0, 3)
+        qp.update(state, np.zeros(6), reference, previous)
+        steps = np.tile(qp.rate_steps(state), qp.num_steps)
+        start = np.concatenate([previous, np.zeros(3 * (qp.num_steps - 1))])
+        np.testing.assert_array_equal(rows.lower_bound(), start - steps)
+        np.testing.assert_array_equal(rows.upper_bound(), start + steps)
+    with pytest.raises(ValueError, match="previous input"):
+        qp.update(state, np.zeros(6), reference, np.zeros(2))
