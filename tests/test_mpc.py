@@ -514,6 +514,15 @@ def test_input_rate_rows_bind_only_near_the_speed_limits():
     assert np.abs(solution.inputs[:3] - previous).max() > 10 * bound
 
 
+def _resting_reference() -> ReferencePreview:
+    """q_d = 0 over the 5-step horizon (3 joints)."""
+    return ReferencePreview(
+        states=np.zeros((6, 5)),
+        feedforward=np.zeros((3, 5)),
+        current_state=np.zeros(6),
+    )
+
+
 @pytest.mark.parametrize(
     "nominal_state, previous_input",
     [
@@ -533,11 +542,7 @@ def test_rate_rows_leave_a_joint_at_its_braking_row_free(
     study's MPC fallbacks); with the joint whose braking row is within a
     horizon's reach exempt (2ū) they do, whatever the reference."""
     state = np.asarray(nominal_state)
-    reference = ReferencePreview(
-        states=np.zeros((6, 5)),
-        feedforward=np.zeros((3, 5)),
-        current_state=np.zeros(6),
-    )
+    reference = _resting_reference()
     outcomes = {}
     for exempt in (True, False):
         qp = _default_qp(rate_rows_exempt_braking=exempt)
@@ -597,11 +602,7 @@ def test_update_writes_the_rate_rows_about_the_applied_input():
     (``rate_steps``), whatever the state; a previous input of the wrong
     size is refused rather than read out of bounds."""
     qp = _default_qp()
-    reference = ReferencePreview(
-        states=np.zeros((6, 5)),
-        feedforward=np.zeros((3, 5)),
-        current_state=np.zeros(6),
-    )
+    reference = _resting_reference()
     generator = np.random.default_rng(5)
     rows = qp._rate_rows.evaluator()
     for _ in range(20):
