@@ -202,6 +202,35 @@ def test_bad_joint_learning_rate_scale_is_rejected(scale, message):
         validate_controller(params, 3)
 
 
+def test_learned_inertia_is_what_the_law_multiplies_the_nominal_input_by():
+    """With the arm on the nominal (x_e = 0, e_p = 0) and F̂ = 0, the torque
+    is B̂(q) q̄̈: its change per unit q̄̈ reads B̂ off the compiled law."""
+    controller, context, params = _controller("v2")
+    context.SetTime(1.0)
+    state = np.array([0.3, -0.4, 0.5, 0.2, -0.1, 0.15])
+    weights = context.get_mutable_continuous_state_vector()
+    f_size = params.f_network.capacity * 3
+    b_values = np.random.default_rng(3).normal(0.0, 0.2, 2 * 9)
+    for index, value in enumerate(b_values):  # the 2 active B̂ nodes
+        weights.SetAtIndex(f_size + index, value)
+    for joint in range(3):  # v̂ = q̇: e_p = 0
+        weights.SetAtIndex(weights.size() - 3 + joint, state[3 + joint])
+
+    def torque(nominal_input):
+        _fix_inputs(controller, context, state, state, nominal_input)
+        return controller.GetOutputPort("actuation").Eval(context).copy()
+
+    at_rest = torque(np.zeros(3))
+    np.testing.assert_allclose(at_rest, 0.0, atol=1e-12)
+    columns = [(torque(0.5 * unit) - at_rest) / 0.5 for unit in np.eye(3)]
+    learned = controller.learned_inertia(context)
+    np.testing.assert_allclose(
+        learned, np.column_stack(columns), rtol=1e-12, atol=1e-12
+    )
+    np.testing.assert_array_equal(controller.model_inertia(context), INERTIA)
+    assert np.abs(learned - INERTIA).max() > 0.01  # the network's part
+
+
 def test_growth_adds_a_node_where_the_input_is_not_covered():
     controller, context, params = _controller()
     far = np.array([1.4, 1.8, -1.8, 1.5, -1.5, 1.4])

@@ -26,6 +26,7 @@ EXPERIMENTS = Path(__file__).resolve().parent.parent / "docs" / "experiments"
 IN_PROCESS = {
     "gamma_f_scan.py": [],
     "integrators.py": ["0.05"],
+    "learned_inertia.py": [],
     "sparse_qp.py": [],
     "time_budget.py": ["nominal"],
     "trampolines.py": [],

@@ -1,6 +1,6 @@
 """Reading the auxiliary controller's state from a Context: node counts,
-network weights and what each continuous state is (for the modes study),
-and the identifier's start v̂(0) = q̇(0).
+network weights, the inertia B̂(q) they have learned, what each continuous
+state is (for the modes study), and the identifier's start v̂(0) = q̇(0).
 """
 
 from __future__ import annotations
@@ -9,13 +9,15 @@ import numpy as np
 from pydrake.systems.framework import Context, LeafSystem
 
 from drake_smpc.systems.auxiliary.model import continuous_state_label
+from drake_smpc.systems.auxiliary.rbf import gaussian_activations
 
 
 class AuxiliaryStateAccess(LeafSystem):
     """The state layout of ``NodeAdaptiveAuxiliaryController`` (which
     sets ``_num_joints``, ``_f_weight_size``, ``_weight_size``,
-    ``_node_counts_index``, ``_predicts`` and ``_estimated_state_port``):
-    continuous [Ŵ_f; Ŵ_B; v̂], discrete node counts."""
+    ``_node_counts_index``, ``_predicts``, ``_estimated_state_port``, ``_b``
+    and the methods ``_centers`` and ``_inertia``): continuous
+    [Ŵ_f; Ŵ_B; v̂], discrete node counts."""
 
     @property
     def num_joints(self) -> int:
@@ -33,6 +35,28 @@ class AuxiliaryStateAccess(LeafSystem):
         )
         l_f, l_b = self.node_counts(context)
         return f_weights[:l_f], b_weights[: l_b * self._num_joints]
+
+    def learned_inertia(self, context: Context) -> np.ndarray:
+        """B̂(q) = M̂ + B_net(q) of (48''), n × n [kg·m²], at the measured q
+        in ``context``: the matrix the law multiplies q̄̈ by, with
+        B_net[j, i] = Σ_k φ_B,k(q) Ŵ_B[k n + i, j] (M̂ is zero where no
+        design choice uses it; B̂ is not symmetric in general)."""
+        n = self._num_joints
+        _, b_weights = self.weights(context)
+        _, b_centers = self._centers(context)
+        position = self._estimated_state_port.Eval(context)[:n]
+        activations = gaussian_activations(
+            position, b_centers, self._b.variance
+        )
+        learned = np.einsum(
+            "k,kij->ji", activations, b_weights.reshape(-1, n, n)
+        )
+        return self.model_inertia(context) + learned
+
+    def model_inertia(self, context: Context) -> np.ndarray:
+        """M̂ in ``context`` (constant, or M̂(q̄) held with ``inertia_model:
+        configuration``), n × n [kg·m²]."""
+        return self._inertia(context)[0].copy()
 
     def weight_name(
         self, index: int, joint_labels: list[str] | None = None
