@@ -199,6 +199,19 @@ def test_a_merged_arm_keeps_rotor_inertia_and_gear_ratio(tmp_path):
     plant = _check_merge(arm)
     actuator = plant.get_joint_actuator(plant.GetJointActuatorIndices()[0])
     assert actuator.default_gear_ratio() == 10.0
+    # Effort limits of one's own replace the actuators, not their gearing.
+    limited = make_arm_plant(
+        dataclasses.replace(arm, effort_limit_nm=[100.0, 60.0, 30.0])
+    )
+    rows = [
+        properties
+        for name, properties in _joint_and_actuator_properties(
+            limited
+        ).items()
+        if name.endswith("_actuator")
+    ]
+    assert [row[0] for row in rows] == [100.0, 60.0, 30.0]
+    assert all(row[1:] == [0.05, 10.0] for row in rows)
 
 
 @pytest.mark.parametrize("arm", MERGE_CASES.values(), ids=MERGE_CASES.keys())

@@ -71,10 +71,25 @@ def actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
         j.name() for j in driven
     ]:
         return
+    # A new actuator keeps the file's rotor inertia and gear ratio
+    # (drake:rotor_inertia, drake:gear_ratio) of the one it replaces.
+    transmissions = {
+        actuator.joint().name(): (
+            actuator.default_rotor_inertia(),
+            actuator.default_gear_ratio(),
+        )
+        for actuator in existing
+    }
     for actuator in existing:
         plant.RemoveJointActuator(actuator)
     for joint, effort in zip(driven, efforts, strict=True):
-        plant.AddJointActuator(f"{joint.name()}_actuator", joint, effort)
+        actuator = plant.AddJointActuator(
+            f"{joint.name()}_actuator", joint, effort
+        )
+        if joint.name() in transmissions:
+            rotor_inertia, gear_ratio = transmissions[joint.name()]
+            actuator.set_default_rotor_inertia(rotor_inertia)
+            actuator.set_default_gear_ratio(gear_ratio)
 
 
 def _require_one_each(values, driven, name: str) -> None:
