@@ -4,6 +4,7 @@ and the validation entry points.
 """
 
 import copy
+import functools
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -198,6 +199,22 @@ def _load_with_data(schema: type, path: Path, defaults=None, defaults_for=None):
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as error:
         raise ConfigError(f"{path}: cannot read it: {error}") from None
+    if defaults is None and defaults_for is None:
+        # Copies: callers may change what they are given.
+        return copy.deepcopy(_typed_with_schema_defaults(schema, path, text))
+    return _typed(schema, path, text, defaults, defaults_for)
+
+
+@functools.lru_cache(maxsize=32)
+def _typed_with_schema_defaults(schema: type, path: Path, text: str):
+    """``_typed`` with ``schema()`` as defaults, kept per (schema, path,
+    text): Drake's loaders parse in Python, twice (the plain data, then the
+    typed object), ~60 ms for the parameter table, which every run reads
+    again. A ConfigError is not kept, so it is raised again each time."""
+    return _typed(schema, path, text, None, None)
+
+
+def _typed(schema: type, path: Path, text: str, defaults, defaults_for):
     data = read_yaml(text, path)  # an empty file: every field its default
     check_schema(schema, data, "", path)
     if defaults is None:

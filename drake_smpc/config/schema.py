@@ -2,7 +2,9 @@
 made before ``yaml_load_typed`` types it, so every mistake names its field.
 """
 
+import copy
 import dataclasses
+import functools
 import math
 import re
 import types as types_module
@@ -25,13 +27,20 @@ def read_yaml(text: str, path: Path):
     Top-level keys that start with ``_`` are dropped, as Drake's loaders
     do (they hold YAML anchors)."""
     try:
-        data = yaml_load_data(text)
+        data = copy.deepcopy(_plain_data(text))  # callers may change it
     except YAMLError as error:
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         mark = getattr(error, "problem_mark", None)
         where = "" if mark is None else f" (line {mark.line + 1})"
         raise ConfigError(f"{path}: not valid YAML{where}: {first}") from None
     return {} if data is None else data
+
+
+@functools.lru_cache(maxsize=64)
+def _plain_data(text: str):
+    """``yaml_load_data(text)``, kept per text: Drake's loader parses in
+    Python (~7 ms for a scenario, ~30 ms for the parameter table)."""
+    return yaml_load_data(text)
 
 
 def untagged(block: dict) -> dict:
