@@ -22,6 +22,7 @@ from drake_smpc.config.scenario import (
     default_simulator_config,
     simulator_config_choice,
 )
+from drake_smpc.config.schema import read_yaml
 from drake_smpc.errors import ConfigError
 
 
@@ -235,3 +236,35 @@ def test_what_is_not_a_number_or_a_tag_is_named(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(ConfigError, match=message):
         load_scenario_file(path)
+
+
+def test_a_file_read_again_is_a_fresh_copy_of_its_current_text(tmp_path):
+    """Parsed files are kept per text (Drake's loaders parse in Python):
+    what a caller changes stays its own, and a file changed on disk (or
+    made invalid) is read as it is now."""
+    first = load_controller_params()
+    first.mpc.max_nominal_input = 99.0
+    first.auxiliary.k2[0] = -1.0
+    again = load_controller_params()
+    assert again.mpc.max_nominal_input != 99.0
+    assert again.auxiliary.k2[0] > 0.0
+
+    path = tmp_path / "overlay.yaml"
+    path.write_text("mpc:\n  max_nominal_input: 7.0\n")
+    assert load_controller_params(path).mpc.max_nominal_input == 7.0
+    path.write_text("mpc:\n  max_nominal_input: 8.0\n")
+    assert load_controller_params(path).mpc.max_nominal_input == 8.0
+    path.write_text("mpc:\n  max_nominal_inputs: 8.0\n")
+    for _ in range(2):  # an error is raised each time, not kept
+        with pytest.raises(ConfigError, match="max_nominal_inputs"):
+            load_controller_params(path)
+
+    data = read_yaml("a: {b: [1, 2]}\n", path)
+    data["a"]["b"].append(3)
+    assert read_yaml("a: {b: [1, 2]}\n", path) == {"a": {"b": [1, 2]}}
+
+    scenario_path = tmp_path / "mine.yaml"
+    scenario_path.write_text("duration_s: 3.0\n")
+    scenario = load_scenario_file(scenario_path)
+    scenario.duration_s = 9.0
+    assert load_scenario_file(scenario_path).duration_s == 3.0
