@@ -77,10 +77,13 @@ def test_the_reference_flows_into_the_controller_through_ports():
     )
 
 
-def test_fresh_context_means_a_fresh_run():
-    closed_loop = build_closed_loop(
-        load_scenario("noise"), load_controller_params()
-    )
+@pytest.mark.parametrize("qp_solver", ["osqp", "osqp-workspace"])
+def test_fresh_context_means_a_fresh_run(qp_solver):
+    """Also with one OSQP workspace kept by the MPC across runs: its ρ,
+    duals and scaling carry nothing from one run to the next."""
+    params = load_controller_params()
+    params.mpc.qp_solver = qp_solver
+    closed_loop = build_closed_loop(load_scenario("noise"), params)
     finals = []
     for _ in range(2):
         simulator = Simulator(closed_loop.diagram, closed_loop.create_context())

@@ -1,6 +1,7 @@
 """The sliding-mode MPC's QP against an independent formulation."""
 
 import copy
+import sys
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from drake_smpc.config.loading import (
     load_scenario,
 )
 from drake_smpc.config.scenario import Sinusoid
+from drake_smpc.errors import ConfigError
 from drake_smpc.systems.hofa_model import hofa_state_space
 from drake_smpc.systems.mpc.formulations import SlidingModeQp
 from drake_smpc.systems.mpc.preview import (
@@ -167,9 +169,13 @@ def _random_case(generator, qp, near_limits):
     return np.concatenate([q, v]), reference
 
 
+QP_SOLVERS = ["osqp", "osqp-workspace"]
+
+
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
 @pytest.mark.parametrize("near_limits", [False, True])
-def test_qp_solution_matches_an_independent_solve(near_limits):
-    qp = _qp()
+def test_qp_solution_matches_an_independent_solve(near_limits, qp_solver):
+    qp = _qp(qp_solver=qp_solver)
     generator = np.random.default_rng(11 + near_limits)
     active_cases = 0
     for _ in range(15):
@@ -196,9 +202,12 @@ def test_qp_solution_matches_an_independent_solve(near_limits):
         assert active_cases >= 10, "the near-limit cases must bind"
 
 
-def test_hurwitz_nominal_model_and_virtual_state_match_independent_solve():
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_hurwitz_nominal_model_and_virtual_state_match_independent_solve(
+    qp_solver,
+):
     a0, a1 = np.array([2.0, 4.0, 1.0]), np.array([3.0, 4.0, 0.5])
-    qp = _qp(a0, a1)
+    qp = _qp(a0, a1, qp_solver=qp_solver)
     generator = np.random.default_rng(5)
     for _ in range(8):
         state, reference = _random_case(generator, qp, near_limits=False)
@@ -212,9 +221,12 @@ def test_hurwitz_nominal_model_and_virtual_state_match_independent_solve():
         )
 
 
-def test_in_place_updates_equal_a_freshly_built_program():
-    updated = _qp()
-    fresh = _qp()
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_in_place_updates_equal_a_freshly_built_program(qp_solver):
+    """With the workspace too: a solve depends on this step's data and
+    warm start only, not on what the workspace solved before."""
+    updated = _qp(qp_solver=qp_solver)
+    fresh = _qp(qp_solver=qp_solver)
     generator = np.random.default_rng(3)
     for case in range(12):
         state, reference = _random_case(generator, updated, case % 2 == 0)
@@ -224,8 +236,10 @@ def test_in_place_updates_equal_a_freshly_built_program():
         np.testing.assert_allclose(in_place.inputs, rebuilt.inputs, atol=1e-9)
 
 
-def test_soft_constraints_agree_with_hard_ones_when_feasible():
-    hard, soft = _qp(), _qp(soft_constraints=True)
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_soft_constraints_agree_with_hard_ones_when_feasible(qp_solver):
+    hard = _qp(qp_solver=qp_solver)
+    soft = _qp(soft_constraints=True, qp_solver=qp_solver)
     generator = np.random.default_rng(8)
     for _ in range(6):
         state, reference = _random_case(generator, hard, near_limits=True)
@@ -313,13 +327,18 @@ def _first_update(qp: SlidingModeQp):
     return mpc, context, state, statistics
 
 
-def _one_iteration_osqp(backup_solver: str) -> SlidingModeQp:
+def _one_iteration_osqp(
+    backup_solver: str, qp_solver: str = "osqp"
+) -> SlidingModeQp:
     # OSQP cannot converge in one iteration.
-    return _default_qp(osqp_max_iter=1, backup_solver=backup_solver)
+    return _default_qp(
+        osqp_max_iter=1, backup_solver=backup_solver, qp_solver=qp_solver
+    )
 
 
-def test_forced_solver_failure_applies_the_finite_fallback():
-    qp = _one_iteration_osqp("none")
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_forced_solver_failure_applies_the_finite_fallback(qp_solver):
+    qp = _one_iteration_osqp("none", qp_solver)
     mpc, context, state, statistics = _first_update(qp)
     applied = mpc.GetOutputPort("nominal_input").Eval(context)
     assert statistics["success"] == 0.0
@@ -331,13 +350,14 @@ def test_forced_solver_failure_applies_the_finite_fallback():
     np.testing.assert_allclose(applied, expected)
 
 
-def test_a_program_osqp_does_not_solve_goes_to_the_backup_solver():
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_a_program_osqp_does_not_solve_goes_to_the_backup_solver(qp_solver):
     """mpc.backup_solver: OSQP stopped after one iteration fails; Clarabel
     then solves the same program, and the MPC applies its u_0, which is the
     converged OSQP solution's (no fallback, one backup solve counted)."""
     assert load_controller_params().mpc.backup_solver == "clarabel"
     mpc, context, state, statistics = _first_update(
-        _one_iteration_osqp("clarabel")
+        _one_iteration_osqp("clarabel", qp_solver)
     )
     assert statistics["success"] == 1.0
     assert statistics["failures_total"] == 0.0
@@ -616,3 +636,13 @@ def test_update_writes_the_rate_rows_about_the_applied_input():
         np.testing.assert_array_equal(rows.upper_bound(), start + steps)
     with pytest.raises(ValueError, match="previous input"):
         qp.update(state, np.zeros(6), reference, np.zeros(2))
+
+
+def test_the_qp_solver_is_checked_and_the_workspace_needs_osqp(monkeypatch):
+    params = load_controller_params()
+    params.mpc.qp_solver = "gurobi"
+    with pytest.raises(ConfigError, match="mpc.qp_solver .gurobi. is not"):
+        params.mpc.validate(3)
+    monkeypatch.setitem(sys.modules, "osqp", None)  # not installed
+    with pytest.raises(ConfigError, match="needs the osqp package"):
+        _default_qp(qp_solver="osqp-workspace")

@@ -12,6 +12,7 @@ from drake_smpc.config.requirements import (
 )
 
 BACKUP_SOLVERS = ("clarabel", "none")
+QP_SOLVERS = ("osqp", "osqp-workspace")
 
 
 @dataclass
@@ -116,6 +117,13 @@ class SlidingModeMpcParams:
             out of iterations) is solved again with Drake's Clarabel
             interior-point solver before the terminal controller (19)
             takes over; ``"none"``: straight to (19).
+        qp_solver: ``"osqp"``: Drake's ``OsqpSolver``, which sets OSQP up
+            again at every solve; ``"osqp-workspace"``: one OSQP workspace
+            per MPC, set up once, its data updated in place
+            (``systems/mpc/workspace.py``; the ``osqp`` package). Both
+            start every solve from the Context's warm start, zero duals and
+            the initial ρ; their solutions agree to OSQP's tolerance, not
+            bit for bit.
         soft_constraints: add slacks to the state rows (§3.4).
         slack_quadratic_weight / slack_linear_weight: ρ_s, ρ_1.
     """
@@ -137,6 +145,7 @@ class SlidingModeMpcParams:
     input_rate_limit_band_rad_s: float = 0.2
     rate_rows_exempt_braking: bool = True
     backup_solver: str = "clarabel"
+    qp_solver: str = "osqp"
     soft_constraints: bool = False
     slack_quadratic_weight: float = 1e6
     slack_linear_weight: float = 1e4
@@ -180,6 +189,11 @@ class SlidingModeMpcParams:
         require(
             self.input_rate_limit_band_rad_s >= 0,
             "mpc.input_rate_limit_band_rad_s must be ≥ 0 (0: always on)",
+        )
+        require(
+            self.qp_solver in QP_SOLVERS,
+            f"mpc.qp_solver '{self.qp_solver}' is not one of: "
+            f"{', '.join(QP_SOLVERS)}",
         )
         require(
             self.backup_solver in BACKUP_SOLVERS,

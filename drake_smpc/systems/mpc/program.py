@@ -33,6 +33,27 @@ class QpSolution:
     backup: bool = False  # solved by the backup solver after OSQP failed
 
 
+@dataclass(frozen=True)
+class OsqpAnswer:
+    """What OSQP returned, by either way of calling it."""
+
+    x: np.ndarray  # every decision variable, in the program's order
+    success: bool  # a solution found (OSQP's solved or solved inaccurate)
+    iterations: int
+    osqp_solve_time_s: float
+
+
+def osqp_answer(result: MathematicalProgramResult) -> OsqpAnswer:
+    """The answer of Drake's ``OsqpSolver.Solve``."""
+    details = result.get_solver_details()
+    return OsqpAnswer(
+        x=result.get_x_val(),
+        success=bool(result.is_success()),
+        iterations=int(details.iter),
+        osqp_solve_time_s=float(details.solve_time),
+    )
+
+
 @dataclass
 class MpcProgram:
     """The program and the bindings a step updates."""

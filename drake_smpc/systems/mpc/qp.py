@@ -8,18 +8,19 @@ from __future__ import annotations
 import time as wall_clock
 
 import numpy as np
-from pydrake.solvers import (
-    ClarabelSolver,
-    OsqpSolver,
-    SolverOptions,
-)
+from pydrake.solvers import ClarabelSolver, OsqpSolver, SolverOptions
 from scipy.linalg import block_diag
 
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.errors import IllPosedProblemError
 from drake_smpc.systems.hofa_model import zero_order_hold
 from drake_smpc.systems.mpc.preview import ReferencePreview
-from drake_smpc.systems.mpc.program import QpSolution, solved, write_program
+from drake_smpc.systems.mpc.program import (
+    QpSolution,
+    osqp_answer,
+    solved,
+    write_program,
+)
 from drake_smpc.systems.mpc.rows import (
     constant_input_bounds,
     constraint_rows,
@@ -29,6 +30,7 @@ from drake_smpc.systems.mpc.rows import (
     osqp_options,
     prediction_matrices,
 )
+from drake_smpc.systems.mpc.workspace import workspace_for
 
 
 class NominalMpcQp:
@@ -85,10 +87,8 @@ class NominalMpcQp:
             params,
             self.num_steps,
         )
-        self._row_map, self._start_map, self._stacked_limit = (
-            constraint_rows(
-                tightened, self.braking_coefficient, params, self.num_steps
-            )
+        self._row_map, self._start_map, self._stacked_limit = constraint_rows(
+            tightened, self.braking_coefficient, params, self.num_steps
         )
         self._negated_stacked_limit = -self._stacked_limit
         self._solver = OsqpSolver()
@@ -116,7 +116,7 @@ class NominalMpcQp:
                 self._row_map @ self.prediction_free + self._start_map
             )
         self.hessian = self._hessian()
-        self._linear_map = None  # made on the first in-place update
+        self._linear_map = None  # made by _build_program's linear_map()
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
@@ -197,6 +197,8 @@ class NominalMpcQp:
         self._state_rows = program.state_rows
         self._linear_cost = program.linear_cost
         self._rate_rows = program.rate_rows
+        linear_map, _ = self.linear_map()
+        self._workspace = workspace_for(self.program, self.params, linear_map)
 
     # ------------------------------------------------------------- data
     def problem_data(
@@ -326,11 +328,15 @@ class NominalMpcQp:
         if initial_inputs is not None and self.num_slacks:
             guess = np.concatenate([initial_inputs, np.zeros(self.num_slacks)])
         start = wall_clock.perf_counter()
-        result = self._solver.Solve(self.program, guess, self._solver_options)
+        if self._workspace is not None:
+            answer = self._workspace.solve(guess)
+        else:
+            answer = osqp_answer(
+                self._solver.Solve(self.program, guess, self._solver_options)
+            )
         elapsed = wall_clock.perf_counter() - start
-        details = result.get_solver_details()
-        inputs = result.get_x_val()[: self.num_inputs]  # U comes first
-        success = solved(result, inputs)
+        inputs = answer.x[: self.num_inputs]  # U comes first
+        success = answer.success and bool(np.isfinite(inputs).all())
         backup = False
         if not success and self._backup_solver is not None:
             result = self._backup_solver.Solve(self.program)
@@ -342,9 +348,9 @@ class NominalMpcQp:
         return QpSolution(
             inputs=inputs,
             success=success,
-            iterations=int(details.iter),
+            iterations=answer.iterations,
             solve_time_s=elapsed,
-            osqp_solve_time_s=float(details.solve_time),
+            osqp_solve_time_s=answer.osqp_solve_time_s,
             backup=backup,
         )
 
