@@ -27,6 +27,7 @@ IN_PROCESS = {
     "gamma_f_scan.py": [],
     "integrators.py": ["0.05"],
     "learned_inertia.py": [],
+    "osqp_workspace.py": [],
     "sparse_qp.py": [],
     "time_budget.py": ["nominal"],
     "trampolines.py": [],
