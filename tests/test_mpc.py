@@ -646,3 +646,37 @@ def test_the_qp_solver_is_checked_and_the_workspace_needs_osqp(monkeypatch):
     monkeypatch.setitem(sys.modules, "osqp", None)  # not installed
     with pytest.raises(ConfigError, match="needs the osqp package"):
         _default_qp(qp_solver="osqp-workspace")
+
+
+@pytest.mark.parametrize("qp_solver", QP_SOLVERS)
+def test_bad_data_and_guesses_are_handled_as_drakes_solver_does(qp_solver):
+    """Bounds OSQP refuses (lower above upper) are a failed solve, not the
+    last step's answer; a guess of the wrong size is an error; a
+    non-finite guess is ignored."""
+    qp = _default_qp(qp_solver=qp_solver, backup_solver="none")
+    generator = np.random.default_rng(4)
+    state, reference = _random_case(generator, qp, near_limits=False)
+    qp.update(state, np.zeros(6), reference)
+    solved = qp.solve()
+    assert solved.success
+    ignored = qp.solve(np.full(qp.num_inputs, np.nan))
+    assert ignored.success
+    np.testing.assert_allclose(ignored.inputs, solved.inputs, atol=1e-4)
+    with pytest.raises((ValueError, RuntimeError), match="initial guess"):
+        qp.solve(np.zeros(3))
+    rows = qp.program.linear_constraints()[0].evaluator()
+    upper = rows.upper_bound()
+    rows.set_bounds(upper + 1.0, upper)
+    assert not qp.solve().success
+
+
+def test_the_workspace_refuses_a_program_it_cannot_write():
+    from drake_smpc.config.mpc import OsqpOptions
+    from drake_smpc.systems.mpc.workspace import OsqpWorkspace
+
+    program = MathematicalProgram()
+    x = program.NewContinuousVariables(2)
+    program.AddQuadraticCost(np.eye(2), np.zeros(2), x)
+    program.AddLinearEqualityConstraint(np.ones((1, 2)), [1.0], x)
+    with pytest.raises(ValueError, match="linear constraints and linear"):
+        OsqpWorkspace(program, OsqpOptions(), np.ones(2))

@@ -116,7 +116,7 @@ class NominalMpcQp:
                 self._row_map @ self.prediction_free + self._start_map
             )
         self.hessian = self._hessian()
-        self._linear_map = None  # made by _build_program's linear_map()
+        self._linear_map = None  # made on first use (linear_map)
         self._build_program()
 
     # ---------------------------------------------------- cost (override)
@@ -197,8 +197,7 @@ class NominalMpcQp:
         self._state_rows = program.state_rows
         self._linear_cost = program.linear_cost
         self._rate_rows = program.rate_rows
-        linear_map, _ = self.linear_map()
-        self._workspace = workspace_for(self.program, self.params, linear_map)
+        self._workspace = workspace_for(self)
 
     # ------------------------------------------------------------- data
     def problem_data(

@@ -12,13 +12,18 @@ therefore a fresh run, bit for bit.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.sparse as sparse
 from pydrake.solvers import MathematicalProgram
 
-from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
+from drake_smpc.config.mpc import OsqpOptions
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.mpc.program import OsqpAnswer
+
+if TYPE_CHECKING:
+    from drake_smpc.systems.mpc.qp import NominalMpcQp
 
 # OSQP's status values (osqp/include/osqp_api_constants.h); Drake's
 # OsqpSolver reports both as a solution found.
@@ -39,13 +44,8 @@ class OsqpWorkspace:
         """``typical_input_cost``: the size of f on U that OSQP scales the
         cost by (its cost scaling reads ‖f‖∞ at setup), the same for every
         run."""
-        try:
-            import osqp
-        except ImportError:
-            raise ConfigError(
-                "mpc.qp_solver: osqp-workspace needs the osqp package "
-                "(pip install osqp)"
-            ) from None
+        osqp = _osqp_module()
+        _require_quadratic_program(program)
         self._program = program
         size = program.num_vars()
         boxes = list(program.bounding_box_constraints())
@@ -66,9 +66,6 @@ class OsqpWorkspace:
         # The step's data: the boxes' bounds are written once
         # (``write_program``), the rows' bounds and f by every update.
         self._row_bounds = bounds[len(boxes) :]
-        self._bounded = bool(
-            np.isinf(self._lower).any() or np.isinf(self._upper).any()
-        )
         hessian = np.zeros((size, size))
         self._fixed_linear = np.zeros(size)
         for binding in program.quadratic_costs():
@@ -118,42 +115,101 @@ class OsqpWorkspace:
         for evaluator, rows in self._row_bounds:
             self._lower[rows] = evaluator.lower_bound()
             self._upper[rows] = evaluator.upper_bound()
-        if self._bounded:
-            np.maximum(self._lower, -OSQP_INFINITY, out=self._lower)
-            np.minimum(self._upper, OSQP_INFINITY, out=self._upper)
+        np.maximum(self._lower, -OSQP_INFINITY, out=self._lower)
+        np.minimum(self._upper, OSQP_INFINITY, out=self._upper)
         return linear
+
+    def _start(self, initial_guess: np.ndarray | None) -> np.ndarray:
+        """The primal warm start: zeros for none or a non-finite one (as
+        Drake's OsqpSolver ignores it)."""
+        if initial_guess is None:
+            return self._zero_primal
+        guess = np.asarray(initial_guess, dtype=float)
+        if guess.shape != self._zero_primal.shape:
+            raise ValueError(
+                f"the initial guess has {guess.size} entries for "
+                f"{self._zero_primal.size} decision variables"
+            )
+        return guess if np.isfinite(guess).all() else self._zero_primal
 
     def solve(self, initial_guess: np.ndarray | None) -> OsqpAnswer:
         """Solves the program as last updated, from ``initial_guess`` (every
         decision variable; None: zeros) and zero duals."""
         linear = self._data()
-        if self._rho_adapted:
-            self._workspace.update_rho(self._initial_rho)
-        self._workspace.update_data_vec(q=linear, l=self._lower, u=self._upper)
-        guess = self._zero_primal if initial_guess is None else initial_guess
-        self._workspace.warm_start(guess, self._zero_duals)
-        self._workspace.solve()
-        info = self._workspace.info  # one read: each makes a new object
+        guess = self._start(initial_guess)
+        workspace = self._workspace
+        # Each call returns OSQP's error code (0: none); data OSQP refuses
+        # (a lower bound above its upper) leave the last step's in place.
+        if self._rho_adapted and workspace.update_rho(self._initial_rho):
+            return self._failed(guess)
+        self._rho_adapted = False
+        if workspace.update_data_vec(q=linear, l=self._lower, u=self._upper):
+            return self._failed(guess)
+        if workspace.warm_start(guess, self._zero_duals) or workspace.solve():
+            self._rho_adapted = True  # ρ unknown: reset it next time
+            return self._failed(guess)
+        info = workspace.info  # one read: each makes a new object
         self._rho_adapted = info.rho_updates > 0
         return OsqpAnswer(
-            x=np.array(self._workspace.solution.x),
+            x=np.array(workspace.solution.x),
             success=info.status_val in SOLVED_STATUSES,
             iterations=int(info.iter),
             osqp_solve_time_s=float(info.solve_time),
         )
 
+    @staticmethod
+    def _failed(guess: np.ndarray) -> OsqpAnswer:
+        return OsqpAnswer(
+            x=guess.copy(), success=False, iterations=0, osqp_solve_time_s=0.0
+        )
 
-def workspace_for(
-    program: MathematicalProgram,
-    params: SlidingModeMpcParams,
-    linear_map: np.ndarray,
-) -> OsqpWorkspace | None:
-    """The workspace ``mpc.qp_solver`` asks for (None: Drake's
-    ``OsqpSolver``). OSQP scales the cost by the f it is set up with, so
-    the workspace is set up with the largest f that data of unit size (1
-    rad, rad/s, rad/s²) give through ``linear_map`` (f = M data + f0),
-    not with any run's own."""
-    if params.qp_solver != "osqp-workspace":
+
+def _osqp_module():
+    """The osqp package (1.x: its compiled workspace is used directly)."""
+    try:
+        import osqp
+    except ImportError:
+        raise ConfigError(
+            "mpc.qp_solver: osqp-workspace needs the osqp package "
+            "(pip install 'drake_smpc[workspace]', or 'osqp>=1,<2')"
+        ) from None
+    if not osqp.__version__.startswith("1."):
+        raise ConfigError(
+            "mpc.qp_solver: osqp-workspace needs osqp 1.x, found "
+            f"{osqp.__version__} (pip install 'osqp>=1,<2')"
+        )
+    return osqp
+
+
+def _require_quadratic_program(program: MathematicalProgram) -> None:
+    """Only what the workspace writes: boxes, linear rows, linear and
+    quadratic costs, no variable scaling."""
+    constraints = len(program.bounding_box_constraints()) + len(
+        program.linear_constraints()
+    )
+    costs = len(program.quadratic_costs()) + len(program.linear_costs())
+    if (
+        constraints != len(program.GetAllConstraints())
+        or costs != len(program.GetAllCosts())
+        or program.GetVariableScaling()
+    ):
+        raise ValueError(
+            "mpc.qp_solver: osqp-workspace takes a program of bounding "
+            "boxes, linear constraints and linear and quadratic costs only"
+        )
+
+
+def workspace_for(qp: NominalMpcQp) -> OsqpWorkspace | None:
+    """The workspace ``qp.params.qp_solver`` asks for, for the program
+    ``qp`` has just written (None: Drake's ``OsqpSolver``). OSQP scales
+    the cost by the f it is set up with, so the workspace is set up with
+    the largest f that data of unit size (1 rad, rad/s, rad/s²) give
+    through ``qp.linear_map()``'s M (f = M data + f0), not with any run's
+    own."""
+    name = qp.params.qp_solver
+    if name == "osqp":
         return None
-    typical = np.abs(linear_map).sum(axis=1)
-    return OsqpWorkspace(program, params.osqp, typical)
+    if name != "osqp-workspace":
+        raise ValueError(f"unknown mpc.qp_solver '{name}'")
+    typical = np.abs(qp.linear_map()[0]).sum(axis=1)
+    return OsqpWorkspace(qp.program, qp.params.osqp, typical)
