@@ -212,6 +212,24 @@ def test_a_merged_arm_keeps_rotor_inertia_and_gear_ratio(tmp_path):
     ]
     assert [row[0] for row in rows] == [100.0, 60.0, 30.0]
     assert all(row[1:] == [0.05, 10.0] for row in rows)
+    # ... nor their PD gains (drake:controller_gains).
+    (tmp_path / "pd.urdf").write_text(
+        text.replace(
+            '<drake:gear_ratio value="10"/>',
+            '<drake:gear_ratio value="10"/>'
+            '<drake:controller_gains p="100" d="10"/>',
+        )
+    )
+    pd_arm = ArmDescription(
+        model_file=str(tmp_path / "pd.urdf"),
+        effort_limit_nm=[100.0, 60.0, 30.0],
+    )
+    pd_plant = make_arm_plant(pd_arm)
+    for index in pd_plant.GetJointActuatorIndices():
+        actuator = pd_plant.get_joint_actuator(index)
+        assert actuator.name().endswith("_actuator")
+        gains = actuator.get_controller_gains()
+        assert (gains.p, gains.d) == (100.0, 10.0)
 
 
 @pytest.mark.parametrize("arm", MERGE_CASES.values(), ids=MERGE_CASES.keys())

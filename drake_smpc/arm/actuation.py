@@ -71,14 +71,11 @@ def actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
         j.name() for j in driven
     ]:
         return
-    # A new actuator keeps the file's rotor inertia and gear ratio
-    # (drake:rotor_inertia, drake:gear_ratio) of the one it replaces.
-    transmissions = {
-        actuator.joint().name(): (
-            actuator.default_rotor_inertia(),
-            actuator.default_gear_ratio(),
-        )
-        for actuator in existing
+    # A new actuator keeps what the file gave the one it replaces: rotor
+    # inertia, gear ratio (drake:rotor_inertia, drake:gear_ratio) and PD
+    # controller gains (drake:controller_gains).
+    replaced = {
+        actuator.joint().name(): _properties(actuator) for actuator in existing
     }
     for actuator in existing:
         plant.RemoveJointActuator(actuator)
@@ -86,10 +83,24 @@ def actuate(plant, instance, driven, arm: ArmDescription, path: Path) -> None:
         actuator = plant.AddJointActuator(
             f"{joint.name()}_actuator", joint, effort
         )
-        if joint.name() in transmissions:
-            rotor_inertia, gear_ratio = transmissions[joint.name()]
+        if joint.name() in replaced:
+            rotor_inertia, gear_ratio, gains = replaced[joint.name()]
             actuator.set_default_rotor_inertia(rotor_inertia)
             actuator.set_default_gear_ratio(gear_ratio)
+            if gains is not None:
+                actuator.set_controller_gains(gains)
+
+
+def _properties(actuator) -> tuple:
+    """(rotor inertia, gear ratio, PD gains or None) of ``actuator``."""
+    gains = (
+        actuator.get_controller_gains() if actuator.has_controller() else None
+    )
+    return (
+        actuator.default_rotor_inertia(),
+        actuator.default_gear_ratio(),
+        gains,
+    )
 
 
 def _require_one_each(values, driven, name: str) -> None:
