@@ -59,8 +59,6 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
         assert LATENCY_KEYS <= update["rebuild"].keys()
         assert LATENCY_KEYS <= update["rebuild_program"].keys()
         assert update["rebuild_over_in_place"] > 0
-        assert LATENCY_KEYS <= update["workspace"].keys()
-        assert update["workspace_over_in_place"] > 0
         assert report["auxiliary_evaluation"][label]["median_s"] > 0
         loop = report["closed_loop"][label]
         assert loop["sm_atmpc"]["realtime_factor"] > 0

@@ -44,13 +44,11 @@ def _summary(samples_s: list[float]) -> dict[str, float]:
 
 
 def _params_with_horizon(
-    scenario: Scenario, horizon_steps: int | None, qp_solver: str | None
+    scenario: Scenario, horizon_steps: int | None
 ) -> ControllerParams:
     params = copy.deepcopy(controller_params_for(scenario))
     if horizon_steps is not None:
         params.mpc.horizon_s = horizon_steps * params.mpc.period_s
-    if qp_solver is not None:
-        params.mpc.qp_solver = qp_solver
     return params
 
 
@@ -91,16 +89,14 @@ def mpc_update_latency(
     horizon_steps: int | None,
     updates: int,
     rebuild: str | None = None,
-    qp_solver: str | None = None,
 ) -> dict[str, Any]:
     """Latency of the MPC's periodic update (read input, update the
     program, solve with OSQP, write the outputs) along a closed-loop
     nominal sequence: x̄ advanced by the applied input every Δt.
     ``rebuild``: None (in place), "program" or "transcription" (see
-    ``rebuild_every_update``); ``qp_solver``: ``mpc.qp_solver`` (None: the
-    scenario's parameters')."""
+    ``rebuild_every_update``)."""
     scenario = load_scenario(scenario_name)
-    params = _params_with_horizon(scenario, horizon_steps, qp_solver)
+    params = _params_with_horizon(scenario, horizon_steps)
     closed_loop = build_closed_loop(scenario, params)
     mpc = closed_loop.mpc
     qp = mpc.qp

@@ -102,9 +102,6 @@ def _mpc_update(updates: int) -> dict[str, Any]:
         in_place = mpc_update_latency(scenario, steps, updates)
         program = mpc_update_latency(scenario, steps, updates, "program")
         rebuilt = mpc_update_latency(scenario, steps, updates, "transcription")
-        workspace = mpc_update_latency(
-            scenario, steps, updates, qp_solver="osqp-workspace"
-        )
         latency[label] = {
             "in_place": in_place,
             # The program rebuilt from cached matrices every step ...
@@ -115,10 +112,6 @@ def _mpc_update(updates: int) -> dict[str, Any]:
             # matrices, program) every step, as a from-scratch MPC does.
             "rebuild": rebuilt,
             "rebuild_over_in_place": rebuilt["median_s"] / in_place["median_s"],
-            # One OSQP workspace kept (mpc.qp_solver: osqp-workspace).
-            "workspace": workspace,
-            "workspace_over_in_place": workspace["median_s"]
-            / in_place["median_s"],
         }
     return latency
 
@@ -220,13 +213,6 @@ def _speed_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 f"rebuild/in-place {entry['rebuild_over_in_place']:.2f}, "
                 "program only "
                 f"{entry['rebuild_program_over_in_place']:.2f})",
-            )
-        )
-        rows.append(
-            (
-                f"  with mpc.qp_solver: osqp-workspace, {label[0]} joints",
-                f"median {entry['workspace']['median_s'] * 1e6:6.0f} µs "
-                f"({entry['workspace_over_in_place']:.2f} of OsqpSolver's)",
             )
         )
     for label, entry in report["auxiliary_evaluation"].items():
