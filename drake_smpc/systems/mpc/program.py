@@ -124,5 +124,6 @@ def write_program(
     return MpcProgram(prog, inputs, state_rows, linear_cost, rate_rows)
 
 
-def solved(result: MathematicalProgramResult, inputs: np.ndarray) -> bool:
-    return bool(result.is_success()) and bool(np.isfinite(inputs).all())
+def solved(success: bool, inputs: np.ndarray) -> bool:
+    """A solver's success with finite inputs (any solver's answer)."""
+    return bool(success) and bool(np.isfinite(inputs).all())

@@ -335,13 +335,13 @@ class NominalMpcQp:
             )
         elapsed = wall_clock.perf_counter() - start
         inputs = answer.x[: self.num_inputs]  # U comes first
-        success = answer.success and bool(np.isfinite(inputs).all())
+        success = solved(answer.success, inputs)
         backup = False
         if not success and self._backup_solver is not None:
             result = self._backup_solver.Solve(self.program)
             elapsed = wall_clock.perf_counter() - start
             backup_inputs = result.get_x_val()[: self.num_inputs]
-            backup = success = solved(result, backup_inputs)
+            backup = success = solved(result.is_success(), backup_inputs)
             if success:
                 inputs = backup_inputs
         return QpSolution(

@@ -12,18 +12,15 @@ therefore a fresh run, bit for bit.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sparse
 from pydrake.solvers import MathematicalProgram
 
-from drake_smpc.config.mpc import OsqpOptions
+from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.mpc.program import OsqpAnswer
-
-if TYPE_CHECKING:
-    from drake_smpc.systems.mpc.qp import NominalMpcQp
 
 # OSQP's status values (osqp/include/osqp_api_constants.h); Drake's
 # OsqpSolver reports both as a solution found.
@@ -199,7 +196,17 @@ def _require_quadratic_program(program: MathematicalProgram) -> None:
         )
 
 
-def workspace_for(qp: NominalMpcQp) -> OsqpWorkspace | None:
+class WrittenProgram(Protocol):
+    """What ``workspace_for`` reads of a ``NominalMpcQp`` (without
+    importing it: qp.py imports this module)."""
+
+    program: MathematicalProgram
+    params: SlidingModeMpcParams
+
+    def linear_map(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def workspace_for(qp: WrittenProgram) -> OsqpWorkspace | None:
     """The workspace ``qp.params.qp_solver`` asks for, for the program
     ``qp`` has just written (None: Drake's ``OsqpSolver``). OSQP scales
     the cost by the f it is set up with, so the workspace is set up with
