@@ -19,7 +19,8 @@ script's tolerance view and figure, come from
 This script:
 
     .venv/bin/python docs/experiments/constraint_study.py --draws 200 \
-        --out out/constraint_study [--params FILE] [--controllers a,b]
+        --out out/constraint_study [--params FILE] [--controllers a,b] \
+        [--base docs/experiments/constraint-study-servo.yaml]
 
 writes ``records.jsonl`` (one line per run, resumable), ``summary.json``
 and ``distributions.png``.
@@ -44,12 +45,18 @@ BASE_SCENARIO = str(Path(__file__).with_name("constraint-study.yaml"))
 DRAW_MODEL = "reference"
 
 
-def specs(draws: int, seed: int, controllers: list[str], params_file):
+def specs(
+    draws: int,
+    seed: int,
+    controllers: list[str],
+    params_file,
+    base: str = BASE_SCENARIO,
+):
     from drake_smpc.studies.sweep.draws import load_draw_model
     from drake_smpc.studies.sweep.specs import draw_runs
 
     return draw_runs(
-        BASE_SCENARIO,
+        base,
         draws,
         seed,
         controllers,
@@ -200,6 +207,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=4.0)
     parser.add_argument("--controllers", default=",".join(CONTROLLERS))
     parser.add_argument("--params", default=None)
+    parser.add_argument(
+        "--base",
+        default=BASE_SCENARIO,
+        help="the base scenario (default: constraint-study.yaml; the "
+        "servo variants constraint-study-servo*.yaml have the same arm and "
+        "constraints)",
+    )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
         "--out", type=Path, default=Path("out/constraint_study")
@@ -215,7 +229,11 @@ def main(argv: list[str] | None = None) -> int:
     jobs = [
         spec
         for spec in specs(
-            args.draws, args.seed, args.controllers.split(","), args.params
+            args.draws,
+            args.seed,
+            args.controllers.split(","),
+            args.params,
+            str(Path(args.base).resolve()),
         )
         if (spec.index, spec.controller) not in done
     ]

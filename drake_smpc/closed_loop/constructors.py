@@ -25,9 +25,10 @@ from drake_smpc.arm.plant import joint_limits
 from drake_smpc.closed_loop.registry import find_controller
 from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import JointConstraints, Scenario
+from drake_smpc.config.scenario import JointConstraints, Scenario, ServoConfig
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.contract import ControllerSetting, check_port_contract
+from drake_smpc.systems.servo import sampled_form
 
 # The parameter file that serves any arm (params/any-arm.yaml).
 ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
@@ -74,6 +75,7 @@ def make_controller(
     constraints: JointConstraints | None = None,
     initial_positions: np.ndarray | None = None,
     tool_frame: str = "",
+    servo: ServoConfig | None = None,
 ) -> System:
     """A built-in or registered controller for ``robot``.
 
@@ -97,6 +99,10 @@ def make_controller(
             link: ``flange``, else the last link). A ``robot`` that already
             carries a payload body gets it on top: give a bare model, or set
             that field to 0.
+        servo: run the controller as a periodic program (``ServoConfig``:
+            period, latency, encoder resolution, velocity estimate;
+            docs/method.md §15): a ``SampledController`` with the same
+            ports. None: the continuous-time design.
 
     Raises ConfigError for a robot without one actuator per joint, an
     unknown controller, or parameters or constraints of the wrong size.
@@ -126,8 +132,11 @@ def make_controller(
         num_joints=n,
         robot=robot,
         tool_body=tool_body(robot, tool_frame),
+        servo=servo,
     )
-    system = entry.build(setting)
+    if servo is not None:
+        servo.validate()
+    system = sampled_form(entry.build(setting), controller, servo, n)
     check_port_contract(system, controller, n)
     system.set_name(controller.replace("-", "_"))
     return system

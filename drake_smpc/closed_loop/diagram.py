@@ -46,7 +46,7 @@ from drake_smpc.arm.plant import (
 )
 from drake_smpc.arm.uncertainty import apply_plant_options
 from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
-from drake_smpc.closed_loop.metrics import outside_limits
+from drake_smpc.closed_loop.metrics import reference_outside_limits_s
 from drake_smpc.closed_loop.registry import ControllerEntry, find_controller
 from drake_smpc.closed_loop.wiring import (
     add_actuation,
@@ -74,7 +74,8 @@ from drake_smpc.systems.contract import (
 )
 from drake_smpc.systems.hofa_model import HofaNominalModel
 from drake_smpc.systems.mpc.system import NominalMpc
-from drake_smpc.systems.reference import make_reference, sample_reference
+from drake_smpc.systems.reference import make_reference
+from drake_smpc.systems.servo import sampled_form
 from drake_smpc.systems.sources import DesiredTrajectory
 
 # Contract inputs the loop itself feeds (the others come from the
@@ -203,29 +204,6 @@ def _numbers(values) -> str:
     return str([round(float(v), 4) for v in np.ravel(values)])
 
 
-def reference_outside_limits_s(
-    reference: Trajectory,
-    position_limit: np.ndarray,
-    velocity_limit: np.ndarray,
-    duration_s: float,
-) -> tuple[float, np.ndarray, np.ndarray]:
-    """(how long, peak |q_d|, peak |q̇_d|): the time within ``duration_s``
-    during which the reference leaves the position or velocity constraints
-    (sampled every 5 ms, at least 2001 samples), and its peaks."""
-    samples = max(2001, int(200 * duration_s))
-    times = np.linspace(0.0, duration_s, samples)
-    positions = sample_reference(reference, times, 0)
-    velocities = sample_reference(reference, times, 1)
-    outside = outside_limits(
-        positions, velocities, position_limit, velocity_limit
-    )
-    return (
-        float(np.count_nonzero(outside) * duration_s / (samples - 1)),
-        np.abs(positions).max(axis=1),
-        np.abs(velocities).max(axis=1),
-    )
-
-
 def _warn_if_reference_outside_limits(
     scenario: Scenario, reference: Trajectory, duration_s: float
 ) -> None:
@@ -291,9 +269,10 @@ def build_closed_loop(
             reference,
             scenario.duration_s if duration_s is None else duration_s,
         )
-    setting = ControllerSetting(scenario, params, reference, limits, n)
-    controller_system = entry.build(setting)
-    check_port_contract(controller_system, controller, n)
+    setting = ControllerSetting(
+        scenario, params, reference, limits, n, servo=scenario.servo
+    )
+    controller_system = _controller_system(entry, setting, controller)
     builder.AddNamedSystem(controller.replace("-", "_"), controller_system)
     signals = _connect_controller(
         builder, plant, scenario, entry, controller_system, reference
@@ -327,6 +306,17 @@ def build_closed_loop(
     )
     closed_loop.check_initial_state(scenario)
     return closed_loop
+
+
+def _controller_system(
+    entry: ControllerEntry, setting: ControllerSetting, controller: str
+) -> System:
+    """The controller ``entry`` builds, in its sampled form when the
+    scenario has a ``servo:`` section, checked against the contract."""
+    n = setting.num_joints
+    system = sampled_form(entry.build(setting), controller, setting.servo, n)
+    check_port_contract(system, controller, n)
+    return system
 
 
 def _check_configuration(

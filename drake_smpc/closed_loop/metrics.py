@@ -16,7 +16,10 @@ the true joint positions, not the measured ones):
   firmware's gravity feed-forward).
 * ``max_position_violation_rad`` / ``max_velocity_violation_rad_s``: the
   largest amount by which any |q_i| / |q̇_i| exceeded its constraint (0
-  when the limits hold).
+  when the limits hold); ``simulate`` reports them from every integrator
+  step (the divergence guard's full-rate check), not from the samples.
+* a diverged run (``status: diverged``, ``diverged_at_s``) has no
+  settling time (``null``); its other figures cover the time before it.
 * ``reference_outside_limits_s``: how long (samples × log period) the
   reference itself was outside the position or velocity constraints (0 for
   a feasible reference; docs/method.md §14.5).
@@ -33,6 +36,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from pydrake.trajectories import Trajectory
+
+from drake_smpc.systems.reference import sample_reference
 
 SETTLING_TOLERANCE_RAD = 0.01
 STEADY_STATE_START_S = 2.0
@@ -182,3 +188,26 @@ def quantiles(
 def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
     """median / p99 / max of the MPC solve wall times (None if no MPC)."""
     return quantiles(solve_times, {"median": 50, "p99": 99, "max": 100})
+
+
+def reference_outside_limits_s(
+    reference: Trajectory,
+    position_limit: np.ndarray,
+    velocity_limit: np.ndarray,
+    duration_s: float,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """(how long, peak |q_d|, peak |q̇_d|): the time within ``duration_s``
+    during which the reference leaves the position or velocity constraints
+    (sampled every 5 ms, at least 2001 samples), and its peaks."""
+    samples = max(2001, int(200 * duration_s))
+    times = np.linspace(0.0, duration_s, samples)
+    positions = sample_reference(reference, times, 0)
+    velocities = sample_reference(reference, times, 1)
+    outside = outside_limits(
+        positions, velocities, position_limit, velocity_limit
+    )
+    return (
+        float(np.count_nonzero(outside) * duration_s / (samples - 1)),
+        np.abs(positions).max(axis=1),
+        np.abs(velocities).max(axis=1),
+    )

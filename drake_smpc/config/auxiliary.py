@@ -205,6 +205,13 @@ class AuxiliaryParams:
         prediction_gain: L of the identifier [1/s] (ζ = L / (2ω)).
         constraint_layer: keeps the measured state inside the limits
             (``ConstraintLayerParams``).
+        servo_inertia_ratio: the largest eigenvalue λ of M⁻¹M̂ the
+            sampled form (a scenario's ``servo:``) designs its identifier
+            gains for (docs/method.md §15): 3, the design class's 2.92
+            with the 0.5 kg model payload.
+        servo_identifier_damping: the least equivalent damping ζ of the
+            sampled identifier loop at that λ; L and L_c are lowered until
+            it holds.
     """
 
     tube_amplitude: float = 3.0
@@ -242,6 +249,8 @@ class AuxiliaryParams:
     constraint_layer: ConstraintLayerParams = field(
         default_factory=ConstraintLayerParams
     )
+    servo_inertia_ratio: float = 3.0
+    servo_identifier_damping: float = 0.45
 
     def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """(K1, K2) diagonals for ``num_joints`` joints (1/s with
@@ -291,6 +300,14 @@ class AuxiliaryParams:
             f"one of: {', '.join(ADAPTATION_ERRORS)}",
         )
         require_positive(self.prediction_gain, "auxiliary.prediction_gain")
+        require_positive(
+            self.servo_inertia_ratio, "auxiliary.servo_inertia_ratio"
+        )
+        require(
+            0.0 < self.servo_identifier_damping < 1.0,
+            "auxiliary.servo_identifier_damping must be in (0, 1), got "
+            f"{self.servo_identifier_damping}",
+        )
         require(
             self.inertia_model_payload_kg >= 0,
             "auxiliary.inertia_model_payload_kg must be ≥ 0",

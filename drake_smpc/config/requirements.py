@@ -25,6 +25,13 @@ def require_positive(values: list[float] | float, name: str) -> None:
     )
 
 
+def require_non_negative(value: float, name: str) -> None:
+    require(
+        math.isfinite(value) and value >= 0.0,
+        f"{name} must be ≥ 0, got {value}",
+    )
+
+
 def require_whole_horizon(horizon: float, period: float, name: str) -> None:
     require_positive(horizon, name)
     steps = horizon / period

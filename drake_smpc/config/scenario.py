@@ -12,6 +12,7 @@ from drake_smpc.config.choices import ControllerChoice
 from drake_smpc.config.requirements import (
     require,
     require_length,
+    require_non_negative,
     require_positive,
 )
 
@@ -173,6 +174,71 @@ class DivergenceBounds:
         require_positive(self.velocity_factor, "divergence.velocity_factor")
 
 
+VELOCITY_SOURCES = ("differentiated", "measured")
+
+
+@dataclass
+class ServoConfig:
+    """The controller as a robot runs it: a periodic program (docs/method.md
+    §15). YAML: a scenario's ``servo:`` section; absent, the controller is
+    the continuous-time design.
+
+    Args:
+        period_s: the servo period T [s]: the controller samples its
+            inputs, evaluates its law and holds its torque every T.
+        latency_s: measurement-to-torque delay [s], a whole number of
+            periods (0 allowed): the torque computed from the sample at
+            t_k acts from t_k + latency_s to t_(k+1) + latency_s.
+        position_resolution_rad: the encoders' quantisation step of q
+            [rad] (0: none).
+        velocity: where q̇ comes from: ``differentiated`` (the quantised q
+            differentiated over one period and low-passed, as the robot's
+            firmware estimates it) or ``measured`` (the plant's q̇,
+            sampled).
+        velocity_filter_hz: the first-order low-pass of the differentiated
+            velocity [Hz] (0: none); unused with ``velocity: measured``.
+    """
+
+    period_s: float = 0.001
+    latency_s: float = 0.001
+    position_resolution_rad: float = 0.0
+    velocity: str = "differentiated"
+    velocity_filter_hz: float = 200.0
+
+    @property
+    def latency_periods(self) -> int:
+        """latency_s in periods (validated to be whole)."""
+        return round(self.latency_s / self.period_s)
+
+    def validate(self) -> None:
+        require_positive(self.period_s, "servo.period_s")
+        require_non_negative(self.latency_s, "servo.latency_s")
+        periods = self.latency_s / self.period_s
+        require(
+            abs(periods - round(periods)) < 1e-9,
+            f"servo.latency_s ({self.latency_s:g}) must be a whole number "
+            f"of servo.period_s ({self.period_s:g})",
+        )
+        require_non_negative(
+            self.position_resolution_rad, "servo.position_resolution_rad"
+        )
+        require(
+            self.velocity in VELOCITY_SOURCES,
+            f"servo.velocity '{self.velocity}' is not one of: "
+            f"{', '.join(VELOCITY_SOURCES)}",
+        )
+        require_non_negative(
+            self.velocity_filter_hz, "servo.velocity_filter_hz"
+        )
+        if self.velocity_filter_hz > 0.0:
+            require(
+                self.velocity_filter_hz < 0.5 / self.period_s,
+                f"servo.velocity_filter_hz ({self.velocity_filter_hz:g}) "
+                "must be below the Nyquist frequency of servo.period_s "
+                f"({0.5 / self.period_s:g} Hz)",
+            )
+
+
 def default_simulator_config() -> SimulatorConfig:
     """Error-controlled RK3 at 1e-4 accuracy, steps ≤ 10 ms (the MPC
     period); README, "Performance", measures the alternatives."""
@@ -254,7 +320,9 @@ class Scenario:
     it is None the run derives one from the scenario
     (``chosen_simulator_config``);
     ``log_period_s`` the sampling period of every logger; ``divergence``
-    when a run stops as diverged. ``controller`` (a ``ControllerChoice``,
+    when a run stops as diverged. ``servo`` runs the controller as a
+    periodic program with latency and real sensors (``ServoConfig``;
+    None: the continuous-time design). ``controller`` (a ``ControllerChoice``,
     e.g. ``!Pd {kp: [...]}``) selects the controller the commands run by
     default and overrides its sections of the table. A file without
     ``name:`` is named after its stem.
@@ -281,6 +349,7 @@ class Scenario:
         default_factory=lambda: DivergenceBounds()
     )
     controller: ControllerChoice | None = None
+    servo: ServoConfig | None = None
 
     def chosen_simulator_config(self) -> SimulatorConfig:
         """``simulator_config``, or the one derived from the scenario's
@@ -312,3 +381,5 @@ class Scenario:
         self.plant.validate()
         self.disturbance.validate()
         self.observation_noise.validate()
+        if self.servo is not None:
+            self.servo.validate()

@@ -47,7 +47,7 @@ from drake_smpc.arm.plant import (
     populate_arm,
 )
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import Scenario
+from drake_smpc.config.scenario import Scenario, ServoConfig
 from drake_smpc.errors import ConfigError
 
 # Input port name → size in joints (None: abstract).
@@ -81,7 +81,10 @@ class ControllerSetting:
     MultibodyPlant whose actuated joints are the driven ones (given by
     ``make_controller``); None: the scenario's arm (``scenario.plant``)
     with nominal masses. ``tool_body``: ``robot``'s link that carries the
-    model payload (None: ``flange``, else the last link)."""
+    model payload (None: ``flange``, else the last link). ``servo``: the
+    servo settings of a sampled form (docs/method.md §15); a controller
+    that has one builds it (discrete state at ``servo.period_s``), the
+    others ignore it, and ``SampledController`` samples around either."""
 
     scenario: Scenario
     params: ControllerParams
@@ -90,6 +93,7 @@ class ControllerSetting:
     num_joints: int
     robot: MultibodyPlant | None = None
     tool_body: RigidBody | None = None
+    servo: ServoConfig | None = None
 
 
 def controller_arm_model(

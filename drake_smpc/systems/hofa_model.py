@@ -8,7 +8,7 @@ x̄̇ = Ā x̄ + B̄ τ̄ (7) with x̄ = [q̄; q̄̇], Ā = [0 I; −A0 −A1], 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import Context
+from pydrake.systems.framework import Context, LeafSystem
 from pydrake.systems.primitives import LinearSystem
 from scipy.linalg import expm
 
@@ -107,3 +107,115 @@ class HofaNominalModel(LinearSystem):
     ) -> None:
         """Sets x̄ in this system's context."""
         context.SetContinuousState(np.asarray(nominal_state, dtype=float))
+
+
+class SampledHofaModel(LeafSystem):
+    """The HOFA nominal model (6)–(7) at the servo period T, by its exact
+    ZOH discretisation x̄_(k+1) = Φ x̄_k + Γ τ̄_k (``zero_order_hold``): for
+    a τ̄ held over each period it equals ``HofaNominalModel`` at the ticks.
+
+    Why not Drake's discrete ``LinearSystem``: its update also runs at
+    t = 0, which would advance x̄(0) by a period before the first one;
+    here the update at t = 0 does nothing. And the MPC, whose update at t_k
+    Drake evaluates before this model's, reads x̄(t_k) from
+    ``state_at_tick`` (Φ x̄ + Γ τ̄ of the period ending at t_k), not the
+    value held since t_(k−1).
+
+    Inputs:
+        u0: τ̄, size n [rad/s²] (``get_input_port(0)``).
+        estimated_state: the measured [q; q̇], size 2n, read only at
+            initialization (no feedthrough); optional.
+    Outputs:
+        y0: x̄(t_k) = [q̄; q̄̇] held over [t_k, t_(k+1)), size 2n
+            (``get_output_port()``; exported as ``nominal_state``).
+        state_at_tick: Φ x̄ + Γ τ̄, size 2n: at a tick, before the update,
+            the x̄ that the update is about to write (the MPC's input);
+            x̄(0) itself before the first update (t < T).
+    State:
+        discrete x̄, size 2n; x̄(0) = x(0) from ``estimated_state`` (a
+        discrete initialization event, after the servo sensor's sample).
+    """
+
+    def __init__(self, a0: np.ndarray, a1: np.ndarray, period_s: float) -> None:
+        super().__init__()
+        a0 = np.asarray(a0, dtype=float)
+        a1 = np.asarray(a1, dtype=float)
+        self._a0, self._a1 = a0, a1
+        self._num_joints = n = len(a0)
+        self._period = period_s
+        self._transition, self._input_map = zero_order_hold(
+            *hofa_state_space(a0, a1), period_s
+        )
+        self._input_port = self.DeclareVectorInputPort("u0", n)
+        self._estimated_state_port = self.DeclareVectorInputPort(
+            "estimated_state", 2 * n
+        )
+        self._state_index = self.DeclareDiscreteState(2 * n)
+        self.DeclareStateOutputPort("y0", self._state_index)
+        self.DeclareVectorOutputPort(
+            "state_at_tick",
+            2 * n,
+            self._calc_state_at_tick,
+            prerequisites_of_calc={
+                self.time_ticket(),
+                self.xd_ticket(),
+                self._input_port.ticket(),
+            },
+        )
+        self.DeclareInitializationDiscreteUpdateEvent(
+            self._start_at_measured_state
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period_s, offset_sec=0.0, update=self._advance
+        )
+
+    @property
+    def num_joints(self) -> int:
+        return self._num_joints
+
+    def get_output_port(self, port_index: int = 0):
+        """The port ``port_index``; without one, x̄ (``y0``), as
+        ``HofaNominalModel``'s."""
+        return super().get_output_port(port_index)
+
+    def get_input_port(self, port_index: int = 0):
+        """The port ``port_index``; without one, τ̄ (``u0``)."""
+        return super().get_input_port(port_index)
+
+    def state_space(self) -> tuple[np.ndarray, np.ndarray]:
+        """Ā and B̄ of eq (7) (the continuous model this one samples)."""
+        return hofa_state_space(self._a0, self._a1)
+
+    def _next(self, context: Context) -> np.ndarray:
+        state = context.get_discrete_state(self._state_index).value()
+        nominal_input = self._input_port.Eval(context)
+        return self._transition @ state + self._input_map @ nominal_input
+
+    def _calc_state_at_tick(self, context: Context, output) -> None:
+        if context.get_time() < 0.5 * self._period:
+            output.SetFromVector(
+                context.get_discrete_state(self._state_index).value()
+            )
+            return
+        output.SetFromVector(self._next(context))
+
+    def _advance(self, context: Context, discrete_state) -> None:
+        if context.get_time() < 0.5 * self._period:
+            return  # x̄(0) stands until the first period has passed
+        discrete_state.get_mutable_vector(self._state_index).SetFromVector(
+            self._next(context)
+        )
+
+    def _start_at_measured_state(self, context: Context, discrete_state):
+        if self._estimated_state_port.HasValue(context):
+            discrete_state.get_mutable_vector(
+                self._state_index
+            ).SetFromVector(self._estimated_state_port.Eval(context))
+
+    def set_initial_state(
+        self, context: Context, nominal_state: np.ndarray
+    ) -> None:
+        """Sets x̄ in this system's context."""
+        context.SetDiscreteState(
+            self._state_index, np.asarray(nominal_state, dtype=float)
+        )

@@ -16,6 +16,7 @@ from pydrake.systems.framework import (
 
 from drake_smpc.arm.plant import nominal_mass_matrix
 from drake_smpc.config.mpc import SlidingModeMpcParams
+from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -28,10 +29,11 @@ from drake_smpc.systems.contract import (
     ControllerSetting,
     controller_arm_model,
 )
-from drake_smpc.systems.hofa_model import HofaNominalModel
+from drake_smpc.systems.hofa_model import HofaNominalModel, SampledHofaModel
 from drake_smpc.systems.mpc.formulations import SlidingModeQp
 from drake_smpc.systems.mpc.qp import NominalMpcQp
 from drake_smpc.systems.mpc.system import NominalMpc
+from drake_smpc.systems.servo_design import servo_auxiliary_params
 
 
 class TubeMpcController(Diagram):
@@ -58,7 +60,7 @@ class TubeMpcController(Diagram):
     def __init__(
         self,
         mpc: NominalMpc,
-        hofa_model: HofaNominalModel,
+        hofa_model: HofaNominalModel | SampledHofaModel,
         auxiliary: NodeAdaptiveAuxiliaryController,
         mpc_name: str,
     ) -> None:
@@ -73,7 +75,13 @@ class TubeMpcController(Diagram):
         )
         nominal_state = hofa_model.get_output_port()
         nominal_input = mpc.GetOutputPort("nominal_input")
-        builder.Connect(nominal_state, mpc.GetInputPort("nominal_state"))
+        # The sampled model gives the MPC x̄ at its tick (SampledHofaModel).
+        builder.Connect(
+            hofa_model.GetOutputPort("state_at_tick")
+            if isinstance(hofa_model, SampledHofaModel)
+            else nominal_state,
+            mpc.GetInputPort("nominal_state"),
+        )
         builder.Connect(nominal_input, hofa_model.get_input_port(0))
         builder.Connect(nominal_input, auxiliary.GetInputPort("nominal_input"))
         builder.Connect(nominal_state, auxiliary.GetInputPort("nominal_state"))
@@ -184,7 +192,14 @@ def tube_mpc(
 ) -> TubeMpcController:
     """The tube MPC around ``qp``; ``inertia``: M̂ at q_d(0)
     (``start_inertia``)."""
-    params = setting.params.auxiliary
+    # The sampled form lowers the identifier's gains to what its delay
+    # allows (docs/method.md §15).
+    servo = setting.servo
+    params = servo_auxiliary_params(
+        setting.params.auxiliary,
+        servo,
+        setting.params.mpc.velocity_margin_rad_s,
+    )
     robot = tool = None
     if params.inertia_model == "configuration":
         robot, tool = controller_arm_model(setting)
@@ -201,9 +216,23 @@ def tube_mpc(
         velocity_limit_rad_s=velocity_limit,
         controller_plant=robot,
         tool_body=tool,
+        sample_period_s=None if servo is None else servo.period_s,
+    )
+    if servo is not None:
+        ticks = qp.period_s / servo.period_s
+        if abs(ticks - round(ticks)) > 1e-9:
+            raise ConfigError(
+                f"mpc.period_s ({qp.period_s:g}) must be a whole number of "
+                f"servo.period_s ({servo.period_s:g}): the MPC runs inside "
+                "the servo program, every so many ticks"
+            )
+    hofa_model = (
+        HofaNominalModel(a0, a1)
+        if servo is None
+        else SampledHofaModel(a0, a1, servo.period_s)
     )
     return TubeMpcController(
-        NominalMpc(qp, a0, a1), HofaNominalModel(a0, a1), auxiliary, mpc_name
+        NominalMpc(qp, a0, a1), hofa_model, auxiliary, mpc_name
     )
 
 

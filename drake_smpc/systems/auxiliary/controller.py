@@ -91,7 +91,9 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         continuous: Ŵ_f (capacity_f × n) and Ŵ_B (capacity_B·n × n),
             row-major; rows of inactive nodes stay 0; then, with
             ``adaptation_error: prediction``, the identifier's predicted
-            joint velocity v̂ (n) [rad/s].
+            joint velocity v̂ (n) [rad/s]. In the sampled form
+            (``sample_period_s``) the same vector is discrete state, with
+            the tick count k (1) beside it.
         discrete: F̂ centers (capacity_f × (4n+1)), B̂ centers
             (capacity_B × n), active node counts [l_f, l_B]. The growth rule
             (44)–(46) runs every ``node_growth_period_s``. With
@@ -110,6 +112,7 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         velocity_limit_rad_s: np.ndarray | None = None,
         controller_plant: MultibodyPlant | None = None,
         tool_body: RigidBody | None = None,
+        sample_period_s: float | None = None,
     ) -> None:
         """``inertia_estimate``: M̂ (n × n, kg·m²); needed unless
         ``params.inertia_estimate_kg_m2`` gives it or the v1 choices
@@ -119,7 +122,13 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         ``inertia_model: configuration``; ``tool_body``: its link that
         carries the model payload (``inertia_model_payload_kg``).
         ``position_limit_rad``, ``velocity_limit_rad_s``: the joint
-        constraints (n each), needed by the constraint layer."""
+        constraints (n each), needed by the constraint layer.
+        ``sample_period_s``: the servo period T of the sampled form
+        (docs/method.md §15): the law is evaluated once per period at t_k
+        on the held inputs, and its state is discrete, advanced at each
+        tick by x_(k+1) = x_k + T ẋ_k (exact for v̂, whose rate is constant
+        over a period; forward Euler for the weights); None: the
+        continuous-time form."""
         super().__init__()
         n = len(effort_limit_nm)
         self._num_joints = n
@@ -172,11 +181,7 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
             "feedforward_torque", n
         )
         self._no_feedforward = np.zeros(n)
-        if self._predicts:
-            self.DeclareInitializationUnrestrictedUpdateEvent(
-                self._start_identifier
-            )
-        self.DeclareContinuousState(state_size)
+        self._declare_law_state(state_size, sample_period_s)
         self._f_centers_index = self.DeclareDiscreteState(
             padded_centers(f_centers, self._f.capacity).reshape(-1)
         )
@@ -218,7 +223,8 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
                 calc=self._calc_terms,
             ),
             prerequisites_of_calc={
-                self.time_ticket(),
+                self.time_ticket() if sample_period_s is None else
+                self.nothing_ticket(),
                 self.xc_ticket(),
                 self._active_centers_cache.ticket(),
                 self._estimated_state_port.ticket(),
@@ -282,12 +288,12 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         centers = self._active_centers_cache.Eval(context)
         constants = self._constants
         status = evaluate_law(
-            context.get_time(),
+            self._law_time(context),
             self._estimated_state_port.EvalBasicVector(context).value(),
             self._nominal_state_port.EvalBasicVector(context).value(),
             self._nominal_input_port.EvalBasicVector(context).value(),
             self._feedforward(context),
-            context.get_continuous_state_vector().value(),  # a view; read only
+            self._law_state(context),  # a view; read only
             centers.f_network,
             centers.b_network,
             constants.joint_gains,
@@ -337,6 +343,8 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         )
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        if self._sample_period is not None:
+            return
         derivatives.get_mutable_vector().SetFromVector(
             self._terms(context)[self._slices["state_derivatives"]]
         )

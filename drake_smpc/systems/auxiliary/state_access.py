@@ -6,7 +6,7 @@ state is (for the modes study), and the identifier's start v̂(0) = q̇(0).
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 from drake_smpc.systems.auxiliary.model import continuous_state_label
 from drake_smpc.systems.auxiliary.rbf import gaussian_activations
@@ -31,7 +31,7 @@ class AuxiliaryStateAccess(LeafSystem):
     def weights(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """(Ŵ_f, Ŵ_B) of the active nodes in ``context``."""
         f_weights, b_weights = self._split_weights(
-            context.get_continuous_state_vector().CopyToVector()
+            self._law_state(context).copy()
         )
         l_f, l_b = self.node_counts(context)
         return f_weights[:l_f], b_weights[: l_b * self._num_joints]
@@ -77,6 +77,69 @@ class AuxiliaryStateAccess(LeafSystem):
             self._weight_size,
         )
 
+    @property
+    def sampled(self) -> bool:
+        """The law runs at a servo period (its state is discrete)."""
+        return self._sample_period is not None
+
+    def _law_state(self, context: Context) -> np.ndarray:
+        """[Ŵ_f; Ŵ_B; v̂] in ``context`` (a read-only view): continuous
+        state, or discrete in the sampled form."""
+        if self._sample_period is None:
+            return context.get_continuous_state_vector().value()
+        return context.get_discrete_state(self._law_state_index).value()
+
+    def _declare_law_state(
+        self, size: int, sample_period_s: float | None
+    ) -> None:
+        """[Ŵ_f; Ŵ_B; v̂] as continuous state, or (the sampled form) as
+        discrete state with the tick count, advanced every period after
+        t = 0; and the identifier's start v̂(0) = q̇(0)."""
+        self._sample_period = sample_period_s
+        if sample_period_s is None:
+            self.DeclareContinuousState(size)
+            if self._predicts:
+                self.DeclareInitializationUnrestrictedUpdateEvent(
+                    self._start_identifier
+                )
+            return
+        self._law_state_index = self.DeclareDiscreteState(size)
+        self._tick_index = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=sample_period_s,
+            offset_sec=0.0,  # and nothing at t = 0 (servo.first_tick)
+            update=self._advance_law,
+        )
+        if self._predicts:
+            # After the servo sensor's (unrestricted) first sample.
+            self.DeclareInitializationDiscreteUpdateEvent(
+                self._start_sampled_identifier
+            )
+
+    def _law_time(self, context: Context) -> float:
+        """t, or t_k = k T of the tick the held inputs were sampled at."""
+        if self._sample_period is None:
+            return context.get_time()
+        tick = context.get_discrete_state(self._tick_index).GetAtIndex(0)
+        return tick * self._sample_period
+
+    def _advance_law(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """x_(k+1) = x_k + T ẋ_k from the law at t_k (the inputs held since
+        t_k, read before this tick's samples replace them)."""
+        if context.get_time() < 0.5 * self._sample_period:
+            return
+        rates = self._terms(context)[self._slices["state_derivatives"]]
+        state = self._law_state(context)
+        discrete_state.get_mutable_vector(self._law_state_index).SetFromVector(
+            state + self._sample_period * rates
+        )
+        tick = context.get_discrete_state(self._tick_index).GetAtIndex(0)
+        discrete_state.get_mutable_vector(self._tick_index).SetAtIndex(
+            0, tick + 1.0
+        )
+
     def _split_weights(
         self, weights: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -92,14 +155,24 @@ class AuxiliaryStateAccess(LeafSystem):
             self._estimated_state_port.Eval(context)[self._num_joints :],
         )
 
+    def _start_sampled_identifier(self, context: Context, discrete_state):
+        """v̂(0) = the sampled q̇(0) (the sampled form's initialization)."""
+        self._write_predicted_velocity(
+            discrete_state.get_mutable_vector(self._law_state_index),
+            self._estimated_state_port.Eval(context)[self._num_joints :],
+        )
+
     def set_initial_velocity(
         self, context: Context, velocity: np.ndarray
     ) -> None:
         """v̂(0) = q̇(0) for the identifier (nothing without one), by hand."""
-        if self._predicts:
-            self._write_predicted_velocity(
-                context.get_mutable_continuous_state_vector(), velocity
-            )
+        if not self._predicts:
+            return
+        if self._sample_period is None:
+            vector = context.get_mutable_continuous_state_vector()
+        else:
+            vector = context.get_mutable_discrete_state(self._law_state_index)
+        self._write_predicted_velocity(vector, velocity)
 
     def _write_predicted_velocity(self, vector, velocity) -> None:
         for joint, value in enumerate(velocity):

@@ -1,0 +1,325 @@
+"""The sampled-data (servo) form: the sensor's sampling, quantisation and
+velocity estimate, the latency, the ZOH nominal model, the identifier
+gains' design against an analytic bound, and the closed loop at 1 kHz
+with 1 ms latency (docs/method.md §15)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import (
+    LogVectorOutput,
+    TrajectorySource,
+    ZeroOrderHold,
+)
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.config.loading import load_scenario, load_scenario_file
+from drake_smpc.config.scenario import ServoConfig
+from drake_smpc.errors import ConfigError
+from drake_smpc.systems.hofa_model import (
+    HofaNominalModel,
+    SampledHofaModel,
+)
+from drake_smpc.systems.servo import (
+    SampledController,
+    ServoSensor,
+    velocity_filter_pole,
+)
+from drake_smpc.systems.servo_design import (
+    identifier_loop_damping,
+    largest_loop_gain,
+    servo_auxiliary_params,
+    servo_prediction_gain_limit,
+)
+
+PERIOD = 0.001
+
+
+def _positions(t):
+    """A smooth joint motion for two joints [rad]."""
+    return np.array([0.3 * math.sin(3.0 * t), 0.2 * t * t])
+
+
+def _state_source(builder, duration=0.05):
+    times = np.linspace(0.0, duration, 2001)
+    positions = np.column_stack([_positions(t) for t in times])
+    trajectory = PiecewisePolynomial.CubicShapePreserving(
+        times, positions, zero_end_point_derivatives=False
+    )
+    state = np.vstack(
+        [positions, trajectory.derivative(1).vector_values(times)]
+    )
+    source = PiecewisePolynomial.FirstOrderHold(times, state)
+    return builder.AddSystem(TrajectorySource(source)), trajectory
+
+
+def test_config_errors_name_the_field():
+    for servo, words in (
+        (ServoConfig(latency_s=0.0015), "whole number of servo.period_s"),
+        (ServoConfig(velocity="observer"), "servo.velocity 'observer'"),
+        (ServoConfig(velocity_filter_hz=600.0), "Nyquist"),
+        (ServoConfig(period_s=0.0), "servo.period_s must be positive"),
+        (ServoConfig(position_resolution_rad=-1.0), "must be ≥ 0"),
+    ):
+        with pytest.raises(ConfigError, match=words):
+            servo.validate()
+    assert ServoConfig(period_s=0.002, latency_s=0.006).latency_periods == 3
+
+
+def test_a_scenario_file_reads_its_servo_section(tmp_path):
+    path = tmp_path / "robot.yaml"
+    path.write_text(
+        "servo: {period_s: 0.002, latency_s: 0.004, "
+        "position_resolution_rad: 1.0e-5, velocity: measured}\n"
+    )
+    scenario = load_scenario_file(path)
+    assert scenario.servo == ServoConfig(
+        period_s=0.002,
+        latency_s=0.004,
+        position_resolution_rad=1e-5,
+        velocity="measured",
+    )
+    assert load_scenario("nominal").servo is None
+
+
+def test_sensor_quantises_differentiates_and_holds():
+    # Every output between two ticks is the sample of the last tick:
+    # q_k = r round(q(t_k)/r), v_k = α v_(k−1) + (1 − α)(q_k − q_(k−1))/T,
+    # computed here independently from the same trajectory.
+    servo = ServoConfig(position_resolution_rad=1e-3, velocity_filter_hz=100.0)
+    builder = DiagramBuilder()
+    source, trajectory = _state_source(builder)
+    sensor = builder.AddSystem(ServoSensor(2, servo))
+    builder.Connect(source.get_output_port(), sensor.GetInputPort("state"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = sensor.GetMyContextFromRoot(simulator.get_mutable_context())
+    alpha = velocity_filter_pole(servo)
+    assert alpha == pytest.approx(math.exp(-2 * math.pi * 100.0 * PERIOD))
+    last_q = 1e-3 * np.round(_positions(0.0) / 1e-3)
+    velocity = trajectory.derivative(1).value(0.0)[:, 0]  # at t = 0
+    simulator.AdvanceTo(0.6 * PERIOD)
+    measured = sensor.GetOutputPort("measured_state").Eval(context)
+    np.testing.assert_allclose(measured, np.r_[last_q, velocity], atol=1e-12)
+    for k in range(1, 30):
+        q_k = 1e-3 * np.round(trajectory.value(k * PERIOD)[:, 0] / 1e-3)
+        velocity = alpha * velocity + (1 - alpha) * (q_k - last_q) / PERIOD
+        last_q = q_k
+        simulator.AdvanceTo((k + 0.6) * PERIOD)  # inside the period
+        measured = sensor.GetOutputPort("measured_state").Eval(context)
+        np.testing.assert_allclose(measured[:2], q_k, atol=1e-12)
+        np.testing.assert_allclose(measured[2:], velocity, atol=1e-9)
+
+
+def test_the_measured_velocity_is_the_sampled_one():
+    builder = DiagramBuilder()
+    source, trajectory = _state_source(builder)
+    sensor = builder.AddSystem(ServoSensor(2, ServoConfig(velocity="measured")))
+    builder.Connect(source.get_output_port(), sensor.GetInputPort("state"))
+    simulator = Simulator(builder.Build())
+    context = sensor.GetMyContextFromRoot(simulator.get_mutable_context())
+    simulator.AdvanceTo(0.0125)
+    measured = sensor.GetOutputPort("measured_state").Eval(context)
+    state = source.get_output_port().Eval(
+        source.GetMyContextFromRoot(simulator.get_context())
+    )
+    velocity = trajectory.derivative(1)
+    np.testing.assert_allclose(measured[2:], velocity.value(0.012)[:, 0],
+                               rtol=1e-3)  # fmt: skip
+    assert not np.allclose(measured[2:], state[2:], rtol=1e-6)  # 0.5 ms old
+    np.testing.assert_allclose(measured[:2], trajectory.value(0.012)[:, 0],
+                               atol=1e-12)  # fmt: skip
+
+
+class _PositionEcho(LeafSystem):
+    """A controller whose torque is the measured q (to read the latency)."""
+
+    def __init__(self, n):
+        super().__init__()
+        self.DeclareVectorInputPort("estimated_state", 2 * n)
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            lambda context, out: out.SetFromVector(
+                self.get_input_port().Eval(context)[:n]
+            ),
+        )
+
+
+@pytest.mark.parametrize("latency_periods", [0, 1, 3])
+def test_the_torque_acts_one_latency_after_its_sample(latency_periods):
+    servo = ServoConfig(latency_s=latency_periods * PERIOD, velocity="measured")
+    builder = DiagramBuilder()
+    source, trajectory = _state_source(builder)
+    controller = builder.AddSystem(
+        SampledController(_PositionEcho(2), servo, 2, discrete=True)
+    )
+    builder.Connect(
+        source.get_output_port(), controller.GetInputPort("estimated_state")
+    )
+    logger = LogVectorOutput(controller.GetOutputPort("actuation"), builder)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    for k in range(latency_periods + 1, 40):
+        simulator.AdvanceTo((k + 0.5) * PERIOD)
+        torque = controller.GetOutputPort("actuation").Eval(
+            controller.GetMyContextFromRoot(simulator.get_context())
+        )
+        sampled = trajectory.value((k - latency_periods) * PERIOD)[:, 0]
+        np.testing.assert_allclose(torque, sampled, atol=1e-12)
+    assert logger.FindLog(simulator.get_context()).num_samples() > 0
+
+
+def test_a_controller_with_continuous_state_needs_a_latency():
+    with pytest.raises(ConfigError, match="latency of at least one"):
+
+        class _Continuous(_PositionEcho):
+            def __init__(self, n):
+                super().__init__(n)
+                self.DeclareContinuousState(1)
+
+        SampledController(
+            _Continuous(2), ServoConfig(latency_s=0.0), 2, discrete=False
+        )
+
+
+def test_sampled_hofa_model_is_the_continuous_one_at_the_ticks():
+    # A τ̄ held over each period (a ZOH of a smooth signal) drives both
+    # models; at every tick the sampled one equals the integrated one.
+    a0, a1 = np.array([4.0, 9.0]), np.array([4.0, 6.0])
+    builder = DiagramBuilder()
+    times = np.linspace(0.0, 0.05, 51)
+    signal = builder.AddSystem(
+        TrajectorySource(
+            PiecewisePolynomial.FirstOrderHold(
+                times, np.vstack([np.sin(40 * times), np.cos(25 * times)])
+            )
+        )
+    )
+    hold = builder.AddSystem(ZeroOrderHold(PERIOD, 2))
+    continuous = builder.AddSystem(HofaNominalModel(a0, a1))
+    sampled = builder.AddSystem(SampledHofaModel(a0, a1, PERIOD))
+    builder.Connect(signal.get_output_port(), hold.get_input_port())
+    for model in (continuous, sampled):
+        builder.Connect(hold.get_output_port(), model.get_input_port(0))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-12)
+    start = np.array([0.1, -0.2, 0.3, 0.0])
+    root = simulator.get_mutable_context()
+    for model in (continuous, sampled):
+        model.set_initial_state(model.GetMyMutableContextFromRoot(root), start)
+    for k in range(1, 40):
+        simulator.AdvanceTo((k + 0.5) * PERIOD)
+        context = simulator.get_context()
+        expected = continuous.get_output_port().Eval(
+            continuous.GetMyContextFromRoot(context)
+        )
+        # x̄(t_k), held since t_k; the continuous model has moved on by
+        # half a period, so compare with a fresh integration to t_k.
+        held = sampled.get_output_port().Eval(
+            sampled.GetMyContextFromRoot(context)
+        )
+        a_bar, b_bar = continuous.state_space()
+        derivative = a_bar @ expected + b_bar @ hold.get_output_port().Eval(
+            hold.GetMyContextFromRoot(context)
+        )
+        assert np.abs(held - expected).max() < np.abs(derivative).max() * PERIOD
+    # At a tick exactly (the next update not yet applied), they agree.
+    simulator.AdvanceTo(0.04)
+    context = simulator.get_context()
+    np.testing.assert_allclose(
+        sampled.GetOutputPort("state_at_tick").Eval(
+            sampled.GetMyContextFromRoot(context)
+        ),
+        continuous.get_output_port().Eval(
+            continuous.GetMyContextFromRoot(context)
+        ),
+        atol=1e-9,
+    )
+
+
+def test_identifier_loop_meets_the_analytic_bound():
+    # Velocity sampled, torque one period late: the loop is
+    # e_(k+1) = e_k − g e_(k−1), z² − z + g = 0, stable iff g < 1.
+    servo = ServoConfig(latency_s=PERIOD, velocity="measured")
+    assert identifier_loop_damping(0.98, servo) >= 0.0
+    assert identifier_loop_damping(1.02, servo) < 0.0
+    # No latency, sampled velocity: e_(k+1) = (1 − g) e_k, stable iff g < 2.
+    servo = ServoConfig(latency_s=0.0, velocity="measured")
+    assert identifier_loop_damping(1.98, servo) >= 0.0
+    assert identifier_loop_damping(2.02, servo) < 0.0
+
+
+def test_servo_gains_follow_the_delay():
+    params = AuxiliaryParams()
+    robot = ServoConfig(position_resolution_rad=6e-6)
+    limit = servo_prediction_gain_limit(params, robot)
+    loop_gain = params.servo_inertia_ratio * limit * PERIOD
+    assert loop_gain == pytest.approx(largest_loop_gain(robot, 0.45))
+    assert identifier_loop_damping(loop_gain, robot) == pytest.approx(
+        0.45, abs=1e-6
+    )
+    longer = servo_prediction_gain_limit(
+        params, dataclasses.replace(robot, latency_s=0.003)
+    )
+    assert 0.0 < longer < limit < params.prediction_gain
+    tuned = servo_auxiliary_params(params, robot, 0.15)
+    assert tuned.prediction_gain == pytest.approx(limit)
+    assert tuned.constraint_layer.velocity_margin_rad_s == 0.15
+    assert tuned.constraint_layer.prediction_gain == pytest.approx(limit)
+    assert tuned.f_network == params.f_network
+    assert servo_auxiliary_params(params, None) is params
+
+
+ROBOT = ServoConfig(
+    period_s=0.001,
+    latency_s=0.001,
+    position_resolution_rad=6e-6,
+    velocity="differentiated",
+    velocity_filter_hz=200.0,
+)
+
+
+@pytest.mark.slow
+def test_sm_atmpc_tracks_at_1_khz_with_1_ms_latency():
+    scenario = load_scenario("nominal")
+    scenario.servo = ROBOT
+    result = simulate(scenario, duration_s=3.0)
+    metrics = result.metrics
+    assert metrics["status"] == "ok"
+    assert max(metrics["settling_time_s"]) <= 0.5
+    assert max(metrics["rmse_steady_rad"]) <= 1e-3
+    assert metrics["max_velocity_violation_rad_s"] == 0.0
+    assert metrics["max_position_violation_rad"] == 0.0
+    assert metrics["tube_violation_fraction"] == 0.0
+    # The torque is constant over each period (the logs every 10 ms are
+    # at ticks, so check in the diagram): one run reused is the same run.
+    again = simulate(scenario, duration_s=3.0)
+    np.testing.assert_array_equal(result.logs["tau"], again.logs["tau"])
+
+
+@pytest.mark.slow
+def test_the_continuous_gains_are_unstable_with_the_latency(monkeypatch):
+    # The design matters: with 2 ms latency the continuous form's L
+    # (scheduled up to L_c = 1000 1/s near the limits) breaks the speed
+    # limit (0.62 rad/s over on joint 6 in 10 s); the servo gains keep it.
+    import drake_smpc.systems.sm_atmpc as sm_atmpc
+
+    scenario = load_scenario("nominal")
+    scenario.servo = dataclasses.replace(ROBOT, latency_s=0.002)
+    designed = simulate(scenario, duration_s=3.0).metrics
+    monkeypatch.setattr(
+        sm_atmpc, "servo_auxiliary_params", lambda params, *_: params
+    )
+    naive = simulate(scenario, duration_s=3.0).metrics
+    assert designed["status"] == "ok"
+    assert designed["max_velocity_violation_rad_s"] == 0.0
+    broken = naive["max_velocity_violation_rad_s"]
+    assert naive["status"] != "ok" or broken > 0.1
