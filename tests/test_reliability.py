@@ -235,6 +235,51 @@ def test_divergence_stops_cleanly_and_exits_3(tmp_path, run_cli):
     logs = np.load(out / "log.npz")
     assert np.all(np.isfinite(logs["q"]))
     assert logs["time"][-1] <= metrics["diverged_at_s"]
+    # Shown as diverged, with no settling figure; the limit violation is
+    # the full-rate one (at least what the logs show).
+    assert metrics["settling_time_s"] is None
+    status = f"DIVERGED at {metrics['diverged_at_s']:.2f} s"
+    assert f"status                  {status}" in completed.stdout
+    assert "settling time [s]       n/a" in completed.stdout
+    sampled = np.abs(logs["v"]).max(axis=1) - 1.5
+    assert metrics["max_velocity_violation_rad_s"] >= sampled.max() - 1e-12
+
+
+def test_compare_marks_diverged_runs(tmp_path, run_cli):
+    (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
+    out = tmp_path / "out"
+    completed = run_cli(
+        ["compare", "--scenario", "nominal", "--controllers", "pd,sm-atmpc"]
+        + ["--duration", "1", "--params", tmp_path / "params.yaml"]
+        + ["--out", out, "--quiet"]
+    )
+    assert completed.returncode == 0, completed.stderr
+    lines = completed.stdout.splitlines()
+    (pd_row,) = [line for line in lines if line.startswith("| pd ")]
+    assert "| DIVERGED at " in pd_row and pd_row.split("|")[2].strip() == "–"
+    (sm_row,) = [line for line in lines if line.startswith("| sm-atmpc ")]
+    assert sm_row.rstrip().endswith("| ok |")
+    assert any(
+        line.startswith("1 of 2 runs diverged: pd on nominal at ")
+        for line in lines
+    ), completed.stdout
+    report = (out / "comparison.md").read_text()
+    assert "**1 of 2 runs diverged: pd on nominal at " in report
+
+
+def test_limit_violations_are_checked_at_every_step():
+    # Logged every 10 ms, a run misses what happens between samples; the
+    # summary's violation is the largest at any integrator step.
+    scenario = load_scenario("fast-reference")
+    params = load_controller_params(PARAMS_DIRECTORY / "v2-unguarded.yaml")
+    result = simulate(scenario, params, duration_s=2.0)
+    sampled = (
+        np.abs(result.logs["v"])
+        - np.asarray(scenario.constraints.velocity_rad_s)[:, None]
+    ).max()
+    full_rate = result.metrics["max_velocity_violation_rad_s"]
+    assert full_rate >= sampled - 1e-12
+    assert full_rate > 0.0
 
 
 def test_completed_runs_say_ok(scenario_run):

@@ -229,7 +229,7 @@ def _command_line(arguments: argparse.Namespace) -> str:
 
 def run_compare(arguments: argparse.Namespace) -> int:
     from drake_smpc.reporting.study_files import write_comparison
-    from drake_smpc.reporting.tables import terminal_rows
+    from drake_smpc.reporting.tables import diverged_line, terminal_rows
     from drake_smpc.studies.compare import Comparison
 
     if arguments.config:
@@ -255,6 +255,9 @@ def run_compare(arguments: argparse.Namespace) -> int:
     for scenario in metrics:
         print(f"\nscenario '{scenario}'")
         print("\n".join(terminal_rows(metrics[scenario])))
+    closing = diverged_line([m for by in metrics.values() for m in by.values()])
+    if closing is not None:
+        print(f"\n{closing}")
     stems = sorted({path.stem for path in figures})
     print(
         f"\nwrote {out}/comparison.json, comparison.md, "

@@ -34,6 +34,33 @@ class DivergenceGuard:
         self._state_bound = np.concatenate(
             [self._position_bound, self._velocity_bound]
         )
+        self._constraint = np.concatenate(
+            [
+                np.asarray(scenario.constraints.position_rad, dtype=float),
+                np.asarray(scenario.constraints.velocity_rad_s, dtype=float),
+            ]
+        )
+        self._worst_excess = np.zeros(2)
+
+    def record(self, root_context) -> None:
+        """Keeps the largest excess of |q| and |q̇| over the constraints at
+        this step (called after every integrator step: the full-rate limit
+        check the summaries report, ``worst_violations``)."""
+        state = self._plant.GetPositionsAndVelocities(
+            self._plant.GetMyContextFromRoot(root_context)
+        )
+        excess = np.abs(state) - self._constraint
+        if excess.max() <= 0.0:
+            return
+        n = self._plant.num_positions()
+        self._worst_excess = np.maximum(
+            self._worst_excess, [excess[:n].max(), excess[n:].max()]
+        )
+
+    def worst_violations(self) -> tuple[float, float]:
+        """(rad, rad/s): the largest excess over the position and velocity
+        constraints at any integrator step so far (0 when they held)."""
+        return float(self._worst_excess[0]), float(self._worst_excess[1])
 
     def check(self, root_context) -> str | None:
         plant = self._plant

@@ -242,7 +242,7 @@ def simulate_closed_loop(
         meshcat.StartRecording(
             RECORDING_FRAMES_PER_SECOND, set_visualizations_while_recording=True
         )
-    monitor, last_report = _monitor(closed_loop, scenario, progress)
+    monitor, last_report, guard = _monitor(closed_loop, scenario, progress)
     if closed_loop.mpc is not None:
         closed_loop.mpc.solve_times.clear()
     simulator.set_monitor(monitor)
@@ -262,6 +262,11 @@ def simulate_closed_loop(
     metrics = _run_metrics(
         closed_loop, scenario, logs, duration, divergence, stopped_at
     )
+    # Limit violations at every integrator step, not only at the samples.
+    (
+        metrics["max_position_violation_rad"],
+        metrics["max_velocity_violation_rad_s"],
+    ) = guard.worst_violations()
     metrics["simulator_config"] = effective_simulator_config(simulator)
     metrics["simulator_config_choice"] = simulator_config_choice(scenario)
     integrator = simulator.get_integrator()
@@ -284,8 +289,9 @@ def _monitor(
     scenario: Scenario,
     progress: Callable[[float], None] | None,
 ):
-    """The Simulator monitor (the divergence guard and the progress
-    report), and the list holding the last reported time."""
+    """The Simulator monitor (the divergence guard, its full-rate limit
+    check and the progress report), the list holding the last reported
+    time, and the guard."""
     guard = DivergenceGuard(closed_loop, scenario)
     next_check = [0.0]
     last_report = [-np.inf]
@@ -293,6 +299,7 @@ def _monitor(
     def monitor(context) -> EventStatus:
         # Called after every step (10 000 per run at 1 ms): the guard and
         # the progress report run once per DIVERGENCE_CHECK_PERIOD_S.
+        guard.record(context)
         time = context.get_time()
         if time < next_check[0]:
             return EventStatus.Succeeded()
@@ -305,7 +312,7 @@ def _monitor(
             return EventStatus.ReachedTermination(closed_loop.diagram, reason)
         return EventStatus.Succeeded()
 
-    return monitor, last_report
+    return monitor, last_report, guard
 
 
 def _advance(simulator: Simulator, duration: float) -> str | None:
@@ -351,5 +358,7 @@ def _run_metrics(
             duration,
         )
     )
+    if divergence is not None:
+        metrics["settling_time_s"] = None  # it stopped; nothing settled
     metrics.update(controller_metrics(logs))
     return metrics

@@ -23,9 +23,9 @@ def table_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
         "| controller | settling time [s] | RMSE [rad] | RMSE t≥2 s [rad] "
         "| max \\|e\\| t≥2 s [rad] | IAE [rad·s] | max \\|τ\\| [N·m] "
         "| torque variation [N·m] | q / q̇ violation | MPC solve median [µs] "
-        "| NN nodes F / B | real-time |"
+        "| NN nodes F / B | real-time | status |"
     )
-    rows = [header, "|" + "---|" * 12]
+    rows = [header, "|" + "---|" * 13]
     for name, m in metrics.items():
         solve = m["mpc_solve_time_s"]
         nodes = m["nn_nodes"]
@@ -45,9 +45,31 @@ def table_rows(metrics: dict[str, dict[str, Any]]) -> list[str]:
             f"| {m['max_position_violation_rad']:.3g} / "
             f"{m['max_velocity_violation_rad_s']:.3g} "
             f"| {_value(solve and solve['median'], '.0f', 1e6)} "
-            f"| {node_text} | {m['realtime_factor']:.1f}× |"
+            f"| {node_text} | {m['realtime_factor']:.1f}× "
+            f"| {run_status(m)} |"
         )
     return rows
+
+
+def run_status(metrics: dict[str, Any]) -> str:
+    """"ok", or "DIVERGED at 3.20 s" (a diverged run has no settling
+    figure, and its other figures cover only the time before it)."""
+    if metrics.get("status", "ok") == "ok":
+        return "ok"
+    return f"DIVERGED at {metrics['diverged_at_s']:.2f} s"
+
+
+def diverged_line(metrics: list[dict[str, Any]]) -> str | None:
+    """"3 of 7 runs diverged: sm-atmpc on nominal at 3.20 s, ..." (None
+    when every run finished)."""
+    diverged = [m for m in metrics if m.get("status", "ok") != "ok"]
+    if not diverged:
+        return None
+    names = ", ".join(
+        f"{m['controller']} on {m['scenario']} at {m['diverged_at_s']:.2f} s"
+        for m in diverged
+    )
+    return f"{len(diverged)} of {len(metrics)} runs diverged: {names}"
 
 
 def joint_header(metrics: dict[str, dict[str, Any]]) -> str:
@@ -79,6 +101,11 @@ def markdown_report(
         lines += ["", f"## Scenario `{scenario}`", ""]
         lines += [joint_header(by_controller), ""]
         lines += table_rows(by_controller)
+    closing = diverged_line(
+        [m for by in metrics.values() for m in by.values()]
+    )
+    if closing is not None:
+        lines += ["", f"**{closing}.**"]
     return "\n".join(lines) + "\n"
 
 
@@ -110,6 +137,7 @@ def run_summary_lines(metrics: dict[str, Any]) -> list[str]:
             "controller / scenario",
             f"{metrics['controller']} / {metrics['scenario']}",
         ),
+        ("status", run_status(metrics)),
         ("settling time [s]", joints(metrics["settling_time_s"], "8.2f")),
         ("RMSE t≥2 s [rad]", joints(metrics["rmse_steady_rad"], "8.1e")),
         (
