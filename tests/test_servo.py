@@ -18,8 +18,11 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_smpc.closed_loop.simulation import simulate
-from drake_smpc.config.auxiliary import AuxiliaryParams
-from drake_smpc.config.loading import load_scenario, load_scenario_file
+from drake_smpc.config.loading import (
+    load_controller_params,
+    load_scenario,
+    load_scenario_file,
+)
 from drake_smpc.config.scenario import ServoConfig
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.hofa_model import (
@@ -34,8 +37,9 @@ from drake_smpc.systems.servo import (
 from drake_smpc.systems.servo_design import (
     identifier_loop_damping,
     largest_loop_gain,
-    servo_auxiliary_params,
-    servo_prediction_gain_limit,
+    servo_controller_params,
+    servo_prediction_gain_limits,
+    servo_speed_margin,
 )
 
 PERIOD = 0.001
@@ -258,24 +262,52 @@ def test_identifier_loop_meets_the_analytic_bound():
 
 
 def test_servo_gains_follow_the_delay():
-    params = AuxiliaryParams()
+    params = load_controller_params()
+    auxiliary = params.auxiliary
     robot = ServoConfig(position_resolution_rad=6e-6)
-    limit = servo_prediction_gain_limit(params, robot)
-    loop_gain = params.servo_inertia_ratio * limit * PERIOD
+    limit, limit_near = servo_prediction_gain_limits(auxiliary, robot)
+    # λLT away from the limits, λ(L_c + κ_v)T near them: the largest loop
+    # gain with ζ ≥ 0.45.
+    layer_rate = auxiliary.constraint_layer.velocity_rate
+    assert limit_near == pytest.approx(limit - layer_rate)
+    loop_gain = auxiliary.servo_inertia_ratio * limit * PERIOD
     assert loop_gain == pytest.approx(largest_loop_gain(robot, 0.45))
     assert identifier_loop_damping(loop_gain, robot) == pytest.approx(
         0.45, abs=1e-6
     )
-    longer = servo_prediction_gain_limit(
-        params, dataclasses.replace(robot, latency_s=0.003)
+    longer, _ = servo_prediction_gain_limits(
+        auxiliary, dataclasses.replace(robot, latency_s=0.003)
     )
-    assert 0.0 < longer < limit < params.prediction_gain
-    tuned = servo_auxiliary_params(params, robot, 0.15)
-    assert tuned.prediction_gain == pytest.approx(limit)
-    assert tuned.constraint_layer.velocity_margin_rad_s == 0.15
-    assert tuned.constraint_layer.prediction_gain == pytest.approx(limit)
-    assert tuned.f_network == params.f_network
-    assert servo_auxiliary_params(params, None) is params
+    assert 0.0 < longer < limit < auxiliary.prediction_gain
+    tuned = servo_controller_params(params, robot)
+    assert tuned.auxiliary.prediction_gain == pytest.approx(limit)
+    layer = tuned.auxiliary.constraint_layer
+    assert layer.prediction_gain == pytest.approx(limit_near)
+    # The identifier pair keeps ζ = L√λ_min/(2ω) ≥ 0.3 (here it already
+    # does with the table's ω = 100 rad/s).
+    omega = math.sqrt(tuned.auxiliary.f_network.learning_rate)
+    assert limit * math.sqrt(0.37) / (2 * omega) >= 0.3
+    slow = servo_controller_params(
+        params, dataclasses.replace(robot, latency_s=0.003)
+    ).auxiliary
+    omega = math.sqrt(slow.f_network.learning_rate)
+    assert slow.prediction_gain * math.sqrt(0.37) / (2 * omega) == (
+        pytest.approx(0.3)
+    )
+    # The speed margin: the arm runs ahead by d/(λ_min (L_c + κ_v)).
+    margin = 14.0 / (0.37 * (limit_near + layer_rate))
+    assert tuned.mpc.velocity_margin_rad_s == pytest.approx(margin)
+    assert layer.velocity_margin_rad_s == pytest.approx(margin)
+    assert servo_speed_margin(tuned.auxiliary, 0.0) == pytest.approx(margin)
+    assert params.auxiliary.constraint_layer.velocity_margin_rad_s == 0.05
+    assert servo_controller_params(params, None) is params
+
+
+def test_too_fast_a_barrier_for_the_delay_is_refused():
+    params = load_controller_params()
+    params.auxiliary.constraint_layer.velocity_rate = 300.0
+    with pytest.raises(ConfigError, match="velocity_rate"):
+        servo_controller_params(params, ServoConfig())
 
 
 ROBOT = ServoConfig(
@@ -310,16 +342,38 @@ def test_the_continuous_gains_are_unstable_with_the_latency(monkeypatch):
     # The design matters: with 2 ms latency the continuous form's L
     # (scheduled up to L_c = 1000 1/s near the limits) breaks the speed
     # limit (0.62 rad/s over on joint 6 in 10 s); the servo gains keep it.
-    import drake_smpc.systems.sm_atmpc as sm_atmpc
+    import drake_smpc.systems.servo_design as servo_design
 
     scenario = load_scenario("nominal")
     scenario.servo = dataclasses.replace(ROBOT, latency_s=0.002)
     designed = simulate(scenario, duration_s=3.0).metrics
     monkeypatch.setattr(
-        sm_atmpc, "servo_auxiliary_params", lambda params, *_: params
+        servo_design, "servo_controller_params", lambda params, _: params
     )
     naive = simulate(scenario, duration_s=3.0).metrics
     assert designed["status"] == "ok"
     assert designed["max_velocity_violation_rad_s"] == 0.0
     broken = naive["max_velocity_violation_rad_s"]
     assert naive["status"] != "ok" or broken > 0.1
+
+
+@pytest.mark.slow
+def test_the_sampled_loop_is_stable_and_damped_at_1_khz():
+    # The one-period map of nominal at 1 kHz with 1 ms latency (delay and
+    # sensor states included): every root inside the unit circle, every
+    # mode below 100 rad/s with ζ ≥ 0.4 (the acceptance).
+    from drake_smpc.studies.sampled_modes import sampled_modes_along_run
+
+    scenario = load_scenario("nominal")
+    scenario.servo = ROBOT
+    (entry,) = sampled_modes_along_run(
+        scenario, load_controller_params(), [1.0], "sm-atmpc"
+    )
+    assert entry["time_s"] == pytest.approx(1.0005)
+    modes = entry["modes"]
+    assert len(modes) > 10
+    assert max(mode["root_magnitude"] for mode in modes) < 1.0
+    slow = [m for m in modes if m["oscillatory"] and m["magnitude"] < 100]
+    assert slow and min(m["damping_ratio"] for m in slow) >= 0.4
+    # The latency buffer's states are in the map.
+    assert any("actuation_latency" in " ".join(m["states"]) for m in modes)

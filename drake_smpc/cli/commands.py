@@ -118,6 +118,7 @@ def run_controllers(arguments: argparse.Namespace) -> int:
 
 
 def run_modes(arguments: argparse.Namespace) -> int:
+    from drake_smpc.studies.sampled_modes import sampled_modes_along_run
     from drake_smpc.studies.stiffness import modes_along_run
 
     scenario = scenario_from(arguments)
@@ -132,7 +133,10 @@ def run_modes(arguments: argparse.Namespace) -> int:
         raise ConfigError(f"--limit must be ≥ 1, got {arguments.limit}")
     out = output_file(arguments.out)
     controller = arguments.controller or selected_controller(scenario)
-    report = modes_along_run(scenario, params, times, controller=controller)
+    if scenario.servo is None:
+        report = modes_along_run(scenario, params, times, controller=controller)
+    else:  # the one-period map of the sampled loop
+        report = sampled_modes_along_run(scenario, params, times, controller)
     write_json(
         out,
         {
@@ -149,6 +153,15 @@ def run_modes(arguments: argparse.Namespace) -> int:
                 )
             )
         )
+        if scenario.servo is not None:
+            radius = max(
+                (mode["root_magnitude"] for mode in entry["modes"]),
+                default=0.0,
+            )
+            print(
+                f"  sampled at T = {scenario.servo.period_s * 1e3:g} ms: "
+                f"largest |z| = {radius:.7f} (stable below 1)"
+            )
     print(f"wrote {out}")
     return 0
 

@@ -29,6 +29,7 @@ from drake_smpc.config.scenario import JointConstraints, Scenario, ServoConfig
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.contract import ControllerSetting, check_port_contract
 from drake_smpc.systems.servo import sampled_form
+from drake_smpc.systems.servo_design import servo_setting
 
 # The parameter file that serves any arm (params/any-arm.yaml).
 ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
@@ -136,6 +137,7 @@ def make_controller(
     )
     if servo is not None:
         servo.validate()
+    setting = servo_setting(setting)
     system = sampled_form(entry.build(setting), controller, servo, n)
     check_port_contract(system, controller, n)
     system.set_name(controller.replace("-", "_"))

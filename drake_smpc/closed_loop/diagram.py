@@ -76,6 +76,7 @@ from drake_smpc.systems.hofa_model import HofaNominalModel
 from drake_smpc.systems.mpc.system import NominalMpc
 from drake_smpc.systems.reference import make_reference
 from drake_smpc.systems.servo import sampled_form
+from drake_smpc.systems.servo_design import servo_setting
 from drake_smpc.systems.sources import DesiredTrajectory
 
 # Contract inputs the loop itself feeds (the others come from the
@@ -314,6 +315,7 @@ def _controller_system(
     """The controller ``entry`` builds, in its sampled form when the
     scenario has a ``servo:`` section, checked against the contract."""
     n = setting.num_joints
+    setting = servo_setting(setting)
     system = sampled_form(entry.build(setting), controller, setting.servo, n)
     check_port_contract(system, controller, n)
     return system

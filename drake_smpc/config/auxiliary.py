@@ -212,6 +212,14 @@ class AuxiliaryParams:
         servo_identifier_damping: the least equivalent damping ζ of the
             sampled identifier loop at that λ; L and L_c are lowered until
             it holds.
+        servo_inertia_ratio_min, servo_learning_damping: with the lowered
+            L, each network's learning rate ω² is lowered until the pair
+            s² + λLs + λω² has ζ = L√λ/(2ω) ≥ servo_learning_damping at
+            λ = servo_inertia_ratio_min (0.37: the class's smallest).
+        servo_coupling_acceleration: d [rad/s²], the coupling disturbance
+            of another joint's change of acceleration through M ≠ M̂
+            (≈ ‖M⁻¹M̂ − I‖ ū, docs/method.md §14.5) that the sampled form's
+            speed margin is sized for.
     """
 
     tube_amplitude: float = 3.0
@@ -251,6 +259,9 @@ class AuxiliaryParams:
     )
     servo_inertia_ratio: float = 3.0
     servo_identifier_damping: float = 0.45
+    servo_inertia_ratio_min: float = 0.37
+    servo_learning_damping: float = 0.3
+    servo_coupling_acceleration: float = 14.0
 
     def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """(K1, K2) diagonals for ``num_joints`` joints (1/s with
@@ -300,14 +311,7 @@ class AuxiliaryParams:
             f"one of: {', '.join(ADAPTATION_ERRORS)}",
         )
         require_positive(self.prediction_gain, "auxiliary.prediction_gain")
-        require_positive(
-            self.servo_inertia_ratio, "auxiliary.servo_inertia_ratio"
-        )
-        require(
-            0.0 < self.servo_identifier_damping < 1.0,
-            "auxiliary.servo_identifier_damping must be in (0, 1), got "
-            f"{self.servo_identifier_damping}",
-        )
+        self._validate_servo_design()
         require(
             self.inertia_model_payload_kg >= 0,
             "auxiliary.inertia_model_payload_kg must be ≥ 0",
@@ -335,4 +339,25 @@ class AuxiliaryParams:
             "e_p of (48') would be applied in N·m without M̂ and no longer "
             "cancel; docs/method.md §14.2): use feedback_units: acceleration,"
             " or adaptation_error: tube as reconstruction v1 does",
+        )
+
+    def _validate_servo_design(self) -> None:
+        """The fields the sampled form designs its gains with."""
+        require_positive(
+            self.servo_inertia_ratio, "auxiliary.servo_inertia_ratio"
+        )
+        for name in ("servo_identifier_damping", "servo_learning_damping"):
+            value = getattr(self, name)
+            require(
+                0.0 < value < 1.0,
+                f"auxiliary.{name} must be in (0, 1), got {value}",
+            )
+        require_positive(
+            self.servo_coupling_acceleration,
+            "auxiliary.servo_coupling_acceleration",
+        )
+        require(
+            0.0 < self.servo_inertia_ratio_min <= self.servo_inertia_ratio,
+            "auxiliary.servo_inertia_ratio_min must be in (0, "
+            "servo_inertia_ratio]",
         )

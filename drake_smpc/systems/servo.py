@@ -266,3 +266,4 @@ def sampled_form(
         num_joints,
         discrete=controller.num_continuous_states() == 0,
     )
+

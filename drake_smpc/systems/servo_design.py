@@ -13,11 +13,15 @@ an equivalent damping of at least ``servo_identifier_damping``.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
-from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.config.auxiliary import AuxiliaryParams, RbfNetworkParams
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import ServoConfig
+from drake_smpc.errors import ConfigError
+from drake_smpc.systems.contract import ControllerSetting
 from drake_smpc.systems.servo import velocity_filter_pole
 
 
@@ -100,63 +104,128 @@ def largest_loop_gain(servo: ServoConfig, damping: float) -> float:
     return low
 
 
-def servo_prediction_gain_limit(
+def servo_prediction_gain_limits(
     params: AuxiliaryParams, servo: ServoConfig
-) -> float:
-    """The largest L [1/s] the sampled loop allows: λLT ≤ the largest loop
-    gain at λ = ``servo_inertia_ratio``. (The tube feedback K2 z also acts
-    on the velocity error, at up to K2/γ; counting it, as max K2/γ_floor =
-    50 1/s, left L = 53 1/s at 1 kHz with 1 ms latency and joint 6 of
-    ``nominal`` settled at 0.63 s instead of 0.31 s, and at 3 ms no L at
-    all, where the loop without it is stable: docs/method.md §15.)"""
+) -> tuple[float, float]:
+    """The largest (L, L_c) [1/s] the sampled loop allows: λLT ≤ the
+    largest loop gain g* at λ = ``servo_inertia_ratio``; near the speed
+    limits, where the constraint layer's barrier binds, its rate κ_v acts
+    on the measured speed beside L_c, so λ(L_c + κ_v)T ≤ g*. (With L_c =
+    L there, at 1 kHz with 1 ms latency 5 of the constraint study's 200
+    draws oscillated at ~110 Hz on a wrist held at its speed limit and 2
+    diverged. The tube feedback K2 z also acts on the velocity error, but
+    counted in the budget it left L = 53 1/s and slowed settling, and at
+    3 periods of latency no L at all, where the loop is stable without it:
+    docs/method.md §15.)"""
     loop_gain = largest_loop_gain(servo, params.servo_identifier_damping)
-    return loop_gain / (params.servo_inertia_ratio * servo.period_s)
+    budget = loop_gain / (params.servo_inertia_ratio * servo.period_s)
+    layer = params.constraint_layer
+    return budget, budget - (layer.velocity_rate if layer.enabled else 0.0)
 
 
-def servo_auxiliary_params(
-    params: AuxiliaryParams,
-    servo: ServoConfig | None,
-    nominal_velocity_margin_rad_s: float = 0.0,
-) -> AuxiliaryParams:
-    """``params`` for the sampled loop (unchanged without ``servo``):
+def servo_setting(setting: ControllerSetting) -> ControllerSetting:
+    """``setting`` with the parameter table of its sampled form
+    (``servo_controller_params``); itself without ``servo``."""
+    if setting.servo is None:
+        return setting
+    return dataclasses.replace(
+        setting, params=servo_controller_params(setting.params, setting.servo)
+    )
 
-    - L and L_c at most ``servo_prediction_gain_limit``;
-    - the constraint layer's speed limit moved in to the nominal's (its
-      margin at least ``nominal_velocity_margin_rad_s``, the MPC's δ_v):
-      the barrier sees the speed a delay late, and the whole gap to the
-      physical limit is left for that (with the layer's 0.05 rad/s,
-      ``fast-reference`` at 1 kHz with 1 ms latency ran 0.010 rad/s over
-      its limit, with 0.10 rad/s 0.011 rad/s, with 0.15 none).
 
-    The networks' learning rates stay: scaling them with L (to keep the
-    identifier pair's damping L√λ/(2ω)) slowed the learning, and
-    ``payload``'s steady RMSE on joint 6 rose from 8.4e-4 to 1.5e-3 rad
-    (ω² ∝ L) or 2.8e-3 rad (ω ∝ L; docs/method.md §15)."""
+def servo_controller_params(
+    params: ControllerParams, servo: ServoConfig | None
+) -> ControllerParams:
+    """The parameter table for the sampled loop (``params`` itself without
+    ``servo``; docs/method.md §15):
+
+    - L and L_c at most ``servo_prediction_gain_limits`` (L_c may then be
+      below L: the identifier's gain falls near the limits, where the
+      barrier's adds to it);
+    - each network's learning rate ω² at most what keeps the identifier
+      pair's damping L√λ/(2ω) ≥ ``servo_learning_damping`` at λ =
+      ``servo_inertia_ratio_min`` (``_damped_learning``);
+    - the speed margin of the nominal (δ_v) and of the constraint layer
+      at least ``servo_speed_margin``: how far the arm runs past a speed
+      the barrier holds, with the lowered gains.
+    """
     if servo is None:
         return params
-    layer = params.constraint_layer
-    layer = dataclasses.replace(
-        layer,
-        velocity_margin_rad_s=max(
-            layer.velocity_margin_rad_s, nominal_velocity_margin_rad_s
+    auxiliary = params.auxiliary
+    layer = auxiliary.constraint_layer
+    if auxiliary.adaptation_error == "prediction":
+        limit, limit_near = servo_prediction_gain_limits(auxiliary, servo)
+        if limit_near <= 0.0:
+            raise ConfigError(
+                f"servo: at period_s {servo.period_s:g} with latency_s "
+                f"{servo.latency_s:g} the constraint layer's velocity_rate "
+                f"({layer.velocity_rate:g} 1/s) alone exceeds what the "
+                "sampled loop allows at λ = auxiliary.servo_inertia_ratio; "
+                "lower auxiliary.constraint_layer.velocity_rate"
+            )
+        gain = min(auxiliary.prediction_gain, limit)
+        auxiliary = dataclasses.replace(
+            auxiliary,
+            prediction_gain=gain,
+            f_network=_damped_learning(auxiliary, auxiliary.f_network, gain),
+            b_network=_damped_learning(auxiliary, auxiliary.b_network, gain),
+            constraint_layer=dataclasses.replace(
+                layer, prediction_gain=min(layer.prediction_gain, limit_near)
+            ),
+        )
+    margin = servo_speed_margin(auxiliary, params.mpc.velocity_margin_rad_s)
+    auxiliary = dataclasses.replace(
+        auxiliary,
+        constraint_layer=dataclasses.replace(
+            auxiliary.constraint_layer, velocity_margin_rad_s=margin
         ),
     )
-    if params.adaptation_error != "prediction":
-        return dataclasses.replace(params, constraint_layer=layer)
-    limit = servo_prediction_gain_limit(params, servo)
     return dataclasses.replace(
         params,
-        prediction_gain=min(params.prediction_gain, limit),
-        constraint_layer=dataclasses.replace(
-            layer, prediction_gain=min(layer.prediction_gain, limit)
-        ),
+        auxiliary=auxiliary,
+        mpc=dataclasses.replace(params.mpc, velocity_margin_rad_s=margin),
     )
+
+
+def servo_speed_margin(
+    auxiliary: AuxiliaryParams, nominal_margin_rad_s: float
+) -> float:
+    """The speed margin δ [rad/s] of the sampled loop's nominal and layer:
+    where the barrier binds, the arm runs ahead of its commanded motion by
+    ≈ d / (λ (L + κ_v)) after a coupling disturbance d (docs/method.md
+    §14.5), slowest at λ = ``servo_inertia_ratio_min``; d =
+    ``servo_coupling_acceleration``. The continuous design's L_c = 1000
+    1/s gives 0.037 rad/s there, inside its layer's 0.05; at 1 kHz with
+    1 ms latency (L = 73 1/s) 0.37 rad/s. At least the nominal's δ_v and
+    the layer's own margin."""
+    layer = auxiliary.constraint_layer
+    gain = layer.prediction_gain if layer.enabled else auxiliary.prediction_gain
+    rate = layer.velocity_rate if layer.enabled else 0.0
+    running_ahead = auxiliary.servo_coupling_acceleration / (
+        auxiliary.servo_inertia_ratio_min * (gain + rate)
+    )
+    return max(nominal_margin_rad_s, layer.velocity_margin_rad_s, running_ahead)
+
+
+def _damped_learning(
+    params: AuxiliaryParams, network: RbfNetworkParams, gain: float
+) -> RbfNetworkParams:
+    """``network`` with ω² ≤ (L√λ_min / (2ζ))², ζ the
+    ``servo_learning_damping`` of the identifier pair s² + λLs + λω²."""
+    root = gain * math.sqrt(params.servo_inertia_ratio_min)
+    largest = (root / (2.0 * params.servo_learning_damping)) ** 2
+    if network.learning_rate <= largest:
+        return network
+    return dataclasses.replace(network, learning_rate=largest)
+
 
 __all__ = [
     "equivalent_damping",
     "identifier_loop_damping",
     "identifier_loop_map",
     "largest_loop_gain",
-    "servo_auxiliary_params",
-    "servo_prediction_gain_limit",
+    "servo_controller_params",
+    "servo_setting",
+    "servo_speed_margin",
+    "servo_prediction_gain_limits",
 ]

@@ -33,7 +33,6 @@ from drake_smpc.systems.hofa_model import HofaNominalModel, SampledHofaModel
 from drake_smpc.systems.mpc.formulations import SlidingModeQp
 from drake_smpc.systems.mpc.qp import NominalMpcQp
 from drake_smpc.systems.mpc.system import NominalMpc
-from drake_smpc.systems.servo_design import servo_auxiliary_params
 
 
 class TubeMpcController(Diagram):
@@ -192,14 +191,9 @@ def tube_mpc(
 ) -> TubeMpcController:
     """The tube MPC around ``qp``; ``inertia``: M̂ at q_d(0)
     (``start_inertia``)."""
-    # The sampled form lowers the identifier's gains to what its delay
-    # allows (docs/method.md §15).
+    # In the sampled form the table is already servo_controller_params'.
     servo = setting.servo
-    params = servo_auxiliary_params(
-        setting.params.auxiliary,
-        servo,
-        setting.params.mpc.velocity_margin_rad_s,
-    )
+    params = setting.params.auxiliary
     robot = tool = None
     if params.inertia_model == "configuration":
         robot, tool = controller_arm_model(setting)

@@ -61,21 +61,32 @@ class AuxiliaryStateAccess(LeafSystem):
     def weight_name(
         self, index: int, joint_labels: list[str] | None = None
     ) -> str:
-        """What continuous state ``index`` is: 'W_f[node k, joint j]' or
-        'W_B[node k, q̄̈ of joint i, joint j]' (0-based nodes; joints by
-        ``joint_labels``, else by position 0..n−1)."""
+        """What entry ``index`` of the law's state [Ŵ_f; Ŵ_B; v̂] is
+        (continuous, or discrete in the sampled form): 'W_f[node k, joint
+        j]' or 'W_B[node k, q̄̈ of joint i, joint j]' (0-based nodes;
+        joints by ``joint_labels``, else by position 0..n−1)."""
         n = self._num_joints
         labels = joint_labels or [str(joint) for joint in range(n)]
         if len(labels) != n:
             raise ValueError(f"need {n} joint labels, got {len(labels)}")
-        if not 0 <= index < self.num_continuous_states():
-            raise IndexError(f"no continuous state {index}")
+        if not 0 <= index < self.law_state_size:
+            raise IndexError(f"no law state {index}")
         return continuous_state_label(
             index,
             labels,
             self._f_weight_size,
             self._weight_size,
         )
+
+    @property
+    def law_state_size(self) -> int:
+        """The size of [Ŵ_f; Ŵ_B; v̂] (v̂ with the identifier only)."""
+        return self._weight_size + (self._num_joints if self._predicts else 0)
+
+    @property
+    def law_state_index(self):
+        """The discrete group of [Ŵ_f; Ŵ_B; v̂] in the sampled form."""
+        return self._law_state_index
 
     @property
     def sampled(self) -> bool:
