@@ -82,8 +82,10 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     assert report["mpc_update"]["7_joints"]["in_place"]["horizon_steps"] == 8
     scenarios = report["scenarios"]
     assert {"nominal", "disturbance", "noise", "seven-joint"} <= set(scenarios)
-    # The sample-and-hold scenarios step exactly at their 1 ms hold period.
-    assert scenarios["disturbance"]["integrator_steps"] == 300
+    # The sample-and-hold scenarios step at their 1 ms hold period, cut
+    # into 4 equal steps ≤ 1/(λ_max (L_c + κ_v)) = 0.32 ms (the
+    # identifier's fastest mode near the limits).
+    assert scenarios["disturbance"]["integrator_steps"] == 4 * 300
     for moment in ("start", "end"):
         speed = report[f"machine_speed_at_{moment}"]
         assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]

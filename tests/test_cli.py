@@ -7,7 +7,7 @@ import pytest
 
 from drake_smpc.cli import main
 from drake_smpc.closed_loop.metrics import SIGNAL_METRICS
-from drake_smpc.config.loading import load_scenario
+from drake_smpc.config.loading import load_controller_params, load_scenario
 
 REQUIRED_METRICS = {
     "controller",
@@ -107,9 +107,10 @@ def test_config_file_and_seed(tmp_path):
     assert metrics["scenario"] == "short"
     assert metrics["seed"] == 4
     assert metrics["duration_s"] == 0.3
-    # a held signal and no simulator_config: fixed-step RK2 at 1 ms
-    assert metrics["simulator_config"]["max_step_size"] == 0.001
-    assert metrics["integrator_steps"] == 300
+    # a held signal and no simulator_config: fixed-step RK2 at the 1 ms
+    # hold cut into 4 steps ≤ 1/(λ_max (L_c + κ_v)) = 0.32 ms
+    assert metrics["simulator_config"]["max_step_size"] == 0.00025
+    assert metrics["integrator_steps"] == 1200
 
 
 @pytest.mark.parametrize(
@@ -191,17 +192,19 @@ def test_metrics_state_the_effective_simulator_config(tmp_path):
     assert main([*arguments, "--duration", "0.05", "--out", str(out)]) == 0
     metrics = json.loads((out / "metrics.json").read_text())
     config = metrics["simulator_config"]
-    scenario = load_scenario("disturbance").chosen_simulator_config()
+    fastest = load_controller_params().auxiliary.fastest_identifier_rate_per_s()
+    assert fastest == pytest.approx(3.0 * (1000.0 + 30.0))
+    scenario = load_scenario("disturbance").chosen_simulator_config(fastest)
     assert config["integration_scheme"] == scenario.integration_scheme
     assert config["max_step_size"] == scenario.max_step_size
     assert config["use_error_control"] == scenario.use_error_control
     # the shipped disturbance scenario states none: it is derived
     assert (config["integration_scheme"], config["max_step_size"]) == (
         "runge_kutta2",
-        0.001,
+        0.00025,
     )
     assert not config["use_error_control"]
     assert metrics["simulator_config_choice"] == (
-        "derived: fixed-step runge_kutta2 at 1 ms, for the disturbance held "
-        "every 1 ms"
+        "derived: fixed-step runge_kutta2 at 0.25 ms, for the disturbance "
+        "held every 1 ms and the controller's fastest mode, 3090 1/s"
     )

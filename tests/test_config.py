@@ -19,10 +19,12 @@ from drake_smpc.config.loading import (
 from drake_smpc.config.scenario import (
     QuinticWaypoints,
     Sinusoid,
+)
+from drake_smpc.config.schema import read_yaml
+from drake_smpc.config.simulator import (
     default_simulator_config,
     simulator_config_choice,
 )
-from drake_smpc.config.schema import read_yaml
 from drake_smpc.errors import ConfigError
 
 

@@ -26,6 +26,9 @@ EXPERIMENTS = Path(__file__).resolve().parent.parent / "docs" / "experiments"
 IN_PROCESS = {
     "gamma_f_scan.py": [],
     "integrators.py": ["0.05"],
+    "integrator_agreement.py": [
+        "--servo", "--scenarios", "nominal", "--duration", "0.05"
+    ],
     "learned_inertia.py": [],
     "osqp_workspace.py": [],
     "sparse_qp.py": [],

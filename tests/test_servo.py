@@ -270,7 +270,7 @@ def test_servo_gains_follow_the_delay():
     # gain with ζ ≥ 0.45.
     layer_rate = auxiliary.constraint_layer.velocity_rate
     assert limit_near == pytest.approx(limit - layer_rate)
-    loop_gain = auxiliary.servo_inertia_ratio * limit * PERIOD
+    loop_gain = auxiliary.inertia_ratio_max * limit * PERIOD
     assert loop_gain == pytest.approx(largest_loop_gain(robot, 0.45))
     assert identifier_loop_damping(loop_gain, robot) == pytest.approx(
         0.45, abs=1e-6

@@ -101,6 +101,13 @@ class ClosedLoop:
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
 
     @property
+    def fastest_rate_per_s(self) -> float:
+        """The fastest mode the controller can switch into [1/s] (0: below
+        500 1/s), for the integrator's step (``chosen_simulator_config``):
+        the tube MPCs' identifier in the continuous form."""
+        auxiliary = self.auxiliary
+        return 0.0 if auxiliary is None else auxiliary.fastest_rate_per_s
+    @property
     def hofa_model(self) -> HofaNominalModel | None:
         """SM-ATMPC's and CMPC's nominal model (None for the others)."""
         return getattr(self.controller_system, "hofa_model", None)

@@ -34,7 +34,8 @@ from drake_smpc.closed_loop.meshcat import RECORDING_FRAMES_PER_SECOND
 from drake_smpc.closed_loop.metrics import compute_metrics, solve_time_summary
 from drake_smpc.config.loading import controller_params_for
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import Scenario, simulator_config_choice
+from drake_smpc.config.scenario import Scenario
+from drake_smpc.config.simulator import simulator_config_choice
 from drake_smpc.errors import ConfigError, DivergenceError
 from drake_smpc.systems.mpc.system import STATISTICS_FIELDS
 
@@ -236,7 +237,10 @@ def simulate_closed_loop(
     ``plant_options``. ``scenario`` gives the name, the constraints the
     metrics check, the default duration and the ``simulator_config``."""
     duration = _duration(scenario, duration_s)
-    simulator = make_simulator(closed_loop, scenario.chosen_simulator_config())
+    simulator = make_simulator(
+        closed_loop,
+        scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),
+    )
     simulator.set_target_realtime_rate(realtime_rate)
     if meshcat is not None:
         meshcat.StartRecording(
@@ -268,7 +272,9 @@ def simulate_closed_loop(
         metrics["max_velocity_violation_rad_s"],
     ) = guard.worst_violations()
     metrics["simulator_config"] = effective_simulator_config(simulator)
-    metrics["simulator_config_choice"] = simulator_config_choice(scenario)
+    metrics["simulator_config_choice"] = simulator_config_choice(
+        scenario, closed_loop.fastest_rate_per_s
+    )
     integrator = simulator.get_integrator()
     metrics["integrator_steps"] = int(integrator.get_num_steps_taken())
     metrics["derivative_evaluations"] = int(

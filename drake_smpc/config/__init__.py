@@ -68,7 +68,10 @@ from drake_smpc.config.scenario import (
     QuinticWaypoints,
     ReferenceConfig,
     Scenario,
+    ServoConfig,
     Sinusoid,
+)
+from drake_smpc.config.simulator import (
     default_simulator_config,
     derived_simulator_config,
     held_signal_periods,
@@ -108,6 +111,7 @@ __all__ = [
     "Registered",
     "SCENARIO_DIRECTORY",
     "Scenario",
+    "ServoConfig",
     "Sinusoid",
     "SlidingModeMpcParams",
     "SmAtmpc",

@@ -205,17 +205,18 @@ class AuxiliaryParams:
         prediction_gain: L of the identifier [1/s] (ζ = L / (2ω)).
         constraint_layer: keeps the measured state inside the limits
             (``ConstraintLayerParams``).
-        servo_inertia_ratio: the largest eigenvalue λ of M⁻¹M̂ the
-            sampled form (a scenario's ``servo:``) designs its identifier
-            gains for (docs/method.md §15): 3, the design class's 2.92
-            with the 0.5 kg model payload.
+        inertia_ratio_max, inertia_ratio_min: the range of the
+            eigenvalues λ of M⁻¹M̂ over the arms the controller is designed
+            for (the class's 0.37–2.92 with the 0.5 kg model payload,
+            docs/method.md §14.5): the sampled form designs its gains for
+            it (§15), and the integrator's step follows from the fastest
+            identifier mode λ_max (L + κ_v) it allows.
         servo_identifier_damping: the least equivalent damping ζ of the
             sampled identifier loop at that λ; L and L_c are lowered until
             it holds.
-        servo_inertia_ratio_min, servo_learning_damping: with the lowered
-            L, each network's learning rate ω² is lowered until the pair
-            s² + λLs + λω² has ζ = L√λ/(2ω) ≥ servo_learning_damping at
-            λ = servo_inertia_ratio_min (0.37: the class's smallest).
+        servo_learning_damping: with the lowered L, each network's
+            learning rate ω² is lowered until the pair s² + λLs + λω² has
+            ζ = L√λ/(2ω) ≥ this at λ = inertia_ratio_min.
         servo_coupling_acceleration: d [rad/s²], the coupling disturbance
             of another joint's change of acceleration through M ≠ M̂
             (≈ ‖M⁻¹M̂ − I‖ ū, docs/method.md §14.5) that the sampled form's
@@ -257,11 +258,26 @@ class AuxiliaryParams:
     constraint_layer: ConstraintLayerParams = field(
         default_factory=ConstraintLayerParams
     )
-    servo_inertia_ratio: float = 3.0
+    inertia_ratio_max: float = 3.0
     servo_identifier_damping: float = 0.45
-    servo_inertia_ratio_min: float = 0.37
+    inertia_ratio_min: float = 0.37
     servo_learning_damping: float = 0.3
     servo_coupling_acceleration: float = 14.0
+
+    def fastest_identifier_rate_per_s(self) -> float:
+        """λ_max (max(L, L_c) + κ_v) [1/s]: the fastest mode the
+        identifier's correction and the speed barrier can put in the loop
+        (0 without the identifier), which the integrator's step must
+        resolve (config/scenario.py, ``derived_simulator_config``)."""
+        if self.adaptation_error != "prediction":
+            return 0.0
+        layer = self.constraint_layer
+        gain = self.prediction_gain
+        rate = 0.0
+        if layer.enabled:
+            gain = max(gain, layer.prediction_gain)
+            rate = layer.velocity_rate
+        return self.inertia_ratio_max * (gain + rate)
 
     def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """(K1, K2) diagonals for ``num_joints`` joints (1/s with
@@ -344,7 +360,7 @@ class AuxiliaryParams:
     def _validate_servo_design(self) -> None:
         """The fields the sampled form designs its gains with."""
         require_positive(
-            self.servo_inertia_ratio, "auxiliary.servo_inertia_ratio"
+            self.inertia_ratio_max, "auxiliary.inertia_ratio_max"
         )
         for name in ("servo_identifier_damping", "servo_learning_damping"):
             value = getattr(self, name)
@@ -357,7 +373,7 @@ class AuxiliaryParams:
             "auxiliary.servo_coupling_acceleration",
         )
         require(
-            0.0 < self.servo_inertia_ratio_min <= self.servo_inertia_ratio,
-            "auxiliary.servo_inertia_ratio_min must be in (0, "
-            "servo_inertia_ratio]",
+            0.0 < self.inertia_ratio_min <= self.inertia_ratio_max,
+            "auxiliary.inertia_ratio_min must be in (0, "
+            "inertia_ratio_max]",
         )

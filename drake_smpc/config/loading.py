@@ -14,7 +14,6 @@ from drake_smpc.config.scenario import (
     ARM_MODELS,
     PlantOptions,
     Scenario,
-    default_simulator_config,
 )
 from drake_smpc.config.schema import (
     check_schema,
@@ -22,6 +21,7 @@ from drake_smpc.config.schema import (
     read_yaml,
     untagged,
 )
+from drake_smpc.config.simulator import default_simulator_config
 from drake_smpc.errors import ConfigError
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parents[1]

@@ -2,7 +2,6 @@
 disturbance, noise, simulator settings and the controller it runs).
 """
 
-import math
 from dataclasses import dataclass, field
 
 from pydrake.systems.analysis import SimulatorConfig
@@ -15,6 +14,7 @@ from drake_smpc.config.requirements import (
     require_non_negative,
     require_positive,
 )
+from drake_smpc.config.simulator import derived_simulator_config
 
 ARM_MODELS = ("xmate7pro_like_3dof", "xmate7pro_like")
 
@@ -32,9 +32,7 @@ class Sinusoid:
 
     def validate(self, num_joints: int) -> None:
         for name in ("offset", "amplitude", "phase"):
-            require_length(
-                getattr(self, name), num_joints, f"reference.{name}"
-            )
+            require_length(getattr(self, name), num_joints, f"reference.{name}")
         require_positive(self.frequency_hz, "reference.frequency_hz")
 
 
@@ -137,9 +135,7 @@ class Disturbance:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        require(
-            self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0"
-        )
+        require(self.amplitude_nm >= 0, "disturbance.amplitude_nm must be ≥ 0")
         require_positive(self.period_s, "disturbance.period_s")
 
 
@@ -151,9 +147,7 @@ class ObservationNoise:
     period_s: float = 0.001
 
     def validate(self) -> None:
-        require(
-            self.relative >= 0, "observation_noise.relative must be ≥ 0"
-        )
+        require(self.relative >= 0, "observation_noise.relative must be ≥ 0")
         require_positive(self.period_s, "observation_noise.period_s")
 
 
@@ -239,75 +233,6 @@ class ServoConfig:
             )
 
 
-def default_simulator_config() -> SimulatorConfig:
-    """Error-controlled RK3 at 1e-4 accuracy, steps ≤ 10 ms (the MPC
-    period); README, "Performance", measures the alternatives."""
-    return SimulatorConfig(
-        integration_scheme="runge_kutta3",
-        max_step_size=0.01,
-        accuracy=1e-4,
-        use_error_control=True,
-    )
-
-
-# A scenario with a sample-and-hold signal (a disturbance or noise redrawn
-# every period_s) and no simulator_config integrates with this scheme at a
-# fixed step: error control would restart at every redraw (README,
-# "Performance": 0.5–0.7x real time at 1 ms against 2.5x fixed-step). RK2
-# is the integrator table's choice at 1 ms; its real-axis stability bound
-# |hλ| ≤ 2 at the loop's fastest mode (≤ 460 1/s on the shipped and
-# example arms, `drake-smpc modes`) allows h ≤ 4.3 ms, so the step is kept
-# ≤ 2 ms, a factor 2 inside it: a longer hold period is cut into equal
-# steps.
-HELD_SIGNAL_SCHEME = "runge_kutta2"
-MAX_HELD_SIGNAL_STEP_S = 0.002
-
-
-def held_signal_periods(scenario: "Scenario") -> dict[str, float]:
-    """The sample-and-hold signals ``scenario`` has, by name, with their
-    redraw periods [s]: the disturbance if its amplitude is > 0, the
-    observation noise if its level is > 0."""
-    periods = {}
-    if scenario.disturbance.amplitude_nm > 0:
-        periods["disturbance"] = scenario.disturbance.period_s
-    if scenario.observation_noise.relative > 0:
-        periods["observation_noise"] = scenario.observation_noise.period_s
-    return periods
-
-
-def derived_simulator_config(scenario: "Scenario") -> SimulatorConfig:
-    """The SimulatorConfig of a scenario that states none: fixed-step
-    ``HELD_SIGNAL_SCHEME`` at its shortest hold period (cut into equal
-    steps ≤ ``MAX_HELD_SIGNAL_STEP_S``) when it has sample-and-hold
-    signals, else ``default_simulator_config()``."""
-    periods = held_signal_periods(scenario)
-    if not periods:
-        return default_simulator_config()
-    period = min(periods.values())
-    steps = max(1, math.ceil(period / MAX_HELD_SIGNAL_STEP_S - 1e-9))
-    return SimulatorConfig(
-        integration_scheme=HELD_SIGNAL_SCHEME,
-        max_step_size=period / steps,
-        accuracy=default_simulator_config().accuracy,
-        use_error_control=False,
-    )
-
-
-def simulator_config_choice(scenario: "Scenario") -> str:
-    """Why the run integrates as it does, in one line (metrics.json)."""
-    if scenario.simulator_config is not None:
-        return "the scenario's simulator_config"
-    periods = held_signal_periods(scenario)
-    if not periods:
-        return "the default: error-controlled runge_kutta3"
-    name = min(periods, key=periods.get)
-    step = derived_simulator_config(scenario).max_step_size
-    return (
-        f"derived: fixed-step {HELD_SIGNAL_SCHEME} at {step * 1e3:g} ms, "
-        f"for the {name} held every {periods[name] * 1e3:g} ms"
-    )
-
-
 @dataclass
 class Scenario:
     """One closed-loop experiment: the reference, the arm and its troubles.
@@ -351,12 +276,15 @@ class Scenario:
     controller: ControllerChoice | None = None
     servo: ServoConfig | None = None
 
-    def chosen_simulator_config(self) -> SimulatorConfig:
+    def chosen_simulator_config(
+        self, fastest_rate_per_s: float = 0.0
+    ) -> SimulatorConfig:
         """``simulator_config``, or the one derived from the scenario's
-        sample-and-hold signals when it is None."""
+        sample-and-hold signals and its controller's fastest mode
+        (``ClosedLoop.fastest_rate_per_s``) when it is None."""
         if self.simulator_config is not None:
             return self.simulator_config
-        return derived_simulator_config(self)
+        return derived_simulator_config(self, fastest_rate_per_s)
 
     def validate(self, num_joints: int) -> None:
         """Sizes and signs for an arm of ``num_joints``."""

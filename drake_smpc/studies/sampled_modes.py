@@ -121,9 +121,7 @@ def _write(root: Context, slot: _Slot, value: float) -> None:
             slot.entry, value
         )
         return
-    context.get_mutable_discrete_state(slot.group).SetAtIndex(
-        slot.entry, value
-    )
+    context.get_mutable_discrete_state(slot.group).SetAtIndex(slot.entry, value)
 
 
 def one_period_map(
@@ -170,9 +168,7 @@ def sampled_modes_of(
     slots = _slots(closed_loop)
     matrix = one_period_map(closed_loop.diagram, context, slots, period_s)
     eigenvalues, vectors = np.linalg.eig(matrix)
-    scales = np.array(
-        [max(1.0, abs(_read(context, slot))) for slot in slots]
-    )
+    scales = np.array([max(1.0, abs(_read(context, slot))) for slot in slots])
     modes = []
     for index, root in enumerate(eigenvalues):
         if root.imag < 0.0 or abs(root - 1.0) < STATIC_ROOT_DISTANCE:
@@ -217,7 +213,10 @@ def sampled_modes_along_run(
     servo = dataclasses.replace(scenario.servo, position_resolution_rad=0.0)
     scenario = dataclasses.replace(scenario, servo=servo)
     closed_loop = build_closed_loop(scenario, params, controller)
-    simulator = make_simulator(closed_loop, scenario.chosen_simulator_config())
+    simulator = make_simulator(
+        closed_loop,
+        scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),
+    )
     mpc_period = params.mpc.period_s
     report = []
     for time in sorted(times_s):

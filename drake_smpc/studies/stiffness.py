@@ -239,7 +239,10 @@ def modes_along_run(
     """At each time of one run, every mode of the linearised closed loop
     (``Mode.as_dict``), fastest first."""
     closed_loop = build_closed_loop(scenario, params, controller)
-    simulator = make_simulator(closed_loop, scenario.chosen_simulator_config())
+    simulator = make_simulator(
+        closed_loop,
+        scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),
+    )
     report = []
     for time in sorted(times_s):
         simulator.AdvanceTo(time)
@@ -260,7 +263,10 @@ def stiffness_along_run(
     """At each time of one run: the limiting mode, its RK3 step bound, and
     the mean step the integrator took over the ``window_s`` before it."""
     closed_loop = build_closed_loop(scenario, params, controller)
-    simulator = make_simulator(closed_loop, scenario.chosen_simulator_config())
+    simulator = make_simulator(
+        closed_loop,
+        scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),
+    )
     step_times: list[float] = []
 
     def record(context: Context) -> EventStatus:

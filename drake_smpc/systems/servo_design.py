@@ -6,7 +6,7 @@ Sampled every T, with the torque acting ``latency_periods`` later and the
 velocity differentiated from quantised positions and low-passed, the same
 loop is the discrete system that ``identifier_loop_map`` builds: its
 fastest root λLT = g must stay below what the delay allows. The sampled
-form lowers L and L_c until the loop at λ = ``servo_inertia_ratio`` has
+form lowers L and L_c until the loop at λ = ``inertia_ratio_max`` has
 an equivalent damping of at least ``servo_identifier_damping``.
 """
 
@@ -108,7 +108,7 @@ def servo_prediction_gain_limits(
     params: AuxiliaryParams, servo: ServoConfig
 ) -> tuple[float, float]:
     """The largest (L, L_c) [1/s] the sampled loop allows: λLT ≤ the
-    largest loop gain g* at λ = ``servo_inertia_ratio``; near the speed
+    largest loop gain g* at λ = ``inertia_ratio_max``; near the speed
     limits, where the constraint layer's barrier binds, its rate κ_v acts
     on the measured speed beside L_c, so λ(L_c + κ_v)T ≤ g*. (With L_c =
     L there, at 1 kHz with 1 ms latency 5 of the constraint study's 200
@@ -118,7 +118,7 @@ def servo_prediction_gain_limits(
     3 periods of latency no L at all, where the loop is stable without it:
     docs/method.md §15.)"""
     loop_gain = largest_loop_gain(servo, params.servo_identifier_damping)
-    budget = loop_gain / (params.servo_inertia_ratio * servo.period_s)
+    budget = loop_gain / (params.inertia_ratio_max * servo.period_s)
     layer = params.constraint_layer
     return budget, budget - (layer.velocity_rate if layer.enabled else 0.0)
 
@@ -144,7 +144,7 @@ def servo_controller_params(
       barrier's adds to it);
     - each network's learning rate ω² at most what keeps the identifier
       pair's damping L√λ/(2ω) ≥ ``servo_learning_damping`` at λ =
-      ``servo_inertia_ratio_min`` (``_damped_learning``);
+      ``inertia_ratio_min`` (``_damped_learning``);
     - the speed margin of the nominal (δ_v) and of the constraint layer
       at least ``servo_speed_margin``: how far the arm runs past a speed
       the barrier holds, with the lowered gains.
@@ -160,7 +160,7 @@ def servo_controller_params(
                 f"servo: at period_s {servo.period_s:g} with latency_s "
                 f"{servo.latency_s:g} the constraint layer's velocity_rate "
                 f"({layer.velocity_rate:g} 1/s) alone exceeds what the "
-                "sampled loop allows at λ = auxiliary.servo_inertia_ratio; "
+                "sampled loop allows at λ = auxiliary.inertia_ratio_max; "
                 "lower auxiliary.constraint_layer.velocity_rate"
             )
         gain = min(auxiliary.prediction_gain, limit)
@@ -193,7 +193,7 @@ def servo_speed_margin(
     """The speed margin δ [rad/s] of the sampled loop's nominal and layer:
     where the barrier binds, the arm runs ahead of its commanded motion by
     ≈ d / (λ (L + κ_v)) after a coupling disturbance d (docs/method.md
-    §14.5), slowest at λ = ``servo_inertia_ratio_min``; d =
+    §14.5), slowest at λ = ``inertia_ratio_min``; d =
     ``servo_coupling_acceleration``. The continuous design's L_c = 1000
     1/s gives 0.037 rad/s there, inside its layer's 0.05; at 1 kHz with
     1 ms latency (L = 73 1/s) 0.37 rad/s. At least the nominal's δ_v and
@@ -202,7 +202,7 @@ def servo_speed_margin(
     gain = layer.prediction_gain if layer.enabled else auxiliary.prediction_gain
     rate = layer.velocity_rate if layer.enabled else 0.0
     running_ahead = auxiliary.servo_coupling_acceleration / (
-        auxiliary.servo_inertia_ratio_min * (gain + rate)
+        auxiliary.inertia_ratio_min * (gain + rate)
     )
     return max(nominal_margin_rad_s, layer.velocity_margin_rad_s, running_ahead)
 
@@ -212,7 +212,7 @@ def _damped_learning(
 ) -> RbfNetworkParams:
     """``network`` with ω² ≤ (L√λ_min / (2ζ))², ζ the
     ``servo_learning_damping`` of the identifier pair s² + λLs + λω²."""
-    root = gain * math.sqrt(params.servo_inertia_ratio_min)
+    root = gain * math.sqrt(params.inertia_ratio_min)
     largest = (root / (2.0 * params.servo_learning_damping)) ** 2
     if network.learning_rate <= largest:
         return network

@@ -89,6 +89,16 @@ class AuxiliaryStateAccess(LeafSystem):
         return self._law_state_index
 
     @property
+    def fastest_rate_per_s(self) -> float:
+        """The fastest mode the identifier and the speed barrier can put in
+        a continuous loop [1/s] (``AuxiliaryParams.
+        fastest_identifier_rate_per_s``); 0 in the sampled form, whose
+        modes are not integrated."""
+        if self._sample_period is not None:
+            return 0.0
+        return self._params.fastest_identifier_rate_per_s()
+
+    @property
     def sampled(self) -> bool:
         """The law runs at a servo period (its state is discrete)."""
         return self._sample_period is not None
