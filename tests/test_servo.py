@@ -124,7 +124,8 @@ def test_sensor_quantises_differentiates_and_holds():
 def test_the_measured_velocity_is_the_sampled_one():
     builder = DiagramBuilder()
     source, trajectory = _state_source(builder)
-    sensor = builder.AddSystem(ServoSensor(2, ServoConfig(velocity="measured")))
+    exact = ServoConfig(velocity="measured", position_resolution_rad=0.0)
+    sensor = builder.AddSystem(ServoSensor(2, exact))
     builder.Connect(source.get_output_port(), sensor.GetInputPort("state"))
     simulator = Simulator(builder.Build())
     context = sensor.GetMyContextFromRoot(simulator.get_mutable_context())
@@ -158,7 +159,11 @@ class _PositionEcho(LeafSystem):
 
 @pytest.mark.parametrize("latency_periods", [0, 1, 3])
 def test_the_torque_acts_one_latency_after_its_sample(latency_periods):
-    servo = ServoConfig(latency_s=latency_periods * PERIOD, velocity="measured")
+    servo = ServoConfig(
+        latency_s=latency_periods * PERIOD,
+        velocity="measured",
+        position_resolution_rad=0.0,
+    )
     builder = DiagramBuilder()
     source, trajectory = _state_source(builder)
     controller = builder.AddSystem(
@@ -264,7 +269,7 @@ def test_identifier_loop_meets_the_analytic_bound():
 def test_servo_gains_follow_the_delay():
     params = load_controller_params()
     auxiliary = params.auxiliary
-    robot = ServoConfig(position_resolution_rad=6e-6)
+    robot = ServoConfig()
     limit, limit_near = servo_prediction_gain_limits(auxiliary, robot)
     # λLT away from the limits, λ(L_c + κ_v)T near them: the largest loop
     # gain with ζ ≥ 0.45.
@@ -310,13 +315,9 @@ def test_too_fast_a_barrier_for_the_delay_is_refused():
         servo_controller_params(params, ServoConfig())
 
 
-ROBOT = ServoConfig(
-    period_s=0.001,
-    latency_s=0.001,
-    position_resolution_rad=6e-6,
-    velocity="differentiated",
-    velocity_filter_hz=200.0,
-)
+# A torque-controlled arm: 1 kHz, 1 ms latency, 6e-6 rad encoders, the
+# velocity differentiated and low-passed at 200 Hz (the defaults).
+ROBOT = ServoConfig()
 
 
 @pytest.mark.slow

@@ -35,13 +35,7 @@ from drake_smpc.config.scenario import (
     ServoConfig,
 )
 
-ROBOT = ServoConfig(
-    period_s=0.001,
-    latency_s=0.001,
-    position_resolution_rad=6e-6,
-    velocity="differentiated",
-    velocity_filter_hz=200.0,
-)
+ROBOT = ServoConfig()  # 1 kHz, 1 ms latency, 6e-6 rad, differentiated
 REFERENCE = SimulatorConfig(
     integration_scheme="runge_kutta3",
     accuracy=1e-6,

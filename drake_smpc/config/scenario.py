@@ -175,7 +175,9 @@ VELOCITY_SOURCES = ("differentiated", "measured")
 class ServoConfig:
     """The controller as a robot runs it: a periodic program (docs/method.md
     §15). YAML: a scenario's ``servo:`` section; absent, the controller is
-    the continuous-time design.
+    the continuous-time design. The defaults are a torque-controlled arm's
+    (Panda/FCI, iiwa/FRI): 1 kHz, one period of latency, 6e-6 rad encoder
+    steps, the velocity differentiated and low-passed at 200 Hz.
 
     Args:
         period_s: the servo period T [s]: the controller samples its
@@ -184,7 +186,7 @@ class ServoConfig:
             periods (0 allowed): the torque computed from the sample at
             t_k acts from t_k + latency_s to t_(k+1) + latency_s.
         position_resolution_rad: the encoders' quantisation step of q
-            [rad] (0: none).
+            [rad] (0: none; 6e-6 ≈ 2π / 2^20).
         velocity: where q̇ comes from: ``differentiated`` (the quantised q
             differentiated over one period and low-passed, as the robot's
             firmware estimates it) or ``measured`` (the plant's q̇,
@@ -195,7 +197,7 @@ class ServoConfig:
 
     period_s: float = 0.001
     latency_s: float = 0.001
-    position_resolution_rad: float = 0.0
+    position_resolution_rad: float = 6.0e-6
     velocity: str = "differentiated"
     velocity_filter_hz: float = 200.0
 
