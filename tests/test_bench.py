@@ -86,6 +86,11 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     # into 4 equal steps ≤ 1/(λ_max (L_c + κ_v)) = 0.32 ms (the
     # identifier's fastest mode near the limits).
     assert scenarios["disturbance"]["integrator_steps"] == 4 * 300
+    # The sampled form's cost beside the continuous one's: a step at every
+    # 1 ms tick at least (0.3 s of the quick bench).
+    servo = report["scenarios_servo"]
+    assert set(servo) == {"nominal", "seven-joint"}
+    assert all(entry["integrator_steps"] >= 300 for entry in servo.values())
     for moment in ("start", "end"):
         speed = report[f"machine_speed_at_{moment}"]
         assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]

@@ -245,6 +245,20 @@ def test_divergence_stops_cleanly_and_exits_3(tmp_path, run_cli):
     assert metrics["max_velocity_violation_rad_s"] >= sampled.max() - 1e-12
 
 
+def test_a_fixed_step_divergence_names_the_integrator():
+    # The disturbance scenario integrates at a derived fixed step: a run
+    # that diverges there says so, and what would tell.
+    params = load_controller_params()
+    params.pd.kq = [300.0, 300.0, 300.0]
+    metrics = simulate(
+        load_scenario("disturbance"), params, 3.0, controller="pd"
+    ).metrics
+    assert metrics["status"] == "diverged"
+    reason = metrics["divergence_reason"]
+    assert "integrated by fixed-step runge_kutta2 at 1 ms" in reason, reason
+    assert "use_error_control: true" in reason
+
+
 def test_compare_marks_diverged_runs(tmp_path, run_cli):
     (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
     out = tmp_path / "out"

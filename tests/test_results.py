@@ -15,7 +15,7 @@ def test_results_short_writes_every_linked_file(tmp_path, capsys):
     assert main(["results", "--short", "--quiet", "--out", str(out)]) == 0
     index = (out / "index.md").read_text()
     links = re.findall(r"\]\(([^)]+)\)", index)
-    assert len(links) == 7
+    assert len(links) == 9
     for link in links:
         text = (out / link).read_text()
         assert "Produced by" in text and "|---|" in text, link
@@ -27,7 +27,15 @@ def test_results_short_writes_every_linked_file(tmp_path, capsys):
     for stem in ("fig5_tracking_errors", "fig6_torques_reference_change"):
         assert (out / "comparison" / f"{stem}.png").stat().st_size > 10_000
     assert "six-joint-arm-all-joints" in (out / "arms.md").read_text()
+    servo = (out / "servo_scenarios.md").read_text()
+    assert "1 kHz with 1 ms latency" in servo and "| nominal |" in servo
+    servo_study = json.loads(
+        (out / "constraint_study_servo" / "sweep.json").read_text()
+    )
+    assert servo_study["scenario"] == (
+        "docs/experiments/constraint-study-servo.yaml"
+    )
     studies = ("sweep_full", "sweep_mass", "sweep_seven_joint")
-    for study in (*studies, "constraint_study"):
+    for study in (*studies, "constraint_study", "constraint_study_servo"):
         assert (out / study / "distributions.png").is_file()
     assert f"wrote {out}/index.md" in capsys.readouterr().out

@@ -18,6 +18,7 @@ from drake_smpc.config.loading import (
     load_scenario,
     load_scenario_file,
 )
+from drake_smpc.config.scenario import ServoConfig
 from drake_smpc.errors import ConfigError
 
 EXIT_BAD_INPUT = 2
@@ -117,9 +118,15 @@ def parse_times(text: str) -> list[float]:
 
 
 def scenario_from(arguments: argparse.Namespace):
+    """The scenario of --scenario / --config, with the servo defaults when
+    --servo is given and the file has no servo: section."""
     if arguments.config:
-        return load_scenario_file(arguments.config)
-    return load_scenario(arguments.scenario)
+        scenario = load_scenario_file(arguments.config)
+    else:
+        scenario = load_scenario(arguments.scenario)
+    if getattr(arguments, "servo", False) and scenario.servo is None:
+        scenario.servo = ServoConfig()
+    return scenario
 
 
 def file_of(arguments: argparse.Namespace, source: str) -> str:

@@ -44,6 +44,17 @@ CONTROLLER_HELP = (
 )
 
 
+def _add_servo(command: argparse.ArgumentParser) -> None:
+    command.add_argument(
+        "--servo",
+        action="store_true",
+        help="run the controller as a torque-controlled arm runs it: the "
+        "servo: defaults (1 kHz, 1 ms latency, 6e-6 rad encoders, velocity "
+        "differentiated and low-passed at 200 Hz) unless the scenario has a "
+        "servo: section",
+    )
+
+
 def _add_common(command: argparse.ArgumentParser) -> None:
     """--params and --plugin, which every command that builds a loop takes."""
     command.add_argument(
@@ -140,6 +151,7 @@ def _add_simulate(commands) -> None:
         "run one scenario and write metrics, log and figure",
     )
     simulate.add_argument("--controller", help=CONTROLLER_HELP)
+    _add_servo(simulate)
     simulate.add_argument(
         "--duration",
         type=float,
@@ -283,6 +295,7 @@ def _add_modes(commands) -> None:
         "every mode of the linearised closed loop at times of one run",
     )
     modes.add_argument("--controller", help=CONTROLLER_HELP)
+    _add_servo(modes)
     modes.add_argument(
         "--times",
         required=True,

@@ -261,6 +261,7 @@ def simulate_closed_loop(
     stopped_at = float(context.get_time())
     if divergence is not None:
         logs = finite_prefix(logs)
+        divergence += fixed_step_hint(simulator)
     end = float(logs["time"][-1]) if len(logs["time"]) else -np.inf
     logs |= timing_logs(closed_loop, until_s=end)
     metrics = _run_metrics(
@@ -287,6 +288,20 @@ def simulate_closed_loop(
         metrics=metrics,
         closed_loop=closed_loop,
         scenario=scenario,
+    )
+
+
+def fixed_step_hint(simulator: Simulator) -> str:
+    """For a run that diverged at a fixed step: which integrator it was
+    and the setting that changes it ('' with error control)."""
+    config = ExtractSimulatorConfig(simulator)
+    if config.use_error_control:
+        return ""
+    return (
+        f" (integrated by fixed-step {config.integration_scheme} at "
+        f"{config.max_step_size * 1e3:.3g} ms; a simulator_config with "
+        "use_error_control: true, or a smaller max_step_size, tells "
+        "whether the integrator decided it)"
     )
 
 

@@ -29,6 +29,7 @@ from drake_smpc.config.loading import (
     paper_scenario_names,
     scenario_names,
 )
+from drake_smpc.config.scenario import ServoConfig
 from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_text
 from drake_smpc.reporting.study_files import write_comparison, write_sweep
@@ -40,6 +41,9 @@ from drake_smpc.studies.sweep.summary import sweep_description
 
 REPOSITORY = Path(__file__).resolve().parents[2]
 CONSTRAINT_STUDY = REPOSITORY / "docs" / "experiments" / "constraint-study.yaml"
+SERVO_CONSTRAINT_STUDY = CONSTRAINT_STUDY.with_name(
+    "constraint-study-servo.yaml"
+)
 EXAMPLES = REPOSITORY / "examples"
 # The user's-arm examples (README, "Bring your own arm").
 ARM_EXAMPLES = ("six_joint_arm.yaml", "six_joint_arm_all_joints.yaml")
@@ -98,6 +102,35 @@ def _scenarios(out: Path, size: ResultsSize, comparison: Comparison) -> None:
             result = simulate(scenario, duration_s=size.duration_s)
         rows[name] = result.metrics
     write_text(out / "scenarios.md", scenario_table(rows, _SCENARIOS_COMMAND))
+
+
+def _servo_scenarios(out: Path, size: ResultsSize) -> None:
+    """SM-ATMPC on every named scenario in the servo form (``--servo``);
+    ``noise`` with the plant's velocity sampled (its 2 % position noise is
+    not an encoder's)."""
+    rows = {}
+    for name in size.scenarios or scenario_names():
+        scenario = load_scenario(name)
+        scenario.servo = ServoConfig(
+            velocity="measured" if name == "noise" else "differentiated"
+        )
+        rows[name] = simulate(scenario, duration_s=size.duration_s).metrics
+    write_text(
+        out / "servo_scenarios.md",
+        scenario_table(
+            rows,
+            _SERVO_SCENARIOS_COMMAND,
+            "SM-ATMPC on every named scenario, sampled at 1 kHz with 1 ms "
+            "latency",
+        ),
+    )
+
+
+_SERVO_SCENARIOS_COMMAND = (
+    "one `drake-smpc simulate --scenario NAME --servo --no-figures --out "
+    "out/NAME` per named scenario (`noise` with `servo: {velocity: "
+    "measured}` in its file)"
+)
 
 
 def _arms(out: Path, size: ResultsSize) -> None:
@@ -165,22 +198,24 @@ def _sweep(
     )
 
 
-def write_results(
-    out: Path,
-    short: bool = False,
-    progress: Callable[[str], Callable[[int, int, str], None] | None]
-    | None = None,
-) -> list[Path]:
-    """Writes every study into ``out`` and ``out/index.md``; returns the
-    index's path and the folders. ``progress(label)`` may give each sweep
-    its progress callback."""
-    if not CONSTRAINT_STUDY.is_file():
-        raise ConfigError(
-            "results needs the repository's "
-            "docs/experiments/constraint-study.yaml (run it from a source "
-            "checkout)"
-        )
-    size = SHORT if short else FULL
+def _servo_results(out: Path, size: ResultsSize, commands, progress) -> None:
+    """The named scenarios and the constraint study at 1 kHz, 1 ms."""
+    _servo_scenarios(out, size)
+    _sweep(
+        out / "constraint_study_servo",
+        str(SERVO_CONSTRAINT_STUDY),
+        "reference",
+        size.constraint_draws,
+        7,
+        [SM_ATMPC, "cmpc"],
+        size,
+        commands["constraint_study_servo"],
+        progress("constraint_study_servo"),
+    )
+
+
+def _commands(out: Path, size: ResultsSize) -> dict[str, str]:
+    """The command that reproduces each study, by folder."""
     duration = (
         "" if size.duration_s is None else f" --duration {size.duration_s:g}"
     )
@@ -198,7 +233,32 @@ def write_results(
         "docs/experiments/constraint-study.yaml --uncertainty reference "
         f"--runs {size.constraint_draws} --seed 7 --controller "
         f"sm-atmpc,cmpc{duration} --out {out}/constraint_study",
+        "constraint_study_servo": "drake-smpc sweep --config "
+        "docs/experiments/constraint-study-servo.yaml --uncertainty "
+        f"reference --runs {size.constraint_draws} --seed 7 --controller "
+        f"sm-atmpc,cmpc{duration} --out {out}/constraint_study_servo",
     }
+    return commands
+
+
+def write_results(
+    out: Path,
+    short: bool = False,
+    progress: Callable[[str], Callable[[int, int, str], None] | None]
+    | None = None,
+) -> list[Path]:
+    """Writes every study into ``out`` and ``out/index.md``; returns the
+    index's path and the folders. ``progress(label)`` may give each sweep
+    its progress callback."""
+    if not CONSTRAINT_STUDY.is_file():
+        raise ConfigError(
+            "results needs the repository's "
+            "docs/experiments/constraint-study.yaml (run it from a source "
+            "checkout)"
+        )
+    size = SHORT if short else FULL
+    runs = size.sweep_runs
+    commands = _commands(out, size)
     progress = progress or (lambda label: None)
     comparison = _comparison(out, size, commands["comparison"])
     _scenarios(out, size, comparison)
@@ -237,9 +297,15 @@ def write_results(
         commands["constraint_study"],
         progress("constraint_study"),
     )
+    _servo_results(out, size, commands, progress)
     index = out / "index.md"
     write_text(index, _index(commands, short, runs))
-    return [index, out / "arms.md", *(out / name for name in commands)]
+    return [
+        index,
+        out / "arms.md",
+        out / "servo_scenarios.md",
+        *(out / name for name in commands),
+    ]
 
 
 def _index(commands: dict[str, str], short: bool, runs: int) -> str:
@@ -279,6 +345,17 @@ def _index(commands: dict[str, str], short: bool, runs: int) -> str:
             "the constraint study (docs/method.md §14.5)",
             "constraint_study/summary.md",
             f"`{commands['constraint_study']}`",
+        ),
+        (
+            "SM-ATMPC on every named scenario at 1 kHz, 1 ms latency "
+            "(docs/method.md §15)",
+            "servo_scenarios.md",
+            _SERVO_SCENARIOS_COMMAND,
+        ),
+        (
+            "the constraint study at 1 kHz, 1 ms latency",
+            "constraint_study_servo/summary.md",
+            f"`{commands['constraint_study_servo']}`",
         ),
     ]
     lines = [

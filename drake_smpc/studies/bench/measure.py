@@ -30,7 +30,7 @@ from drake_smpc.config.loading import (
     load_scenario,
 )
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import Scenario
+from drake_smpc.config.scenario import Scenario, ServoConfig
 from drake_smpc.studies.stiffness import stiffness_along_run
 from drake_smpc.systems.mpc.qp import NominalMpcQp
 from drake_smpc.systems.mpc.system import SolverStatistics
@@ -184,14 +184,17 @@ def closed_loop_speed(
     duration_s: float,
     simulator_config: SimulatorConfig | None = None,
     repeats: int = 1,
+    servo: ServoConfig | None = None,
 ) -> dict[str, Any]:
     """Wall time, real-time factor and integrator work of a run (with the
-    scenario's ``simulator_config`` unless one is given): the median wall
-    time of ``repeats`` runs of one built diagram, after an untimed 0.2 s
-    run that loads what the first run of a process would pay for."""
+    scenario's ``simulator_config`` unless one is given; in the sampled
+    form with ``servo``): the median wall time of ``repeats`` runs of one
+    built diagram, after an untimed 0.2 s run that loads what the first
+    run of a process would pay for."""
     scenario = load_scenario(scenario_name)
     if simulator_config is not None:
         scenario.simulator_config = simulator_config
+    scenario.servo = servo
     params = controller_params_for(scenario)
     closed_loop = build_closed_loop(
         scenario, params, controller=controller, duration_s=duration_s

@@ -10,6 +10,7 @@ from drake_smpc.closed_loop.registry import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.config.loading import (
     scenario_names,
 )
+from drake_smpc.config.scenario import ServoConfig
 from drake_smpc.studies.bench.measure import (
     CLOSED_LOOP_REPEATS,
     SEVEN_JOINT_SCENARIO,
@@ -69,6 +70,14 @@ def run_benchmark(
     report["scenarios"] = {
         name: closed_loop_speed(name, SM_ATMPC, duration, repeats=loop_repeats)
         for name in scenario_names()
+    }
+    # The sampled form at 1 kHz with 1 ms latency beside the continuous
+    # one (docs/method.md §15).
+    report["scenarios_servo"] = {
+        name: closed_loop_speed(
+            name, SM_ATMPC, duration, repeats=loop_repeats, servo=ServoConfig()
+        )
+        for name in (THREE_JOINT_SCENARIO, SEVEN_JOINT_SCENARIO)
     }
     report["simulate_command"] = simulate_command_time(
         THREE_JOINT_SCENARIO,
@@ -307,6 +316,18 @@ def _run_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 f"{entry['realtime_factor']:5.1f}x real time "
                 f"({entry['realtime_factor'] * scale:5.1f}x probe-scaled), "
                 f"{entry['integrator_steps']} steps",
+            )
+        )
+    for name, entry in report.get("scenarios_servo", {}).items():
+        continuous = report["scenarios"][name]["wall_time_s"]
+        rows.append(
+            (
+                f"scenario {name}, servo form (1 kHz, 1 ms latency)",
+                f"{entry['realtime_factor']:5.1f}x real time "
+                f"({entry['realtime_factor'] * scale:5.1f}x probe-scaled), "
+                f"{entry['integrator_steps']} steps, "
+                f"{entry['wall_time_s'] / continuous:.2f} × the continuous "
+                "form's wall time",
             )
         )
     for label, entry in report["integrators_3_joints"].items():
