@@ -83,7 +83,7 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     scenarios = report["scenarios"]
     assert {"nominal", "disturbance", "noise", "seven-joint"} <= set(scenarios)
     # The sample-and-hold scenarios step at their 1 ms hold period, cut
-    # into 4 equal steps ≤ 1/(λ_max (L_c + κ_v)) = 0.32 ms (the
+    # into 4 equal steps ≤ 1/(λ_max (L_c + 2κ_p)) = 0.32 ms (the
     # identifier's fastest mode near the limits).
     assert scenarios["disturbance"]["integrator_steps"] == 4 * 300
     # The sampled form's cost beside the continuous one's: a step at every

@@ -193,7 +193,7 @@ def test_metrics_state_the_effective_simulator_config(tmp_path):
     metrics = json.loads((out / "metrics.json").read_text())
     config = metrics["simulator_config"]
     fastest = load_controller_params().auxiliary.fastest_identifier_rate_per_s()
-    assert fastest == pytest.approx(3.0 * (1000.0 + 30.0))
+    assert fastest == pytest.approx(3.0 * (1000.0 + 2.0 * 20.0))
     scenario = load_scenario("disturbance").chosen_simulator_config(fastest)
     assert config["integration_scheme"] == scenario.integration_scheme
     assert config["max_step_size"] == scenario.max_step_size
@@ -206,5 +206,5 @@ def test_metrics_state_the_effective_simulator_config(tmp_path):
     assert not config["use_error_control"]
     assert metrics["simulator_config_choice"] == (
         "derived: fixed-step runge_kutta2 at 0.25 ms, for the disturbance "
-        "held every 1 ms and the controller's fastest mode, 3090 1/s"
+        "held every 1 ms and the controller's fastest mode, 3120 1/s"
     )

@@ -41,6 +41,7 @@ def test_every_script_is_covered():
     covered = {
         *IN_PROCESS,
         "constraint_study.py",
+        "servo_study.py",
         "metrics_drift.py",
         "log_identity.py",
     }
@@ -91,6 +92,22 @@ def test_constraint_study_runs_one_draw(monkeypatch, capsys, tmp_path):
     assert (tmp_path / "s" / "records.jsonl").read_text().strip()
     assert (tmp_path / "s" / "distributions.png").is_file()
     assert '"sm-atmpc"' in capsys.readouterr().out
+
+
+def test_servo_study_runs_one_draw_per_setting(monkeypatch, capsys, tmp_path):
+    path = EXPERIMENTS / "servo_study.py"
+    arguments = ["--draws", "1", "--duration", "0.05", "--workers", "1"]
+    arguments += ["--periods-ms", "1,4", "--out", str(tmp_path / "s")]
+    monkeypatch.setattr(sys, "argv", [str(path), *arguments])
+    runpy.run_path(str(path), run_name="__main__")
+    summary = json.loads((tmp_path / "s" / "summary.json").read_text())
+    assert summary["T1ms-d1-differentiated"]["sm-atmpc"]["draws"] == 1
+    # 4 ms does not divide the MPC's 10 ms: refused, with the reason
+    refused = summary["T4ms-d1-measured"]["cmpc"]["refused"]
+    assert "servo.period_s" in refused
+    assert (tmp_path / "s" / "margin_map.png").is_file()
+    printed = capsys.readouterr().out
+    assert "| T1ms-d1-differentiated | sm-atmpc | 1 |" in printed
 
 
 def test_experiment_files_load():

@@ -271,9 +271,11 @@ def test_servo_gains_follow_the_delay():
     auxiliary = params.auxiliary
     robot = ServoConfig()
     limit, limit_near = servo_prediction_gain_limits(auxiliary, robot)
-    # λLT away from the limits, λ(L_c + κ_v)T near them: the largest loop
-    # gain with ζ ≥ 0.45.
-    layer_rate = auxiliary.constraint_layer.velocity_rate
+    # λLT away from the limits, λ(L_c + max(κ_v, 2κ_p))T near them: the
+    # largest loop gain with ζ ≥ 0.45.
+    layer = auxiliary.constraint_layer
+    layer_rate = max(layer.velocity_rate, 2 * layer.position_rate)
+    assert layer_rate == 40.0
     assert limit_near == pytest.approx(limit - layer_rate)
     loop_gain = auxiliary.inertia_ratio_max * limit * PERIOD
     assert loop_gain == pytest.approx(largest_loop_gain(robot, 0.45))
@@ -299,7 +301,7 @@ def test_servo_gains_follow_the_delay():
     assert slow.prediction_gain * math.sqrt(0.37) / (2 * omega) == (
         pytest.approx(0.3)
     )
-    # The speed margin: the arm runs ahead by d/(λ_min (L_c + κ_v)).
+    # The speed margin: the arm runs ahead by d/(λ_min (L_c + 2κ_p)).
     margin = 14.0 / (0.37 * (limit_near + layer_rate))
     assert tuned.mpc.velocity_margin_rad_s == pytest.approx(margin)
     assert layer.velocity_margin_rad_s == pytest.approx(margin)
@@ -308,10 +310,29 @@ def test_servo_gains_follow_the_delay():
     assert servo_controller_params(params, None) is params
 
 
-def test_too_fast_a_barrier_for_the_delay_is_refused():
+def test_barriers_too_fast_for_the_delay_are_scaled_down():
+    # At 3 ms latency the barriers' 2κ_p = 40 1/s would leave L_c 14 of
+    # the 54 1/s the loop allows: κ_v and κ_p are scaled to 0.4 of it.
     params = load_controller_params()
-    params.auxiliary.constraint_layer.velocity_rate = 300.0
-    with pytest.raises(ConfigError, match="velocity_rate"):
+    servo = ServoConfig(latency_s=0.003)
+    tuned = servo_controller_params(params, servo)
+    budget, _ = servo_prediction_gain_limits(params.auxiliary, servo)
+    layer = tuned.auxiliary.constraint_layer
+    assert 2 * layer.position_rate == pytest.approx(0.4 * budget)
+    assert layer.velocity_rate / layer.position_rate == pytest.approx(1.5)
+    assert layer.prediction_gain == pytest.approx(0.6 * budget)
+    # At 1 ms they fit (40 ≤ 0.4 × 103) and stay as the table has them.
+    robot = servo_controller_params(params, ServoConfig()).auxiliary
+    assert robot.constraint_layer.velocity_rate == 30.0
+    assert robot.constraint_layer.position_rate == 20.0
+
+
+def test_periods_the_servo_does_not_divide_are_refused():
+    params = load_controller_params()
+    with pytest.raises(ConfigError, match="mpc.period_s .* servo.period_s"):
+        servo_controller_params(params, ServoConfig(period_s=0.004))
+    params.auxiliary.node_growth_period_s = 0.0105
+    with pytest.raises(ConfigError, match="node_growth_period_s"):
         servo_controller_params(params, ServoConfig())
 
 

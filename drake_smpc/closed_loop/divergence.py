@@ -50,8 +50,8 @@ class DivergenceGuard:
             self._plant.GetMyContextFromRoot(root_context)
         )
         excess = np.abs(state) - self._constraint
-        if excess.max() <= 0.0:
-            return
+        if excess.max() <= 0.0 or not np.isfinite(excess).all():
+            return  # within the limits, or past recording (the guard stops it)
         n = self._plant.num_positions()
         self._worst_excess = np.maximum(
             self._worst_excess, [excess[:n].max(), excess[n:].max()]

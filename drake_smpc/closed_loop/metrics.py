@@ -19,7 +19,8 @@ the true joint positions, not the measured ones):
   when the limits hold); ``simulate`` reports them from every integrator
   step (the divergence guard's full-rate check), not from the samples.
 * a diverged run (``status: diverged``, ``diverged_at_s``) has no
-  settling time (``null``); its other figures cover the time before it.
+  settling time (``null``); its signal figures cover the samples before
+  it, its limit violations every step up to where the guard stopped it.
 * ``reference_outside_limits_s``: how long (samples × log period) the
   reference itself was outside the position or velocity constraints (0 for
   a feasible reference; docs/method.md §14.5).

@@ -217,6 +217,10 @@ class AuxiliaryParams:
         servo_learning_damping: with the lowered L, each network's
             learning rate ω² is lowered until the pair s² + λLs + λω² has
             ζ = L√λ/(2ω) ≥ this at λ = inertia_ratio_min.
+        servo_barrier_share: the largest share of the sampled loop's speed
+            gain g*/(λ_max T) that the constraint layer's barriers
+            (max(κ_v, 2κ_p)) may take; above it κ_v and κ_p are scaled down
+            so that L_c keeps the rest.
         servo_coupling_acceleration: d [rad/s²], the coupling disturbance
             of another joint's change of acceleration through M ≠ M̂
             (≈ ‖M⁻¹M̂ − I‖ ū, docs/method.md §14.5) that the sampled form's
@@ -263,12 +267,13 @@ class AuxiliaryParams:
     inertia_ratio_min: float = 0.37
     servo_learning_damping: float = 0.3
     servo_coupling_acceleration: float = 14.0
+    servo_barrier_share: float = 0.4
 
     def fastest_identifier_rate_per_s(self) -> float:
-        """λ_max (max(L, L_c) + κ_v) [1/s]: the fastest mode the
-        identifier's correction and the speed barrier can put in the loop
+        """λ_max (max(L, L_c) + max(κ_v, 2κ_p)) [1/s]: the fastest mode
+        the identifier's correction and the barriers can put in the loop
         (0 without the identifier), which the integrator's step must
-        resolve (config/scenario.py, ``derived_simulator_config``)."""
+        resolve (config/simulator.py, ``derived_simulator_config``)."""
         if self.adaptation_error != "prediction":
             return 0.0
         layer = self.constraint_layer
@@ -276,7 +281,7 @@ class AuxiliaryParams:
         rate = 0.0
         if layer.enabled:
             gain = max(gain, layer.prediction_gain)
-            rate = layer.velocity_rate
+            rate = max(layer.velocity_rate, 2.0 * layer.position_rate)
         return self.inertia_ratio_max * (gain + rate)
 
     def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
@@ -371,6 +376,11 @@ class AuxiliaryParams:
         require_positive(
             self.servo_coupling_acceleration,
             "auxiliary.servo_coupling_acceleration",
+        )
+        require(
+            0.0 < self.servo_barrier_share < 1.0,
+            "auxiliary.servo_barrier_share must be in (0, 1), got "
+            f"{self.servo_barrier_share}",
         )
         require(
             0.0 < self.inertia_ratio_min <= self.inertia_ratio_max,

@@ -29,9 +29,9 @@ def default_simulator_config() -> SimulatorConfig:
 # "Performance": 0.5–0.7x real time at 1 ms against 2.5x fixed-step). RK2's
 # real-axis stability bound is |hλ| ≤ 2 at the loop's fastest mode; the step
 # is kept a factor 2 inside it, h ≤ 1/λ: ≤ 2 ms for the loops whose fastest
-# mode stays below 500 1/s (the baselines), and 1/(λ_max (L_c + κ_v)) for a
+# mode stays below 500 1/s (the baselines), and 1/(λ_max (L_c + 2κ_p)) for a
 # controller whose identifier can switch into a faster one near the limits
-# (``AuxiliaryParams.fastest_identifier_rate_per_s``: 3090 1/s, 0.32 ms,
+# (``AuxiliaryParams.fastest_identifier_rate_per_s``: 3120 1/s, 0.32 ms,
 # for the default table; at 2 ms a user's file with waypoints at 87 % of
 # the speed limit diverged, docs/experiments/integrator_agreement.py).
 HELD_SIGNAL_SCHEME = "runge_kutta2"

@@ -33,6 +33,7 @@ from drake_smpc.closed_loop.diagram import (
 from drake_smpc.closed_loop.simulation import make_simulator
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
+from drake_smpc.errors import ConfigError
 from drake_smpc.studies.stiffness import Mode, leaf_systems
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
@@ -41,14 +42,13 @@ from drake_smpc.systems.hofa_model import SampledHofaModel
 from drake_smpc.systems.mpc.system import NominalMpc
 from drake_smpc.systems.servo import ServoSensor
 
-# The state groups the map is taken over: every leaf's discrete state but
-# the MPC's (it does not update in the period), the auxiliary controller's
-# only its law state (its RBF centres and node counts are integers and
-# growth events), and the plant's continuous state.
-
 # |z − 1| below this: a state with no dynamics of its own over a period
 # (an inactive node's weight, a held value): no mode to report.
 STATIC_ROOT_DISTANCE = 1e-9
+
+# |z| below this: a held input or a latency step (a root at 0 that the
+# differences put at ~1e-5); a mode faster than ln(1/1e-3)/T ≈ 7/T.
+PURE_DELAY_ROOT = 1e-3
 
 
 @dataclasses.dataclass
@@ -63,6 +63,10 @@ class _Slot:
 
 
 def _slots(closed_loop: ClosedLoop) -> list[_Slot]:
+    """The entries the map is taken over: the plant's continuous state and
+    every leaf's discrete state but the MPC's (it does not update in the
+    period) and, of the auxiliary controller, only its law state (its RBF
+    centres and node counts are integers and growth events)."""
     joints = joint_labels(closed_loop)
     slots = []
     for system in leaf_systems(closed_loop.diagram):
@@ -93,18 +97,12 @@ def _name(system, group: int, entry: int, joints: list[str]) -> str:
     label = system.get_name()
     n = len(joints)
     if isinstance(system, NodeAdaptiveAuxiliaryController):
-        if entry >= system.num_joints and entry >= _weights(system):
-            return f"{label}: v̂ of {joints[entry - _weights(system)]}"
         return f"{label}: {system.weight_name(entry, joints)}"
     if isinstance(system, (SampledHofaModel, ServoSensor)) and group == 0:
         symbol = "q̄" if isinstance(system, SampledHofaModel) else "q"
         kind = symbol if entry < n else f"{symbol}̇"
         return f"{label}: {kind} of {joints[entry % n]}"
     return f"{label}: x{group}[{entry}]"
-
-
-def _weights(system: NodeAdaptiveAuxiliaryController) -> int:
-    return system.law_state_size - system.num_joints
 
 
 def _read(root: Context, slot: _Slot) -> float:
@@ -173,8 +171,8 @@ def sampled_modes_of(
     for index, root in enumerate(eigenvalues):
         if root.imag < 0.0 or abs(root - 1.0) < STATIC_ROOT_DISTANCE:
             continue
-        if abs(root) < 1e-12:
-            continue  # a pure delay: gone after one period
+        if abs(root) < PURE_DELAY_ROOT:
+            continue  # a held input or a delay: gone within a period
         # Rank the states in units of their own size (a torque in N·m
         # would outweigh an angle in rad).
         weights = np.abs(vectors[:, index]) / scales
@@ -213,6 +211,13 @@ def sampled_modes_along_run(
     servo = dataclasses.replace(scenario.servo, position_resolution_rad=0.0)
     scenario = dataclasses.replace(scenario, servo=servo)
     closed_loop = build_closed_loop(scenario, params, controller)
+    if closed_loop.controller_system.num_continuous_states():
+        raise ConfigError(
+            f"controller '{controller}' has continuous state in the servo "
+            "form (it integrates its own ODEs on the held samples), so its "
+            "loop has no one-period map of discrete states: sampled modes "
+            "need SM-ATMPC, a CMPC, PD or computed torque with ki = 0"
+        )
     simulator = make_simulator(
         closed_loop,
         scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),

@@ -119,8 +119,9 @@ class ServoSensor(LeafSystem):
         self, context: Context, last: np.ndarray | None
     ) -> np.ndarray:
         """[q_k; v_k] from the input now and the last sample (None at
-        initialization: the velocity is then the plant's, as a robot that
-        starts its estimator at rest reads 0 there)."""
+        initialization: the velocity is then the plant's q̇(0); every
+        scenario starts at rest, where a robot's estimator also reads
+        0)."""
         n = self._num_joints
         state = self._state_port.Eval(context)
         positions = self._quantised(state[:n])
@@ -176,6 +177,12 @@ class SampledController(Diagram):
     registered controllers) still integrate their own ODEs on the held
     samples; a latency of at least one period then holds their torque
     too, and a latency of 0 is refused.
+
+    At the start, Drake's hold and delay blocks take their first sample at
+    t = 0 (the controller's blocks skip that tick): with one period of
+    latency τ(s_0) acts over [0, 2T); with d ≥ 2, zero torque acts for the
+    first d − 1 periods, then τ(s_0) for two. From t = dT + T on, the
+    torque over [t_k, t_(k+1)) is τ(s_(k−d)).
 
     Inputs and outputs: the wrapped controller's (the port contract); the
     diagnostics (``nominal_state``, ``deviation``, ...) are the inner

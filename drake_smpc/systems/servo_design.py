@@ -108,19 +108,31 @@ def servo_prediction_gain_limits(
     params: AuxiliaryParams, servo: ServoConfig
 ) -> tuple[float, float]:
     """The largest (L, L_c) [1/s] the sampled loop allows: λLT ≤ the
-    largest loop gain g* at λ = ``inertia_ratio_max``; near the speed
-    limits, where the constraint layer's barrier binds, its rate κ_v acts
-    on the measured speed beside L_c, so λ(L_c + κ_v)T ≤ g*. (With L_c =
-    L there, at 1 kHz with 1 ms latency 5 of the constraint study's 200
-    draws oscillated at ~110 Hz on a wrist held at its speed limit and 2
-    diverged. The tube feedback K2 z also acts on the velocity error, but
+    largest loop gain g* at λ = ``inertia_ratio_max``; near the limits,
+    where a barrier of the constraint layer binds, its gain on the
+    measured speed (``barrier_velocity_gain``: max(κ_v, 2κ_p)) acts beside
+    L_c, so λ(L_c + max(κ_v, 2κ_p))T ≤ g*. (With L_c = L there, at 1 kHz
+    with 1 ms latency 5 of the constraint study's 200 draws oscillated at
+    ~110 Hz on a wrist held at its speed limit and 2 diverged; counting κ_v
+    = 30 alone, 2 of seed 13's 100 draws diverged at ~170 Hz with joints
+    on their position barriers, 2κ_p = 40. The tube feedback K2 z also
+    acts on the velocity error, but
     counted in the budget it left L = 53 1/s and slowed settling, and at
     3 periods of latency no L at all, where the loop is stable without it:
     docs/method.md §15.)"""
     loop_gain = largest_loop_gain(servo, params.servo_identifier_damping)
     budget = loop_gain / (params.inertia_ratio_max * servo.period_s)
+    return budget, budget - barrier_velocity_gain(params)
+
+
+def barrier_velocity_gain(params: AuxiliaryParams) -> float:
+    """The constraint layer's gain on the measured speed where a barrier
+    binds [1/s]: κ_v for the speed barrier, 2κ_p for the position one
+    (κ_p²(q̄ − q) − 2κ_p q̇); 0 without the layer."""
     layer = params.constraint_layer
-    return budget, budget - (layer.velocity_rate if layer.enabled else 0.0)
+    if not layer.enabled:
+        return 0.0
+    return max(layer.velocity_rate, 2.0 * layer.position_rate)
 
 
 def servo_setting(setting: ControllerSetting) -> ControllerSetting:
@@ -151,17 +163,28 @@ def servo_controller_params(
     """
     if servo is None:
         return params
+    check_servo_periods(params, servo)
     auxiliary = params.auxiliary
+    if not auxiliary.inertia_estimate_kg_m2:
+        # λ of M(q)⁻¹M̂ stays in the designed range only when M̂ follows
+        # the configuration (a constant M̂ reached λ = 9.3 on seed 13's
+        # draw 9, far from q_d(0), and the loop oscillated at ~170 Hz).
+        auxiliary = dataclasses.replace(
+            auxiliary, inertia_model="configuration"
+        )
+    auxiliary = _shared_barriers(auxiliary, servo)
     layer = auxiliary.constraint_layer
     if auxiliary.adaptation_error == "prediction":
         limit, limit_near = servo_prediction_gain_limits(auxiliary, servo)
         if limit_near <= 0.0:
             raise ConfigError(
                 f"servo: at period_s {servo.period_s:g} with latency_s "
-                f"{servo.latency_s:g} the constraint layer's velocity_rate "
-                f"({layer.velocity_rate:g} 1/s) alone exceeds what the "
-                "sampled loop allows at λ = auxiliary.inertia_ratio_max; "
-                "lower auxiliary.constraint_layer.velocity_rate"
+                f"{servo.latency_s:g} the sampled loop allows a speed gain "
+                f"of {limit:.3g} 1/s at λ = auxiliary.inertia_ratio_max, "
+                "and the constraint layer's barriers take "
+                f"{barrier_velocity_gain(auxiliary):g} of it (max(κ_v, "
+                "2κ_p)): lower constraint_layer.velocity_rate and "
+                "position_rate, or shorten the period or the latency"
             )
         gain = min(auxiliary.prediction_gain, limit)
         auxiliary = dataclasses.replace(
@@ -187,20 +210,69 @@ def servo_controller_params(
     )
 
 
+def _shared_barriers(
+    auxiliary: AuxiliaryParams, servo: ServoConfig
+) -> AuxiliaryParams:
+    """κ_v and κ_p scaled down so that the barriers take at most
+    ``servo_barrier_share`` of the speed gain the sampled loop allows (at
+    1 kHz with 3 ms latency they took 40 of 54 1/s, L_c = 14 was left,
+    and 24 of the study's first 50 draws broke the speed limit by up to
+    3.7 rad/s; with a share of 0.4, 5 of the 6 worst of them kept it)."""
+    layer = auxiliary.constraint_layer
+    gain = barrier_velocity_gain(auxiliary)
+    if gain == 0.0:
+        return auxiliary
+    budget, _ = servo_prediction_gain_limits(auxiliary, servo)
+    share = auxiliary.servo_barrier_share * budget
+    if gain <= share:
+        return auxiliary
+    scale = max(share, 0.0) / gain
+    return dataclasses.replace(
+        auxiliary,
+        constraint_layer=dataclasses.replace(
+            layer,
+            velocity_rate=layer.velocity_rate * scale,
+            position_rate=layer.position_rate * scale,
+        ),
+    )
+
+
+def check_servo_periods(params: ControllerParams, servo: ServoConfig) -> None:
+    """ConfigError unless every periodic part of the tube MPCs runs every
+    so many servo ticks (inside the servo program)."""
+    auxiliary = params.auxiliary
+    for name, period in (
+        ("mpc.period_s", params.mpc.period_s),
+        ("auxiliary.node_growth_period_s", auxiliary.node_growth_period_s),
+        (
+            "auxiliary.inertia_update_period_s",
+            auxiliary.inertia_update_period_s,
+        ),
+    ):
+        ticks = period / servo.period_s
+        if abs(ticks - round(ticks)) > 1e-9:
+            raise ConfigError(
+                f"{name} ({period:g}) must be a whole number of "
+                f"servo.period_s ({servo.period_s:g}): it runs inside the "
+                "servo program, every so many ticks"
+            )
+
+
 def servo_speed_margin(
     auxiliary: AuxiliaryParams, nominal_margin_rad_s: float
 ) -> float:
     """The speed margin δ [rad/s] of the sampled loop's nominal and layer:
-    where the barrier binds, the arm runs ahead of its commanded motion by
-    ≈ d / (λ (L + κ_v)) after a coupling disturbance d (docs/method.md
+    where a barrier binds, the arm runs ahead of its commanded motion by
+    ≈ d / (λ (L_c + max(κ_v, 2κ_p))) after a coupling disturbance d
+    (docs/method.md
     §14.5), slowest at λ = ``inertia_ratio_min``; d =
     ``servo_coupling_acceleration``. The continuous design's L_c = 1000
     1/s gives 0.037 rad/s there, inside its layer's 0.05; at 1 kHz with
-    1 ms latency (L = 73 1/s) 0.37 rad/s. At least the nominal's δ_v and
+    1 ms latency (L_c = 63 1/s) 0.37 rad/s. At least the nominal's δ_v and
     the layer's own margin."""
     layer = auxiliary.constraint_layer
     gain = layer.prediction_gain if layer.enabled else auxiliary.prediction_gain
-    rate = layer.velocity_rate if layer.enabled else 0.0
+    rate = barrier_velocity_gain(auxiliary)
     running_ahead = auxiliary.servo_coupling_acceleration / (
         auxiliary.inertia_ratio_min * (gain + rate)
     )
@@ -224,6 +296,8 @@ __all__ = [
     "identifier_loop_damping",
     "identifier_loop_map",
     "largest_loop_gain",
+    "barrier_velocity_gain",
+    "check_servo_periods",
     "servo_controller_params",
     "servo_setting",
     "servo_speed_margin",

@@ -16,7 +16,6 @@ from pydrake.systems.framework import (
 
 from drake_smpc.arm.plant import nominal_mass_matrix
 from drake_smpc.config.mpc import SlidingModeMpcParams
-from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -212,14 +211,6 @@ def tube_mpc(
         tool_body=tool,
         sample_period_s=None if servo is None else servo.period_s,
     )
-    if servo is not None:
-        ticks = qp.period_s / servo.period_s
-        if abs(ticks - round(ticks)) > 1e-9:
-            raise ConfigError(
-                f"mpc.period_s ({qp.period_s:g}) must be a whole number of "
-                f"servo.period_s ({servo.period_s:g}): the MPC runs inside "
-                "the servo program, every so many ticks"
-            )
     hofa_model = (
         HofaNominalModel(a0, a1)
         if servo is None

@@ -87,8 +87,14 @@ def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
     settling time with each drawn quantity, and how often and by how much
     the velocity limit was exceeded."""
     report = {}
-    for controller, runs in records_by_controller(records).items():
-        runs = [r for r in runs if r["metrics"]["settling_time_s"] is not None]
+    for controller, every_run in records_by_controller(records).items():
+        # A diverged run has no settling time, but its limit excess counts.
+        excess = [
+            r["metrics"]["max_velocity_violation_rad_s"] for r in every_run
+        ]
+        runs = [
+            r for r in every_run if r["metrics"]["settling_time_s"] is not None
+        ]
         if not runs:
             continue
         settling = [r["metrics"]["settling_time_s"] for r in runs]
@@ -99,7 +105,6 @@ def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
             names = run["metrics"].get("joints")
             joint = names[index] if names else f"joint index {index}"
             slowest[joint] = slowest.get(joint, 0) + 1
-        excess = [r["metrics"]["max_velocity_violation_rad_s"] for r in runs]
         report[controller] = {
             "slowest_joint_counts": dict(sorted(slowest.items())),
             "settling_correlation": {

@@ -251,7 +251,11 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
             "tube_radius",
             1,
             self._calc_tube_radius,
-            prerequisites_of_calc={self.time_ticket()},
+            prerequisites_of_calc={
+                self.time_ticket()
+                if sample_period_s is None
+                else self.discrete_state_ticket(self._tick_index)
+            },
         )
         self.DeclareStateOutputPort("node_counts", self._node_counts_index)
         self.DeclareVectorOutputPort(
@@ -335,7 +339,7 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         output.SetFromVector(self._terms(context)[self._slices["deviation"]])
 
     def _calc_tube_radius(self, context: Context, output) -> None:
-        output.SetAtIndex(0, self._tube.radius(context.get_time()))  # (27)
+        output.SetAtIndex(0, self._tube.radius(self._law_time(context)))
 
     def _calc_tube_clipped(self, context: Context, output) -> None:
         output.SetFromVector(
