@@ -167,7 +167,7 @@ def plot(summary: dict, path: Path) -> None:
                     if entry and not entry["refused"] and entry["draws"]:
                         share[i, j] = entry["kept"] / entry["draws"]
             image = axis.imshow(
-                share, vmin=0.0, vmax=1.0, cmap="RdYlGn", origin="lower"
+                share, vmin=0.8, vmax=1.0, cmap="RdYlGn", origin="lower"
             )
             for i in range(share.shape[0]):
                 for j in range(share.shape[1]):
@@ -183,7 +183,9 @@ def plot(summary: dict, path: Path) -> None:
             axis.set_xlabel("servo period [ms]")
             axis.set_ylabel("latency [periods]")
             axis.set_title(f"{controller}, velocity {velocity}", fontsize=10)
-    figure.colorbar(image, ax=axes, shrink=0.8, label="draws keeping limits")
+    figure.colorbar(
+        image, ax=axes, shrink=0.8, label="draws keeping the limits"
+    )
     figure.suptitle("Servo study: share of draws that keep the limits")
     figure.savefig(path, dpi=110)
 
