@@ -259,6 +259,43 @@ def test_a_fixed_step_divergence_names_the_integrator():
     assert "use_error_control: true" in reason
 
 
+def test_figures_show_where_a_run_diverged(monkeypatch, tmp_path):
+    from drake_smpc.reporting import plots
+
+    drawn = {}
+
+    def keep(figure, axes, title, path_stem, formats=("png",)):
+        drawn[path_stem.name] = (figure, title)
+        return []
+
+    monkeypatch.setattr(plots, "finish_figure", keep)
+    time = np.linspace(0.0, 0.5, 51)
+    logs = {
+        "time": time,
+        "q": np.ones((3, 51)),
+        "q_d": np.zeros((3, 51)),
+        "v": np.zeros((3, 51)),
+        "v_d": np.zeros((3, 51)),
+    }
+    labels = ["joint 2", "joint 4", "joint 6"]
+    diverged = {"pd": 0.5}
+    plots.plot_errors({"pd": logs}, "errors", labels, tmp_path / "e", diverged)
+    figure, _ = drawn["e"]
+    legend = figure.axes[-1].get_legend().get_texts()
+    assert [text.get_text() for text in legend] == ["PD (diverged at 0.50 s)"]
+    limits = np.full(3, 2.0)
+    plots.plot_run(logs, limits, limits, "pd", labels, tmp_path / "r",
+                   diverged_at_s=0.5)  # fmt: skip
+    figure, title = drawn["r"]
+    assert title.endswith("DIVERGED at 0.50 s")
+    stops = [
+        line
+        for line in figure.axes[0].get_lines()
+        if len(line.get_xdata()) and line.get_xdata()[0] == 0.5
+    ]
+    assert stops, "no line where the run stopped"
+
+
 def test_compare_marks_diverged_runs(tmp_path, run_cli):
     (tmp_path / "params.yaml").write_text("pd: {kq: [300.0, 300.0, 300.0]}\n")
     out = tmp_path / "out"

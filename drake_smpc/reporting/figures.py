@@ -27,6 +27,15 @@ def _logs(results: dict[str, SimulationResult], names) -> dict[str, dict]:
     return {name: results[name].logs for name in names if name in results}
 
 
+def _diverged(results: dict[str, SimulationResult]) -> dict[str, float]:
+    """Controller → the time its run diverged (runs that did)."""
+    return {
+        name: result.metrics["diverged_at_s"]
+        for name, result in results.items()
+        if result.metrics["status"] != "ok"
+    }
+
+
 def write_figures(
     comparison: Comparison,
     scenario: str,
@@ -48,6 +57,7 @@ def write_figures(
         f"Fig. 5: tracking errors of every controller ('{scenario}')",
         labels,
         out / "fig5_tracking_errors",
+        _diverged(results),
     )
     variants = [
         name for name in mpc_variants(comparison.params) if name in controllers
@@ -58,20 +68,20 @@ def write_figures(
             f"Fig. 7: SM-MPC against CMPC, CMPC-2, CMPC-3 ('{scenario}')",
             labels,
             out / "fig7_mpc_variants",
+            _diverged(results),
         )
     if SM_ATMPC not in controllers:
         return paths
     sources = _figure_sources(comparison, scenario, own_scenario_only)
     changing = [name for name in (ANNC, SM_ATMPC) if name in controllers]
     if sources[6] is not None:
-        torques = {
-            name: comparison.run(sources[6], name) for name in changing
-        }
+        torques = {name: comparison.run(sources[6], name) for name in changing}
         paths += plot_torques(
             _logs(torques, changing),
             "Fig. 6: controller torques when the reference changes",
             labels,
             out / "fig6_torques_reference_change",
+            _diverged(torques),
         )
     for number in (8, 9):
         if sources[number] is None:

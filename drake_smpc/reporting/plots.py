@@ -138,10 +138,13 @@ def plot_run(
     joint_labels: list[str],
     path_stem: Path,
     formats: tuple[str, ...] = FIGURE_FORMATS,
+    diverged_at_s: float | None = None,
 ) -> list[Path]:
     """Fig. 3 style: positions, velocities, tracking errors and (for tube
     controllers) x_e1, x_e2 inside ±γ(t); one column per joint. Written
-    in ``formats`` (``RUN_FIGURE_FORMATS`` is what a run writes)."""
+    in ``formats`` (``RUN_FIGURE_FORMATS`` is what a run writes). A run
+    that diverged (``diverged_at_s``) gets a dotted red line there on
+    every panel and says so in its title."""
     n = logs["q"].shape[0]
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
@@ -159,6 +162,11 @@ def plot_run(
             _plot_deviation(column[3], logs, 0, j, "rad")
             _plot_deviation(column[4], logs, 1, n + j, "rad/s")
         column[-1].set_xlabel("time [s]")
+    if diverged_at_s is not None:
+        for axis in axes.flat:
+            axis.axvline(diverged_at_s, **DIVERGED_LINE)
+        axes[0, 0].plot([], [], **DIVERGED_LINE, label="diverged")
+        title += f" — DIVERGED at {diverged_at_s:.2f} s"
     axes[0, 0].legend(loc="best", fontsize=8)
     axes[2, 0].legend(loc="best", fontsize=8)
     if has_tube:
@@ -166,27 +174,50 @@ def plot_run(
     return finish_figure(figure, axes, title, path_stem, formats)
 
 
+# Where a diverged run stopped.
+DIVERGED_LINE = {"color": "#c00000", "ls": ":", "lw": 1.2}
+
+
+def _diverged_label(name: str, diverged: dict[str, float]) -> str:
+    label = controller_label(name)
+    if name in diverged:
+        label += f" (diverged at {diverged[name]:.2f} s)"
+    return label
+
+
+def _mark_end(axis, name, time, values, diverged: dict[str, float]) -> None:
+    """An × where a diverged run's curve ends."""
+    if name in diverged and len(time):
+        axis.plot(time[-1], values[-1], "x", color=controller_color(name), ms=8)
+
+
 def plot_errors(
     runs: dict[str, dict[str, np.ndarray]],
     title: str,
     joint_labels: list[str],
     path_stem: Path,
+    diverged: dict[str, float] | None = None,
 ) -> list[Path]:
-    """|q − q_d| of several controllers, per joint, on a log scale."""
+    """|q − q_d| of several controllers, per joint, on a log scale; a run
+    in ``diverged`` (name → time) ends in an × and says so."""
+    diverged = diverged or {}
     n = len(joint_labels)
     figure, axes = subplots(
         1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
     )
     for j, axis in enumerate(axes[0]):
         for name, logs in runs.items():
-            error = np.abs(logs["q"][j] - logs["q_d"][j])
+            error = np.maximum(
+                np.abs(logs["q"][j] - logs["q_d"][j]), ERROR_FLOOR
+            )
             axis.semilogy(
                 logs["time"],
-                np.maximum(error, ERROR_FLOOR),
+                error,
                 color=controller_color(name),
                 lw=1.0,
-                label=controller_label(name),
+                label=_diverged_label(name, diverged),
             )
+            _mark_end(axis, name, logs["time"], error, diverged)
         axis.axhline(SETTLING_TOLERANCE_RAD, color="#555555", lw=0.8, ls="--")
         axis.set_title(joint_labels[j])
         axis.set_xlabel("time [s]")
@@ -201,9 +232,12 @@ def plot_torques(
     title: str,
     joint_labels: list[str],
     path_stem: Path,
+    diverged: dict[str, float] | None = None,
 ) -> list[Path]:
     """Controller torques of several controllers, per joint, with the
-    reference above them (to show where it changes)."""
+    reference above them (to show where it changes); a run in
+    ``diverged`` ends in an ×."""
+    diverged = diverged or {}
     n = len(joint_labels)
     figure, axes = subplots(
         2,
@@ -225,8 +259,9 @@ def plot_torques(
                 logs["tau"][j],
                 color=controller_color(name),
                 lw=0.9,
-                label=controller_label(name),
+                label=_diverged_label(name, diverged),
             )
+            _mark_end(axes[1, j], name, logs["time"], logs["tau"][j], diverged)
         axes[1, j].set_xlabel("time [s]")
     axes[0, 0].set_ylabel("reference $q_d$ [rad]")
     axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")

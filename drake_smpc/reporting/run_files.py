@@ -78,5 +78,6 @@ def write_run(
         joint_labels(result.closed_loop),
         out / TRACKING_FIGURE,
         figure_formats,
+        diverged_at_s=metrics.get("diverged_at_s"),
     )
     return written
