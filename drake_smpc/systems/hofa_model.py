@@ -8,11 +8,15 @@ x̄̇ = Ā x̄ + B̄ τ̄ (7) with x̄ = [q̄; q̄̇], Ā = [0 I; −A0 −A1], 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.systems.framework import Context
 from pydrake.systems.primitives import LinearSystem
 from scipy.linalg import expm
 
 from drake_smpc.errors import ConfigError
+from drake_smpc.systems.leaf_systems import (
+    LeafSystemWithoutContinuousState,
+    first_tick,
+)
 
 
 def hofa_state_space(
@@ -109,7 +113,7 @@ class HofaNominalModel(LinearSystem):
         context.SetContinuousState(np.asarray(nominal_state, dtype=float))
 
 
-class SampledHofaModel(LeafSystem):
+class SampledHofaModel(LeafSystemWithoutContinuousState):
     """The HOFA nominal model (6)–(7) at the servo period T, by its exact
     ZOH discretisation x̄_(k+1) = Φ x̄_k + Γ τ̄_k (``zero_order_hold``): for
     a τ̄ held over each period it equals ``HofaNominalModel`` at the ticks.
@@ -192,7 +196,7 @@ class SampledHofaModel(LeafSystem):
         return self._transition @ state + self._input_map @ nominal_input
 
     def _calc_state_at_tick(self, context: Context, output) -> None:
-        if context.get_time() < 0.5 * self._period:
+        if first_tick(context, self._period):
             output.SetFromVector(
                 context.get_discrete_state(self._state_index).value()
             )
@@ -200,7 +204,7 @@ class SampledHofaModel(LeafSystem):
         output.SetFromVector(self._next(context))
 
     def _advance(self, context: Context, discrete_state) -> None:
-        if context.get_time() < 0.5 * self._period:
+        if first_tick(context, self._period):
             return  # x̄(0) stands until the first period has passed
         discrete_state.get_mutable_vector(self._state_index).SetFromVector(
             self._next(context)

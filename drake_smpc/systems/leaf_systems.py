@@ -16,6 +16,15 @@ from __future__ import annotations
 from pydrake.systems.framework import Context, LeafSystem
 
 
+def first_tick(context: Context, period_s: float) -> bool:
+    """The periodic update at t = 0, which the sampled-data blocks skip
+    (docs/method.md §15): their state then holds what initialization set
+    (the first sample, x̄(0)), and their first step is over [0, T]. (Every
+    servo-rate event has offset 0: Drake computes offset + k·period, and an
+    offset of T would put some ticks an ulp away from the others'.)"""
+    return context.get_time() < 0.5 * period_s
+
+
 class LeafSystemWithoutContinuousState(LeafSystem):
     """A ``LeafSystem`` that declares no continuous state; its (empty) time
     derivatives are computed by a Python no-op."""

@@ -20,7 +20,6 @@ from pydrake.systems.framework import (
     Diagram,
     DiagramBuilder,
     DiscreteValues,
-    LeafSystem,
     State,
     System,
 )
@@ -33,18 +32,13 @@ from drake_smpc.systems.contract import (
     INPUT_PORTS,
     check_port_contract,
 )
+from drake_smpc.systems.leaf_systems import (
+    LeafSystemWithoutContinuousState,
+    first_tick,
+)
 
 # The contract's vector inputs the servo samples besides the state.
 HELD_INPUTS = ("desired_state", "desired_acceleration", "feedforward_torque")
-
-
-def first_tick(context: Context, period_s: float) -> bool:
-    """The periodic update at t = 0, which the sampled blocks skip: their
-    state then holds what initialization set (the first sample, x̄(0)),
-    and their first step is over [0, T]. (Every servo-rate event has
-    offset 0: Drake computes offset + k·period, and an offset of T would
-    put some ticks an ulp away from the others', out of step.)"""
-    return context.get_time() < 0.5 * period_s
 
 
 def velocity_filter_pole(servo: ServoConfig) -> float:
@@ -56,7 +50,7 @@ def velocity_filter_pole(servo: ServoConfig) -> float:
     return math.exp(-2.0 * math.pi * servo.velocity_filter_hz * servo.period_s)
 
 
-class ServoSensor(LeafSystem):
+class ServoSensor(LeafSystemWithoutContinuousState):
     """The robot's sensing at the servo rate: every T the joint positions
     are quantised (q_k = r round(q(t_k) / r)), the velocity is the plant's
     q̇(t_k) (``velocity: measured``) or (q_k − q_(k−1))/T low-passed by
@@ -188,7 +182,8 @@ class SampledController(Diagram):
     diagnostics (``nominal_state``, ``deviation``, ...) are the inner
     controller's, unheld.
     Subsystems: ``servo_sensor`` → ``control_law`` (the controller) →
-    ``actuation_latency``.
+    ``actuation_latency``. ``servo`` is validated where it enters
+    (``Scenario.validate``, ``make_controller``).
     """
 
     def __init__(
@@ -199,7 +194,6 @@ class SampledController(Diagram):
         discrete: bool,
     ) -> None:
         super().__init__()
-        servo.validate()
         if servo.latency_periods == 0 and not discrete:
             raise ConfigError(
                 "this controller has no sampled form "

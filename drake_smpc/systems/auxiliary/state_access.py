@@ -10,6 +10,7 @@ from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 from drake_smpc.systems.auxiliary.model import continuous_state_label
 from drake_smpc.systems.auxiliary.rbf import gaussian_activations
+from drake_smpc.systems.leaf_systems import first_tick
 
 
 class AuxiliaryStateAccess(LeafSystem):
@@ -98,11 +99,6 @@ class AuxiliaryStateAccess(LeafSystem):
             return 0.0
         return self._params.fastest_identifier_rate_per_s()
 
-    @property
-    def sampled(self) -> bool:
-        """The law runs at a servo period (its state is discrete)."""
-        return self._sample_period is not None
-
     def _law_state(self, context: Context) -> np.ndarray:
         """[Ŵ_f; Ŵ_B; v̂] in ``context`` (a read-only view): continuous
         state, or discrete in the sampled form."""
@@ -128,7 +124,7 @@ class AuxiliaryStateAccess(LeafSystem):
         self._tick_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=sample_period_s,
-            offset_sec=0.0,  # and nothing at t = 0 (servo.first_tick)
+            offset_sec=0.0,  # and nothing at t = 0 (first_tick)
             update=self._advance_law,
         )
         if self._predicts:
@@ -149,7 +145,7 @@ class AuxiliaryStateAccess(LeafSystem):
     ) -> None:
         """x_(k+1) = x_k + T ẋ_k from the law at t_k (the inputs held since
         t_k, read before this tick's samples replace them)."""
-        if context.get_time() < 0.5 * self._sample_period:
+        if first_tick(context, self._sample_period):
             return
         rates = self._terms(context)[self._slices["state_derivatives"]]
         state = self._law_state(context)
