@@ -129,6 +129,15 @@ class ConstraintLayerParams:
     prediction_gain: float = 1000.0
     prediction_gain_band_rad_s: float = 0.2
 
+    @property
+    def barrier_speed_gain(self) -> float:
+        """The barriers' gain on the measured speed where one binds [1/s]:
+        κ_v for the speed barrier, 2κ_p for the position one
+        (κ_p²(q̄ − q) − 2κ_p q̇); 0 without the layer."""
+        if not self.enabled:
+            return 0.0
+        return max(self.velocity_rate, 2.0 * self.position_rate)
+
     def validate(self, params: "AuxiliaryParams") -> None:
         if not self.enabled:
             return
@@ -278,11 +287,9 @@ class AuxiliaryParams:
             return 0.0
         layer = self.constraint_layer
         gain = self.prediction_gain
-        rate = 0.0
         if layer.enabled:
             gain = max(gain, layer.prediction_gain)
-            rate = max(layer.velocity_rate, 2.0 * layer.position_rate)
-        return self.inertia_ratio_max * (gain + rate)
+        return self.inertia_ratio_max * (gain + layer.barrier_speed_gain)
 
     def joint_gains(self, num_joints: int) -> tuple[np.ndarray, np.ndarray]:
         """(K1, K2) diagonals for ``num_joints`` joints (1/s with
@@ -367,7 +374,11 @@ class AuxiliaryParams:
         require_positive(
             self.inertia_ratio_max, "auxiliary.inertia_ratio_max"
         )
-        for name in ("servo_identifier_damping", "servo_learning_damping"):
+        for name in (
+            "servo_identifier_damping",
+            "servo_learning_damping",
+            "servo_barrier_share",
+        ):
             value = getattr(self, name)
             require(
                 0.0 < value < 1.0,
@@ -376,11 +387,6 @@ class AuxiliaryParams:
         require_positive(
             self.servo_coupling_acceleration,
             "auxiliary.servo_coupling_acceleration",
-        )
-        require(
-            0.0 < self.servo_barrier_share < 1.0,
-            "auxiliary.servo_barrier_share must be in (0, 1), got "
-            f"{self.servo_barrier_share}",
         )
         require(
             0.0 < self.inertia_ratio_min <= self.inertia_ratio_max,

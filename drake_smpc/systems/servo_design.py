@@ -104,35 +104,36 @@ def largest_loop_gain(servo: ServoConfig, damping: float) -> float:
     return low
 
 
-def servo_prediction_gain_limits(
+def servo_speed_gain_budget(
     params: AuxiliaryParams, servo: ServoConfig
+) -> float:
+    """g*/(λ_max T) [1/s]: the largest gain on the measured speed the
+    sampled loop allows at λ = ``inertia_ratio_max`` (the identifier's L
+    away from the limits; L_c and the barriers' together near them)."""
+    loop_gain = largest_loop_gain(servo, params.servo_identifier_damping)
+    return loop_gain / (params.inertia_ratio_max * servo.period_s)
+
+
+def servo_prediction_gain_limits(
+    params: AuxiliaryParams, servo: ServoConfig, budget: float | None = None
 ) -> tuple[float, float]:
     """The largest (L, L_c) [1/s] the sampled loop allows: λLT ≤ the
     largest loop gain g* at λ = ``inertia_ratio_max``; near the limits,
     where a barrier of the constraint layer binds, its gain on the
-    measured speed (``barrier_velocity_gain``: max(κ_v, 2κ_p)) acts beside
-    L_c, so λ(L_c + max(κ_v, 2κ_p))T ≤ g*. (With L_c = L there, at 1 kHz
-    with 1 ms latency 5 of the constraint study's 200 draws oscillated at
-    ~110 Hz on a wrist held at its speed limit and 2 diverged; counting κ_v
-    = 30 alone, 2 of seed 13's 100 draws diverged at ~170 Hz with joints
-    on their position barriers, 2κ_p = 40. The tube feedback K2 z also
-    acts on the velocity error, but
-    counted in the budget it left L = 53 1/s and slowed settling, and at
-    3 periods of latency no L at all, where the loop is stable without it:
+    measured speed (``barrier_speed_gain``: max(κ_v, 2κ_p)) acts beside
+    L_c, so λ(L_c + max(κ_v, 2κ_p))T ≤ g*. ``budget``: the
+    ``servo_speed_gain_budget`` when already known. (With L_c = L there,
+    at 1 kHz with 1 ms latency 5 of the constraint study's 200 draws
+    oscillated at ~110 Hz on a wrist held at its speed limit and 2
+    diverged; counting κ_v = 30 alone, 2 of seed 13's 100 draws diverged
+    at ~170 Hz with joints on their position barriers, 2κ_p = 40. The tube
+    feedback K2 z also acts on the velocity error, but counted in the
+    budget it left L = 53 1/s and slowed settling, and at 3 periods of
+    latency no L at all, where the loop is stable without it:
     docs/method.md §15.)"""
-    loop_gain = largest_loop_gain(servo, params.servo_identifier_damping)
-    budget = loop_gain / (params.inertia_ratio_max * servo.period_s)
-    return budget, budget - barrier_velocity_gain(params)
-
-
-def barrier_velocity_gain(params: AuxiliaryParams) -> float:
-    """The constraint layer's gain on the measured speed where a barrier
-    binds [1/s]: κ_v for the speed barrier, 2κ_p for the position one
-    (κ_p²(q̄ − q) − 2κ_p q̇); 0 without the layer."""
-    layer = params.constraint_layer
-    if not layer.enabled:
-        return 0.0
-    return max(layer.velocity_rate, 2.0 * layer.position_rate)
+    if budget is None:
+        budget = servo_speed_gain_budget(params, servo)
+    return budget, budget - params.constraint_layer.barrier_speed_gain
 
 
 def servo_setting(setting: ControllerSetting) -> ControllerSetting:
@@ -172,20 +173,21 @@ def servo_controller_params(
         auxiliary = dataclasses.replace(
             auxiliary, inertia_model="configuration"
         )
-    auxiliary = _shared_barriers(auxiliary, servo)
+    budget = servo_speed_gain_budget(auxiliary, servo)
+    if budget <= 0.0:
+        raise ConfigError(
+            f"servo: at period_s {servo.period_s:g} with latency_s "
+            f"{servo.latency_s:g} no gain on the measured speed keeps the "
+            "sampled loop's damping at auxiliary.servo_identifier_damping "
+            f"({auxiliary.servo_identifier_damping:g}); shorten the period "
+            "or the latency"
+        )
+    auxiliary = _shared_barriers(auxiliary, budget)
     layer = auxiliary.constraint_layer
     if auxiliary.adaptation_error == "prediction":
-        limit, limit_near = servo_prediction_gain_limits(auxiliary, servo)
-        if limit_near <= 0.0:
-            raise ConfigError(
-                f"servo: at period_s {servo.period_s:g} with latency_s "
-                f"{servo.latency_s:g} the sampled loop allows a speed gain "
-                f"of {limit:.3g} 1/s at λ = auxiliary.inertia_ratio_max, "
-                "and the constraint layer's barriers take "
-                f"{barrier_velocity_gain(auxiliary):g} of it (max(κ_v, "
-                "2κ_p)): lower constraint_layer.velocity_rate and "
-                "position_rate, or shorten the period or the latency"
-            )
+        limit, limit_near = servo_prediction_gain_limits(
+            auxiliary, servo, budget
+        )
         gain = min(auxiliary.prediction_gain, limit)
         auxiliary = dataclasses.replace(
             auxiliary,
@@ -211,22 +213,20 @@ def servo_controller_params(
 
 
 def _shared_barriers(
-    auxiliary: AuxiliaryParams, servo: ServoConfig
+    auxiliary: AuxiliaryParams, budget: float
 ) -> AuxiliaryParams:
     """κ_v and κ_p scaled down so that the barriers take at most
-    ``servo_barrier_share`` of the speed gain the sampled loop allows (at
-    1 kHz with 3 ms latency they took 40 of 54 1/s, L_c = 14 was left,
-    and 24 of the study's first 50 draws broke the speed limit by up to
-    3.7 rad/s; with a share of 0.4, 5 of the 6 worst of them kept it)."""
+    ``servo_barrier_share`` of the speed-gain ``budget`` the sampled loop
+    allows (at 1 kHz with 3 ms latency they took 40 of 54 1/s, L_c = 14
+    was left, and 24 of the study's first 50 draws broke the speed limit
+    by up to 3.7 rad/s; with a share of 0.4, 5 of the 6 worst of them kept
+    it)."""
     layer = auxiliary.constraint_layer
-    gain = barrier_velocity_gain(auxiliary)
-    if gain == 0.0:
-        return auxiliary
-    budget, _ = servo_prediction_gain_limits(auxiliary, servo)
+    gain = layer.barrier_speed_gain
     share = auxiliary.servo_barrier_share * budget
     if gain <= share:
         return auxiliary
-    scale = max(share, 0.0) / gain
+    scale = share / gain
     return dataclasses.replace(
         auxiliary,
         constraint_layer=dataclasses.replace(
@@ -264,15 +264,14 @@ def servo_speed_margin(
     """The speed margin δ [rad/s] of the sampled loop's nominal and layer:
     where a barrier binds, the arm runs ahead of its commanded motion by
     ≈ d / (λ (L_c + max(κ_v, 2κ_p))) after a coupling disturbance d
-    (docs/method.md
-    §14.5), slowest at λ = ``inertia_ratio_min``; d =
+    (docs/method.md §14.5), slowest at λ = ``inertia_ratio_min``; d =
     ``servo_coupling_acceleration``. The continuous design's L_c = 1000
     1/s gives 0.037 rad/s there, inside its layer's 0.05; at 1 kHz with
     1 ms latency (L_c = 63 1/s) 0.37 rad/s. At least the nominal's δ_v and
     the layer's own margin."""
     layer = auxiliary.constraint_layer
     gain = layer.prediction_gain if layer.enabled else auxiliary.prediction_gain
-    rate = barrier_velocity_gain(auxiliary)
+    rate = layer.barrier_speed_gain
     running_ahead = auxiliary.servo_coupling_acceleration / (
         auxiliary.inertia_ratio_min * (gain + rate)
     )
@@ -296,7 +295,7 @@ __all__ = [
     "identifier_loop_damping",
     "identifier_loop_map",
     "largest_loop_gain",
-    "barrier_velocity_gain",
+    "servo_speed_gain_budget",
     "check_servo_periods",
     "servo_controller_params",
     "servo_setting",
