@@ -4,12 +4,20 @@ its servo form and its controller's fastest mode.
 """
 
 import math
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 from pydrake.systems.analysis import SimulatorConfig
 
-if TYPE_CHECKING:
-    from drake_smpc.config.scenario import Scenario
+
+class Scenario(Protocol):
+    """What of a ``config.scenario.Scenario`` the derivation reads (a
+    Protocol, so that this module does not import the one that calls
+    it)."""
+
+    disturbance: Any
+    observation_noise: Any
+    servo: Any
+    simulator_config: SimulatorConfig | None
 
 
 def default_simulator_config() -> SimulatorConfig:
@@ -38,7 +46,7 @@ HELD_SIGNAL_SCHEME = "runge_kutta2"
 MAX_HELD_SIGNAL_STEP_S = 0.002
 
 
-def held_signal_periods(scenario: "Scenario") -> dict[str, float]:
+def held_signal_periods(scenario: Scenario) -> dict[str, float]:
     """The sample-and-hold signals ``scenario`` has, by name, with their
     redraw periods [s]: the disturbance if its amplitude is > 0, the
     observation noise if its level is > 0."""
@@ -59,7 +67,7 @@ def held_signal_step_s(fastest_rate_per_s: float = 0.0) -> float:
 
 
 def derived_simulator_config(
-    scenario: "Scenario", fastest_rate_per_s: float = 0.0
+    scenario: Scenario, fastest_rate_per_s: float = 0.0
 ) -> SimulatorConfig:
     """The SimulatorConfig of a scenario that states none:
     ``default_simulator_config()`` for the sampled form (``servo:``; the
@@ -83,7 +91,7 @@ def derived_simulator_config(
 
 
 def simulator_config_choice(
-    scenario: "Scenario", fastest_rate_per_s: float = 0.0
+    scenario: Scenario, fastest_rate_per_s: float = 0.0
 ) -> str:
     """Why the run integrates as it does, in one line (metrics.json)."""
     if scenario.simulator_config is not None:
