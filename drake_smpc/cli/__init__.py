@@ -38,9 +38,21 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as error:
         print(f"drake-smpc: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as error:
+        # Ctrl-C inside a compiled (numba) call reaches us as a SystemError
+        # "returned a result with an exception set" caused by it.
+        if not _interrupted(error):
+            raise
         print(
             "drake-smpc: interrupted; finished results are kept",
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
+
+
+def _interrupted(error: BaseException | None) -> bool:
+    while error is not None:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        error = error.__cause__ or error.__context__
+    return False
