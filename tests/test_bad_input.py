@@ -188,8 +188,8 @@ CASES = [
         "limits printed as numbers",
         {SCENARIO: "constraints: {position_rad: [2.5, 2.0, 2.0]}\n"},
         _simulate("--config", SCENARIO),
-        "constraints.position_rad [2.5, 2.0, 2.0] exceed the URDF joint "
-        "limits [2.",
+        "constraints.position_rad leave the model's joint ranges: joint 2 "
+        "[-2.5, 2.5] (model [-2.0933, 2.0933])",
     ),
     (
         "a NaN payload",
@@ -200,16 +200,19 @@ CASES = [
     # Silently wrong numbers.
     (
         "initial state outside the tightened limits",
-        {SCENARIO: "initial_offset: [0.98, 0.0, 0.0]\n"},
+        {SCENARIO: "initial_offset: [1.57, 0.0, 0.0]\n"},
         _simulate("--config", SCENARIO),
-        f"{SCENARIO}: initial_offset puts |q(0)|",
+        f"{SCENARIO}: initial_offset puts q(0) outside the MPC's tightened "
+        "limits (constraints.position_rad less mpc.position_margin_rad): "
+        "joint 2 2.07 outside [-2.0433, 2.0433]",
     ),
     (
         "margins wider than the limits",
         {PARAMS: "mpc: {velocity_margin_rad_s: 1.6}\n"},
         _simulate("--params", PARAMS),
-        f"{PARAMS}: mpc.position_margin_rad / mpc.velocity_margin_rad_s "
-        "leave no room",
+        f"{PARAMS}: mpc.position_margin_rad / velocity_margin_rad_s (0.05 / "
+        "1.6) leave no room inside the limits of joint 2 (range [-1.5, 1.5], "
+        "speed 1.5), joint 4",
     ),
 ]
 

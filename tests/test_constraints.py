@@ -41,18 +41,18 @@ INERTIA = np.array(
 def test_velocity_barrier_brakes_past_its_limit():
     # At the barrier's limit the arm may not accelerate outwards; beyond it,
     # it must brake at κ_v times the excess.
-    low, high = barrier_bounds(0.0, 1.45, 1.49, 1.45, 30.0, 20.0)
+    low, high = barrier_bounds(0.0, 1.45, -1.49, 1.49, 1.45, 30.0, 20.0)
     assert high == pytest.approx(0.0) and low == pytest.approx(-87.0)
-    _, high = barrier_bounds(0.0, 1.55, 1.49, 1.45, 30.0, 20.0)
+    _, high = barrier_bounds(0.0, 1.55, -1.49, 1.49, 1.45, 30.0, 20.0)
     assert high == pytest.approx(-3.0)
 
 
 def test_position_barrier_is_critically_damped_onto_the_limit():
     # a ≤ κ²(q̄ − q) − 2κ q̇ with κ = 20: at 0.1 rad from the limit and
     # 0.5 rad/s outwards the bound is 400·0.1 − 40·0.5 = 20 rad/s².
-    _, high = barrier_bounds(1.39, 0.5, 1.49, 10.0, 30.0, 20.0)
+    _, high = barrier_bounds(1.39, 0.5, -1.49, 1.49, 10.0, 30.0, 20.0)
     assert high == pytest.approx(20.0)
-    low, _ = barrier_bounds(-1.39, -0.5, 1.49, 10.0, 30.0, 20.0)
+    low, _ = barrier_bounds(-1.39, -0.5, -1.49, 1.49, 10.0, 30.0, 20.0)
     assert low == pytest.approx(-20.0)
 
 
@@ -78,7 +78,8 @@ def test_barriers_admit_every_nominal_motion():
             mpc.velocity_approach_rate * (v_nominal - v),
         )
         _, high = barrier_bounds(
-            q, v, q_bar, v_bar, layer.velocity_rate, layer.position_rate
+            q, v, -q_bar, q_bar, v_bar, layer.velocity_rate,
+            layer.position_rate,
         )
         # Inside, the nominal accelerates by at most min(ū, κ_n(q̄̇ − q̇));
         # on the braking boundary q + c q̇ = q̄ it brakes at −q̇/c.
@@ -161,7 +162,7 @@ def test_fast_reference_with_payload_keeps_the_limits():
     n = 3
     # Premise: the nominal never leaves its tightened limits.
     assert metrics["mpc_failures"] == 0
-    tight = qp.tightened_state_limit
+    tight = qp.tightened_state_range[1]
     assert np.all(np.abs(logs["v_nominal"]) <= tight[n:, None] + 1e-6)
     assert np.all(np.abs(logs["q_nominal"]) <= tight[:n, None] + 1e-6)
     # Conclusion: neither does the arm leave its own.
@@ -378,7 +379,7 @@ def test_ill_posed_problems_are_still_rejected():
         build_closed_loop(scenario, load_controller_params())
     params = load_controller_params()
     params.mpc.velocity_margin_rad_s = 1.6
-    with pytest.raises(ConfigError, match="leave no room inside the joint"):
+    with pytest.raises(ConfigError, match="leave no room inside the limits"):
         build_closed_loop(load_scenario("nominal"), params)
 
 

@@ -109,7 +109,7 @@ def test_controllers_break_the_loop_where_drake_needs_it():
     [
         (
             lambda s: setattr(s.constraints, "position_rad", [2.5, 2.0, 2.0]),
-            "exceed the URDF joint limits",
+            "leave the model.s joint ranges: joint 2 ",
         ),
         (lambda s: setattr(s.plant, "model", "kuka"), "plant.model 'kuka'"),
     ],

@@ -191,7 +191,7 @@ def test_qp_solution_matches_an_independent_solve(near_limits, qp_solver):
             qp, state, virtual, reference, solution, expected
         )
         predicted = qp.predicted_states(state, solution.inputs)
-        limit = qp.tightened_state_limit[:, None]
+        limit = qp.tightened_state_range[1][:, None]
         assert np.all(np.abs(predicted) <= limit + 1e-6)
         at_limit = np.isclose(np.abs(predicted), limit, atol=1e-4).any()
         at_input_bound = np.isclose(
@@ -267,7 +267,7 @@ def test_terminal_controller_respects_the_constant_input_box():
         held = qp.predicted_states(state, np.tile(applied, qp.num_steps))
         if feasible.all():
             assert np.all(
-                np.abs(held) <= qp.tightened_state_limit[:, None] + 1e-9
+                np.abs(held) <= qp.tightened_state_range[1][:, None] + 1e-9
             )
         np.testing.assert_allclose(
             applied - correction,
@@ -508,7 +508,7 @@ def test_input_rate_rows_bind_only_near_the_speed_limits():
     q̄̇_max − 2w, linear in between; the QP's inputs then step freely far
     from the limits."""
     qp = _qp(input_rate_limit=200.0, input_rate_limit_band_rad_s=0.2)
-    limit = qp.tightened_state_limit[3:]
+    limit = qp.tightened_state_range[1][3:]
     free, bound = 2.0 * qp.params.max_nominal_input, 200.0 * qp.period_s
 
     def step(*speeds):
@@ -571,8 +571,8 @@ def test_rate_rows_leave_a_joint_at_its_braking_row_free(
         bound = params.input_rate_limit * params.period_s
         assert steps[1:] == pytest.approx([steps[1]] * 2)
         assert steps[1] < 2 * bound  # the other joints keep their jerk rows
-        margin = qp.tightened_state_limit[0] - abs(
-            state[0] + qp.tightened_state_limit[3] / params.max_nominal_input
+        margin = qp.tightened_state_range[1][0] - abs(
+            state[0] + qp.tightened_state_range[1][3] / params.max_nominal_input
             * state[3]
         )
         assert margin < qp.braking_reach()[0]

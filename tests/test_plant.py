@@ -56,9 +56,11 @@ def test_mass_matrix_is_symmetric_positive_definite(model, joints):
     assert plant.num_actuators() == joints
     context = plant.CreateDefaultContext()
     generator = np.random.default_rng(1)
-    limits = joint_limits(plant).position_rad
+    limits = joint_limits(plant).position
     for _ in range(20):
-        plant.SetPositions(context, generator.uniform(-limits, limits))
+        plant.SetPositions(
+            context, generator.uniform(limits.lower, limits.upper)
+        )
         mass_matrix = plant.CalcMassMatrix(context)
         np.testing.assert_allclose(mass_matrix, mass_matrix.T, atol=1e-12)
         assert np.linalg.eigvalsh(mass_matrix).min() > 1e-4

@@ -66,22 +66,25 @@ def specs(
 
 
 @functools.cache
-def effort_limit_nm() -> np.ndarray:
+def effort_limit_nm(base: str) -> np.ndarray:
     from pydrake.systems.framework import DiagramBuilder
 
     from drake_smpc.arm.plant import add_arm, joint_limits
     from drake_smpc.config.loading import load_scenario_source
 
-    plant = add_arm(DiagramBuilder(), load_scenario_source(BASE_SCENARIO).plant)
+    plant = add_arm(DiagramBuilder(), load_scenario_source(base).plant)
     return joint_limits(plant).effort_nm
 
 
 @functools.cache
-def velocity_limit_rad_s() -> np.ndarray:
+def velocity_limit_rad_s(base: str) -> np.ndarray:
+    """The base scenario's speed limits (the model's where it gives
+    none)."""
+    from drake_smpc.arm.plant import scenario_constraints
     from drake_smpc.config.loading import load_scenario_source
 
-    scenario = load_scenario_source(BASE_SCENARIO)
-    return np.asarray(scenario.constraints.velocity_rad_s)
+    constraints = scenario_constraints(load_scenario_source(base))
+    return constraints.velocity_limits()
 
 
 def run(spec) -> dict:
@@ -91,7 +94,7 @@ def run(spec) -> dict:
     torque = metrics["max_abs_torque_nm"]
     torque_excess = 0.0
     if torque is not None:
-        excess = np.asarray(torque) - effort_limit_nm()
+        excess = np.asarray(torque) - effort_limit_nm(spec.scenario)
         torque_excess = float(max(0.0, excess.max()))
     reference = spec.reference
     return {
@@ -102,7 +105,7 @@ def run(spec) -> dict:
             "peak_speed_ratio": (
                 np.asarray(reference.amplitude)
                 * (2.0 * np.pi * reference.frequency_hz)
-                / velocity_limit_rad_s()
+                / velocity_limit_rad_s(spec.scenario)
             ).tolist(),
             "mass_scale": spec.mass_scale,
             "payload_kg": spec.payload_kg,

@@ -65,7 +65,7 @@ class SparseQp:
         limit = qp.params.max_nominal_input / input_scale
         prog.AddBoundingBoxConstraint(-limit, limit, self.inputs)
         prog.AddBoundingBoxConstraint(
-            -qp._stacked_limit, qp._stacked_limit, predicted
+            *qp._stacked_range, predicted
         )
         prog.AddQuadraticCost(
             input_scale**2 * qp._input_weight(),

@@ -14,6 +14,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Joint
 
 from drake_smpc.config.arm import ArmDescription
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.errors import ConfigError
 
 
@@ -120,8 +121,11 @@ def override_limits(driven: list[Joint], arm: ArmDescription) -> None:
             joint.set_velocity_limits([-limit], [limit])
     if arm.position_limit_rad:
         _require_one_each(arm.position_limit_rad, driven, "position_limit_rad")
-        for joint, limit in zip(driven, arm.position_limit_rad, strict=True):
-            joint.set_position_limits([-limit], [limit])
+        ranges = PositionRanges.from_entries(
+            arm.position_limit_rad, "plant.arm.position_limit_rad"
+        )
+        for j, joint in enumerate(driven):
+            joint.set_position_limits([ranges.lower[j]], [ranges.upper[j]])
 
 
 def check_one_actuator_per_velocity(plant: MultibodyPlant, where) -> None:

@@ -30,12 +30,18 @@ from pydrake.multibody.tree import (
 )
 
 from drake_smpc.arm.actuation import actuate, override_limits
+from drake_smpc.arm.couplers import (
+    locked_coupled_positions,
+    model_couplings,
+    release_couplings,
+)
 from drake_smpc.arm.merging import add_merged_copy
 from drake_smpc.arm.model_file import (
     make_package_map,
     model_path,
     usable_model_text,
 )
+from drake_smpc.arm.model_text import parser_warnings_named
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.errors import ConfigError
 
@@ -64,11 +70,12 @@ def parse_model(
     parser = Parser(plant)
     try:
         parser.package_map().AddMap(packages)  # may clash with Drake's own
-        if text is None:
-            instances = parser.AddModels(str(path))
-        else:
-            file_type = path.suffix.lower().removeprefix(".")
-            instances = parser.AddModelsFromString(text, file_type)
+        with parser_warnings_named(path):
+            if text is None:
+                instances = parser.AddModels(str(path))
+            else:
+                file_type = path.suffix.lower().removeprefix(".")
+                instances = parser.AddModelsFromString(text, file_type)
     except (RuntimeError, ElementTree.ParseError) as error:
         first_line = str(error).strip().splitlines()[0]
         raise ConfigError(
@@ -196,11 +203,13 @@ def _locked_pose(joint: Joint, position: float) -> RigidTransform:
     return RigidTransform(position * joint.translation_axis())
 
 
-def _lock(plant, joints: list[Joint], arm: ArmDescription, path: Path) -> None:
+def _lock(
+    plant, joints: list[Joint], positions: dict[str, float], path: Path
+) -> None:
     """Welds every joint of ``joints`` (revolute or prismatic, checked by
-    ``_driven``) at its locked position."""
+    ``_driven``) at its locked position (``positions``, else 0)."""
     for joint in joints:
-        position = float(arm.locked_positions.get(joint.name(), 0.0))
+        position = float(positions.get(joint.name(), 0.0))
         lower = joint.position_lower_limits()[0]
         upper = joint.position_upper_limits()[0]
         if not lower <= position <= upper:
@@ -245,11 +254,21 @@ def _prepare(plant, arm: ArmDescription, path, text, packages):
     """Parses, fixes the base and welds the joints not driven; returns
     (instance, driven joints)."""
     instance = parse_model(plant, path, text, packages)
+    couplings = model_couplings(path, text)
+    release_couplings(plant, couplings, path)
     _fix_base(plant, instance, _base_body(plant, instance, arm, path), path)
     joints = movable_joints(plant, instance)
     driven = _driven(joints, arm, path)
     driven_names = {j.name() for j in driven}
-    _lock(plant, [j for j in joints if j.name() not in driven_names], arm, path)
+    positions = locked_coupled_positions(
+        couplings, driven_names, arm.locked_positions, path
+    )
+    _lock(
+        plant,
+        [j for j in joints if j.name() not in driven_names],
+        positions,
+        path,
+    )
     if not driven:
         raise ConfigError(f"{path}: no joint to drive")
     return instance, driven

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import functools
 import sys
-import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
 
+from drake_smpc.arm.model_text import Element, edited, elements
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.errors import ConfigError
 
@@ -53,10 +53,16 @@ def resolve_url(url: str, packages: PackageMap, where: str) -> Path:
     for an unknown package, naming ``where`` the URL came from)."""
     name, _, rest = url.split("://", 1)[1].partition("/")
     if not packages.Contains(name):
+        known = sorted(packages.GetPackageNames())
+        registered = (
+            f" (the packages given are named: {', '.join(known)})"
+            if known
+            else ""
+        )
         raise ConfigError(
             f"{where}: unknown package '{name}' in {url}; give its "
             "package.xml in plant.arm.package_xml or its folder in "
-            "plant.arm.package_paths"
+            f"plant.arm.package_paths{registered}"
         )
     try:
         return Path(packages.ResolveUrl(url))
@@ -75,19 +81,22 @@ def model_path(arm: ArmDescription, packages: PackageMap) -> Path:
     return path
 
 
-def _mesh_references(root: ElementTree.Element):
-    """(element, parent, kind, holder, attribute) of every mesh of a
-    URDF's or SDFormat's visuals and collisions: ``holder`` carries the
-    file name, in ``attribute`` (URDF) or as text (SDFormat, None)."""
-    for kind in ("visual", "collision"):
-        for parent in root.iter():
-            for element in parent.findall(kind):
-                urdf_mesh = element.find("geometry/mesh")
-                if urdf_mesh is not None and urdf_mesh.get("filename"):
-                    yield element, parent, kind, urdf_mesh, "filename"
-                sdf_uri = element.find("geometry/mesh/uri")
-                if sdf_uri is not None and sdf_uri.text:
-                    yield element, parent, kind, sdf_uri, None
+def _mesh_references(found: list[Element]):
+    """(element, kind, file name, holder) of every mesh of a URDF's or
+    SDFormat's visuals and collisions: ``holder`` is the element whose
+    attribute (URDF ``filename``) or text (SDFormat ``uri``) names it."""
+    for element in found:
+        if element.tag not in ("visual", "collision"):
+            continue
+        for geometry in element.children:
+            for mesh in geometry.children if geometry.tag == "geometry" else []:
+                if mesh.tag != "mesh":
+                    continue
+                if mesh.attributes.get("filename"):
+                    yield element, mesh.attributes["filename"], mesh
+                for uri in mesh.children:
+                    if uri.tag == "uri" and uri.text.strip():
+                        yield element, uri.text.strip(), uri
 
 
 # URIs the package map resolves (SDFormat's model:// too).
@@ -112,25 +121,29 @@ def _unusable(kind: str, path: Path) -> str | None:
     return None
 
 
-def _sanitize(root, folder: Path, packages, where: str) -> list[str]:
-    """Drops the unusable meshes of ``root`` and makes relative mesh paths
-    absolute, in place; returns one 'kind (reason)' per mesh dropped."""
-    dropped = []
-    for element, parent, kind, holder, attribute in list(
-        _mesh_references(root)
-    ):
-        name = holder.get(attribute) if attribute else holder.text.strip()
-        path = _mesh_file(name, folder, packages, where)
-        reason = _unusable(kind, path)
+def _sanitize(
+    data: bytes, folder: Path, packages, path: Path
+) -> tuple[bytes, list[str]]:
+    """``data`` without its unusable meshes and with absolute mesh paths,
+    every line kept where it was (``model_text.edited``); and one
+    'kind (reason)' per mesh dropped."""
+    dropped, edits = [], []
+    for element, name, holder in _mesh_references(elements(data, path)):
+        mesh = _mesh_file(name, folder, packages, str(path))
+        reason = _unusable(element.tag, mesh)
         if reason is not None:
-            parent.remove(element)
-            dropped.append(f"{kind} ({reason})")
+            edits.append((element.start, element.end, b""))
+            dropped.append(f"{element.tag} ({reason})")
         elif not name.startswith(PACKAGE_SCHEMES):
-            if attribute:
-                holder.set(attribute, str(path))
-            else:
-                holder.text = str(path)
-    return dropped
+            span = data[holder.start : holder.end]
+            edits.append(
+                (
+                    holder.start,
+                    holder.end,
+                    span.replace(name.encode(), str(mesh).encode(), 1),
+                )
+            )
+    return edited(data, edits), dropped
 
 
 @functools.lru_cache(maxsize=32)
@@ -155,16 +168,13 @@ def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
     packages = PackageMap.MakeEmpty()
     for name, folder in package_items:
         packages.Add(name, folder)
-    try:
-        root = ElementTree.parse(path).getroot()
-    except ElementTree.ParseError as error:
-        raise ConfigError(f"{path}: not valid XML: {error}") from None
-    dropped = _sanitize(root, path.parent, packages, str(path))
+    data = path.read_bytes()
+    text, dropped = _sanitize(data, path.parent, packages, path)
     if dropped:
         _warn_dropped(path, tuple(dropped))
-    elif not always:
+    elif not always:  # parsed from its file, which Drake reads itself
         return None
-    return ElementTree.tostring(root, encoding="unicode")
+    return text.decode()
 
 
 def usable_model_text(

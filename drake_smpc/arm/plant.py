@@ -17,7 +17,7 @@ The controllers never read the true plant's M, C or G: only its state.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ElementTree
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,8 +43,15 @@ from drake_smpc.arm.model_file import (
     model_path,
     usable_model_text,
 )
+from drake_smpc.arm.model_text import edited, elements, start_tag
 from drake_smpc.config.arm import ArmDescription
-from drake_smpc.config.scenario import ARM_MODELS, PlantOptions
+from drake_smpc.config.joint_ranges import PositionRanges
+from drake_smpc.config.scenario import (
+    ARM_MODELS,
+    JointConstraints,
+    PlantOptions,
+    Scenario,
+)
 from drake_smpc.errors import ConfigError
 
 # The payload is a small solid sphere centred on the tool frame.
@@ -53,11 +60,48 @@ PAYLOAD_RADIUS_M = 0.03
 
 @dataclass(frozen=True)
 class JointLimits:
-    """Per-actuated-joint limits read from the URDF (rad, rad/s, N·m)."""
+    """Per-actuated-joint limits read from the model: position ranges
+    [lower, upper] (rad; ±inf for a continuous joint), speed and effort
+    limits (rad/s, N·m)."""
 
-    position_rad: np.ndarray
+    position: PositionRanges
     velocity_rad_s: np.ndarray
     effort_nm: np.ndarray
+
+    def resolve(
+        self, constraints: JointConstraints, joint_names: list[str]
+    ) -> JointConstraints:
+        """``constraints`` with what they leave empty taken from the model
+        (its ranges; a continuous joint has none), checked to lie inside
+        the model's ranges: a ConfigError naming the joints otherwise."""
+        position = constraints.position_rad or self.position.entries()
+        velocity = constraints.velocity_rad_s or self.velocity_rad_s.tolist()
+        unlimited = [
+            name
+            for name, limit in zip(joint_names, velocity, strict=False)
+            if not np.isfinite(limit)
+        ]
+        if unlimited:
+            raise ConfigError(
+                f"joint(s) {', '.join(unlimited)} have no velocity limit in "
+                "the model; give constraints.velocity_rad_s"
+            )
+        resolved = JointConstraints(
+            position_rad=position, velocity_rad_s=velocity
+        )
+        resolved.validate(len(joint_names))
+        ranges = resolved.position_ranges()
+        outside = [
+            f"{name} {ranges.describe(j)} (model {self.position.describe(j)})"
+            for j, name in enumerate(joint_names)
+            if not self.position.contains(ranges)[j]
+        ]
+        if outside:
+            raise ConfigError(
+                "constraints.position_rad leave the model's joint ranges: "
+                + "; ".join(outside)
+            )
+        return resolved
 
 
 def urdf_path(model: str) -> Path:
@@ -79,20 +123,25 @@ def urdf_path(model: str) -> Path:
 
 def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
     """The URDF with every link's mass and inertia multiplied by
-    ``mass_scale`` and every joint's damping by ``damping_scale``."""
-    root = ElementTree.fromstring(text)
-    for inertial in root.iter("inertial"):
-        mass = inertial.find("mass")
-        if mass is not None:
-            mass.set("value", repr(float(mass.get("value")) * mass_scale))
-        inertia = inertial.find("inertia")
-        for key, value in ({} if inertia is None else inertia.attrib).items():
-            inertia.set(key, repr(float(value) * mass_scale))
-    for dynamics in root.iter("dynamics"):
-        damping = dynamics.get("damping")
-        if damping is not None:
-            dynamics.set("damping", repr(float(damping) * damping_scale))
-    return ElementTree.tostring(root, encoding="unicode")
+    ``mass_scale`` and every joint's damping by ``damping_scale``; every
+    line stays where it was (``model_text.edited``), so Drake's warnings
+    name the user's lines."""
+    data = text.encode()
+    edits = []
+    for element in elements(data, Path("<the model's text>")):
+        scale, keys = {
+            "mass": (mass_scale, ("value",)),
+            "inertia": (mass_scale, tuple(element.attributes)),
+            "dynamics": (damping_scale, ("damping",)),
+        }.get(element.tag, (1.0, ()))
+        attributes = dict(element.attributes)
+        for key in keys:
+            if key in attributes:
+                attributes[key] = repr(float(attributes[key]) * scale)
+        if attributes != element.attributes:
+            tag = start_tag(element, data, attributes)
+            edits.append((element.start, element.start_tag_end, tag))
+    return edited(data, edits).decode()
 
 
 def arm_description(
@@ -173,6 +222,17 @@ def make_arm_plant(
     return plant
 
 
+def scenario_constraints(scenario: Scenario) -> JointConstraints:
+    """The scenario's constraints, completed by its arm's own ranges and
+    limits where they leave a list empty (the arm is loaded only then)."""
+    if scenario.constraints.complete:
+        return scenario.constraints
+    plant = make_arm_plant(scenario.plant)
+    return joint_limits(plant).resolve(
+        scenario.constraints, driven_joint_labels(plant)
+    )
+
+
 def nominal_mass_matrix(
     model: str | PlantOptions | ArmDescription,
     positions: np.ndarray,
@@ -198,6 +258,22 @@ def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
     return plant
 
 
+def driven_joint_labels(plant: MultibodyPlant) -> list[str]:
+    """'joint 2', 'joint 4', … for the actuated joints of the arm (joints
+    named 'jointN'), else the joints' own names ('elbow_joint',
+    'joint_a1')."""
+    names = [
+        plant.get_joint_actuator(index).joint().name()
+        for index in plant.GetJointActuatorIndices()
+    ]
+    return [
+        "joint " + name.removeprefix("joint")
+        if re.fullmatch(r"joint\d+", name)
+        else name
+        for name in names
+    ]
+
+
 def joint_limits(plant: MultibodyPlant) -> JointLimits:
     """Position, velocity and effort limits of the actuated joints."""
     effort = np.array(
@@ -207,8 +283,9 @@ def joint_limits(plant: MultibodyPlant) -> JointLimits:
         ]
     )
     return JointLimits(
-        position_rad=np.minimum(
-            -plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+        position=PositionRanges(
+            lower=plant.GetPositionLowerLimits(),
+            upper=plant.GetPositionUpperLimits(),
         ),
         velocity_rad_s=np.minimum(
             -plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits()

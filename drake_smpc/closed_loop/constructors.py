@@ -21,7 +21,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_smpc.arm.actuation import check_one_actuator_per_velocity
 from drake_smpc.arm.loading import tool_body
-from drake_smpc.arm.plant import joint_limits
+from drake_smpc.arm.plant import driven_joint_labels, joint_limits
 from drake_smpc.closed_loop.registry import find_controller
 from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
 from drake_smpc.config.params import ControllerParams
@@ -36,22 +36,17 @@ ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
 
 
 def default_constraints(robot: MultibodyPlant) -> JointConstraints:
-    """The model's own position and velocity limits (ConfigError if a
-    driven joint has none)."""
-    limits = joint_limits(robot)
-    for name, values in (
-        ("position", limits.position_rad),
-        ("velocity", limits.velocity_rad_s),
-    ):
-        if not np.all(np.isfinite(values)):
-            raise ConfigError(
-                f"the robot model has no {name} limit on some driven joint "
-                f"({values.tolist()}); pass constraints=JointConstraints(...)"
-            )
-    return JointConstraints(
-        position_rad=limits.position_rad.tolist(),
-        velocity_rad_s=limits.velocity_rad_s.tolist(),
-    )
+    """The model's own position ranges and velocity limits (ConfigError if
+    a driven joint has no velocity limit)."""
+    return robot_constraints(robot, JointConstraints())
+
+
+def robot_constraints(
+    robot: MultibodyPlant, constraints: JointConstraints
+) -> JointConstraints:
+    """``constraints`` completed by ``robot``'s own ranges and limits
+    where they leave a list empty (``JointLimits.resolve``)."""
+    return joint_limits(robot).resolve(constraints, driven_joint_labels(robot))
 
 
 def _check_robot(robot: MultibodyPlant) -> int:
@@ -110,11 +105,14 @@ def make_controller(
     """
     n = _check_robot(robot)
     params = params or load_controller_params(ANY_ARM_PARAMS)
-    constraints = constraints or default_constraints(robot)
-    constraints.validate(n)
+    if constraints is not None:
+        constraints.validate(n)
+    constraints = robot_constraints(robot, constraints or JointConstraints())
     entry = find_controller(controller, params)
     if entry.validate is not None:
         entry.validate(params, n)
+    if controller == "sm-atmpc" or controller in params.cmpc:
+        params.check_room_inside(constraints, driven_joint_labels(robot))
     start = (
         robot.GetDefaultPositions()
         if initial_positions is None

@@ -17,7 +17,7 @@ after the paper's blocks, so the drawing reads like the block diagram.
 from __future__ import annotations
 
 import copy
-import re
+import dataclasses
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -42,6 +42,7 @@ from pydrake.trajectories import Trajectory
 from drake_smpc.arm.plant import (
     JointLimits,
     add_arm,
+    driven_joint_labels,
     joint_limits,
 )
 from drake_smpc.arm.uncertainty import apply_plant_options
@@ -55,14 +56,15 @@ from drake_smpc.closed_loop.wiring import (
     add_position_sensor,
     output_or_none,
 )
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.loading import (
     selected_controller,
     validate_plant_options,
     validate_scenario,
 )
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import PlantOptions, Scenario
-from drake_smpc.errors import ConfigError, IllPosedProblemError
+from drake_smpc.config.scenario import JointConstraints, PlantOptions, Scenario
+from drake_smpc.errors import IllPosedProblemError
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -95,6 +97,7 @@ class ClosedLoop:
     entry: ControllerEntry
     reference: Trajectory
     limits: JointLimits
+    constraints: JointConstraints  # the scenario's, completed by the model's
     initial_state: np.ndarray
     seed: int
     plant_options: PlantOptions
@@ -107,6 +110,7 @@ class ClosedLoop:
         the tube MPCs' identifier in the continuous form."""
         auxiliary = self.auxiliary
         return 0.0 if auxiliary is None else auxiliary.fastest_rate_per_s
+
     @property
     def hofa_model(self) -> HofaNominalModel | None:
         """SM-ATMPC's and CMPC's nominal model (None for the others)."""
@@ -120,23 +124,28 @@ class ClosedLoop:
     def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
         return getattr(self.controller_system, "auxiliary", None)
 
-    def check_initial_state(self, scenario: Scenario) -> None:
+    def check_initial_state(self) -> None:
         """ConfigError unless q(0) is inside the constraints and, for an
         MPC controller, inside its tightened limits (the QP would be
         infeasible at t = 0 and the run would silently start on the
         fallback)."""
         n = self.plant.num_positions()
-        positions = np.abs(self.initial_state[:n])
-        limit = np.asarray(scenario.constraints.position_rad, dtype=float)
+        positions = self.initial_state[:n]
+        ranges = self.constraints.position_ranges()
         what = "constraints.position_rad"
         if self.mpc is not None:
-            limit = self.mpc.qp.tightened_state_limit[:n]
-            what = "the MPC's tightened limits (constraints.position_rad − "
-            what += "mpc.position_margin_rad)"
-        if np.any(positions > limit):
+            ranges = self.mpc.qp.tightened_position_ranges
+            what = "the MPC's tightened limits (constraints.position_rad "
+            what += "less mpc.position_margin_rad)"
+        outside = np.flatnonzero(ranges.excess(positions) > 0.0)
+        if outside.size:
+            names = joint_labels(self)
+            where = ", ".join(
+                f"{names[j]} {positions[j]:.4g} outside {ranges.describe(j)}"
+                for j in outside
+            )
             raise IllPosedProblemError(
-                f"initial_offset puts |q(0)| = {_numbers(positions)} outside "
-                f"{what} {_numbers(limit)}",
+                f"initial_offset puts q(0) outside {what}: {where}",
                 "scenario",
             )
 
@@ -185,20 +194,8 @@ class ClosedLoop:
 
 
 def joint_labels(closed_loop: ClosedLoop) -> list[str]:
-    """'joint 2', 'joint 4', … for the actuated joints of the arm (joints
-    named 'jointN'), else the joints' own names ('elbow_joint',
-    'joint_a1')."""
-    plant = closed_loop.plant
-    names = [
-        plant.get_joint_actuator(index).joint().name()
-        for index in plant.GetJointActuatorIndices()
-    ]
-    return [
-        "joint " + name.removeprefix("joint")
-        if re.fullmatch(r"joint\d+", name)
-        else name
-        for name in names
-    ]
+    """The driven joints' labels (``arm.plant.driven_joint_labels``)."""
+    return driven_joint_labels(closed_loop.plant)
 
 
 def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
@@ -219,16 +216,21 @@ def _warn_if_reference_outside_limits(
     use of the MPCs, which keep the limits and follow the feasible part
     (docs/method.md §14.5); metrics.json's ``reference_outside_limits_s``
     says for how long."""
-    position_limit = np.asarray(scenario.constraints.position_rad)
-    velocity_limit = np.asarray(scenario.constraints.velocity_rad_s)
-    outside, positions, velocities = reference_outside_limits_s(
-        reference, position_limit, velocity_limit, duration_s
+    ranges = scenario.constraints.position_ranges()
+    outside, span, velocities = reference_outside_limits_s(
+        reference, ranges, scenario.constraints.velocity_limits(), duration_s
     )
     if outside > 0.0:
+        positions = (
+            f"peak |q_d| {_numbers(np.abs(span).max(axis=0))}"
+            if ranges.is_symmetric
+            else f"q_d in {PositionRanges(*span).describe()} against "
+            f"{ranges.describe()}"
+        )
         print(
             f"warning: scenario '{scenario.name}': the reference leaves the "
-            f"constraints for {outside:.2f} s of {duration_s:g} s (peak |q_d| "
-            f"{_numbers(positions)}, |q̇_d| {_numbers(velocities)}); the "
+            f"constraints for {outside:.2f} s of {duration_s:g} s "
+            f"({positions}, |q̇_d| {_numbers(velocities)}); the "
             "limits are kept and the feasible part followed",
             file=sys.stderr,
         )
@@ -269,14 +271,11 @@ def build_closed_loop(
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
     limits = joint_limits(plant)
-    _check_configuration(scenario, params, controller, entry, n, limits)
+    scenario = _checked_scenario(scenario, params, controller, entry, plant)
     reference = make_reference(scenario.reference)
     if warn_infeasible_reference:
-        _warn_if_reference_outside_limits(
-            scenario,
-            reference,
-            scenario.duration_s if duration_s is None else duration_s,
-        )
+        horizon = scenario.duration_s if duration_s is None else duration_s
+        _warn_if_reference_outside_limits(scenario, reference, horizon)
     setting = ControllerSetting(
         scenario, params, reference, limits, n, servo=scenario.servo
     )
@@ -307,12 +306,13 @@ def build_closed_loop(
         entry=entry,
         reference=reference,
         limits=limits,
+        constraints=scenario.constraints,
         initial_state=start,
         seed=scenario.seed,
         plant_options=copy.deepcopy(scenario.plant),
         loggers=sinks,
     )
-    closed_loop.check_initial_state(scenario)
+    closed_loop.check_initial_state()
     return closed_loop
 
 
@@ -328,28 +328,29 @@ def _controller_system(
     return system
 
 
-def _check_configuration(
+def _checked_scenario(
     scenario: Scenario,
     params: ControllerParams,
     controller: str,
     entry: ControllerEntry,
-    num_joints: int,
-    limits: JointLimits,
-) -> None:
-    """The scenario and the controller's parameters for this arm
-    (ConfigError), and the non-interference warnings of the tube MPCs."""
-    validate_scenario(scenario, num_joints)
+    plant: MultibodyPlant,
+) -> Scenario:
+    """The scenario for this arm (ConfigError if it does not fit), with
+    complete constraints: what they leave empty is the model's
+    (``JointLimits.resolve``, which checks that they lie inside the
+    model's ranges); the non-interference warnings of the tube MPCs."""
+    n = plant.num_actuators()
+    validate_scenario(scenario, n)
+    constraints = joint_limits(plant).resolve(
+        scenario.constraints, driven_joint_labels(plant)
+    )
     if entry.validate is not None:
-        entry.validate(params, num_joints)
+        entry.validate(params, n)
     if controller == "sm-atmpc" or controller in params.cmpc:
+        params.check_room_inside(constraints, driven_joint_labels(plant))
         for message in params.non_interference_warnings():
             print(f"warning: {message}", file=sys.stderr)
-    position_limit = np.asarray(scenario.constraints.position_rad)
-    if np.any(position_limit > limits.position_rad):
-        raise ConfigError(
-            f"constraints.position_rad {_numbers(position_limit)} exceed the "
-            f"URDF joint limits {_numbers(limits.position_rad)}"
-        )
+    return dataclasses.replace(scenario, constraints=constraints)
 
 
 def _connect_controller(

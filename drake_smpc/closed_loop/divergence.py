@@ -25,21 +25,16 @@ class DivergenceGuard:
         bounds = scenario.divergence
         self._plant = closed_loop.plant
         self._joint_names = joint_labels(closed_loop)
-        self._position_bound = (
-            closed_loop.limits.position_rad + bounds.position_margin_rad
-        )
-        self._velocity_bound = bounds.velocity_factor * np.asarray(
-            scenario.constraints.velocity_rad_s
-        )
-        self._state_bound = np.concatenate(
-            [self._position_bound, self._velocity_bound]
-        )
-        self._constraint = np.concatenate(
-            [
-                np.asarray(scenario.constraints.position_rad, dtype=float),
-                np.asarray(scenario.constraints.velocity_rad_s, dtype=float),
-            ]
-        )
+        constraints = closed_loop.constraints
+        ranges = constraints.position_ranges()
+        velocity = constraints.velocity_limits()
+        far = closed_loop.limits.position.widened(bounds.position_margin_rad)
+        self._position_bound = far
+        self._velocity_bound = bounds.velocity_factor * velocity
+        self._state_lower = np.concatenate([far.lower, -self._velocity_bound])
+        self._state_upper = np.concatenate([far.upper, self._velocity_bound])
+        self._constraint_lower = np.concatenate([ranges.lower, -velocity])
+        self._constraint_upper = np.concatenate([ranges.upper, velocity])
         self._worst_excess = np.zeros(2)
 
     def record(self, root_context) -> None:
@@ -49,8 +44,10 @@ class DivergenceGuard:
         state = self._plant.GetPositionsAndVelocities(
             self._plant.GetMyContextFromRoot(root_context)
         )
-        excess = np.abs(state) - self._constraint
-        if excess.max() <= 0.0 or not np.isfinite(excess).all():
+        excess = np.maximum(
+            state - self._constraint_upper, self._constraint_lower - state
+        )
+        if excess.max() <= 0.0 or not np.isfinite(state).all():
             return  # within the limits, or past recording (the guard stops it)
         n = self._plant.num_positions()
         self._worst_excess = np.maximum(
@@ -68,17 +65,19 @@ class DivergenceGuard:
             plant.GetMyContextFromRoot(root_context)
         )
         # Every step: one comparison (False for NaN too) in the usual case.
-        if (np.abs(state) <= self._state_bound).all():
+        if ((state >= self._state_lower) & (state <= self._state_upper)).all():
             return None
         n = plant.num_positions()
         time = root_context.get_time()
         if not np.isfinite(state).all():
             return f"non-finite arm state at t = {time:.3f} s"
-        for quantity, values, bound, unit, noun in (
-            ("position", state[:n], self._position_bound, "rad", "limits"),
-            ("velocity", state[n:], self._velocity_bound, "rad/s", "limit"),
-        ):
-            excess = np.abs(values) - bound
+        velocity_bound = self._velocity_bound
+        for quantity, values, excess, unit, noun in (
+            ("position", state[:n], self._position_bound.excess(state[:n]),
+             "rad", "limits"),
+            ("velocity", state[n:], np.abs(state[n:]) - velocity_bound,
+             "rad/s", "limit"),
+        ):  # fmt: skip
             if np.any(excess > 0):
                 joint = int(np.argmax(excess))
                 return (

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 from pydrake.trajectories import Trajectory
 
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.systems.reference import sample_reference
 
 SETTLING_TOLERANCE_RAD = 0.01
@@ -69,17 +70,21 @@ def _violation(values: np.ndarray, limits: np.ndarray) -> float:
     return float(max(0.0, excess.max()))
 
 
+def _range_violation(positions: np.ndarray, ranges: PositionRanges) -> float:
+    return float(max(0.0, ranges.excess(positions).max()))
+
+
 def outside_limits(
     positions: np.ndarray,
     velocities: np.ndarray,
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges,
     velocity_limit: np.ndarray,
 ) -> np.ndarray:
-    """Per sample (columns), whether some |q_i| or |q̇_i| exceeds its
-    constraint."""
-    position_limit = np.asarray(position_limit)[:, None]
+    """Per sample (columns), whether some q_i leaves its range or some
+    |q̇_i| exceeds its limit."""
     velocity_limit = np.asarray(velocity_limit)[:, None]
-    return np.any(np.abs(positions) > position_limit, axis=0) | np.any(
+    ranges = PositionRanges.of(position_ranges)
+    return np.any(ranges.excess(positions) > 0.0, axis=0) | np.any(
         np.abs(velocities) > velocity_limit, axis=0
     )
 
@@ -88,15 +93,15 @@ def _outside_time(
     time: np.ndarray,
     positions: np.ndarray,
     velocities: np.ndarray,
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges,
     velocity_limit: np.ndarray,
 ) -> float:
-    """Samples where |q_d| or |q̇_d| exceeds its constraint × the sample
-    period."""
+    """Samples where q_d leaves its range or |q̇_d| exceeds its limit ×
+    the sample period."""
     if time.size < 2:
         return 0.0
     outside = outside_limits(
-        positions, velocities, position_limit, velocity_limit
+        positions, velocities, position_ranges, velocity_limit
     )
     return float(
         np.count_nonzero(outside) * (time[-1] - time[0]) / (time.size - 1)
@@ -109,11 +114,13 @@ def _rounded(values: np.ndarray) -> list[float]:
 
 def compute_metrics(
     logs: dict[str, np.ndarray],
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges | np.ndarray,
     velocity_limit: np.ndarray,
     duration: float,
 ) -> dict[str, Any]:
-    """The metrics.json fields that depend on the signals."""
+    """The metrics.json fields that depend on the signals
+    (``position_ranges``: ranges, or a symmetric limit per joint)."""
+    ranges = PositionRanges.of(position_ranges)
     time = logs["time"]
     if time.size == 0:
         return dict.fromkeys(SIGNAL_METRICS)
@@ -146,10 +153,10 @@ def compute_metrics(
         "torque_total_variation_nm": _rounded(
             np.sum(np.abs(np.diff(torque, axis=1)), axis=1)
         ),
-        "max_position_violation_rad": _violation(logs["q"], position_limit),
+        "max_position_violation_rad": _range_violation(logs["q"], ranges),
         "max_velocity_violation_rad_s": _violation(logs["v"], velocity_limit),
         "reference_outside_limits_s": _outside_time(
-            time, logs["q_d"], logs["v_d"], position_limit, velocity_limit
+            time, logs["q_d"], logs["v_d"], ranges, velocity_limit
         ),
         "tube_violation_fraction": tube_violation,
     }
@@ -170,9 +177,7 @@ SIGNAL_METRICS = (
 )
 
 
-def quantiles(
-    values, points: dict[str, float]
-) -> dict[str, float] | None:
+def quantiles(values, points: dict[str, float]) -> dict[str, float] | None:
     """{name: the values' percentile q} for every ``name: q`` of
     ``points`` (q = 50 is the median, 100 the maximum); None for no
     values. The one quantile helper of the package (metrics, sweep
@@ -193,22 +198,23 @@ def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
 
 def reference_outside_limits_s(
     reference: Trajectory,
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges,
     velocity_limit: np.ndarray,
     duration_s: float,
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """(how long, peak |q_d|, peak |q̇_d|): the time within ``duration_s``
-    during which the reference leaves the position or velocity constraints
-    (sampled every 5 ms, at least 2001 samples), and its peaks."""
+    """(how long, span of q_d (2 × n: min; max), peak |q̇_d|): the time
+    within ``duration_s`` during which the reference leaves the position
+    ranges or the velocity limits (sampled every 5 ms, at least 2001
+    samples), and its extremes."""
     samples = max(2001, int(200 * duration_s))
     times = np.linspace(0.0, duration_s, samples)
     positions = sample_reference(reference, times, 0)
     velocities = sample_reference(reference, times, 1)
     outside = outside_limits(
-        positions, velocities, position_limit, velocity_limit
+        positions, velocities, position_ranges, velocity_limit
     )
     return (
         float(np.count_nonzero(outside) * duration_s / (samples - 1)),
-        np.abs(positions).max(axis=1),
+        np.vstack([positions.min(axis=1), positions.max(axis=1)]),
         np.abs(velocities).max(axis=1),
     )

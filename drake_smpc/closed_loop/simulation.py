@@ -374,8 +374,8 @@ def _run_metrics(
     metrics.update(
         compute_metrics(
             logs,
-            np.asarray(scenario.constraints.position_rad),
-            np.asarray(scenario.constraints.velocity_rad_s),
+            closed_loop.constraints.position_ranges(),
+            closed_loop.constraints.velocity_limits(),
             duration,
         )
     )

@@ -6,6 +6,7 @@ user's arm is given in a scenario as ``plant: {arm: {model_file: ...}}``.
 
 from dataclasses import dataclass, field
 
+from drake_smpc.config.joint_ranges import PositionEntry, PositionRanges
 from drake_smpc.config.requirements import require, require_positive
 
 MODEL_FILE_SUFFIXES = (".urdf", ".sdf", ".xml")
@@ -38,6 +39,8 @@ class ArmDescription:
         effort_limit_nm, velocity_limit_rad_s, position_limit_rad: one per
             driven joint, in place of the model's limits (empty: the
             model's; a joint with no effort limit in its model needs one).
+            A position entry is a symmetric limit or a pair [lower, upper]
+            (config/joint_ranges.py).
         merge_welded_links: links joined by weld joints (the locked
             joints' too) become one body with their combined inertia,
             geometry and frames (``arm/merging.py``), so the plant walks
@@ -53,7 +56,7 @@ class ArmDescription:
     tool_frame: str = ""
     effort_limit_nm: list[float] = field(default_factory=list)
     velocity_limit_rad_s: list[float] = field(default_factory=list)
-    position_limit_rad: list[float] = field(default_factory=list)
+    position_limit_rad: list[PositionEntry] = field(default_factory=list)
     merge_welded_links: bool = True
 
     def validate(self) -> None:
@@ -79,6 +82,6 @@ class ArmDescription:
             if values:
                 require_positive(values, f"plant.arm.{name}")
         if self.position_limit_rad:
-            require_positive(
+            PositionRanges.from_entries(
                 self.position_limit_rad, "plant.arm.position_limit_rad"
             )

@@ -3,6 +3,9 @@
 """
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
 from drake_smpc.config.mpc import HofaParams, SlidingModeMpcParams
@@ -12,6 +15,10 @@ from drake_smpc.config.requirements import (
     require_positive,
     require_whole_horizon,
 )
+from drake_smpc.errors import IllPosedProblemError
+
+if TYPE_CHECKING:  # config/scenario.py imports this module
+    from drake_smpc.config.scenario import JointConstraints
 
 
 @dataclass
@@ -139,6 +146,39 @@ class ControllerParams:
         self.hofa.validate(num_joints)
         self.mpc.validate(num_joints)
         self.auxiliary.validate(num_joints)
+
+    def check_room_inside(
+        self, constraints: "JointConstraints", joint_names: list[str]
+    ) -> None:
+        """ConfigError naming the joints whose range or speed limit the
+        tube MPCs' margins (the MPC's tightening, the constraint layer's)
+        leave empty."""
+        layer, mpc = self.auxiliary.constraint_layer, self.mpc
+        margins = [("mpc", mpc.position_margin_rad, mpc.velocity_margin_rad_s)]
+        if layer.enabled:
+            margins.append(
+                (
+                    "auxiliary.constraint_layer",
+                    layer.position_margin_rad,
+                    layer.velocity_margin_rad_s,
+                )
+            )
+        ranges = constraints.position_ranges()
+        speeds = constraints.velocity_limits()
+        for where, position, velocity in margins:
+            empty = ranges.tightened(position).empty | (speeds <= velocity)
+            if empty.any():
+                joints = ", ".join(
+                    f"{joint_names[j]} (range {ranges.describe(j)}, speed "
+                    f"{speeds[j]:g})"
+                    for j in np.flatnonzero(empty)
+                )
+                raise IllPosedProblemError(
+                    f"{where}.position_margin_rad / velocity_margin_rad_s "
+                    f"({position:g} / {velocity:g}) leave no room inside "
+                    f"the limits of {joints}",
+                    "parameters",
+                )
 
     def non_interference_warnings(self) -> list[str]:
         """Where the constraint layer would bind on the nominal's own

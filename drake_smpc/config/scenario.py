@@ -4,10 +4,12 @@ disturbance, noise, simulator settings and the controller it runs).
 
 from dataclasses import dataclass, field
 
+import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.choices import ControllerChoice
+from drake_smpc.config.joint_ranges import PositionEntry, PositionRanges
 from drake_smpc.config.requirements import (
     require,
     require_length,
@@ -67,16 +69,44 @@ ReferenceConfig = Sinusoid | QuinticWaypoints
 
 @dataclass
 class JointConstraints:
-    """Symmetric box |q_i| ≤ position_rad_i, |q̇_i| ≤ velocity_rad_s_i (eq 5)."""
+    """The driven joints' constraints (eq 5): q_i in a position range
+    [lower_i, upper_i], |q̇_i| ≤ velocity_rad_s_i.
 
-    position_rad: list[float] = field(default_factory=lambda: [1.5, 2.0, 2.0])
-    velocity_rad_s: list[float] = field(default_factory=lambda: [1.5, 1.5, 1.5])
+    Args:
+        position_rad: one entry per joint, a symmetric limit (``1.5``: the
+            paper's |q_i| ≤ 1.5) or a pair ``[lower, upper]`` (a one-sided
+            range, ``[-3.07, -0.07]``; ``.inf`` for a side without bound).
+            Empty: the model's own ranges (a continuous joint: none).
+        velocity_rad_s: one per joint; empty: the model's limits.
+    """
+
+    position_rad: list[PositionEntry] = field(default_factory=list)
+    velocity_rad_s: list[float] = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        """Both lists given (nothing left to take from the model)."""
+        return bool(self.position_rad) and bool(self.velocity_rad_s)
+
+    def position_ranges(self) -> PositionRanges:
+        return PositionRanges.from_entries(
+            self.position_rad, "constraints.position_rad"
+        )
+
+    def velocity_limits(self) -> np.ndarray:
+        return np.asarray(self.velocity_rad_s, dtype=float)
 
     def validate(self, num_joints: int) -> None:
-        for name in ("position_rad", "velocity_rad_s"):
-            values = getattr(self, name)
-            require_length(values, num_joints, f"constraints.{name}")
-            require_positive(values, f"constraints.{name}")
+        if self.position_rad:
+            require_length(
+                self.position_rad, num_joints, "constraints.position_rad"
+            )
+            self.position_ranges()
+        if self.velocity_rad_s:
+            require_length(
+                self.velocity_rad_s, num_joints, "constraints.velocity_rad_s"
+            )
+            require_positive(self.velocity_rad_s, "constraints.velocity_rad_s")
 
 
 @dataclass

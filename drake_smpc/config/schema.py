@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_load_data
 from yaml import YAMLError
 
 from drake_smpc.config.choices import ControllerChoice
+from drake_smpc.config.joint_ranges import PositionEntry
 from drake_smpc.errors import ConfigError
 
 TAG_KEY = "_tag"  # how Drake's yaml_load_data reports a !Tag
@@ -94,8 +95,7 @@ def _union_member(field_type, value, where: str, path: Path):
             return member
     names = ", ".join(f"!{member.__name__}" for member in members)
     raise ConfigError(
-        f"{path}: '{where}' has the unknown type tag !{tag}; allowed: "
-        f"{names}"
+        f"{path}: '{where}' has the unknown type tag !{tag}; allowed: {names}"
     )
 
 
@@ -126,6 +126,9 @@ def _check_value(field_type, value, where: str, path: Path) -> None:
     if isinstance(field_type, types_module.UnionType):
         if value is None and type(None) in typing.get_args(field_type):
             return
+        if field_type == PositionEntry:
+            _check_position_entry(value, where, path)
+            return
         field_type = _union_member(field_type, value, where, path)
     origin = typing.get_origin(field_type)
     if dataclasses.is_dataclass(field_type):
@@ -154,6 +157,22 @@ def _check_value(field_type, value, where: str, path: Path) -> None:
         _require_kind(isinstance(value, str), "a string", value, where, path)
     else:  # a Drake config struct (SimulatorConfig): its loader checks it
         _require_kind(isinstance(value, dict), "a mapping", value, where, path)
+
+
+def _check_position_entry(value, where: str, path: Path) -> None:
+    """A joint's position range: a limit or a pair [lower, upper], where
+    ``.inf`` marks a side without bound (config/joint_ranges.py)."""
+    items = value if isinstance(value, list) else [value]
+    kind = "a limit or a pair [lower, upper] of numbers"
+    _require_kind(
+        len(items) in (1, 2) and len(items) == (2 if isinstance(value, list)
+        else 1) and all(_number(item) for item in items),
+        kind, value, where, path,
+    )  # fmt: skip
+    _require_kind(
+        not any(math.isnan(float(item)) for item in items),
+        "a number, not .nan", value, where, path,
+    )  # fmt: skip
 
 
 def _require_kind(ok: bool, kind: str, value, where: str, path: Path) -> None:

@@ -14,6 +14,7 @@ import numpy as np
 
 from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
 from drake_smpc.closed_loop.registry import controller_style
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.reporting.figure_layout import (
     DEVIATION_LINEAR_RANGE,
     FIGURE_FORMATS,
@@ -39,12 +40,15 @@ def controller_label(name: str) -> str:
     return controller_style(name)[0]
 
 
-def _limit_lines(axis, limit: float) -> None:
-    for sign in (-1.0, 1.0):
-        axis.axhline(sign * limit, color=LIMIT_COLOR, lw=0.8, ls="--")
+def _limit_lines(axis, lower: float, upper: float) -> None:
+    """Dashed lines at a range's finite ends (none for a continuous
+    joint's position)."""
+    for limit in (lower, upper):
+        if np.isfinite(limit):
+            axis.axhline(limit, color=LIMIT_COLOR, lw=0.8, ls="--")
 
 
-def _plot_position(axis, logs, j, limit, has_nominal) -> None:
+def _plot_position(axis, logs, j, ranges: PositionRanges, has_nominal) -> None:
     time = logs["time"]
     axis.plot(
         time,
@@ -65,7 +69,7 @@ def _plot_position(axis, logs, j, limit, has_nominal) -> None:
     axis.plot(
         time, logs["q"][j], color=ACTUAL_COLOR, lw=1.2, label="actual $q$"
     )
-    _limit_lines(axis, limit)
+    _limit_lines(axis, ranges.lower[j], ranges.upper[j])
     axis.set_ylabel("position [rad]")
 
 
@@ -75,7 +79,7 @@ def _plot_velocity(axis, logs, j, limit, has_nominal) -> None:
     if has_nominal:
         axis.plot(time, logs["v_nominal"][j], color=NOMINAL_COLOR, lw=1.2)
     axis.plot(time, logs["v"][j], color=ACTUAL_COLOR, lw=1.2)
-    _limit_lines(axis, limit)
+    _limit_lines(axis, -limit, limit)
     axis.set_ylabel("velocity [rad/s]")
 
 
@@ -132,7 +136,7 @@ def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
 
 def plot_run(
     logs: dict[str, np.ndarray],
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges | np.ndarray,
     velocity_limit: np.ndarray,
     title: str,
     joint_labels: list[str],
@@ -146,6 +150,7 @@ def plot_run(
     that diverged (``diverged_at_s``) gets a dotted red line there on
     every panel and says so in its title."""
     n = logs["q"].shape[0]
+    ranges = PositionRanges.of(position_ranges)
     has_nominal = "q_nominal" in logs
     has_tube = "xe" in logs
     rows = 5 if has_tube else 3
@@ -154,7 +159,7 @@ def plot_run(
     )
     for j in range(n):
         column = axes[:, j]
-        _plot_position(column[0], logs, j, position_limit[j], has_nominal)
+        _plot_position(column[0], logs, j, ranges, has_nominal)
         column[0].set_title(joint_labels[j])
         _plot_velocity(column[1], logs, j, velocity_limit[j], has_nominal)
         _plot_error(column[2], logs, j, has_nominal)

@@ -14,8 +14,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from drake_smpc.io.files import write_json, write_log
 
 if TYPE_CHECKING:
@@ -69,11 +67,11 @@ def write_run(
     from drake_smpc.closed_loop.diagram import joint_labels
     from drake_smpc.reporting.plots import plot_run  # matplotlib: ~1 s
 
-    constraints = result.scenario.constraints
+    constraints = result.closed_loop.constraints
     written += plot_run(
         result.logs,
-        np.asarray(constraints.position_rad),
-        np.asarray(constraints.velocity_rad_s),
+        constraints.position_ranges(),
+        constraints.velocity_limits(),
         title or f"{metrics['controller']}, scenario '{metrics['scenario']}'",
         joint_labels(result.closed_loop),
         out / TRACKING_FIGURE,

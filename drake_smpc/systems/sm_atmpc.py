@@ -15,6 +15,7 @@ from pydrake.systems.framework import (
 )
 
 from drake_smpc.arm.plant import nominal_mass_matrix
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
@@ -120,12 +121,11 @@ def hofa_matrices(setting: ControllerSetting):
 
 def constraint_arrays(
     setting: ControllerSetting,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[PositionRanges, np.ndarray]:
+    """The position ranges and speed limits of the setting's constraints
+    (complete: the builders resolve them against the model first)."""
     constraints = setting.scenario.constraints
-    return (
-        np.asarray(constraints.position_rad, dtype=float),
-        np.asarray(constraints.velocity_rad_s, dtype=float),
-    )
+    return constraints.position_ranges(), constraints.velocity_limits()
 
 
 def start_inertia(setting: ControllerSetting) -> np.ndarray:
@@ -196,7 +196,7 @@ def tube_mpc(
     robot = tool = None
     if params.inertia_model == "configuration":
         robot, tool = controller_arm_model(setting)
-    position_limit, velocity_limit = constraint_arrays(setting)
+    position_ranges, velocity_limit = constraint_arrays(setting)
     auxiliary = NodeAdaptiveAuxiliaryController(
         params,
         a0,
@@ -205,7 +205,7 @@ def tube_mpc(
         # A diagonal inertia_estimate_kg_m2, or no M̂ at all (v1), the
         # controller takes from params itself.
         inertia_estimate=inertia if needs_inertia_model(params) else None,
-        position_limit_rad=position_limit,
+        position_limit_rad=position_ranges,
         velocity_limit_rad_s=velocity_limit,
         controller_plant=robot,
         tool_body=tool,

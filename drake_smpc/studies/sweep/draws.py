@@ -41,7 +41,11 @@ from pydrake.common.schema import (
     UniformDiscrete,
 )
 
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.errors import ConfigError
+
+# The room a drawn offset has on a joint without a range [rad].
+UNBOUNDED_ROOM_RAD = math.pi
 
 DRAW_MODELS_DIRECTORY = Path(__file__).resolve().parents[2] / "draws"
 
@@ -59,9 +63,10 @@ class ReferenceDraw:
 
     Amplitudes beyond the position limits are kept (the reference then
     leaves the limits, which the controller must keep); the offset is
-    ``offset_fraction`` × the room the amplitude leaves inside
-    ``constraints.position_rad − position_margin_rad``. The start state is
-    q_d(0) + the model's ``initial_offset_rad``, pulled
+    the range's middle + ``offset_fraction`` × the room the amplitude
+    leaves inside ``constraints.position_rad`` less
+    ``position_margin_rad``. The start state is q_d(0) + the model's
+    ``initial_offset_rad``, pulled
     ``start_inside_limits_rad`` inside the position limits (a q(0) outside
     the MPC's tightened limits is an ill-posed problem, and refused)."""
 
@@ -242,15 +247,24 @@ class DrawnSinusoid:
 def draw_reference(
     draw: ReferenceDraw,
     generator: np.random.Generator,
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges,
     velocity_limit: np.ndarray,
 ) -> DrawnSinusoid:
-    joints = len(position_limit)
+    """The offset is drawn about the middle of each joint's range, inside
+    the room the amplitude leaves; a joint without a range has the room
+    of ±π (``UNBOUNDED_ROOM_RAD``)."""
+    ranges = PositionRanges.of(position_ranges)
+    joints = len(ranges)
     frequency = sample_scalar(draw.frequency_hz, generator)
     speed_ratio = sample(draw.peak_speed_ratio, generator, joints)
     amplitude = speed_ratio * velocity_limit / (2.0 * math.pi * frequency)
-    room = np.maximum(position_limit - draw.position_margin_rad - amplitude, 0)
+    half_width = np.full(joints, UNBOUNDED_ROOM_RAD)
+    bounded = ranges.bounded
+    half_width[bounded] = (ranges.upper - ranges.lower)[bounded] / 2.0
+    room = np.maximum(half_width - draw.position_margin_rad - amplitude, 0)
     offset = sample(draw.offset_fraction, generator, joints) * room
+    center = ranges.center
+    offset = np.where(center != 0.0, center + offset, offset)  # keeps −0.0
     phase = sample(draw.phase_rad, generator, joints)
     return DrawnSinusoid(
         offset=tuple(offset.tolist()),
@@ -263,11 +277,11 @@ def draw_reference(
 def start_offset_inside(
     reference: DrawnSinusoid,
     offset: np.ndarray,
-    position_limit: np.ndarray,
+    position_ranges: PositionRanges,
     inside_rad: float,
 ) -> np.ndarray:
     """The initial offset q(0) − q_d(0) with q(0) pulled ``inside_rad``
-    inside the position limits."""
+    inside the position ranges."""
     start = reference.start()
-    inside = position_limit - inside_rad
-    return np.clip(start + offset, -inside, inside) - start
+    inside = PositionRanges.of(position_ranges).tightened(inside_rad)
+    return np.clip(start + offset, inside.lower, inside.upper) - start

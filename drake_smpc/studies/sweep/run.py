@@ -72,7 +72,7 @@ def run_one(
         seed=scenario.seed,
         plant_options=scenario.plant,
     )
-    closed_loop.check_initial_state(scenario)
+    closed_loop.check_initial_state()
     result = simulate_closed_loop(
         closed_loop, scenario, duration_s=spec.duration_s
     )

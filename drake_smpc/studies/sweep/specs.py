@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from drake_smpc.arm.plant import scenario_constraints
 from drake_smpc.config.loading import (
     load_scenario_source,
 )
@@ -120,10 +121,10 @@ def _draw(
             model.gravity_compensation, generator
         )
     if model.reference is not None:
-        position = np.asarray(scenario.constraints.position_rad, dtype=float)
-        velocity = np.asarray(scenario.constraints.velocity_rad_s, dtype=float)
+        constraints = scenario_constraints(scenario)
+        position = constraints.position_ranges()
         reference = draw_reference(
-            model.reference, generator, position, velocity
+            model.reference, generator, position, constraints.velocity_limits()
         )
         draw["reference"] = reference
         offset = start_offset_inside(

@@ -19,6 +19,7 @@ from pydrake.systems.framework import (
 )
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
 from drake_smpc.systems.auxiliary.law import (
     evaluate_law,
@@ -108,7 +109,7 @@ class NodeAdaptiveAuxiliaryController(AuxiliaryStateAccess):
         a1: np.ndarray,
         effort_limit_nm: np.ndarray,
         inertia_estimate: np.ndarray | None = None,
-        position_limit_rad: np.ndarray | None = None,
+        position_limit_rad: PositionRanges | np.ndarray | None = None,
         velocity_limit_rad_s: np.ndarray | None = None,
         controller_plant: MultibodyPlant | None = None,
         tool_body: RigidBody | None = None,

@@ -23,12 +23,12 @@ from numba import njit
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
 
-# Rows of the joint-gain table (one column per joint). POSITION_BOUND and
-# VELOCITY_BOUND are the constraint layer's limits (the constraints less
-# its margins, docs/method.md §14.5).
+# Rows of the joint-gain table (one column per joint). POSITION_LOWER_BOUND,
+# POSITION_BOUND (upper) and VELOCITY_BOUND are the constraint layer's
+# limits (the constraints less its margins, docs/method.md §14.5).
 K1, K2, A0, A1, EFFORT_LIMIT, F_RATES, B_RATES = range(7)
-POSITION_BOUND, VELOCITY_BOUND = 7, 8
-JOINT_GAIN_ROWS = 9
+POSITION_BOUND, VELOCITY_BOUND, POSITION_LOWER_BOUND = 7, 8, 9
+JOINT_GAIN_ROWS = 10
 
 
 # Entries of the scalar table.
@@ -140,23 +140,26 @@ def scheduled_prediction_gain(
 def barrier_bounds(
     position: float,
     velocity: float,
+    position_lower_bound: float,
     position_bound: float,
     velocity_bound: float,
     velocity_rate: float,
     position_rate: float,
 ) -> tuple[float, float]:
     """(lower, upper) on one joint's commanded acceleration [rad/s²] that
-    keep |q̇| ≤ velocity_bound and |q| ≤ position_bound (docs/method.md
-    §14.5): the velocity barrier h_v = v̄ ∓ q̇ with ḣ_v ≥ −κ_v h_v, and the
-    second-order position barrier h_p = q̄ ∓ q, ψ = ḣ_p + κ_p h_p,
-    ψ̇ ≥ −κ_p ψ. Where they conflict (beyond both limits at once), the
-    position barrier alone."""
+    keep |q̇| ≤ velocity_bound and q in [position_lower_bound,
+    position_bound] (docs/method.md §14.5): the velocity barrier
+    h_v = v̄ ∓ q̇ with ḣ_v ≥ −κ_v h_v, and the second-order position
+    barriers h_p = q̄_max − q and q − q̄_min, ψ = ḣ_p + κ_p h_p,
+    ψ̇ ≥ −κ_p ψ (±inf, no bound, for a joint without a range). Where
+    they conflict (beyond both limits at once), the position barrier
+    alone."""
     upper_velocity = velocity_rate * (velocity_bound - velocity)
     lower_velocity = -velocity_rate * (velocity_bound + velocity)
     squared = position_rate * position_rate
     damping = 2.0 * position_rate * velocity
     upper_position = squared * (position_bound - position) - damping
-    lower_position = -squared * (position_bound + position) - damping
+    lower_position = squared * (position_lower_bound - position) - damping
     lower = max(lower_velocity, lower_position)
     upper = min(upper_velocity, upper_position)
     if lower > upper:
@@ -383,6 +386,7 @@ def evaluate_law(
             low, high = barrier_bounds(
                 state[j],
                 state[n + j],
+                joint_gains[POSITION_LOWER_BOUND, j],
                 joint_gains[POSITION_BOUND, j],
                 joint_gains[VELOCITY_BOUND, j],
                 scalars[VELOCITY_BARRIER_RATE],
@@ -465,8 +469,9 @@ def pack_constants(
     weight_sizes: tuple[int, int],
 ) -> LawConstants:
     """``joint_tables`` maps each joint-gain row (K1, K2, ...) to its n
-    values (POSITION_BOUND and VELOCITY_BOUND only with the constraint
-    layer); ``weight_sizes`` is (size of Ŵ_f, size of Ŵ_f and Ŵ_B)."""
+    values (the POSITION_* and VELOCITY_BOUND rows only with the
+    constraint layer); ``weight_sizes`` is (size of Ŵ_f, size of Ŵ_f
+    and Ŵ_B)."""
     n = len(joint_tables[K1])
     joint_gains = np.zeros((JOINT_GAIN_ROWS, n))
     for row, values in joint_tables.items():

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_smpc.config.auxiliary import AuxiliaryParams, RbfNetworkParams
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.law import (
     A0,
@@ -21,6 +22,7 @@ from drake_smpc.systems.auxiliary.law import (
     K1,
     K2,
     POSITION_BOUND,
+    POSITION_LOWER_BOUND,
     VELOCITY_BOUND,
     LawConstants,
     pack_constants,
@@ -119,31 +121,39 @@ def controller_inertia_model(
 
 def barrier_limits(
     params: AuxiliaryParams,
-    position_limit: np.ndarray | None,
+    position_limit,
     velocity_limit: np.ndarray | None,
     num_joints: int,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The constraint layer's (position, velocity) limits: the constraints
-    less its margins (zeros when the layer is off)."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The constraint layer's (position lower, position upper, speed)
+    limits: the constraints less its margins (``position_limit``: ranges,
+    or a symmetric limit per joint; zeros when the layer is off)."""
     layer = params.constraint_layer
     if not layer.enabled:
-        return np.zeros(num_joints), np.zeros(num_joints)
+        zeros = np.zeros(num_joints)
+        return zeros, zeros.copy(), zeros.copy()
     if position_limit is None or velocity_limit is None:
         raise ConfigError(
             "auxiliary.constraint_layer needs the joint limits "
             "(position_limit_rad=, velocity_limit_rad_s=)"
         )
-    bounds = (
-        np.asarray(position_limit, dtype=float) - layer.position_margin_rad,
-        np.asarray(velocity_limit, dtype=float) - layer.velocity_margin_rad_s,
+    ranges = PositionRanges.of(position_limit).tightened(
+        layer.position_margin_rad
     )
-    for values, name in zip(bounds, ("position", "velocity"), strict=True):
-        if values.shape != (num_joints,) or np.any(values <= 0.0):
-            raise ConfigError(
-                f"auxiliary.constraint_layer: the {name} limits less the "
-                f"margin must be {num_joints} positive values, got {values}"
-            )
-    return bounds
+    speed = (
+        np.asarray(velocity_limit, dtype=float) - layer.velocity_margin_rad_s
+    )
+    if len(ranges) != num_joints or np.any(ranges.empty):
+        raise ConfigError(
+            "auxiliary.constraint_layer: the position ranges less the margin "
+            f"must be {num_joints} non-empty ranges, got {ranges.describe()}"
+        )
+    if speed.shape != (num_joints,) or np.any(speed <= 0.0):
+        raise ConfigError(
+            "auxiliary.constraint_layer: the velocity limits less the "
+            f"margin must be {num_joints} positive values, got {speed}"
+        )
+    return ranges.lower, ranges.upper, speed
 
 
 def padded_centers(centers: np.ndarray, capacity: int) -> np.ndarray:
@@ -174,7 +184,7 @@ def law_constants(
     a1: np.ndarray,
     effort_limit: np.ndarray,
     inertia: np.ndarray | None,
-    bounds: tuple[np.ndarray, np.ndarray],
+    bounds: tuple[np.ndarray, np.ndarray, np.ndarray],
     weight_sizes: tuple[int, int],
 ) -> LawConstants:
     """The compiled law's constants: gains, the HOFA coefficients, effort
@@ -192,8 +202,9 @@ def law_constants(
             EFFORT_LIMIT: effort_limit,
             F_RATES: joint_learning_rates(params.f_network, n),
             B_RATES: joint_learning_rates(params.b_network, n),
-            POSITION_BOUND: bounds[0],
-            VELOCITY_BOUND: bounds[1],
+            POSITION_LOWER_BOUND: bounds[0],
+            POSITION_BOUND: bounds[1],
+            VELOCITY_BOUND: bounds[2],
         },
         inertia,
         weight_sizes,

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import block_diag, solve_continuous_are
 
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.config.params import ConstrainedMpcParams
 from drake_smpc.systems.mpc.preview import ReferencePreview
@@ -28,7 +29,7 @@ class SlidingModeQp(NominalMpcQp):
         b_bar: np.ndarray,
         params: SlidingModeMpcParams,
         sliding_gain: np.ndarray,
-        position_limit_rad: np.ndarray,
+        position_limit_rad: PositionRanges | np.ndarray,
         velocity_limit_rad_s: np.ndarray,
     ) -> None:
         n = b_bar.shape[1]
@@ -123,7 +124,7 @@ class ConstrainedMpcQp(NominalMpcQp):
         b_bar: np.ndarray,
         params: SlidingModeMpcParams,
         cost: ConstrainedMpcParams,
-        position_limit_rad: np.ndarray,
+        position_limit_rad: PositionRanges | np.ndarray,
         velocity_limit_rad_s: np.ndarray,
     ) -> None:
         n = b_bar.shape[1]

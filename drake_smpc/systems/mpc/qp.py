@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.solvers import ClarabelSolver, OsqpSolver, SolverOptions
 from scipy.linalg import block_diag
 
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.errors import IllPosedProblemError
 from drake_smpc.systems.hofa_model import zero_order_hold
@@ -53,7 +54,7 @@ class NominalMpcQp:
         b_bar: np.ndarray,
         params: SlidingModeMpcParams,
         num_steps: int,
-        position_limit_rad: np.ndarray,
+        position_limit_rad: PositionRanges | np.ndarray,
         velocity_limit_rad_s: np.ndarray,
     ) -> None:
         self.params = params
@@ -62,35 +63,32 @@ class NominalMpcQp:
         self.period_s = params.period_s
         self.a_bar = a_bar
         self.b_bar = b_bar
-        tightened = np.concatenate(
-            [
-                np.asarray(position_limit_rad) - params.position_margin_rad,
-                np.asarray(velocity_limit_rad_s) - params.velocity_margin_rad_s,
-            ]
+        ranges = PositionRanges.of(position_limit_rad).tightened(
+            params.position_margin_rad
         )
-        if np.any(tightened <= 0):
+        speed = np.asarray(velocity_limit_rad_s) - params.velocity_margin_rad_s
+        if np.any(ranges.empty) or np.any(speed <= 0):
             raise IllPosedProblemError(
                 "mpc.position_margin_rad / mpc.velocity_margin_rad_s leave "
-                "no room inside the joint limits (tightened limits "
-                f"{np.round(tightened, 4).tolist()})",
+                f"no room inside the joint limits (tightened ranges "
+                f"{ranges.describe()}, speeds {np.round(speed, 4).tolist()})",
                 "parameters",
             )
-        self.tightened_state_limit = tightened
+        self.tightened_position_ranges = ranges
+        # The state box [lower, upper] of x̄ = [q̄; q̄̇].
+        self.tightened_state_range = (
+            np.concatenate([ranges.lower, -speed]),
+            np.concatenate([ranges.upper, speed]),
+        )
         # c = q̄̇_max / ū of the braking rows, per joint, and how far
         # q̄ + c q̄̇ can move over one horizon (``braking_reach``).
-        self.braking_coefficient = (
-            tightened[self.num_joints :] / params.max_nominal_input
-        )
+        self.braking_coefficient = speed / params.max_nominal_input
         self._braking_reach = horizon_braking_reach(
-            tightened[self.num_joints :],
-            self.braking_coefficient,
-            params,
-            self.num_steps,
+            speed, self.braking_coefficient, params, self.num_steps
         )
-        self._row_map, self._start_map, self._stacked_limit = constraint_rows(
-            tightened, self.braking_coefficient, params, self.num_steps
+        self._row_map, self._start_map, self._stacked_range = constraint_rows(
+            ranges, speed, self.braking_coefficient, params, self.num_steps
         )
-        self._negated_stacked_limit = -self._stacked_limit
         self._solver = OsqpSolver()
         self._solver_options = osqp_options(params.osqp)
         self._backup_solver = (
@@ -181,7 +179,7 @@ class NominalMpcQp:
         """One slack per constraint row, if soft constraints."""
         if not self.params.soft_constraints:
             return 0
-        return len(self._stacked_limit)
+        return len(self._stacked_range[1])
 
     def _build_program(self) -> None:
         """Writes the program once; data are updated by ``update``."""
@@ -228,8 +226,8 @@ class NominalMpcQp:
             )
         # row_free is prediction_free itself when the rows are the box.
         free_rows = self.row_free @ nominal_state
-        lower = self._negated_stacked_limit - free_rows
-        upper = self._stacked_limit - free_rows
+        lower = self._stacked_range[0] - free_rows
+        upper = self._stacked_range[1] - free_rows
         return linear, lower, upper
 
     def linear_map(self) -> tuple[np.ndarray, np.ndarray]:
@@ -295,7 +293,7 @@ class NominalMpcQp:
                 *input_rate_row_bounds(
                     self.params,
                     nominal_state,
-                    self.tightened_state_limit,
+                    self.tightened_state_range,
                     self.braking_coefficient,
                     self._braking_reach,
                     previous_input,
@@ -309,7 +307,7 @@ class NominalMpcQp:
         return input_rate_steps(
             self.params,
             nominal_state,
-            self.tightened_state_limit,
+            self.tightened_state_range,
             self.braking_coefficient,
             self._braking_reach,
         )
@@ -384,7 +382,7 @@ class NominalMpcQp:
         return constant_input_bounds(
             self.row_forced,
             self.row_free,
-            self._stacked_limit,
+            self._stacked_range,
             nominal_state,
             self.num_steps,
             self.params.max_nominal_input,

@@ -11,6 +11,7 @@ import numpy as np
 from numba import njit
 from pydrake.solvers import OsqpSolver, SolverOptions
 
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
 from drake_smpc.systems.auxiliary.law import near_limit_share
 
@@ -35,18 +36,21 @@ def prediction_matrices(
 
 
 def constraint_rows(
-    tightened: np.ndarray,
+    ranges: PositionRanges,
+    speed_limit: np.ndarray,
     braking_coefficient: np.ndarray,
     params: SlidingModeMpcParams,
     num_steps: int,
-) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
-    """(R, R0, limit): the constraint rows are
-    |R [x̄_1; …; x̄_N] + R0 x̄_k| ≤ limit.
+) -> tuple[np.ndarray | None, np.ndarray | None, tuple[np.ndarray, np.ndarray]]:
+    """(R, R0, (lower, upper)): the constraint rows are
+    lower ≤ R [x̄_1; …; x̄_N] + R0 x̄_k ≤ upper, for the tightened position
+    ``ranges`` [q̄_min, q̄_max] and speed limits q̄̇_max (a joint without a
+    range has ±inf position rows, which OSQP drops).
 
     R is None for the state box alone (eq 11). Each step j = 1..N adds
     (docs/method.md §14.5), where chosen:
 
-    * ``braking_rows``: |q̄_j + c q̄̇_j| ≤ q̄_max, c = q̄̇_max / ū per
+    * ``braking_rows``: q̄_min ≤ q̄_j + c q̄̇_j ≤ q̄_max, c = q̄̇_max / ū per
       joint. From any state of the set, braking with u = −ū sign(q̄̇)
       keeps it, so the QP that was feasible once stays feasible
       whatever the reference does.
@@ -56,12 +60,17 @@ def constraint_rows(
       changes smoothly there (and the constraint layer's velocity
       barrier, at least as fast, never binds on a nominal motion).
     """
-    n, steps = len(tightened) // 2, num_steps
-    stacked = np.tile(tightened, steps)
+    n, steps = len(speed_limit), num_steps
+    velocity = np.asarray(speed_limit, dtype=float)
+    lower_box = np.concatenate([ranges.lower, -velocity])
+    upper_box = np.concatenate([ranges.upper, velocity])
     approach = params.velocity_approach_rate
     if not params.braking_rows and approach <= 0.0:
-        return None, None, stacked
-    position, velocity = tightened[:n], tightened[n:]
+        return (
+            None,
+            None,
+            (np.tile(lower_box, steps), np.tile(upper_box, steps)),
+        )
     states = 2 * n
     if approach > 0.0:
         # The approach rows imply |q̄̇_j| ≤ q̄̇_max (by induction from
@@ -69,21 +78,24 @@ def constraint_rows(
         # at the speed limit: a degenerate active set on which OSQP
         # ran out of iterations (0.003 rad/s² from the optimum).
         blocks = [np.hstack([np.eye(n), np.zeros((n, n))])]
-        limits = [position]
+        lowers, uppers = [ranges.lower], [ranges.upper]
     else:
         blocks = [np.eye(states)]
-        limits = [tightened]
+        lowers, uppers = [lower_box], [upper_box]
     if params.braking_rows:
         blocks.append(np.hstack([np.eye(n), np.diag(braking_coefficient)]))
-        limits.append(position)
+        lowers.append(ranges.lower)
+        uppers.append(ranges.upper)
     if approach > 0.0:
         blocks.append(np.hstack([np.zeros((n, n)), np.eye(n)]))
-        limits.append(velocity)
+        lowers.append(-velocity)
+        uppers.append(velocity)
     step_rows = np.vstack(blocks)
     rows_per_step = step_rows.shape[0]
     row_map = np.kron(np.eye(steps), step_rows)
     start_map = np.zeros((rows_per_step * steps, states))
-    limit = np.tile(np.concatenate(limits), steps)
+    lower = np.tile(np.concatenate(lowers), steps)
+    upper = np.tile(np.concatenate(uppers), steps)
     if approach > 0.0:
         decay = float(np.exp(-approach * params.period_s))
         previous = np.hstack([np.zeros((n, n)), -decay * np.eye(n)])
@@ -94,8 +106,9 @@ def constraint_rows(
                 start_map[rows] = previous
             else:
                 row_map[rows, (j - 1) * states : j * states] = previous
-            limit[rows] = (1.0 - decay) * velocity
-    return row_map, start_map, limit
+            upper[rows] = (1.0 - decay) * velocity
+            lower[rows] = -upper[rows]
+    return row_map, start_map, (lower, upper)
 
 
 def horizon_braking_reach(
@@ -116,7 +129,7 @@ def horizon_braking_reach(
 def constant_input_bounds(
     row_forced: np.ndarray,
     row_free: np.ndarray,
-    stacked_limit: np.ndarray,
+    stacked_range: tuple[np.ndarray, np.ndarray],
     nominal_state: np.ndarray,
     num_steps: int,
     max_input: float,
@@ -126,6 +139,7 @@ def constant_input_bounds(
     n = row_forced.shape[1] // num_steps
     hold = row_forced @ np.kron(np.ones((num_steps, 1)), np.eye(n))
     free = row_free @ nominal_state
+    row_lower, row_upper = stacked_range
     lower = np.full(n, -max_input)
     upper = np.full(n, max_input)
     for row in range(hold.shape[0]):
@@ -134,12 +148,7 @@ def constant_input_bounds(
         if abs(coefficient) < 1e-12:
             continue
         bounds = (
-            np.array(
-                [
-                    -stacked_limit[row] - free[row],
-                    stacked_limit[row] - free[row],
-                ]
-            )
+            np.array([row_lower[row] - free[row], row_upper[row] - free[row]])
             / coefficient
         )
         lower[joint] = max(lower[joint], bounds.min())
@@ -169,7 +178,7 @@ def osqp_options(osqp: OsqpOptions) -> SolverOptions:
 def input_rate_steps(
     params: SlidingModeMpcParams,
     nominal_state: np.ndarray,
-    tightened: np.ndarray,
+    tightened: tuple[np.ndarray, np.ndarray],
     braking_coefficient: np.ndarray,
     braking_reach: np.ndarray,
 ) -> np.ndarray:
@@ -191,7 +200,7 @@ def input_rate_steps(
 def input_rate_row_bounds(
     params: SlidingModeMpcParams,
     nominal_state: np.ndarray,
-    tightened: np.ndarray,
+    tightened: tuple[np.ndarray, np.ndarray],
     braking_coefficient: np.ndarray,
     braking_reach: np.ndarray,
     previous_input: np.ndarray,
@@ -215,28 +224,32 @@ def input_rate_row_bounds(
 def _rate_arguments(
     params: SlidingModeMpcParams,
     nominal_state: np.ndarray,
-    tightened: np.ndarray,
+    tightened: tuple[np.ndarray, np.ndarray],
     braking_coefficient: np.ndarray,
     braking_reach: np.ndarray,
 ) -> tuple:
-    """The kernels' arguments: the state, the limits, J Δt, 2ū, the share
-    of the way to the speed limit (``near_limit_share``; 1 when w = 0) and
-    whether joints at their braking row are exempt. The share is computed
-    here, not inside the kernels: numba's cache of this module would not
-    see a change of the law's module."""
+    """The kernels' arguments: the state, the tightened position ranges
+    (from ``tightened``, the state box (lower, upper) of x̄), J Δt, 2ū,
+    the share of the way to the speed limit
+    (``near_limit_share``; 1 when w = 0) and whether joints at their
+    braking row are exempt. The share is computed here, not inside the
+    kernels: numba's cache of this module would not see a change of the
+    law's module."""
     state = np.asarray(nominal_state, dtype=float)
     n = len(braking_reach)
-    if state.shape != (2 * n,) or len(tightened) != 2 * n:
+    lower, upper = tightened
+    if state.shape != (2 * n,) or len(upper) != 2 * n:
         raise ValueError(
             f"nominal state of shape {state.shape}, expected ({2 * n},)"
         )
     band = params.input_rate_limit_band_rad_s
     share = 1.0
     if band > 0.0:
-        share = near_limit_share(state[n:], tightened[n:], band)
+        share = near_limit_share(state[n:], upper[n:], band)
     return (
         state,
-        tightened,
+        lower[:n],
+        upper[:n],
         braking_coefficient,
         braking_reach,
         params.input_rate_limit * params.period_s,
@@ -249,7 +262,8 @@ def _rate_arguments(
 @njit(cache=True)
 def _rate_steps(
     state: np.ndarray,
-    tightened: np.ndarray,
+    position_lower: np.ndarray,
+    position_upper: np.ndarray,
     braking_coefficient: np.ndarray,
     braking_reach: np.ndarray,
     bound: float,
@@ -263,9 +277,8 @@ def _rate_steps(
     for j in range(n):
         steps[j] = bound + (1.0 - share) * max(free - bound, 0.0)
         if exempt_braking:
-            margin = tightened[j] - abs(
-                state[j] + braking_coefficient[j] * state[n + j]
-            )
+            braked = state[j] + braking_coefficient[j] * state[n + j]
+            margin = min(position_upper[j] - braked, braked - position_lower[j])
             reach = braking_reach[j]
             exempt = min(max((2.0 * reach - margin) / reach, 0.0), 1.0)
             steps[j] += exempt * max(free - steps[j], 0.0)
