@@ -57,6 +57,11 @@ SCENARIOS = {
     3: EXAMPLES / "six_joint_arm.yaml",
     6: EXAMPLES / "six_joint_arm_all_joints.yaml",
 }
+# The Panda-like arm (tests/test_panda_like.py), for the hand-built loop.
+PANDA_SCENARIOS = {
+    3: EXAMPLES / "panda_like_arm.yaml",
+    7: EXAMPLES / "panda_like_arm_all_joints.yaml",
+}
 
 
 def third_party_arm(**changes) -> ArmDescription:
@@ -381,11 +386,15 @@ def _check_tracking(metrics, num_joints):
 
 
 @pytest.fixture(
-    scope="module", params=[3, 6], ids=["3 of 6 joints", "6 joints"]
-)
+    scope="module",
+    params=[(SCENARIOS, 3), (SCENARIOS, 6), (PANDA_SCENARIOS, 3),
+            (PANDA_SCENARIOS, 7)],
+    ids=["3 of 6 joints", "6 joints", "Panda-like, 3", "Panda-like, 7"],
+)  # fmt: skip
 def yaml_run(request):
-    scenario = load_scenario_file(SCENARIOS[request.param])
-    return request.param, scenario, simulate(scenario)
+    files, joints = request.param
+    scenario = load_scenario_file(files[joints])
+    return joints, scenario, simulate(scenario)
 
 
 def test_the_arm_tracks_from_yaml(yaml_run):
@@ -480,10 +489,11 @@ def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
         "gamma": data("gamma")[0],
         "tube_clipped": data("clipped")[0],
     }
+    constraints = result.closed_loop.constraints  # the model's if not given
     metrics = compute_metrics(
         logs,
-        np.asarray(scenario.constraints.position_rad),
-        np.asarray(scenario.constraints.velocity_rad_s),
+        constraints.position_ranges(),
+        constraints.velocity_limits(),
         scenario.duration_s,
     )
     _check_tracking(metrics, num_joints)

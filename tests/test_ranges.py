@@ -223,3 +223,75 @@ def test_drawn_references_sit_in_the_middle_of_one_sided_ranges():
     unbounded = PositionRanges(np.full(3, -np.inf), np.full(3, np.inf))
     reference = draw_reference(draw, generator, unbounded, SPEEDS)
     assert np.all(np.isfinite(reference.offset))
+
+
+CONTINUOUS_ARM = """<?xml version="1.0"?>
+<robot name="two_link">
+  <link name="base"/>
+  <link name="upper">
+    <inertial><origin xyz="0.2 0 0"/><mass value="2.0"/>
+      <inertia ixx="0.01" iyy="0.03" izz="0.03" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+  <link name="lower">
+    <inertial><origin xyz="0.15 0 0"/><mass value="1.0"/>
+      <inertia ixx="0.005" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+  <joint name="turntable" type="continuous">
+    <parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
+    <limit effort="40" {velocity}/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="upper"/><child link="lower"/><axis xyz="0 0 1"/>
+    <origin xyz="0.4 0 0"/>
+    <limit lower="-1.5" upper="1.5" effort="20" velocity="2.0"/>
+  </joint>
+</robot>
+"""
+
+
+def _continuous_scenario(tmp_path, velocity='velocity="2.0"'):
+    (tmp_path / "two_link.urdf").write_text(
+        CONTINUOUS_ARM.format(velocity=velocity)
+    )
+    (tmp_path / "scenario.yaml").write_text(
+        "name: continuous\n"
+        "duration_s: 6.0\n"
+        "controller_params: any-arm.yaml\n"
+        "plant: {arm: {model_file: two_link.urdf}, gravity_compensation: 1.0}\n"
+        "reference: {offset: [5.0, 0.0], amplitude: [4.0, 0.5], "
+        "frequency_hz: 0.05, phase: [0.0, 0.0]}\n"
+        "initial_offset: [0.05, 0.05]\n"
+    )
+    return load_scenario_file(tmp_path / "scenario.yaml")
+
+
+def test_a_continuous_joint_turns_past_a_full_turn(tmp_path):
+    """A joint without a range follows q_d over [1, 9] rad (no position
+    rows, no position barrier); its speed limit and the other joint's
+    range still hold."""
+    from drake_smpc.closed_loop.simulation import simulate
+
+    result = simulate(_continuous_scenario(tmp_path))
+    metrics, logs = result.metrics, result.logs
+    ranges = result.closed_loop.constraints.position_ranges()
+    assert ranges.bounded.tolist() == [False, True]
+    assert metrics["status"] == "ok"
+    assert logs["q"][0].max() > 2.0 * np.pi
+    assert max(metrics["rmse_steady_rad"]) <= 1e-3
+    assert metrics["max_position_violation_rad"] == 0.0
+    assert metrics["max_velocity_violation_rad_s"] == 0.0
+    assert metrics["tube_violation_fraction"] == 0.0
+
+
+def test_a_joint_without_a_speed_limit_needs_one(tmp_path):
+    from drake_smpc.closed_loop.simulation import simulate
+
+    scenario = _continuous_scenario(tmp_path, velocity="")
+    with pytest.raises(ConfigError) as error:
+        simulate(scenario, duration_s=0.1)
+    assert str(error.value) == (
+        "joint(s) turntable have no velocity limit in the model; give "
+        "constraints.velocity_rad_s"
+    )

@@ -12,6 +12,8 @@ from drake_smpc.config.requirements import (
 )
 
 BACKUP_SOLVERS = ("clarabel", "none")
+# Where ū is sized (max_nominal_input_configurations).
+INPUT_CONFIGURATIONS = ("reference_start", "joint_ranges")
 QP_SOLVERS = ("osqp", "osqp-workspace")
 
 
@@ -91,6 +93,14 @@ class SlidingModeMpcParams:
             at q_d(0), so that M̂ ū of all joints at once takes at most the
             share s of any joint's effort limit (docs/method.md §14.7);
             0: ū = max_nominal_input.
+        max_nominal_input_configurations: where that share is counted:
+            ``reference_start`` (M̂ at q_d(0), as above) or
+            ``joint_ranges``: ū = min(max_nominal_input, s · min over q in
+            the driven joints' ranges and j of (τ_max,j − |G_j(q)|) /
+            Σ_k |M̂_jk(q)|), so that the braking the MPC plans with is
+            there in every configuration, after holding the arm against
+            gravity (an arm whose shoulder is weak against its own weight,
+            docs/method.md §14.8).
         braking_rows: also keep |q̄_j + (q̇̄_max / ū) q̄̇_j| ≤ q̄_max at every
             predicted step (docs/method.md §14.5): the nominal can then
             always brake within its tightened limits with |τ̄| ≤ ū, so the
@@ -151,6 +161,7 @@ class SlidingModeMpcParams:
     slack_linear_weight: float = 1e4
     osqp: OsqpOptions = field(default_factory=OsqpOptions)
     max_nominal_input_effort_share: float = 0.0
+    max_nominal_input_configurations: str = "reference_start"
 
     def num_steps(self) -> int:
         """N = T / Δt (checked to be whole by ``validate_controller``)."""
@@ -174,6 +185,11 @@ class SlidingModeMpcParams:
         require(
             0.0 <= self.max_nominal_input_effort_share <= 1.0,
             "mpc.max_nominal_input_effort_share must be in [0, 1] (0: off)",
+        )
+        require(
+            self.max_nominal_input_configurations in INPUT_CONFIGURATIONS,
+            "mpc.max_nominal_input_configurations must be one of: "
+            + ", ".join(INPUT_CONFIGURATIONS),
         )
         require(
             self.velocity_approach_rate >= 0,

@@ -17,6 +17,7 @@ from pydrake.systems.framework import (
 from drake_smpc.arm.plant import nominal_mass_matrix
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
+from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -165,6 +166,8 @@ def mpc_params_for_arm(
         u_bar = mpc.max_nominal_input * min(
             1.0, mpc.max_nominal_input_effort_share / share.max()
         )
+        if mpc.max_nominal_input_configurations == "joint_ranges":
+            u_bar = min(u_bar, _workspace_input_bound(setting))
         mpc = dataclasses.replace(mpc, max_nominal_input=float(u_bar))
         share = share * u_bar / setting.params.mpc.max_nominal_input
     over = np.flatnonzero(share > 1.0)
@@ -178,6 +181,48 @@ def mpc_params_for_arm(
             file=sys.stderr,
         )
     return mpc
+
+
+# Configurations sampled in the joints' ranges for ū (joint_ranges).
+WORKSPACE_SAMPLES = 512
+
+
+def _workspace_input_bound(setting: ControllerSetting) -> float:
+    """s · min over q and j of (τ_max,j − |G_j(q)|) / Σ_k |M̂_jk(q)| on the
+    controller's model, q drawn in the driven joints' ranges (±π for a
+    joint without one, a fixed draw) and q_d(0): the deceleration left
+    everywhere after holding the arm (``max_nominal_input_configurations:
+    joint_ranges``). ConfigError where gravity alone takes the effort."""
+    params = setting.params
+    robot, tool = controller_arm_model(setting)
+    model = ConfigurationInertia(
+        robot,
+        setting.num_joints,
+        tool,
+        params.auxiliary.inertia_model_payload_kg,
+    )
+    ranges = setting.scenario.constraints.position_ranges()
+    lower = np.where(ranges.bounded, ranges.lower, -np.pi)
+    upper = np.where(ranges.bounded, ranges.upper, np.pi)
+    generator = np.random.default_rng(0)
+    samples = generator.uniform(lower, upper, (WORKSPACE_SAMPLES, len(lower)))
+    context = robot.CreateDefaultContext()
+    effort = setting.limits.effort_nm
+    bound = np.inf
+    for positions in [setting.reference.value(0.0)[:, 0], *samples]:
+        robot.SetPositions(context, positions)
+        left = effort - np.abs(robot.CalcGravityGeneralizedForces(context))
+        if np.any(left <= 0.0):
+            joint = int(np.argmin(left))
+            raise ConfigError(
+                f"the arm's gravity alone exceeds driven joint {joint + 1}'s "
+                f"effort limit at q = {np.round(positions, 3).tolist()}: "
+                "mpc.max_nominal_input_configurations: joint_ranges finds "
+                "no ū; narrow constraints.position_rad"
+            )
+        rows = np.abs(model.matrix_at(positions)).sum(axis=1)
+        bound = min(bound, float((left / rows).min()))
+    return params.mpc.max_nominal_input_effort_share * bound
 
 
 def tube_mpc(
