@@ -46,7 +46,12 @@ SERVO_CONSTRAINT_STUDY = CONSTRAINT_STUDY.with_name(
 )
 EXAMPLES = REPOSITORY / "examples"
 # The user's-arm examples (README, "Bring your own arm").
-ARM_EXAMPLES = ("six_joint_arm.yaml", "six_joint_arm_all_joints.yaml")
+ARM_EXAMPLES = (
+    "six_joint_arm.yaml",
+    "six_joint_arm_all_joints.yaml",
+    "panda_like_arm.yaml",
+    "panda_like_arm_all_joints.yaml",
+)
 
 
 @dataclass(frozen=True)
