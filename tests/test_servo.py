@@ -399,3 +399,26 @@ def test_the_sampled_loop_is_stable_and_damped_at_1_khz():
     assert slow and min(m["damping_ratio"] for m in slow) >= 0.4
     # The latency buffer's states are in the map.
     assert any("actuation_latency" in " ".join(m["states"]) for m in modes)
+
+
+def test_a_discrete_plant_converges_to_the_continuous_one_at_first_order():
+    """``plant.time_step_s`` makes the arm a discrete MultibodyPlant (the
+    other way to simulate the plant between ticks, docs/method.md §15):
+    on the servo loop its q differs from the continuous plant's by O(h),
+    ~1e-3 rad at the servo period and a quarter of that at a quarter of
+    it, which is why the continuous plant is the default."""
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig()
+    runs = {}
+    for step in (0.0, 0.00025, 0.001):
+        plant = dataclasses.replace(scenario.plant, time_step_s=step)
+        result = simulate(
+            dataclasses.replace(scenario, plant=plant), duration_s=1.0
+        )
+        assert result.closed_loop.plant.time_step() == step
+        runs[step] = result.logs["q"]
+    fine, coarse = (
+        np.abs(runs[step] - runs[0.0]).max() for step in (0.00025, 0.001)
+    )
+    assert fine < 5e-4
+    assert 3.0 < coarse / fine < 5.0

@@ -9,7 +9,13 @@ settling within 0.01 s, limit violations within 1e-3, steady RMSE within
 10 %, and neither diverged.
 
     .venv/bin/python docs/experiments/integrator_agreement.py \\
-        [--servo] [--scenarios nominal,payload,...] [--duration 6]
+        [--servo] [--plant-step S] [--scenarios nominal,payload,...] \\
+        [--duration 6]
+
+``--plant-step S``: the run compared is the arm as a discrete
+MultibodyPlant stepping every S seconds (``plant.time_step_s``), the other
+way to measure the plant between a sampled loop's ticks (the reference run
+stays continuous).
 
 Scenarios: the named ones and ``user`` (quintic waypoints at 87 % of the
 speed limit, 1.2 kg payload, ±3 N·m held every 2 ms), with the
@@ -115,6 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                                         + ("user-4ms", "user-0kg"))
     )  # fmt: skip
     parser.add_argument("--duration", type=float, default=6.0)
+    parser.add_argument("--plant-step", type=float, default=0.0)
     args = parser.parse_args(argv)
     failures = 0
     for name in args.scenarios.split(","):
@@ -123,7 +130,13 @@ def main(argv: list[str] | None = None) -> int:
             scenario.servo = ROBOT
             if name == "noise":
                 scenario.servo = dataclasses.replace(ROBOT, velocity="measured")
-        derived = simulate(scenario, duration_s=args.duration).metrics
+        candidate = dataclasses.replace(
+            scenario,
+            plant=dataclasses.replace(
+                scenario.plant, time_step_s=args.plant_step
+            ),
+        )
+        derived = simulate(candidate, duration_s=args.duration).metrics
         reference_scenario = dataclasses.replace(
             scenario, simulator_config=REFERENCE
         )

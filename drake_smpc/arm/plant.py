@@ -248,10 +248,13 @@ def nominal_mass_matrix(
 
 
 def add_arm(builder: DiagramBuilder, options: PlantOptions) -> MultibodyPlant:
-    """Adds the true arm (continuous, with a SceneGraph) named ``plant``:
+    """Adds the true arm (continuous, or discrete at ``options.time_step_s``,
+    with a SceneGraph) named ``plant``:
     the model's nominal arm plus a massless payload body at the tool frame.
     ``apply_plant_options`` makes it ``options``' arm in a Context."""
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    plant, scene_graph = AddMultibodyPlantSceneGraph(
+        builder, time_step=options.time_step_s
+    )
     plant.set_name("plant")
     scene_graph.set_name("scene_graph")
     populate_arm(plant, options, 0.0, 1.0, payload_body=True)

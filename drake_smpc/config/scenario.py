@@ -131,6 +131,10 @@ class PlantOptions:
         arm: a user's arm description (``ArmDescription``: any model file
             Drake reads, package paths, driven and locked joints, frames,
             limits), in place of ``model``.
+        time_step_s: 0: the arm is a continuous MultibodyPlant, integrated
+            by the simulator; > 0: a discrete one stepping at this period
+            (Drake's discrete solver), to measure a sampled loop the other
+            way (docs/method.md §15).
     """
 
     model: str = "xmate7pro_like_3dof"
@@ -139,10 +143,12 @@ class PlantOptions:
     mass_scale: float = 1.0
     damping_scale: float = 1.0
     arm: ArmDescription | None = None
+    time_step_s: float = 0.0
 
     def validate(self) -> None:
         if self.arm is not None:
             self.arm.validate()
+        require(self.time_step_s >= 0, "plant.time_step_s must be ≥ 0")
         require(
             self.model in ARM_MODELS or self.model.endswith(".urdf"),
             f"plant.model '{self.model}' is not one of: "
