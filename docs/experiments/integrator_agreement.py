@@ -36,6 +36,7 @@ from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import load_scenario_source
 from drake_smpc.config.scenario import (
     Disturbance,
+    JointConstraints,
     QuinticWaypoints,
     Scenario,
     ServoConfig,
@@ -72,6 +73,9 @@ def user_scenario(hold_s: float = 0.002, payload_kg: float = 1.2) -> Scenario:
             segment_duration_s=1.0,
         ),
         initial_offset=[0.0, 0.0, 0.0],
+        # The paper's limits (the named scenarios'); left out, they would
+        # be the model's (±2.09 rad, 3 rad/s).
+        constraints=JointConstraints([1.5, 2.0, 2.0], [1.5, 1.5, 1.5]),
         disturbance=Disturbance(amplitude_nm=3.0, period_s=hold_s),
     )
     scenario.plant.payload_kg = payload_kg
