@@ -270,3 +270,20 @@ def test_a_model_with_constraints_other_than_mimics_is_refused():
         f"{URDF}: the model has 1 constraint(s) but 0 mimic joint(s); a "
         "driven arm keeps no constraints other than coupled (mimic) joints"
     )
+
+
+def test_the_descriptions_position_limits_take_ranges_too():
+    arm = panda_arm(
+        driven_joints=["panda_joint2", "panda_joint4", "panda_joint6"],
+        position_limit_rad=[1.5, [-2.5, -0.5], [0.5, 3.0]],
+    )
+    limits = joint_limits(make_arm_plant(arm)).position
+    np.testing.assert_array_equal(limits.lower, [-1.5, -2.5, 0.5])
+    np.testing.assert_array_equal(limits.upper, [1.5, -0.5, 3.0])
+    with pytest.raises(ConfigError) as error:
+        make_arm_plant(
+            dataclasses.replace(arm, position_limit_rad=[1.5, [1, 0], 2])
+        )
+    assert str(error.value) == (
+        "plant.arm.position_limit_rad[1] must have lower < upper, got [1, 0]"
+    )
