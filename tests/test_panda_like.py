@@ -234,7 +234,7 @@ def test_a_nominal_input_sized_over_the_ranges_brakes_a_weak_shoulder():
     """ū sized at q_d(0) (8.4 rad/s²) asks the stretched shoulder for more
     deceleration than its effort leaves after gravity: it runs 0.47 rad
     past its range. Sized over the ranges after gravity
-    (``joint_ranges``: 2.3 rad/s²) the nominal brakes earlier and the arm
+    (``joint_ranges``: 2.0 rad/s²) the nominal brakes earlier and the arm
     keeps the range."""
     scenario = _stretched_shoulder_scenario()
     params = controller_params_for(scenario)
@@ -287,3 +287,71 @@ def test_the_descriptions_position_limits_take_ranges_too():
     assert str(error.value) == (
         "plant.arm.position_limit_rad[1] must have lower < upper, got [1, 0]"
     )
+
+
+def test_a_chain_of_mimics_is_locked_leaders_first():
+    from drake_smpc.arm.couplers import Coupling, locked_coupled_positions
+
+    chain = [Coupling("j3", "j2", 2.0, 0.0), Coupling("j2", "j1", 1.0, 0.5)]
+    positions = locked_coupled_positions(chain, set(), {"j1": 0.1}, URDF)
+    assert positions == pytest.approx({"j1": 0.1, "j2": 0.6, "j3": 1.2})
+    cycle = [Coupling("a", "b"), Coupling("b", "a")]
+    with pytest.raises(ConfigError, match="mimic joints form a cycle: a, b"):
+        locked_coupled_positions(cycle, set(), {}, URDF)
+
+
+def test_model_text_edits_keep_every_line_and_every_tag_whole():
+    from drake_smpc.arm.model_text import edited, elements, start_tag
+
+    data = (
+        b'<robot name="r>x">\n  <link name="a"/>\n  <link\n    name="b">'
+        b'\n    <visual>\n      <mesh filename="m &amp; n.obj"/>\n'
+        b"    </visual>\n  </link>\n</robot>\n"
+    )
+    found = {
+        (e.tag, e.attributes.get("name")): e for e in elements(data, URDF)
+    }
+    robot, first = found[("robot", "r>x")], found[("link", "a")]
+    assert data[robot.start : robot.start_tag_end] == b'<robot name="r>x">'
+    assert data[first.start : first.end] == b'<link name="a"/>'
+    second = found[("link", "b")]
+    assert data[second.start : second.start_tag_end] == b'<link\n    name="b">'
+    assert data[second.end - 7 : second.end] == b"</link>"
+    visual = found[("visual", None)]
+    mesh = found[("mesh", None)]
+    assert mesh.attributes["filename"] == "m & n.obj"
+    text = edited(
+        data,
+        [
+            (visual.start, visual.end, b""),
+            (
+                second.start,
+                second.start_tag_end,
+                start_tag(second, data, {"name": "c"}),
+            ),
+        ],
+    )
+    assert text.count(b"\n") == data.count(b"\n")
+    assert b"visual" not in text and b'<link name="c">' in text
+    lines = text.decode().splitlines()
+    assert lines[-2:] == ["  </link>", "</robot>"]
+
+
+def test_the_model_payloads_gravity_is_a_payload_bodys():
+    from drake_smpc.arm.loading import tool_body
+    from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
+
+    arm = panda_arm()
+    bare, loaded = make_arm_plant(arm), make_arm_plant(arm, payload_kg=1.5)
+    model = ConfigurationInertia(bare, 7, tool_body(bare, arm.tool_frame), 1.5)
+    context = loaded.CreateDefaultContext()
+    limits = joint_limits(bare).position
+    for positions in np.random.default_rng(4).uniform(
+        limits.lower, limits.upper, (5, 7)
+    ):
+        loaded.SetPositions(context, positions)
+        np.testing.assert_allclose(
+            model.gravity_at(positions),
+            loaded.CalcGravityGeneralizedForces(context),
+            atol=1e-9,
+        )

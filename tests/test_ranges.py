@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drake_smpc.closed_loop.metrics import compute_metrics
-from drake_smpc.config.joint_ranges import PositionRanges
+from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
 from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     load_controller_params,
@@ -87,11 +87,12 @@ def test_the_symmetric_case_is_the_papers_box_bit_for_bit():
     )
 
 
-def _qps(ranges, params_file="controllers.yaml", cmpc=False):
+def _qps(ranges, params_file="controllers.yaml", cmpc=False, soft=False):
     """The QP on ``ranges`` and on the same ranges moved to be symmetric
     about zero. With a0 = 0 the nominal model does not see where q is, so
     the two are one problem in shifted coordinates."""
     params = load_controller_params(PARAMS_DIRECTORY / params_file)
+    params.mpc.soft_constraints = soft
     a_bar, b_bar = hofa_state_space(np.zeros(3), np.full(3, 2.0))
     center = ranges.center
     centered = PositionRanges(ranges.lower - center, ranges.upper - center)
@@ -110,18 +111,27 @@ def _qps(ranges, params_file="controllers.yaml", cmpc=False):
     return make(ranges), make(centered), center
 
 
-@pytest.mark.parametrize("cmpc", [False, True], ids=["sm-atmpc", "cmpc"])
 @pytest.mark.parametrize(
-    "params_file", ["controllers.yaml", "reconstruction-v1.yaml"]
+    "params_file, cmpc, soft",
+    [
+        ("controllers.yaml", False, False),
+        ("controllers.yaml", True, False),
+        ("controllers.yaml", False, True),
+        ("jerk-bound.yaml", False, False),
+        ("reconstruction-v1.yaml", False, False),
+        ("reconstruction-v1.yaml", True, False),
+    ],
+    ids=["sm-atmpc", "cmpc", "soft rows", "jerk rows", "v1 box", "v1 cmpc"],
 )
 def test_one_sided_ranges_are_the_box_moved_to_their_middle(
-    params_file, cmpc
+    params_file, cmpc, soft
 ):
-    """The QP's box, braking and approach rows on one-sided ranges: the
-    same inputs as the symmetric problem in shifted coordinates, and the
+    """The QP's box, braking, approach and jerk rows on one-sided ranges:
+    the same inputs, jerk-row steps and constant-input box (the fallback's
+    set) as the symmetric problem in shifted coordinates, and the
     predicted q̄ inside [lower + δ_q, upper − δ_q], at states pressed
     against either end of each range."""
-    qp, centered, center = _qps(RANGES, params_file, cmpc)
+    qp, centered, center = _qps(RANGES, params_file, cmpc, soft)
     lower, upper = qp.tightened_state_range
     generator = np.random.default_rng(5)
     for case in range(12):
@@ -150,6 +160,15 @@ def test_one_sided_ranges_are_the_box_moved_to_their_middle(
         np.testing.assert_allclose(
             solutions[0].inputs, solutions[1].inputs, atol=2e-4
         )
+        np.testing.assert_allclose(
+            qp.rate_steps(state), centered.rate_steps(state - shift),
+            rtol=1e-9, atol=1e-9,
+        )  # fmt: skip
+        np.testing.assert_allclose(
+            qp.constant_input_bounds(state),
+            centered.constant_input_bounds(state - shift),
+            rtol=1e-9, atol=1e-9,
+        )  # fmt: skip
         predicted = qp.predicted_states(state, solutions[0].inputs)
         assert np.all(predicted >= lower[:, None] - 1e-6)
         assert np.all(predicted <= upper[:, None] + 1e-6)
@@ -215,14 +234,23 @@ def test_metrics_measure_each_side_of_a_range():
 def test_drawn_references_sit_in_the_middle_of_one_sided_ranges():
     generator = np.random.default_rng(2)
     draw = ReferenceDraw()
+    half = (RANGES.upper - RANGES.lower) / 2 - draw.position_margin_rad
     for _ in range(50):
         reference = draw_reference(draw, generator, RANGES, SPEEDS)
         offset = np.asarray(reference.offset)
-        room = (RANGES.upper - RANGES.lower) / 2 - draw.position_margin_rad
+        room = np.maximum(half - np.asarray(reference.amplitude), 0.0)
         assert np.all(np.abs(offset - RANGES.center) <= room + 1e-12)
-    unbounded = PositionRanges(np.full(3, -np.inf), np.full(3, np.inf))
-    reference = draw_reference(draw, generator, unbounded, SPEEDS)
-    assert np.all(np.isfinite(reference.offset))
+    # Open sides: 2π beyond the finite end, ±π with no end at all.
+    open_sides = PositionRanges(
+        np.array([-np.inf, -np.inf, 0.5]), np.array([np.inf, -0.07, np.inf])
+    )
+    lower, upper = sampled_span(open_sides)
+    np.testing.assert_allclose(lower, [-np.pi, -0.07 - 2 * np.pi, 0.5])
+    np.testing.assert_allclose(upper, [np.pi, -0.07, 0.5 + 2 * np.pi])
+    for _ in range(50):
+        reference = draw_reference(draw, generator, open_sides, SPEEDS)
+        offset = np.asarray(reference.offset)
+        assert np.all((offset >= lower) & (offset <= upper))
 
 
 CONTINUOUS_ARM = """<?xml version="1.0"?>

@@ -97,23 +97,42 @@ def locked_coupled_positions(
     follower given a position its leader's contradicts)."""
     positions = dict(locked_positions)
     for coupling in couplings:
-        pair = f"'{coupling.follower}' mimics '{coupling.leader}'"
         if {coupling.follower, coupling.leader} & driven:
             raise ConfigError(
-                f"{path}: joint {pair} (a coupled pair); coupled joints "
+                f"{path}: joint '{coupling.follower}' mimics "
+                f"'{coupling.leader}' (a coupled pair); coupled joints "
                 "cannot be driven: leave both out of plant.arm.driven_joints "
                 "(they are then locked together)"
             )
+    given = dict(positions)
+    # Leaders first: a follower may lead another (a chain of mimics).
+    for coupling in _leaders_first(couplings):
+        pair = f"'{coupling.follower}' mimics '{coupling.leader}'"
         implied = coupling.multiplier * float(
             positions.get(coupling.leader, 0.0)
         ) + coupling.offset
-        given = positions.get(coupling.follower)
-        if given is not None and abs(float(given) - implied) > (
+        stated = given.get(coupling.follower)
+        if stated is not None and abs(float(stated) - implied) > (
             COUPLING_TOLERANCE
         ):
             raise ConfigError(
                 f"plant.arm.locked_positions: joint {pair}, so it is locked "
-                f"at {implied:g}, not {float(given):g}"
+                f"at {implied:g}, not {float(stated):g}"
             )
         positions[coupling.follower] = implied
     return positions
+
+
+def _leaders_first(couplings: list[Coupling]) -> list[Coupling]:
+    """The couplings ordered so that a follower's leader is set before it
+    (ConfigError for a cycle)."""
+    ordered, pending = [], list(couplings)
+    while pending:
+        followers = {coupling.follower for coupling in pending}
+        ready = [c for c in pending if c.leader not in followers]
+        if not ready:
+            names = ", ".join(sorted(followers))
+            raise ConfigError(f"mimic joints form a cycle: {names}")
+        ordered += ready
+        pending = [c for c in pending if c not in ready]
+    return ordered

@@ -16,7 +16,13 @@ from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
 
-from drake_smpc.arm.model_text import Element, edited, elements
+from drake_smpc.arm.model_text import (
+    Element,
+    decoded,
+    edited,
+    elements,
+    escaped,
+)
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.errors import ConfigError
 
@@ -136,12 +142,22 @@ def _sanitize(
             dropped.append(f"{element.tag} ({reason})")
         elif not name.startswith(PACKAGE_SCHEMES):
             span = data[holder.start : holder.end]
-            edits.append(
+            written = next(
                 (
-                    holder.start,
-                    holder.end,
-                    span.replace(name.encode(), str(mesh).encode(), 1),
+                    form
+                    for form in (name.encode(), escaped(name).encode())
+                    if form in span
+                ),
+                None,
+            )
+            if written is None:
+                raise ConfigError(
+                    f"{path}: cannot rewrite the mesh path '{name}' (write "
+                    "it without character references)"
                 )
+            absolute = escaped(str(mesh)).encode()
+            edits.append(
+                (holder.start, holder.end, span.replace(written, absolute, 1))
             )
     return edited(data, edits), dropped
 
@@ -174,7 +190,7 @@ def _usable_text(path: Path, package_items: tuple, always: bool) -> str | None:
         _warn_dropped(path, tuple(dropped))
     elif not always:  # parsed from its file, which Drake reads itself
         return None
-    return text.decode()
+    return decoded(text, path)
 
 
 def usable_model_text(

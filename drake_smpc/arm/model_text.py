@@ -21,6 +21,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
+from xml.sax.saxutils import escape as xml_escape
 
 from drake_smpc.errors import ConfigError
 
@@ -55,7 +56,7 @@ def elements(data: bytes, path: Path) -> list[Element]:
 
     def start(tag, attributes) -> None:
         index = parser.CurrentByteIndex
-        element = Element(tag, attributes, index, data.index(b">", index) + 1)
+        element = Element(tag, attributes, index, _tag_end(data, index))
         if stack:
             stack[-1].children.append(element)
         stack.append(element)
@@ -67,11 +68,10 @@ def elements(data: bytes, path: Path) -> list[Element]:
 
     def end(tag) -> None:
         element = stack.pop()
-        index = parser.CurrentByteIndex
-        if index == element.start:  # <tag/>: no end tag of its own
+        if data[: element.start_tag_end].endswith(b"/>"):  # no end tag
             element.end = element.start_tag_end
         else:
-            element.end = data.index(b">", index) + 1
+            element.end = _tag_end(data, parser.CurrentByteIndex)
 
     parser.StartElementHandler = start
     parser.CharacterDataHandler = characters
@@ -81,6 +81,28 @@ def elements(data: bytes, path: Path) -> list[Element]:
     except expat.ExpatError as error:
         raise ConfigError(f"{path}: not valid XML: {error}") from None
     return found
+
+
+def _tag_end(data: bytes, index: int) -> int:
+    """The byte after the tag that starts at ``index`` (a ``>`` inside a
+    quoted attribute value does not end it)."""
+    quote = None
+    for position in range(index, len(data)):
+        byte = data[position : position + 1]
+        if quote is not None:
+            quote = None if byte == quote else quote
+        elif byte in (b'"', b"'"):
+            quote = byte
+        elif byte == b">":
+            return position + 1
+    return len(data)
+
+
+def decoded(data: bytes, path: Path) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: not UTF-8 text ({error.reason})") from None
 
 
 def edited(data: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
@@ -100,15 +122,14 @@ def start_tag(element: Element, data: bytes, attributes: dict) -> bytes:
     """``element``'s start tag written with ``attributes``."""
     closing = b"/>" if data[: element.start_tag_end].endswith(b"/>") else b">"
     written = "".join(
-        f' {key}="{_escaped(str(value))}"' for key, value in attributes.items()
+        f' {key}="{escaped(str(value))}"' for key, value in attributes.items()
     )
     return f"<{element.tag}{written}".encode() + closing
 
 
-def _escaped(value: str) -> str:
-    return (
-        value.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
-    )
+def escaped(value: str) -> str:
+    """``value`` as XML writes it in a double-quoted attribute or text."""
+    return xml_escape(value, {'"': "&quot;"})
 
 
 @contextlib.contextmanager

@@ -43,7 +43,7 @@ from drake_smpc.arm.model_file import (
     model_path,
     usable_model_text,
 )
-from drake_smpc.arm.model_text import edited, elements, start_tag
+from drake_smpc.arm.model_text import decoded, edited, elements, start_tag
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.scenario import (
@@ -141,7 +141,7 @@ def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
         if attributes != element.attributes:
             tag = start_tag(element, data, attributes)
             edits.append((element.start, element.start_tag_end, tag))
-    return edited(data, edits).decode()
+    return decoded(edited(data, edits), Path("<the model's text>"))
 
 
 def arm_description(

@@ -141,8 +141,22 @@ class PositionRanges:
         return PositionRanges(self.lower[joints], self.upper[joints])
 
 
+def sampled_span(ranges: PositionRanges) -> tuple[np.ndarray, np.ndarray]:
+    """Finite bounds to draw positions in: each range, with a side open
+    at a finite end reaching 2π beyond that end, and ±π on a joint open on
+    both sides (a revolute joint repeats after 2π)."""
+    lower, upper = ranges.lower.copy(), ranges.upper.copy()
+    open_low, open_high = ~np.isfinite(lower), ~np.isfinite(upper)
+    both = open_low & open_high
+    lower[both], upper[both] = -np.pi, np.pi
+    only_low, only_high = open_low & ~both, open_high & ~both
+    lower[only_low] = upper[only_low] - 2.0 * np.pi
+    upper[only_high] = lower[only_high] + 2.0 * np.pi
+    return lower, upper
+
+
 def _number(value: float) -> str:
     return f"{round(float(value), 4):g}"
 
 
-__all__ = ["PositionEntry", "PositionRanges"]
+__all__ = ["PositionEntry", "PositionRanges", "sampled_span"]

@@ -192,6 +192,12 @@ class SlidingModeMpcParams:
             + ", ".join(INPUT_CONFIGURATIONS),
         )
         require(
+            self.max_nominal_input_configurations == "reference_start"
+            or self.max_nominal_input_effort_share > 0.0,
+            "mpc.max_nominal_input_configurations: joint_ranges needs "
+            "mpc.max_nominal_input_effort_share > 0 (ū is fixed at 0)",
+        )
+        require(
             self.velocity_approach_rate >= 0,
             "mpc.velocity_approach_rate must be ≥ 0 (0: off)",
         )

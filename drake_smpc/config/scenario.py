@@ -134,7 +134,9 @@ class PlantOptions:
         time_step_s: 0: the arm is a continuous MultibodyPlant, integrated
             by the simulator; > 0: a discrete one stepping at this period
             (Drake's discrete solver), to measure a sampled loop the other
-            way (docs/method.md §15).
+            way (docs/method.md §15). A discrete plant stops each joint at
+            its model range (Drake's joint-limit constraints), so nothing
+            can violate those ranges there.
     """
 
     model: str = "xmate7pro_like_3dof"

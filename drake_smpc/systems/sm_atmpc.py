@@ -14,8 +14,8 @@ from pydrake.systems.framework import (
     DiagramBuilder,
 )
 
-from drake_smpc.arm.plant import nominal_mass_matrix
-from drake_smpc.config.joint_ranges import PositionRanges
+from drake_smpc.arm.plant import driven_joint_labels, nominal_mass_matrix
+from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.controller import (
@@ -189,10 +189,12 @@ WORKSPACE_SAMPLES = 512
 
 def _workspace_input_bound(setting: ControllerSetting) -> float:
     """s · min over q and j of (τ_max,j − |G_j(q)|) / Σ_k |M̂_jk(q)| on the
-    controller's model, q drawn in the driven joints' ranges (±π for a
-    joint without one, a fixed draw) and q_d(0): the deceleration left
-    everywhere after holding the arm (``max_nominal_input_configurations:
-    joint_ranges``). ConfigError where gravity alone takes the effort."""
+    controller's model with its model payload, q drawn in the driven
+    joints' ranges (a fixed draw; 2π beyond a finite end of a range open
+    on that side, ±π for a joint without one) and q_d(0): the deceleration
+    left everywhere after holding the arm
+    (``max_nominal_input_configurations: joint_ranges``). ConfigError
+    naming the joint where gravity alone takes the effort."""
     params = setting.params
     robot, tool = controller_arm_model(setting)
     model = ConfigurationInertia(
@@ -201,22 +203,18 @@ def _workspace_input_bound(setting: ControllerSetting) -> float:
         tool,
         params.auxiliary.inertia_model_payload_kg,
     )
-    ranges = setting.scenario.constraints.position_ranges()
-    lower = np.where(ranges.bounded, ranges.lower, -np.pi)
-    upper = np.where(ranges.bounded, ranges.upper, np.pi)
+    lower, upper = sampled_span(setting.scenario.constraints.position_ranges())
     generator = np.random.default_rng(0)
     samples = generator.uniform(lower, upper, (WORKSPACE_SAMPLES, len(lower)))
-    context = robot.CreateDefaultContext()
     effort = setting.limits.effort_nm
     bound = np.inf
     for positions in [setting.reference.value(0.0)[:, 0], *samples]:
-        robot.SetPositions(context, positions)
-        left = effort - np.abs(robot.CalcGravityGeneralizedForces(context))
+        left = effort - np.abs(model.gravity_at(positions))
         if np.any(left <= 0.0):
-            joint = int(np.argmin(left))
+            joint = driven_joint_labels(robot)[int(np.argmin(left))]
             raise ConfigError(
-                f"the arm's gravity alone exceeds driven joint {joint + 1}'s "
-                f"effort limit at q = {np.round(positions, 3).tolist()}: "
+                f"the arm's gravity alone exceeds {joint}'s effort limit at "
+                f"q = {np.round(positions, 3).tolist()}: "
                 "mpc.max_nominal_input_configurations: joint_ranges finds "
                 "no ū; narrow constraints.position_rad"
             )

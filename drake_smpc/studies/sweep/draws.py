@@ -41,11 +41,8 @@ from pydrake.common.schema import (
     UniformDiscrete,
 )
 
-from drake_smpc.config.joint_ranges import PositionRanges
+from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
 from drake_smpc.errors import ConfigError
-
-# The room a drawn offset has on a joint without a range [rad].
-UNBOUNDED_ROOM_RAD = math.pi
 
 DRAW_MODELS_DIRECTORY = Path(__file__).resolve().parents[2] / "draws"
 
@@ -251,19 +248,18 @@ def draw_reference(
     velocity_limit: np.ndarray,
 ) -> DrawnSinusoid:
     """The offset is drawn about the middle of each joint's range, inside
-    the room the amplitude leaves; a joint without a range has the room
-    of ±π (``UNBOUNDED_ROOM_RAD``)."""
+    the room the amplitude leaves; a side without a bound is taken 2π
+    beyond the other end (±π without either; ``sampled_span``)."""
     ranges = PositionRanges.of(position_ranges)
     joints = len(ranges)
     frequency = sample_scalar(draw.frequency_hz, generator)
     speed_ratio = sample(draw.peak_speed_ratio, generator, joints)
     amplitude = speed_ratio * velocity_limit / (2.0 * math.pi * frequency)
-    half_width = np.full(joints, UNBOUNDED_ROOM_RAD)
-    bounded = ranges.bounded
-    half_width[bounded] = (ranges.upper - ranges.lower)[bounded] / 2.0
+    lower, upper = sampled_span(ranges)
+    half_width = (upper - lower) / 2.0
     room = np.maximum(half_width - draw.position_margin_rad - amplitude, 0)
     offset = sample(draw.offset_fraction, generator, joints) * room
-    center = ranges.center
+    center = (lower + upper) / 2.0
     offset = np.where(center != 0.0, center + offset, offset)  # keeps −0.0
     phase = sample(draw.phase_rad, generator, joints)
     return DrawnSinusoid(

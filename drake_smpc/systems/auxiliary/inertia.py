@@ -50,22 +50,38 @@ class ConfigurationInertia:
         self._plant.SetPositions(self._context, positions)
         inertia = self._plant.CalcMassMatrix(self._context)
         if self._payload_kg > 0.0:
-            world = self._plant.world_frame()
-            jacobian = self._plant.CalcJacobianSpatialVelocity(
-                self._context,
-                JacobianWrtVariable.kV,
-                self._tool.body_frame(),
-                np.zeros(3),
-                world,
-                world,
-            )
-            angular, linear = jacobian[:3], jacobian[3:]
+            angular, linear = self._tool_jacobian()
             inertia = (
                 inertia
                 + self._payload_kg * linear.T @ linear
                 + self._payload_inertia * angular.T @ angular
             )
         return inertia
+
+    def gravity_at(self, positions: np.ndarray) -> np.ndarray:
+        """The generalized gravity force τ_g(q) of the model with its
+        payload [N·m] (M q̈ + C q̇ = τ_g + τ)."""
+        self._plant.SetPositions(self._context, positions)
+        gravity = self._plant.CalcGravityGeneralizedForces(self._context)
+        if self._payload_kg > 0.0:
+            _, linear = self._tool_jacobian()
+            field = self._plant.gravity_field().gravity_vector()
+            gravity = gravity + linear.T @ (self._payload_kg * field)
+        return gravity
+
+    def _tool_jacobian(self) -> tuple[np.ndarray, np.ndarray]:
+        """(J_ω, J_v) of the tool frame's origin in the world, at the
+        positions last set."""
+        world = self._plant.world_frame()
+        jacobian = self._plant.CalcJacobianSpatialVelocity(
+            self._context,
+            JacobianWrtVariable.kV,
+            self._tool.body_frame(),
+            np.zeros(3),
+            world,
+            world,
+        )
+        return jacobian[:3], jacobian[3:]
 
     @staticmethod
     def maybe(
