@@ -35,12 +35,6 @@ from drake_smpc.systems.servo_design import servo_setting
 ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
 
 
-def default_constraints(robot: MultibodyPlant) -> JointConstraints:
-    """The model's own position ranges and velocity limits (ConfigError if
-    a driven joint has no velocity limit)."""
-    return robot_constraints(robot, JointConstraints())
-
-
 def robot_constraints(
     robot: MultibodyPlant, constraints: JointConstraints
 ) -> JointConstraints:
