@@ -238,21 +238,14 @@ def test_readme_import_works(statement):
 
 
 @pytest.mark.parametrize(
-    "old, name, new",
-    [
-        ("drake_smpc.diagram", "build_closed_loop", "closed_loop.diagram"),
-        ("drake_smpc.diagram", "TrajectoryValueSource", "systems.sources"),
-        ("drake_smpc.mpc", "SlidingModeQp", "systems.mpc.formulations"),
-        ("drake_smpc.controllers", "check_port_contract", "systems.contract"),
-        ("drake_smpc.sweep", "summarize", "studies.sweep.summary"),
-    ],
+    "old", ["drake_smpc.diagram", "drake_smpc.mpc", "drake_smpc.sweep"]
 )
-def test_a_moved_module_forwards_its_names_with_a_warning(old, name, new):
-    sys.modules.pop(old, None)  # imported before: import it afresh
-    with pytest.warns(DeprecationWarning, match=old):
-        module = importlib.import_module(old)
-    real = importlib.import_module(f"drake_smpc.{new}")
-    assert getattr(module, name) is getattr(real, name)
-    assert real.__spec__.name == f"drake_smpc.{new}"  # not renamed
-    with pytest.raises(AttributeError, match="Code map"):
-        module.NoSuchName  # noqa: B018
+def test_the_flat_layouts_modules_are_gone(old):
+    """No import hook forwards the layout before 0.2 (CHANGELOG.md)."""
+    sys.modules.pop(old, None)
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module(old)
+    assert not [
+        finder for finder in sys.meta_path
+        if type(finder).__module__.startswith("drake_smpc")
+    ]  # fmt: skip

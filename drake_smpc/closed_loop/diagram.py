@@ -19,7 +19,6 @@ from __future__ import annotations
 import copy
 import dataclasses
 import sys
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -176,20 +175,6 @@ class ClosedLoop:
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         apply_plant_options(self.plant, plant_context, self.plant_options)
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
-        initialize = getattr(self.controller_system, "set_initial_state", None)
-        if initialize is not None:
-            warnings.warn(
-                f"controller '{self.controller}': set_initial_state is "
-                "deprecated; declare an initialization event that reads "
-                "estimated_state (as SM-ATMPC does); it runs before the "
-                "diagram's initialization events, which may overwrite it",
-                FutureWarning,
-                stacklevel=2,
-            )
-            initialize(
-                self.controller_system.GetMyMutableContextFromRoot(context),
-                self.initial_state,
-            )
         self.diagram.ExecuteInitializationEvents(context)
 
 

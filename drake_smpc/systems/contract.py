@@ -22,9 +22,7 @@ the closed loop connects each one it finds:
 A controller starts from the measured state by Drake's initialization
 events (``DeclareInitializationUnrestrictedUpdateEvent`` reading
 ``estimated_state``: SM-ATMPC sets x̄(0) = x(0) and v̂(0) = q̇(0)), so a
-plain ``Simulator(diagram)`` starts it correctly. (A controller's
-``set_initial_state(context, x0)`` is still called, with a
-FutureWarning.)
+plain ``Simulator(diagram)`` starts it correctly.
 
 ``ControllerSetting`` is what every controller builder receives.
 """
