@@ -10,7 +10,15 @@
   integrator giving up). ``simulate`` turns it into ``status: diverged``
   with the logs so far; the CLI exits 3.
 - Anything else is a bug: the CLI lets its traceback through (exit 1).
+
+Warnings (a reference that leaves the limits, meshes dropped, Drake's
+parser warnings told against the model file) are ``DrakeSmpcWarning``s
+issued with ``warnings.warn``, so a user can filter them
+(``warnings.filterwarnings("ignore", category=DrakeSmpcWarning)``); the
+CLI prints each as one line ``warning: ...``.
 """
+
+import warnings
 
 
 class ConfigError(ValueError):
@@ -34,3 +42,13 @@ class DivergenceError(RuntimeError):
 
 class NonFiniteSignalError(DivergenceError, ValueError):
     """A system received or produced NaN or infinity."""
+
+
+class DrakeSmpcWarning(UserWarning):
+    """What the package warns about (see the module doc)."""
+
+
+def warn(message: str) -> None:
+    """Issues ``message`` as a ``DrakeSmpcWarning`` from the caller's
+    caller (the function that found the problem)."""
+    warnings.warn(message, DrakeSmpcWarning, stacklevel=3)

@@ -5,6 +5,7 @@ import functools
 import importlib
 import os
 import sys
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import pytest
 
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import load_scenario
+from drake_smpc.errors import DrakeSmpcWarning
 
 
 @functools.cache
@@ -114,3 +116,17 @@ def run_cli(tmp_path, monkeypatch, capsys):
         origin = getattr(module, "__file__", None)
         if origin and origin.startswith(prefixes):
             del sys.modules[name]  # a plugin: imported afresh next time
+
+
+@pytest.fixture
+def package_warnings():
+    """package_warnings() -> the messages of the package's warnings
+    (``DrakeSmpcWarning``) issued in the test so far, every one recorded
+    (no filter drops a repeat)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        yield lambda: [
+            str(item.message)
+            for item in caught
+            if issubclass(item.category, DrakeSmpcWarning)
+        ]

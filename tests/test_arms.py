@@ -86,7 +86,9 @@ def test_a_third_party_description_loads_as_it_comes():
     np.testing.assert_array_equal(plant.MakeActuationMatrix(), np.eye(6))
 
 
-def test_unusable_meshes_are_dropped_with_one_warning(tmp_path, capfd):
+def test_unusable_meshes_are_dropped_with_one_warning(
+    tmp_path, package_warnings
+):
     copied = tmp_path / "six_joint_description"
     shutil.copytree(PACKAGE, copied)
     arm = third_party_arm(package_xml=[str(copied / "package.xml")])
@@ -94,7 +96,7 @@ def test_unusable_meshes_are_dropped_with_one_warning(tmp_path, capfd):
     plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
     populate_arm(plant, arm)
     make_arm_plant(arm)
-    lines = capfd.readouterr().err.strip().splitlines()
+    lines = package_warnings()
     assert len(lines) == 1, lines
     assert "dropped meshes Drake cannot use: 7 collision (.stl)" in lines[0]
     # The visual meshes (OBJ) stay: the arm is drawn (the base's on the
@@ -504,7 +506,7 @@ def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
     np.testing.assert_allclose(logs["q"], result.logs["q"], rtol=0, atol=1e-9)
 
 
-def test_the_nominal_input_bound_follows_from_a_weak_arm(capfd):
+def test_the_nominal_input_bound_follows_from_a_weak_arm(package_warnings):
     # ū = 10 rad/s² through M̂ needs 45 N·m at the shoulder lift here: with
     # a 5 N·m motor any-arm.yaml takes ū from the arm (half the effort
     # limit); a fixed ū (controllers.yaml) is warned about.
@@ -515,28 +517,28 @@ def test_the_nominal_input_bound_follows_from_a_weak_arm(capfd):
     )
     robot = make_arm_plant(arm)
     start = np.array([-0.5, 0.8, 0.3])
-    capfd.readouterr()
+    before = len(package_warnings())
     derived = make_controller(robot, initial_positions=start)
     inertia = ConfigurationInertia(robot, 3, tool_body(robot, "tool0"), 0.5)
     row_sum = np.abs(inertia.matrix_at(start)).sum(axis=1)[0]
     assert derived.mpc.qp.params.max_nominal_input == pytest.approx(
         0.5 * 5.0 / row_sum, rel=1e-12
     )
-    assert "effort limit" not in capfd.readouterr().err
+    assert len(package_warnings()) == before
     fixed = make_controller(
         robot,
         params=load_controller_params(),
         initial_positions=start,
     )
     assert fixed.mpc.qp.params.max_nominal_input == 10.0
-    err = capfd.readouterr().err
+    (err,) = package_warnings()[before:]
     assert "needs more than the effort limit of driven joint(s) 1 (" in err
     strong = make_controller(
         make_arm_plant(third_party_arm(driven_joints=PITCH_JOINTS)),
         initial_positions=start,
     )
     assert strong.mpc.qp.params.max_nominal_input == 10.0  # capped
-    assert "effort limit" not in capfd.readouterr().err
+    assert len(package_warnings()) == before + 1
 
 
 def _link(name, mass=1.0, inertia=True):
@@ -695,7 +697,9 @@ SDF_ARM = (
 )
 
 
-def test_an_sdformat_arm_with_a_model_uri_loads(tmp_path, capfd):
+def test_an_sdformat_arm_with_a_model_uri_loads(
+    tmp_path, package_warnings
+):
     (tmp_path / "arm.sdf").write_text(SDF_ARM)
     arm = ArmDescription(
         model_file=str(tmp_path / "arm.sdf"),
@@ -704,7 +708,7 @@ def test_an_sdformat_arm_with_a_model_uri_loads(tmp_path, capfd):
     plant = make_arm_plant(arm)
     np.testing.assert_array_equal(joint_limits(plant).effort_nm, [30, 15])
     # The model:// visual mesh is not there: dropped, with one warning.
-    assert "1 visual (missing)" in capfd.readouterr().err
+    assert any("1 visual (missing)" in line for line in package_warnings())
     # The base merged into the world; the model's own frame is kept.
     assert plant.num_bodies() == 3
     context = plant.CreateDefaultContext()

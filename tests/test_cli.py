@@ -208,3 +208,19 @@ def test_metrics_state_the_effective_simulator_config(tmp_path):
         "derived: fixed-step runge_kutta2 at 0.25 ms, for the disturbance "
         "held every 1 ms and the controller's fastest mode, 3120 1/s"
     )
+
+
+def test_the_packages_warnings_are_one_line_each(tmp_path, run_cli):
+    """A DrakeSmpcWarning (warnings.warn, so a user can filter it) prints
+    as one 'warning: ...' line from the command line."""
+    completed = run_cli(
+        ["simulate", "--scenario", "fast-reference", "--duration", "0.05"]
+        + ["--no-figures", "--quiet", "--out", tmp_path / "out"]
+    )
+    assert completed.returncode == 0, completed.stderr
+    lines = completed.stderr.strip().splitlines()
+    assert len(lines) == 1, completed.stderr
+    assert lines[0].startswith(
+        "warning: scenario 'fast-reference': the reference leaves the "
+        "constraints for "
+    )

@@ -181,20 +181,24 @@ def test_the_same_run_without_the_guarantee_breaks_the_velocity_limit():
     assert result.metrics["max_velocity_violation_rad_s"] > 0.05
 
 
-def test_reference_outside_the_limits_is_accepted_with_one_warning(capsys):
+def test_reference_outside_the_limits_is_accepted_with_one_warning(
+    package_warnings,
+):
     scenario = load_scenario("nominal")
     scenario.reference.amplitude = [1.4, 0.5, 0.4]  # |q_d| up to 1.9 > 1.5
     scenario.duration_s = 0.3
     build_closed_loop(scenario, load_controller_params())
-    warning = capsys.readouterr().err.strip().splitlines()
+    warning = package_warnings()
     assert len(warning) == 1
     assert "leaves the constraints" in warning[0]
-    assert warning[0].startswith("warning: scenario 'nominal'")
+    assert warning[0].startswith("scenario 'nominal'")
 
 
-def test_feasible_reference_gets_no_warning_and_zero_outside_time(capsys):
+def test_feasible_reference_gets_no_warning_and_zero_outside_time(
+    package_warnings,
+):
     result = simulate(load_scenario("nominal"), duration_s=0.2)
-    assert capsys.readouterr().err == ""
+    assert package_warnings() == []
     assert result.metrics["reference_outside_limits_s"] == 0.0
 
 
@@ -406,7 +410,7 @@ def test_constraint_layer_needs_the_acceleration_choices():
     ],
 )
 def test_a_layer_that_would_bind_on_nominal_motions_gets_a_warning(
-    section, field, value, message, capsys
+    section, field, value, message, package_warnings
 ):
     """The non-interference rules of docs/method.md §14.5 (κ_p = 10 is the
     value the admit-every-nominal-motion test fails for): one warning line
@@ -421,5 +425,4 @@ def test_a_layer_that_would_bind_on_nominal_motions_gets_a_warning(
     assert message in found
     scenario = load_scenario("nominal")
     build_closed_loop(scenario, params)
-    lines = capsys.readouterr().err.strip().splitlines()
-    assert lines == [f"warning: {found}"]
+    assert package_warnings() == [found]

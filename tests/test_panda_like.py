@@ -159,7 +159,7 @@ def _safety_controller_lines() -> list[int]:
 
 @pytest.mark.parametrize("mass_scale", [1.0, 1.3], ids=["as is", "rewritten"])
 def test_parser_warnings_name_the_users_file_and_lines_once(
-    tmp_path, capfd, mass_scale
+    tmp_path, package_warnings, mass_scale
 ):
     """From the file or from the loader's rewritten text (meshes dropped,
     masses scaled): one line per kind of warning, with the user's path and
@@ -169,12 +169,12 @@ def test_parser_warnings_name_the_users_file_and_lines_once(
     arm = panda_arm(package_xml=[str(copied / "package.xml")])
     make_arm_plant(arm, mass_scale=mass_scale)
     make_arm_plant(arm, mass_scale=mass_scale)
-    lines = capfd.readouterr().err.strip().splitlines()
+    lines = package_warnings()
     safety = [line for line in lines if "'safety_controller'" in line]
     assert len(safety) == 1, lines
     path = copied / "urdf" / "panda_like.urdf"
     numbers = ", ".join(map(str, _safety_controller_lines()))
-    assert safety[0].startswith(f"warning: {path} (7 lines: {numbers}): ")
+    assert safety[0].startswith(f"{path} (7 lines: {numbers}): ")
     assert not any("<literal-string>" in line for line in lines)
 
 

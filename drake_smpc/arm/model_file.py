@@ -11,7 +11,6 @@ string; a model that needs no change is parsed from its file.
 from __future__ import annotations
 
 import functools
-import sys
 from pathlib import Path
 
 from pydrake.multibody.parsing import PackageMap
@@ -24,7 +23,7 @@ from drake_smpc.arm.model_text import (
     escaped,
 )
 from drake_smpc.config.arm import ArmDescription
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, warn
 
 # What Drake can make a convex hull of (a collision mesh of a rigid body).
 COLLISION_MESH_SUFFIXES = (".obj", ".vtk", ".gltf")
@@ -172,10 +171,9 @@ def _warn_dropped(path: Path, dropped: tuple[str, ...]) -> None:
         why.append("the simulation has no contact")
     if any(item.startswith("visual") for item in dropped):
         why.append("the arm is drawn without them")
-    print(
-        f"warning: {path}: dropped meshes Drake cannot use: {listed} "
-        f"({'; '.join(why)})",
-        file=sys.stderr,
+    warn(
+        f"{path}: dropped meshes Drake cannot use: {listed} "
+        f"({'; '.join(why)})"
     )
 
 

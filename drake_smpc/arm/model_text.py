@@ -17,13 +17,12 @@ import contextlib
 import functools
 import logging
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.parsers import expat
 from xml.sax.saxutils import escape as xml_escape
 
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, warn
 
 # How Drake's parser names a model parsed from a string.
 LITERAL_SOURCE = re.compile(r"^<literal-string>\.(urdf|sdf|xml)")
@@ -167,4 +166,4 @@ def _report(path: str, what: str, lines: tuple[int, ...]) -> None:
     where = f"line {lines[0]}" if len(lines) == 1 else (
         f"{len(lines)} lines: " + ", ".join(map(str, lines))
     )
-    print(f"warning: {path} ({where}): {what}", file=sys.stderr)
+    warn(f"{path} ({where}): {what}")

@@ -1,11 +1,13 @@
 """Command line: ``drake-smpc simulate ...`` (also ``python -m drake_smpc``).
 
-Errors in the configuration print one line and exit with status 2.
+Errors in the configuration print one line and exit with status 2; the
+package's warnings (``DrakeSmpcWarning``) print as one line each.
 """
 
 from __future__ import annotations
 
 import sys
+import warnings
 
 from drake_smpc.cli.arguments import (
     EXIT_BAD_INPUT,
@@ -14,7 +16,11 @@ from drake_smpc.cli.arguments import (
     file_of,
 )
 from drake_smpc.cli.parser import make_parser
-from drake_smpc.errors import ConfigError, IllPosedProblemError
+from drake_smpc.errors import (
+    ConfigError,
+    DrakeSmpcWarning,
+    IllPosedProblemError,
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,6 +29,25 @@ def main(argv: list[str] | None = None) -> int:
     other exception is a bug and keeps its traceback (exit 1)."""
     arguments = make_parser().parse_args(argv)
     arguments.argv = argv
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line(warnings.showwarning)
+        return _run(arguments)
+
+
+def _one_line(show):
+    """``warnings.showwarning`` printing the package's warnings as
+    ``warning: ...`` lines, and the others as ``show`` does."""
+
+    def shown(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, DrakeSmpcWarning):
+            print(f"warning: {message}", file=sys.stderr)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return shown
+
+
+def _run(arguments) -> int:
     try:
         if arguments.plugin:
             from drake_smpc.closed_loop.registry import load_plugin

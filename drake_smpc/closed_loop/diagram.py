@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,7 +62,7 @@ from drake_smpc.config.loading import (
 )
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import JointConstraints, PlantOptions, Scenario
-from drake_smpc.errors import IllPosedProblemError
+from drake_smpc.errors import IllPosedProblemError, warn
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -212,12 +211,11 @@ def _warn_if_reference_outside_limits(
             else f"q_d in {PositionRanges(*span).describe()} against "
             f"{ranges.describe()}"
         )
-        print(
-            f"warning: scenario '{scenario.name}': the reference leaves the "
+        warn(
+            f"scenario '{scenario.name}': the reference leaves the "
             f"constraints for {outside:.2f} s of {duration_s:g} s "
             f"({positions}, |q̇_d| {_numbers(velocities)}); the "
-            "limits are kept and the feasible part followed",
-            file=sys.stderr,
+            "limits are kept and the feasible part followed"
         )
 
 
@@ -334,7 +332,7 @@ def _checked_scenario(
     if controller == "sm-atmpc" or controller in params.cmpc:
         params.check_room_inside(constraints, driven_joint_labels(plant))
         for message in params.non_interference_warnings():
-            print(f"warning: {message}", file=sys.stderr)
+            warn(message)
     return dataclasses.replace(scenario, constraints=constraints)
 
 

@@ -6,7 +6,6 @@ the HOFA nominal model, and the node-adaptive auxiliary controller.
 from __future__ import annotations
 
 import dataclasses
-import sys
 
 import numpy as np
 from pydrake.systems.framework import (
@@ -17,7 +16,7 @@ from pydrake.systems.framework import (
 from drake_smpc.arm.plant import driven_joint_labels, nominal_mass_matrix
 from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
 from drake_smpc.config.mpc import SlidingModeMpcParams
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, warn
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -173,12 +172,11 @@ def mpc_params_for_arm(
     over = np.flatnonzero(share > 1.0)
     if over.size:
         joints = ", ".join(f"{j + 1} ({share[j]:.0%})" for j in over)
-        print(
-            f"warning: M̂ ū (ū = mpc.max_nominal_input = "
+        warn(
+            f"M̂ ū (ū = mpc.max_nominal_input = "
             f"{mpc.max_nominal_input:g} rad/s²) needs more than the effort "
             f"limit of driven joint(s) {joints} (counted from 1); lower "
-            "mpc.max_nominal_input, or set mpc.max_nominal_input_effort_share",
-            file=sys.stderr,
+            "mpc.max_nominal_input, or set mpc.max_nominal_input_effort_share"
         )
     return mpc
 
