@@ -21,8 +21,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, VectorLogSink
 
-from drake_smpc.arm.description import MODELS_DIRECTORY
-from drake_smpc.arm.loading import tool_body
+from drake_smpc.arm.model_loading import tool_body
+from drake_smpc.arm.paper_arm import MODELS_DIRECTORY
 from drake_smpc.arm.plant import (
     add_firmware_gravity_compensation,
     joint_limits,

@@ -16,7 +16,7 @@ from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
-from drake_smpc.systems.auxiliary.model import (
+from drake_smpc.systems.auxiliary.law_setup import (
     controller_inertia_model,
     joint_learning_rates,
 )

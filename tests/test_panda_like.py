@@ -338,7 +338,7 @@ def test_model_text_edits_keep_every_line_and_every_tag_whole():
 
 
 def test_the_model_payloads_gravity_is_a_payload_bodys():
-    from drake_smpc.arm.loading import tool_body
+    from drake_smpc.arm.model_loading import tool_body
     from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
 
     arm = panda_arm()

@@ -9,7 +9,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 import drake_smpc
-from drake_smpc.arm.description import MODELS_DIRECTORY, model_file_texts
+from drake_smpc.arm.paper_arm import MODELS_DIRECTORY, model_file_texts
 from drake_smpc.arm.plant import (
     add_arm,
     joint_limits,
@@ -26,7 +26,7 @@ GRAVITY = 9.81
 def test_committed_urdfs_match_the_generator():
     for name, text in model_file_texts().items():
         assert (MODELS_DIRECTORY / name).read_text() == text, (
-            f"models/{name} is stale: run python -m drake_smpc.arm.description"
+            f"models/{name} is stale: run python -m drake_smpc.arm.paper_arm"
         )
 
 

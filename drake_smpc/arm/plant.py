@@ -32,18 +32,18 @@ from pydrake.systems.framework import DiagramBuilder, OutputPort
 from pydrake.systems.primitives import Gain, SharedPointerSystem
 
 from drake_smpc.arm.actuation import check_actuated, check_moving_mass
-from drake_smpc.arm.description import MODELS_DIRECTORY
-from drake_smpc.arm.loading import (
-    PAYLOAD_BODY_NAME,
-    LoadedArm,
-    add_arm_model,
-)
 from drake_smpc.arm.model_file import (
     make_package_map,
     model_path,
     usable_model_text,
 )
+from drake_smpc.arm.model_loading import (
+    PAYLOAD_BODY_NAME,
+    LoadedArm,
+    add_arm_model,
+)
 from drake_smpc.arm.model_text import decoded, edited, elements, start_tag
+from drake_smpc.arm.paper_arm import MODELS_DIRECTORY
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.scenario import (
@@ -144,7 +144,7 @@ def scaled_urdf(text: str, mass_scale: float, damping_scale: float) -> str:
     return decoded(edited(data, edits), Path("<the model's text>"))
 
 
-def arm_description(
+def description_of(
     model: str | PlantOptions | ArmDescription,
 ) -> ArmDescription:
     """The arm description of a shipped model's name, a ``.urdf`` path,
@@ -171,7 +171,7 @@ def populate_arm(
 
     ``payload_body``: add the payload body (massless until a Context gives
     it a mass) at the tool frame."""
-    arm = arm_description(model)
+    arm = description_of(model)
     text = None
     if mass_scale != 1.0 or damping_scale != 1.0:
         text = _scaled_text(arm, mass_scale, damping_scale)

@@ -23,7 +23,7 @@ from drake_smpc.arm.merging import Member, combined_inertia, merged_members
 from drake_smpc.arm.model_file import make_package_map, model_path
 from drake_smpc.arm.plant import (
     PAYLOAD_BODY_NAME,
-    arm_description,
+    description_of,
     payload_inertia,
 )
 from drake_smpc.config.scenario import PlantOptions
@@ -127,7 +127,7 @@ def _scaled_inertia_function(options: PlantOptions):
     """body, scale → its scaled spatial inertia: from a URDF's own numbers
     (bit-identical to Drake's parser at scale 1), else from the body's
     default spatial inertia."""
-    arm = arm_description(options)
+    arm = description_of(options)
     model_file = model_path(arm, make_package_map(arm))
     inertials = (
         urdf_inertials(str(model_file))

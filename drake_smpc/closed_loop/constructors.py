@@ -20,7 +20,7 @@ from pydrake.systems.framework import System
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_smpc.arm.actuation import check_one_actuator_per_velocity
-from drake_smpc.arm.loading import tool_body
+from drake_smpc.arm.model_loading import tool_body
 from drake_smpc.arm.plant import driven_joint_labels, joint_limits
 from drake_smpc.closed_loop.registry import find_controller
 from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params

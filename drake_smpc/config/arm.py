@@ -1,6 +1,6 @@
 """An arm description: a robot's own model file, and how the loop drives it.
 
-The shipped arms are descriptions too (``arm.plant.arm_description``); a
+The shipped arms are descriptions too (``arm.plant.description_of``); a
 user's arm is given in a scenario as ``plant: {arm: {model_file: ...}}``.
 """
 

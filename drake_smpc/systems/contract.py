@@ -39,7 +39,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.trajectories import Trajectory
 
-from drake_smpc.arm.loading import tool_body
+from drake_smpc.arm.model_loading import tool_body
 from drake_smpc.arm.plant import (
     JointLimits,
     populate_arm,

@@ -21,7 +21,7 @@ from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
 from drake_smpc.systems.auxiliary.inertia import ConfigurationInertia
-from drake_smpc.systems.auxiliary.model import (
+from drake_smpc.systems.auxiliary.law_setup import (
     controller_inertia_model,
     needs_inertia_model,
 )

@@ -20,7 +20,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.solvers import OsqpSolver
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_smpc.arm.plant import arm_description, make_arm_plant
+from drake_smpc.arm.plant import description_of, make_arm_plant
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.metrics import quantiles
 from drake_smpc.closed_loop.registry import SM_ATMPC
@@ -265,7 +265,7 @@ def machine_speed(repeats: int = 5000) -> dict[str, float]:
     numpy expression (Python's per-call overhead)."""
     # The probe's plant keeps every link a body (10 bodies), as it was when
     # the reference reading (8 µs) was taken: the merged arm is faster.
-    arm = arm_description(load_scenario(THREE_JOINT_SCENARIO).plant)
+    arm = description_of(load_scenario(THREE_JOINT_SCENARIO).plant)
     plant = make_arm_plant(replace(arm, merge_welded_links=False))
     context = plant.CreateDefaultContext()
     plant.get_actuation_input_port().FixValue(

@@ -27,7 +27,7 @@ from drake_smpc.systems.auxiliary.law import (
     output_size,
     output_slices,
 )
-from drake_smpc.systems.auxiliary.model import (
+from drake_smpc.systems.auxiliary.law_setup import (
     ActiveCenters,
     AuxiliaryTerms,
     TubeShape,

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
-from drake_smpc.systems.auxiliary.model import continuous_state_label
+from drake_smpc.systems.auxiliary.law_setup import continuous_state_label
 from drake_smpc.systems.auxiliary.rbf import gaussian_activations
 from drake_smpc.systems.leaf_systems import first_tick
 
