@@ -18,7 +18,13 @@ issued with ``warnings.warn``, so a user can filter them
 CLI prints each as one line ``warning: ...``.
 """
 
+import contextlib
+import sys
 import warnings
+from pathlib import Path
+
+# The package's own files: a warning is told at the first frame outside.
+_PACKAGE_DIRECTORY = str(Path(__file__).resolve().parent)
 
 
 class ConfigError(ValueError):
@@ -49,6 +55,27 @@ class DrakeSmpcWarning(UserWarning):
 
 
 def warn(message: str) -> None:
-    """Issues ``message`` as a ``DrakeSmpcWarning`` from the caller's
-    caller (the function that found the problem)."""
-    warnings.warn(message, DrakeSmpcWarning, stacklevel=3)
+    """Issues ``message`` as a ``DrakeSmpcWarning`` at the user's code
+    (the first frame outside the package), so that Python's default filter
+    shows it once per line of the user's that leads to it."""
+    warnings.warn(
+        message, DrakeSmpcWarning, skip_file_prefixes=(_PACKAGE_DIRECTORY,)
+    )
+
+
+@contextlib.contextmanager
+def warnings_as_lines():
+    """Within the block, the package's warnings print as one ``warning:
+    ...`` line on stderr (the CLI's form, also in a sweep's worker
+    processes); others as Python shows them."""
+    with warnings.catch_warnings():
+        show = warnings.showwarning
+
+        def shown(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, DrakeSmpcWarning):
+                print(f"warning: {message}", file=sys.stderr)
+            else:
+                show(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = shown
+        yield

@@ -426,3 +426,21 @@ def test_a_layer_that_would_bind_on_nominal_motions_gets_a_warning(
     scenario = load_scenario("nominal")
     build_closed_loop(scenario, params)
     assert package_warnings() == [found]
+
+
+def test_the_reference_warning_is_told_at_the_users_line():
+    """DrakeSmpcWarning points at the first frame outside the package, so
+    a user can filter it by module and Python's default filter shows it
+    once per line of theirs."""
+    import warnings
+
+    from drake_smpc.errors import DrakeSmpcWarning
+
+    scenario = load_scenario("nominal")
+    scenario.reference.amplitude = [1.4, 0.5, 0.4]
+    scenario.duration_s = 0.3
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        build_closed_loop(scenario, load_controller_params())
+    (warning,) = [w for w in caught if w.category is DrakeSmpcWarning]
+    assert warning.filename == __file__

@@ -184,3 +184,22 @@ def test_a_registered_controller_gets_its_own_style(registered):
     entries = controller_entries(ControllerParams())
     built_in = {entry.color for entry in entries.values()}
     assert color not in built_in
+
+
+def test_a_controller_with_set_initial_state_is_refused():
+    from pydrake.systems.framework import LeafSystem
+
+    from drake_smpc.errors import ConfigError
+    from drake_smpc.systems.contract import check_port_contract
+
+    class OldStyle(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self.DeclareVectorInputPort("estimated_state", 2)
+            self.DeclareVectorOutputPort("actuation", 1, lambda c, o: None)
+
+        def set_initial_state(self, context, state):
+            pass
+
+    with pytest.raises(ConfigError, match="defines set_initial_state"):
+        check_port_contract(OldStyle(), "old", 1)

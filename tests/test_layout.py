@@ -241,7 +241,7 @@ def test_readme_import_works(statement):
     "old", ["drake_smpc.diagram", "drake_smpc.mpc", "drake_smpc.sweep"]
 )
 def test_the_flat_layouts_modules_are_gone(old):
-    """No import hook forwards the layout before 0.2 (CHANGELOG.md)."""
+    """No import hook forwards the earlier flat layout (CHANGELOG.md)."""
     sys.modules.pop(old, None)
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module(old)

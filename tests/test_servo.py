@@ -422,3 +422,27 @@ def test_a_discrete_plant_converges_to_the_continuous_one_at_first_order():
     )
     assert fine < 5e-4
     assert 3.0 < coarse / fine < 5.0
+
+
+def test_a_discrete_plant_step_must_divide_the_servo_period():
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig()
+    scenario.plant.time_step_s = 0.0015
+    with pytest.raises(ConfigError, match=r"plant.time_step_s \(0.0015\) must"):
+        scenario.validate(3)
+    scenario.plant.time_step_s = math.inf
+    with pytest.raises(ConfigError, match="finite"):
+        scenario.validate(3)
+
+
+def test_modes_refuse_a_discrete_plant():
+    from drake_smpc.config.loading import load_controller_params
+    from drake_smpc.studies.sampled_modes import sampled_modes_along_run
+
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig()
+    scenario.plant.time_step_s = 0.0005
+    with pytest.raises(ConfigError, match="modes need the continuous plant"):
+        sampled_modes_along_run(
+            scenario, load_controller_params(), [0.1], "sm-atmpc"
+        )

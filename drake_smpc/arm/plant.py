@@ -1,5 +1,6 @@
-"""The simulated arm: a continuous MultibodyPlant loaded from a shipped
-model in ``models/`` or from a user's arm description (``loading.py``).
+"""The simulated arm: a MultibodyPlant (continuous, or discrete at
+``plant.time_step_s``) loaded from a shipped model in ``models/`` or from
+a user's arm description (``model_loading.py``).
 
 ``add_arm`` puts the "true" arm into a builder, built once from the model;
 its uncertainty (scaled link masses and inertias, an unmodelled payload,

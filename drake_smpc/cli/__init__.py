@@ -7,7 +7,6 @@ package's warnings (``DrakeSmpcWarning``) print as one line each.
 from __future__ import annotations
 
 import sys
-import warnings
 
 from drake_smpc.cli.arguments import (
     EXIT_BAD_INPUT,
@@ -18,8 +17,8 @@ from drake_smpc.cli.arguments import (
 from drake_smpc.cli.parser import make_parser
 from drake_smpc.errors import (
     ConfigError,
-    DrakeSmpcWarning,
     IllPosedProblemError,
+    warnings_as_lines,
 )
 
 
@@ -29,22 +28,8 @@ def main(argv: list[str] | None = None) -> int:
     other exception is a bug and keeps its traceback (exit 1)."""
     arguments = make_parser().parse_args(argv)
     arguments.argv = argv
-    with warnings.catch_warnings():
-        warnings.showwarning = _one_line(warnings.showwarning)
+    with warnings_as_lines():
         return _run(arguments)
-
-
-def _one_line(show):
-    """``warnings.showwarning`` printing the package's warnings as
-    ``warning: ...`` lines, and the others as ``show`` does."""
-
-    def shown(message, category, filename, lineno, file=None, line=None):
-        if issubclass(category, DrakeSmpcWarning):
-            print(f"warning: {message}", file=sys.stderr)
-        else:
-            show(message, category, filename, lineno, file, line)
-
-    return shown
 
 
 def _run(arguments) -> int:

@@ -106,13 +106,15 @@ def finite_prefix(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return {name: values[..., :count] for name, values in logs.items()}
 
 
-# How Drake's integrators say they gave up (IntegratorBase): the only
-# RuntimeErrors of a run that are results rather than bugs.
+# How Drake's integrators (IntegratorBase) and a discrete plant's solver
+# (SAP, plant.time_step_s > 0) say they gave up: the only RuntimeErrors of
+# a run that are results rather than bugs.
 INTEGRATOR_FAILURE_MESSAGES = (
     "smaller than minimum",
     "step size",
     "Integrator",
     "integrator",
+    "solver failed to converge",
 )
 
 

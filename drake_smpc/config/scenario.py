@@ -2,6 +2,7 @@
 disturbance, noise, simulator settings and the controller it runs).
 """
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -150,7 +151,10 @@ class PlantOptions:
     def validate(self) -> None:
         if self.arm is not None:
             self.arm.validate()
-        require(self.time_step_s >= 0, "plant.time_step_s must be ≥ 0")
+        require(
+            math.isfinite(self.time_step_s) and self.time_step_s >= 0,
+            "plant.time_step_s must be finite and ≥ 0",
+        )
         require(
             self.model in ARM_MODELS or self.model.endswith(".urdf"),
             f"plant.model '{self.model}' is not one of: "
@@ -351,3 +355,10 @@ class Scenario:
         self.observation_noise.validate()
         if self.servo is not None:
             self.servo.validate()
+            step = self.plant.time_step_s
+            steps = self.servo.period_s / step if step > 0.0 else 1.0
+            require(
+                abs(steps - round(steps)) < 1e-9,
+                f"plant.time_step_s ({step:g}) must divide servo.period_s "
+                f"({self.servo.period_s:g}): the plant steps between ticks",
+            )

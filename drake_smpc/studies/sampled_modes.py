@@ -34,7 +34,11 @@ from drake_smpc.closed_loop.simulation import make_simulator
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
 from drake_smpc.errors import ConfigError
-from drake_smpc.studies.stiffness import Mode, leaf_systems
+from drake_smpc.studies.stiffness import (
+    Mode,
+    leaf_systems,
+    require_continuous_plant,
+)
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -208,6 +212,7 @@ def sampled_modes_along_run(
     """At each time of one run of ``scenario`` (which has ``servo:``),
     every mode of its one-period map (``Mode.as_dict`` with
     ``root_magnitude`` |z|), fastest first."""
+    require_continuous_plant(scenario)
     servo = dataclasses.replace(scenario.servo, position_resolution_rad=0.0)
     scenario = dataclasses.replace(scenario, servo=servo)
     closed_loop = build_closed_loop(scenario, params, controller)

@@ -27,6 +27,7 @@ from drake_smpc.closed_loop.registry import SM_ATMPC
 from drake_smpc.closed_loop.simulation import make_simulator
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
+from drake_smpc.errors import ConfigError
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
 )
@@ -95,6 +96,16 @@ def continuous_state_names(closed_loop: ClosedLoop) -> list[str]:
             local = [f"x[{index}]" for index in range(count)]
         names += [f"{label}: {name}" for name in local]
     return names
+
+
+def require_continuous_plant(scenario: Scenario) -> None:
+    """ConfigError for a discrete plant (``plant.time_step_s`` > 0): the
+    modes linearise the arm's continuous state."""
+    if scenario.plant.time_step_s > 0.0:
+        raise ConfigError(
+            "modes need the continuous plant (plant.time_step_s: 0); a "
+            "discrete plant has no continuous state to linearise"
+        )
 
 
 def jacobian(
@@ -238,6 +249,7 @@ def modes_along_run(
 ) -> list[dict]:
     """At each time of one run, every mode of the linearised closed loop
     (``Mode.as_dict``), fastest first."""
+    require_continuous_plant(scenario)
     closed_loop = build_closed_loop(scenario, params, controller)
     simulator = make_simulator(
         closed_loop,
@@ -262,6 +274,7 @@ def stiffness_along_run(
 ) -> list[dict]:
     """At each time of one run: the limiting mode, its RK3 step bound, and
     the mean step the integrator took over the ``window_s`` before it."""
+    require_continuous_plant(scenario)
     closed_loop = build_closed_loop(scenario, params, controller)
     simulator = make_simulator(
         closed_loop,

@@ -107,7 +107,14 @@ def controller_arm_model(
 
 
 def check_port_contract(system: System, name: str, num_joints: int) -> None:
-    """ConfigError unless ``system`` has the contract's ports and sizes."""
+    """ConfigError unless ``system`` has the contract's ports and sizes
+    (and no ``set_initial_state``, which is no longer called)."""
+    if callable(getattr(system, "set_initial_state", None)):
+        raise ConfigError(
+            f"controller '{name}' defines set_initial_state, which is no "
+            "longer called: declare an initialization event that reads "
+            "estimated_state instead (CHANGELOG.md)"
+        )
     for port_name in ("estimated_state",):
         if not system.HasInputPort(port_name):
             raise ConfigError(

@@ -23,7 +23,7 @@ from drake_smpc.config.loading import (
     validate_plant_options,
 )
 from drake_smpc.config.scenario import Scenario, Sinusoid
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, warnings_as_lines
 from drake_smpc.io.files import write_json
 from drake_smpc.studies.sweep.specs import RunSpec
 
@@ -151,6 +151,15 @@ def _write_record(path: Path, record: dict[str, Any]) -> None:
     write_json(path, record, indent=1)
 
 
+def _run_one_in_worker(
+    spec: RunSpec, controllers: dict[str, ControllerEntry] | None = None
+) -> dict[str, Any]:
+    """``run_one`` in a Dask worker, whose warnings print as the CLI's
+    one-line form."""
+    with warnings_as_lines():
+        return run_one(spec, controllers)
+
+
 def _client(scheduler: str | None, workers: int):
     from dask.distributed import Client, LocalCluster
 
@@ -204,7 +213,7 @@ def run_sweep(
     try:
         used = {spec.controller for spec in pending}
         futures = client.map(
-            run_one,
+            _run_one_in_worker,
             pending,
             key=[f"drake-smpc-{s.name}" for s in pending],
             pure=False,
