@@ -92,10 +92,11 @@ class JointLimits:
         )
         resolved.validate(len(joint_names))
         ranges = resolved.position_ranges()
+        inside = self.position.contains(ranges)
         outside = [
             f"{name} {ranges.describe(j)} (model {self.position.describe(j)})"
             for j, name in enumerate(joint_names)
-            if not self.position.contains(ranges)[j]
+            if not inside[j]
         ]
         if outside:
             raise ConfigError(
@@ -223,15 +224,22 @@ def make_arm_plant(
     return plant
 
 
+def plant_constraints(
+    plant: MultibodyPlant, constraints: JointConstraints
+) -> JointConstraints:
+    """``constraints`` completed by ``plant``'s own ranges and limits
+    where they leave a list empty, checked inside them
+    (``JointLimits.resolve``)."""
+    return joint_limits(plant).resolve(constraints, driven_joint_labels(plant))
+
+
 def scenario_constraints(scenario: Scenario) -> JointConstraints:
     """The scenario's constraints, completed by its arm's own ranges and
     limits where they leave a list empty (the arm is loaded only then)."""
     if scenario.constraints.complete:
         return scenario.constraints
     plant = make_arm_plant(scenario.plant)
-    return joint_limits(plant).resolve(
-        scenario.constraints, driven_joint_labels(plant)
-    )
+    return plant_constraints(plant, scenario.constraints)
 
 
 def nominal_mass_matrix(

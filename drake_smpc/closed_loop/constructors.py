@@ -21,7 +21,11 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from drake_smpc.arm.actuation import check_one_actuator_per_velocity
 from drake_smpc.arm.model_loading import tool_body
-from drake_smpc.arm.plant import driven_joint_labels, joint_limits
+from drake_smpc.arm.plant import (
+    driven_joint_labels,
+    joint_limits,
+    plant_constraints,
+)
 from drake_smpc.closed_loop.registry import find_controller
 from drake_smpc.config.loading import PARAMS_DIRECTORY, load_controller_params
 from drake_smpc.config.params import ControllerParams
@@ -33,14 +37,6 @@ from drake_smpc.systems.servo_design import servo_setting
 
 # The parameter file that serves any arm (params/any-arm.yaml).
 ANY_ARM_PARAMS = PARAMS_DIRECTORY / "any-arm.yaml"
-
-
-def robot_constraints(
-    robot: MultibodyPlant, constraints: JointConstraints
-) -> JointConstraints:
-    """``constraints`` completed by ``robot``'s own ranges and limits
-    where they leave a list empty (``JointLimits.resolve``)."""
-    return joint_limits(robot).resolve(constraints, driven_joint_labels(robot))
 
 
 def _check_robot(robot: MultibodyPlant) -> int:
@@ -101,12 +97,16 @@ def make_controller(
     params = params or load_controller_params(ANY_ARM_PARAMS)
     if constraints is not None:
         constraints.validate(n)
-    constraints = robot_constraints(robot, constraints or JointConstraints())
+    constraints = plant_constraints(robot, constraints or JointConstraints())
     entry = find_controller(controller, params)
     if entry.validate is not None:
         entry.validate(params, n)
     if controller == "sm-atmpc" or controller in params.cmpc:
-        params.check_room_inside(constraints, driven_joint_labels(robot))
+        params.check_room_inside(
+            constraints.position_ranges(),
+            constraints.velocity_limits(),
+            driven_joint_labels(robot),
+        )
     start = (
         robot.GetDefaultPositions()
         if initial_positions is None

@@ -254,7 +254,9 @@ def build_closed_loop(
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
     limits = joint_limits(plant)
-    scenario = _checked_scenario(scenario, params, controller, entry, plant)
+    scenario = _checked_scenario(
+        scenario, params, controller, entry, plant, limits
+    )
     reference = make_reference(scenario.reference)
     if warn_infeasible_reference:
         horizon = scenario.duration_s if duration_s is None else duration_s
@@ -317,6 +319,7 @@ def _checked_scenario(
     controller: str,
     entry: ControllerEntry,
     plant: MultibodyPlant,
+    limits: JointLimits,
 ) -> Scenario:
     """The scenario for this arm (ConfigError if it does not fit), with
     complete constraints: what they leave empty is the model's
@@ -324,13 +327,14 @@ def _checked_scenario(
     model's ranges); the non-interference warnings of the tube MPCs."""
     n = plant.num_actuators()
     validate_scenario(scenario, n)
-    constraints = joint_limits(plant).resolve(
-        scenario.constraints, driven_joint_labels(plant)
-    )
+    names = driven_joint_labels(plant)
+    constraints = limits.resolve(scenario.constraints, names)
     if entry.validate is not None:
         entry.validate(params, n)
     if controller == "sm-atmpc" or controller in params.cmpc:
-        params.check_room_inside(constraints, driven_joint_labels(plant))
+        params.check_room_inside(
+            constraints.position_ranges(), constraints.velocity_limits(), names
+        )
         for message in params.non_interference_warnings():
             warn(message)
     return dataclasses.replace(scenario, constraints=constraints)

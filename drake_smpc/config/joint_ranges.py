@@ -137,9 +137,6 @@ class PositionRanges:
             return "[" + ", ".join(map(self.describe, range(len(self)))) + "]"
         return f"[{_number(self.lower[index])}, {_number(self.upper[index])}]"
 
-    def subset(self, joints) -> PositionRanges:
-        return PositionRanges(self.lower[joints], self.upper[joints])
-
 
 def sampled_span(ranges: PositionRanges) -> tuple[np.ndarray, np.ndarray]:
     """Finite bounds to draw positions in: each range, with a side open

@@ -3,11 +3,11 @@
 """
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import HofaParams, SlidingModeMpcParams
 from drake_smpc.config.requirements import (
     require,
@@ -16,9 +16,6 @@ from drake_smpc.config.requirements import (
     require_whole_horizon,
 )
 from drake_smpc.errors import IllPosedProblemError
-
-if TYPE_CHECKING:  # config/scenario.py imports this module
-    from drake_smpc.config.scenario import JointConstraints
 
 
 @dataclass
@@ -148,7 +145,10 @@ class ControllerParams:
         self.auxiliary.validate(num_joints)
 
     def check_room_inside(
-        self, constraints: "JointConstraints", joint_names: list[str]
+        self,
+        ranges: PositionRanges,
+        speeds: np.ndarray,
+        joint_names: list[str],
     ) -> None:
         """ConfigError naming the joints whose range or speed limit the
         tube MPCs' margins (the MPC's tightening, the constraint layer's)
@@ -163,8 +163,6 @@ class ControllerParams:
                     layer.velocity_margin_rad_s,
                 )
             )
-        ranges = constraints.position_ranges()
-        speeds = constraints.velocity_limits()
         for where, position, velocity in margins:
             empty = ranges.tightened(position).empty | (speeds <= velocity)
             if empty.any():
