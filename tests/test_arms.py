@@ -19,7 +19,7 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import BodyIndex, RevoluteJoint, SpatialInertia
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Adder, VectorLogSink
+from pydrake.systems.primitives import Adder
 
 from drake_smpc.arm.model_loading import tool_body
 from drake_smpc.arm.paper_arm import MODELS_DIRECTORY
@@ -30,7 +30,11 @@ from drake_smpc.arm.plant import (
     populate_arm,
 )
 from drake_smpc.closed_loop.constructors import make_controller
-from drake_smpc.closed_loop.metrics import compute_metrics
+from drake_smpc.closed_loop.logs import (
+    add_loggers,
+    logs_from_loggers,
+    metrics_from_loggers,
+)
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.arm import ArmDescription
 from drake_smpc.config.loading import (
@@ -447,63 +451,56 @@ def _hand_built(scenario):
     builder.Connect(gravity, total.get_input_port(1))
     builder.Connect(gravity, controller.GetInputPort("feedforward_torque"))
     builder.Connect(total.get_output_port(), plant.get_actuation_input_port())
-    loggers = {}
-    for name, port in (
-        ("state", plant.get_state_output_port()),
-        ("desired", desired.GetOutputPort("desired_state")),
-        ("torque", controller.GetOutputPort("actuation")),
-        ("xe", controller.GetOutputPort("deviation")),
-        ("gamma", controller.GetOutputPort("tube_radius")),
-        ("clipped", controller.GetOutputPort("tube_clipped")),
-    ):
-        loggers[name] = builder.AddSystem(
-            VectorLogSink(port.size(), scenario.log_period_s)
-        )
-        builder.Connect(port, loggers[name].get_input_port())
+    loggers = add_loggers(
+        builder,
+        {
+            "state": plant.get_state_output_port(),
+            "desired_state": desired.GetOutputPort("desired_state"),
+            "actuation": controller.GetOutputPort("actuation"),
+            "deviation": controller.GetOutputPort("deviation"),
+            "tube_radius": controller.GetOutputPort("tube_radius"),
+            "tube_clipped": controller.GetOutputPort("tube_clipped"),
+        },
+        scenario.log_period_s,
+    )
     plant.SetDefaultPositions(start + np.asarray(scenario.initial_offset))
     return builder.Build(), controller, loggers
+
+
+HAND_BUILT_DURATION_S = 0.5
 
 
 def test_a_hand_built_diagram_runs_in_a_plain_simulator_as_simulate_does(
     yaml_run,
 ):
-    num_joints, scenario, result = yaml_run
-    diagram, controller, loggers = _hand_built(copy.deepcopy(scenario))
+    """Its logs (``add_loggers``) equal ``simulate``'s, and its metrics
+    (``metrics_from_loggers``) ``simulate``'s from the same samples."""
+    num_joints, scenario, _ = yaml_run
+    short = copy.deepcopy(scenario)
+    short.duration_s = HAND_BUILT_DURATION_S
+    diagram, controller, loggers = _hand_built(copy.deepcopy(short))
     assert controller.get_name() == "sm_atmpc"
     assert "sm_atmpc" in diagram_dot(diagram)
     simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.chosen_simulator_config(), simulator)
-    simulator.AdvanceTo(scenario.duration_s)
+    ApplySimulatorConfig(short.chosen_simulator_config(), simulator)
+    simulator.AdvanceTo(short.duration_s)
     context = simulator.get_context()
-
-    def data(name):
-        return loggers[name].FindLog(context).data()
-
-    n = num_joints
-    logs = {
-        "time": loggers["state"].FindLog(context).sample_times(),
-        "q": data("state")[:n],
-        "v": data("state")[n:],
-        "q_d": data("desired")[:n],
-        "v_d": data("desired")[n:],
-        "tau": data("torque"),
-        "xe": data("xe"),
-        "gamma": data("gamma")[0],
-        "tube_clipped": data("clipped")[0],
-    }
+    logs = logs_from_loggers(loggers, context, num_joints)
+    result = simulate(short)
+    assert set(logs) < set(result.logs)
+    for key, values in logs.items():
+        np.testing.assert_allclose(
+            values, result.logs[key], rtol=0, atol=1e-9, err_msg=key
+        )
     constraints = result.closed_loop.constraints  # the model's if not given
-    metrics = compute_metrics(
-        logs,
-        constraints.position_ranges(),
-        constraints.velocity_limits(),
-        scenario.duration_s,
+    metrics = metrics_from_loggers(
+        loggers, context, constraints, short.duration_s
     )
-    _check_tracking(metrics, num_joints)
-    for key in ("settling_time_s", "rmse_steady_rad", "max_abs_torque_nm"):
+    signal_metrics = ("settling_time_s", "rmse_rad", "max_abs_torque_nm")
+    for key in (*signal_metrics, "iae_rad_s"):
         np.testing.assert_allclose(
             metrics[key], result.metrics[key], rtol=0, atol=1e-9, err_msg=key
         )
-    np.testing.assert_allclose(logs["q"], result.logs["q"], rtol=0, atol=1e-9)
 
 
 def test_the_nominal_input_bound_follows_from_a_weak_arm(package_warnings):

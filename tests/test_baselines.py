@@ -25,7 +25,7 @@ def test_controller_runs_through_the_common_builder(controller):
     result = simulate(
         load_scenario("nominal"), duration_s=0.5, controller=controller
     )
-    torque = result.logs["tau"]
+    torque = result.logs["actuation"]
     assert torque.shape == (3, len(result.logs["time"]))
     assert np.all(np.isfinite(torque))
     assert np.any(torque != 0.0)

@@ -28,9 +28,9 @@ REQUIRED_LOGS = {
     "v",
     "q_d",
     "q_nominal",
-    "xe",
-    "gamma",
-    "tau",
+    "deviation",
+    "tube_radius",
+    "actuation",
     "nodes_f",
     "nodes_b",
 }

@@ -29,7 +29,7 @@ def _assert_limits_and_tube(result):
     assert metrics["max_position_violation_rad"] == 0.0
     assert metrics["max_velocity_violation_rad_s"] == 0.0
     # Strictly inside the tube, and never clipped by the artanh guard.
-    assert np.all(np.abs(logs["xe"]) < logs["gamma"][None, :])
+    assert np.all(np.abs(logs["deviation"]) < logs["tube_radius"][None, :])
     assert not np.any(logs["tube_clipped"])
     assert metrics["tube_violation_fraction"] == 0.0
 
@@ -55,8 +55,8 @@ def test_nominal_follows_the_reference_closely_in_steady_state(scenario_run):
 def test_torque_stays_within_effort_limits(scenario_run):
     result = scenario_run("nominal")
     effort = result.closed_loop.limits.effort_nm[:, None]
-    assert np.all(np.isfinite(result.logs["tau"]))
-    assert np.all(np.abs(result.logs["tau"]) <= effort)
+    assert np.all(np.isfinite(result.logs["actuation"]))
+    assert np.all(np.abs(result.logs["actuation"]) <= effort)
 
 
 @pytest.mark.parametrize(
@@ -71,8 +71,8 @@ def test_robustness_scenarios(scenario_run, name, steady_max_rad):
 
 
 def test_disturbance_and_noise_are_really_applied(scenario_run):
-    nominal = scenario_run("nominal").logs["tau"]
-    disturbed = scenario_run("disturbance").logs["tau"]
+    nominal = scenario_run("nominal").logs["actuation"]
+    disturbed = scenario_run("disturbance").logs["actuation"]
     # The controller had to fight something: torques differ visibly.
     assert np.abs(disturbed - nominal).max() > 0.5
 

@@ -175,7 +175,7 @@ def test_the_scenario_selects_and_parameterises_its_controller(tmp_path):
     k1 = 2.0 * (1.0 + 3.0 * np.exp(-5.0 * np.linalg.norm(z1)))
     z2 = logs["v_d"][:, 0] + k1 * z1 - logs["v"][:, 0]
     expected = np.array([30.0, 12.0, 18.0]) * z2 - z1
-    np.testing.assert_allclose(logs["tau"][:, 0], expected, rtol=1e-9)
+    np.testing.assert_allclose(logs["actuation"][:, 0], expected, rtol=1e-9)
 
 
 def test_a_cmpc_choice_keeps_its_variants_table_values(tmp_path):

@@ -170,7 +170,7 @@ def test_fast_reference_with_payload_keeps_the_limits():
     assert metrics["max_position_violation_rad"] <= 1e-3
     assert metrics["reference_outside_limits_s"] > 0.5
     effort = result.closed_loop.limits.effort_nm[:, None]
-    assert np.all(np.abs(logs["tau"]) <= effort + 1e-9)
+    assert np.all(np.abs(logs["actuation"]) <= effort + 1e-9)
 
 
 def test_the_same_run_without_the_guarantee_breaks_the_velocity_limit():

@@ -18,7 +18,7 @@ EXPECTED_SYSTEMS = {
     "firmware_gravity_model",
     "firmware_gravity_compensation",
     "state_logger",
-    "torque_logger",
+    "actuation_logger",
     "deviation_logger",
     "tube_radius_logger",
     "node_counts_logger",

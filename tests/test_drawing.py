@@ -98,7 +98,7 @@ def test_sm_atmpc_diagram_shows_the_papers_blocks_and_wiring():
 
 def test_loggers_are_drawn_only_when_asked():
     dot = diagram_dot(_closed_loop("sm-atmpc", loggers=True))
-    for name in ("state_logger", "torque_logger", "deviation_logger"):
+    for name in ("state_logger", "actuation_logger", "deviation_logger"):
         assert f"name={name}\n" in dot
 
 

@@ -12,10 +12,8 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.registry import (
-    OTHER_COLORS,
     controller_entries,
     controller_names,
-    controller_style,
     mpc_variants,
     register_controller,
     unregister_controller,
@@ -23,6 +21,7 @@ from drake_smpc.closed_loop.registry import (
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import load_controller_params, load_scenario
 from drake_smpc.config.params import ControllerParams
+from drake_smpc.reporting.styles import OTHER_COLORS, controller_style
 from drake_smpc.systems.contract import check_port_contract
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -127,7 +126,7 @@ def test_registered_controller_runs_from_python(registered):
         duration_s=0.1,
         controller="zero-torque",
     )
-    assert np.all(result.logs["tau"] == 0.0)
+    assert np.all(result.logs["actuation"] == 0.0)
     assert result.metrics["nn_nodes"] is None
 
 
@@ -156,16 +155,18 @@ def test_built_in_names_cannot_be_taken():
 
 
 def test_each_built_in_entry_carries_its_identity():
-    """One entry per controller: label, colour (distinct), the YAML choice
-    that selects it, and whether it is one of Fig. 7's MPC variants."""
+    """One entry per controller: label, the YAML choice that selects it,
+    and whether it is one of Fig. 7's MPC variants; reporting gives each
+    a distinct colour."""
     params = load_controller_params()
     entries = controller_entries(params)
-    colors = [entry.color for entry in entries.values()]
+    colors = [controller_style(name)[1] for name in entries]
     assert all(colors) and len(set(colors)) == len(colors)
+    assert not set(colors) & set(OTHER_COLORS)
     assert all(entry.label for entry in entries.values())
     assert mpc_variants(params) == ["sm-atmpc", "cmpc", "cmpc-2", "cmpc-3"]
     for name, entry in entries.items():
-        assert controller_style(name) == (entry.label, entry.color)
+        assert controller_style(name)[0] == entry.label
         choice = entry.choice()
         if hasattr(choice, "variant"):
             choice.variant = name
@@ -182,8 +183,8 @@ def test_a_registered_controller_gets_its_own_style(registered):
     label, color = controller_style("plain")
     assert (label, color) == ("plain", OTHER_COLORS[0])
     entries = controller_entries(ControllerParams())
-    built_in = {entry.color for entry in entries.values()}
-    assert color not in built_in
+    others = {controller_style(name)[1] for name in entries if name != "plain"}
+    assert color not in others
 
 
 def test_a_controller_with_set_initial_state_is_refused():

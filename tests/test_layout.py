@@ -1,7 +1,7 @@
 """The package's layout: imports run one way, down the architecture.
 
-    errors, io → config → arm → systems → closed_loop → studies
-    → reporting → cli
+    errors, io → config → arm → systems → closed_loop → reporting
+    → studies → cli
 
 (README, "Code map"). A module may import from its own folder and from the
 folders before it, never from one after it; ``io`` imports nothing from
@@ -32,8 +32,8 @@ LAYERS = {
     "arm": 2,
     "systems": 3,
     "closed_loop": 4,
-    "studies": 5,
-    "reporting": 6,
+    "reporting": 5,
+    "studies": 6,
     "cli": 7,
 }
 # Module size limits (README, "Code map"), and the pieces allowed past them.
@@ -135,6 +135,42 @@ def test_no_upward_import():
             elif LAYERS[target_folder] >= LAYERS[folder]:
                 upward.append(f"{module} → {target}")
     assert not upward, "imports against the layout:\n" + "\n".join(upward)
+
+
+# What starts a simulation (reporting writes results made already).
+RUNNERS = {
+    "simulate",
+    "build_closed_loop",
+    "make_simulator",
+    "Simulator",
+    "run_sweep",
+    "run_one",
+}
+
+
+def test_reporting_runs_nothing():
+    """Reporting writes results; it imports no name that runs a closed
+    loop (studies/ and cli/ run them and call the writers)."""
+    found = []
+    for module, path in MODULES.items():
+        if _folder(module) != "reporting":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = {alias.name for alias in node.names}
+                found += [f"{module}: {name}" for name in names & RUNNERS]
+    assert not found, "reporting runs simulations:\n" + "\n".join(found)
+
+
+def test_closed_loop_knows_no_figure_colours():
+    """Colours are reporting's (``reporting/styles.py``)."""
+    colour = re.compile(r"#[0-9a-fA-F]{6}\b")
+    found = [
+        module
+        for module, path in MODULES.items()
+        if _folder(module) == "closed_loop" and colour.search(path.read_text())
+    ]
+    assert not found, f"colours in {found}"
 
 
 def _cycles() -> list[list[str]]:

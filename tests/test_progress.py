@@ -31,7 +31,9 @@ def test_progress_callback_does_not_change_the_run():
     plain = simulate(load_scenario("nominal"), duration_s=0.5)
     assert times == sorted(times) and times[-1] == 0.5
     np.testing.assert_array_equal(watched.logs["q"], plain.logs["q"])
-    np.testing.assert_array_equal(watched.logs["tau"], plain.logs["tau"])
+    np.testing.assert_array_equal(
+        watched.logs["actuation"], plain.logs["actuation"]
+    )
 
 
 def test_progress_bar_counts_runs_with_an_eta():

@@ -223,7 +223,7 @@ def test_metrics_measure_each_side_of_a_range():
     q[2] = -0.03  # 0.0125 below joint 6's lower end −0.0175
     logs = {
         "time": time, "q": q, "v": np.zeros((3, 11)), "q_d": q * 0.0 - 1.0,
-        "v_d": np.zeros((3, 11)), "tau": np.zeros((3, 11)),
+        "v_d": np.zeros((3, 11)), "actuation": np.zeros((3, 11)),
     }  # fmt: skip
     metrics = compute_metrics(logs, RANGES, SPEEDS, 1.0)
     assert metrics["max_position_violation_rad"] == pytest.approx(0.0198)

@@ -204,7 +204,7 @@ def test_solver_failures_fall_back_and_the_run_goes_on():
     assert metrics["status"] == "ok"
     assert metrics["mpc_failures"] == 100  # every solve, t = 0 … 0.99
     assert np.all(result.logs["mpc_success"][1:] == 0.0)
-    assert np.all(np.isfinite(result.logs["tau"]))
+    assert np.all(np.isfinite(result.logs["actuation"]))
     assert np.all(np.isfinite(result.logs["nominal_input"]))
     # The projected terminal controller keeps the nominal arm inside the
     # tightened limits and near the reference (ϑ absorbs what the
@@ -350,7 +350,7 @@ def test_tube_exit_is_clipped_counted_and_never_nan():
     metrics = result.metrics
     assert metrics["tube_violation_fraction"] > 0.0
     assert np.any(result.logs["tube_clipped"] == 1.0)
-    for name in ("q", "v", "tau", "xe"):
+    for name in ("q", "v", "actuation", "deviation"):
         assert np.all(np.isfinite(result.logs[name])), name
     assert metrics["status"] in ("ok", "diverged")
     if metrics["status"] == "diverged":
@@ -406,7 +406,7 @@ def test_atomic_write_leaves_nothing_behind_on_failure(tmp_path):
 def test_a_run_without_samples_has_null_metrics_not_an_error():
     from drake_smpc.closed_loop.metrics import SIGNAL_METRICS, compute_metrics
 
-    empty = {name: np.zeros((3, 0)) for name in ("q", "v", "q_d", "tau")}
+    empty = {name: np.zeros((3, 0)) for name in ("q", "v", "q_d", "actuation")}
     empty["time"] = np.zeros(0)
     metrics = compute_metrics(
         empty, np.full(3, 1.5), np.full(3, 1.5), duration=1.0

@@ -356,7 +356,9 @@ def test_sm_atmpc_tracks_at_1_khz_with_1_ms_latency():
     # The torque is constant over each period (the logs every 10 ms are
     # at ticks, so check in the diagram): one run reused is the same run.
     again = simulate(scenario, duration_s=3.0)
-    np.testing.assert_array_equal(result.logs["tau"], again.logs["tau"])
+    np.testing.assert_array_equal(
+        result.logs["actuation"], again.logs["actuation"]
+    )
 
 
 @pytest.mark.slow

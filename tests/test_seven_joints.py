@@ -16,7 +16,7 @@ def test_seven_joint_arm_settles_and_keeps_limits_and_tube():
     assert error.max() <= 0.01, error.max(axis=1)
     assert metrics["max_position_violation_rad"] == 0.0
     assert metrics["max_velocity_violation_rad_s"] == 0.0
-    assert np.all(np.abs(logs["xe"]) < logs["gamma"][None, :])
+    assert np.all(np.abs(logs["deviation"]) < logs["tube_radius"][None, :])
     assert metrics["tube_violation_fraction"] == 0.0
     assert metrics["mpc_failures"] == 0
     assert result.closed_loop.mpc.qp.num_inputs == 7 * 5

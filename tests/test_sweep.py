@@ -12,6 +12,7 @@ from dask.distributed import LocalCluster
 from drake_smpc.cli import main
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.errors import ConfigError
+from drake_smpc.reporting.tables import summary_markdown
 from drake_smpc.studies.sweep.draws import DrawnSinusoid, load_draw_model
 from drake_smpc.studies.sweep.run import (
     _closed_loop,
@@ -21,12 +22,11 @@ from drake_smpc.studies.sweep.run import (
     run_one,
     run_sweep,
 )
-from drake_smpc.studies.sweep.specs import draw_runs
+from drake_smpc.studies.sweep.specs import DRAWN_QUANTITIES, draw_runs
 from drake_smpc.studies.sweep.summary import (
     comparable,
     sensitivity,
     summarize,
-    summary_markdown,
 )
 
 DURATION_S = 0.3
@@ -333,7 +333,9 @@ def test_sensitivity_finds_what_the_settling_time_follows():
 
 def test_summary_markdown_has_the_sensitivity_table():
     records = [run_one(spec) for spec in _specs(3)]
-    text = summary_markdown(summarize(records), "drake-smpc sweep ...")
+    text = summary_markdown(
+        summarize(records), "drake-smpc sweep ...", DRAWN_QUANTITIES
+    )
     assert "r(mass_scale)" in text
     rows = [line for line in text.splitlines() if "| sm-atmpc |" in line]
     # One row in the main table, one in the sensitivity table: controller,

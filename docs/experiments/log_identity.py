@@ -32,8 +32,9 @@ WALL_CLOCK = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 
 
 def run(out: Path) -> None:
+    from drake_smpc.closed_loop.logs import split_timing
     from drake_smpc.closed_loop.registry import controller_names
-    from drake_smpc.closed_loop.simulation import simulate, split_timing
+    from drake_smpc.closed_loop.simulation import simulate
     from drake_smpc.config.loading import (
         controller_params_for,
         load_scenario,
@@ -71,7 +72,13 @@ def run(out: Path) -> None:
             print(name, controller, result.metrics["status"], flush=True)
 
 
+# Log keys renamed to their ports' names (README, "Metrics"): old → new.
+RENAMED_KEYS = {"tau": "actuation", "xe": "deviation", "gamma": "tube_radius"}
+
+
 def compare(old: Path, new: Path) -> int:
+    """Every array of ``old`` against ``new``'s (by its new name, if
+    renamed) and every metric."""
     differences, arrays = 0, 0
     for before_path in sorted(old.rglob("*.npz")):
         after_path = new / before_path.relative_to(old)
@@ -81,13 +88,15 @@ def compare(old: Path, new: Path) -> int:
             differences += 1
             continue
         with np.load(before_path) as before, np.load(after_path) as after:
-            unmatched = set(before.files) ^ set(after.files)
+            names = {RENAMED_KEYS.get(key, key): key for key in before.files}
+            unmatched = set(names) ^ set(after.files)
             if unmatched:
                 print(f"{run_name}: arrays {sorted(unmatched)} unmatched")
                 differences += 1
-            for key in set(before.files) & set(after.files):
+            for key in set(names) & set(after.files):
                 arrays += 1
-                if not np.array_equal(before[key], after[key], equal_nan=True):
+                old_values = before[names[key]]
+                if not np.array_equal(old_values, after[key], equal_nan=True):
                     print(f"{run_name}: {key} differs")
                     differences += 1
         metrics = [

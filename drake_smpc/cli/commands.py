@@ -119,7 +119,10 @@ def run_controllers(arguments: argparse.Namespace) -> int:
 
 def run_modes(arguments: argparse.Namespace) -> int:
     from drake_smpc.studies.sampled_modes import sampled_modes_along_run
-    from drake_smpc.studies.stiffness import modes_along_run
+    from drake_smpc.studies.stiffness import (
+        ACCEPTANCE_BAND_RAD_S,
+        modes_along_run,
+    )
 
     scenario = scenario_from(arguments)
     params = params_for(arguments, scenario)
@@ -149,7 +152,10 @@ def run_modes(arguments: argparse.Namespace) -> int:
         print(
             "\n".join(
                 mode_table_lines(
-                    entry["time_s"], entry["modes"], arguments.limit
+                    entry["time_s"],
+                    entry["modes"],
+                    arguments.limit,
+                    ACCEPTANCE_BAND_RAD_S,
                 )
             )
         )
@@ -178,9 +184,9 @@ def run_bench(arguments: argparse.Namespace) -> int:
 
 
 def run_sweep_command(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.study_files import write_sweep
     from drake_smpc.studies.sweep.draws import load_draw_model
     from drake_smpc.studies.sweep.specs import draw_runs
+    from drake_smpc.studies.sweep.study import run_sweep_study
     from drake_smpc.studies.sweep.summary import sweep_description
 
     source = (
@@ -213,7 +219,7 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         arguments.params,
     )
     bars = RunBars(arguments)
-    report, computed = write_sweep(
+    report, computed = run_sweep_study(
         specs,
         description,
         out,
@@ -241,9 +247,8 @@ def _command_line(arguments: argparse.Namespace) -> str:
 
 
 def run_compare(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.study_files import write_comparison
     from drake_smpc.reporting.tables import diverged_line, terminal_rows
-    from drake_smpc.studies.compare import Comparison
+    from drake_smpc.studies.compare import Comparison, run_comparison
 
     if arguments.config:
         scenarios = [arguments.config]
@@ -262,7 +267,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
             arguments, duration, f"{controller:>15} on {scenario}"
         ),
     )
-    metrics, figures = write_comparison(
+    metrics, figures = run_comparison(
         comparison, scenarios, controllers, out, _command_line(arguments)
     )
     for scenario in metrics:
@@ -281,11 +286,13 @@ def run_compare(arguments: argparse.Namespace) -> int:
 
 
 def run_results(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.results import write_results
+    from drake_smpc.studies.results import regenerate_results
 
     out = output_folder(arguments.out)
     bars = RunBars(arguments)
-    written = write_results(out, short=arguments.short, progress=bars.for_study)
+    written = regenerate_results(
+        out, short=arguments.short, progress=bars.for_study
+    )
     bars.close()
     print(f"wrote {written[0]} and {', '.join(p.name for p in written[1:])}")
     return 0

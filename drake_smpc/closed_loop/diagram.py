@@ -44,13 +44,13 @@ from drake_smpc.arm.plant import (
     joint_limits,
 )
 from drake_smpc.arm.uncertainty import apply_plant_options
+from drake_smpc.closed_loop.logs import add_loggers
 from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
 from drake_smpc.closed_loop.metrics import reference_outside_limits_s
 from drake_smpc.closed_loop.registry import ControllerEntry, find_controller
 from drake_smpc.closed_loop.wiring import (
     add_actuation,
     add_disturbance,
-    add_loggers,
     add_position_sensor,
     output_or_none,
 )
@@ -122,6 +122,11 @@ class ClosedLoop:
     def auxiliary(self) -> NodeAdaptiveAuxiliaryController | None:
         return getattr(self.controller_system, "auxiliary", None)
 
+    @property
+    def joint_labels(self) -> list[str]:
+        """The driven joints' labels (``arm.plant.driven_joint_labels``)."""
+        return driven_joint_labels(self.plant)
+
     def check_initial_state(self) -> None:
         """ConfigError unless q(0) is inside the constraints and, for an
         MPC controller, inside its tightened limits (the QP would be
@@ -137,7 +142,7 @@ class ClosedLoop:
             what += "less mpc.position_margin_rad)"
         outside = np.flatnonzero(ranges.excess(positions) > 0.0)
         if outside.size:
-            names = joint_labels(self)
+            names = self.joint_labels
             where = ", ".join(
                 f"{names[j]} {positions[j]:.4g} outside {ranges.describe(j)}"
                 for j in outside
@@ -175,11 +180,6 @@ class ClosedLoop:
         apply_plant_options(self.plant, plant_context, self.plant_options)
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
         self.diagram.ExecuteInitializationEvents(context)
-
-
-def joint_labels(closed_loop: ClosedLoop) -> list[str]:
-    """The driven joints' labels (``arm.plant.driven_joint_labels``)."""
-    return driven_joint_labels(closed_loop.plant)
 
 
 def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
@@ -377,7 +377,7 @@ def _connect_controller(
     return {
         "state": plant.get_state_output_port(),
         "desired_state": desired.GetOutputPort("desired_state"),
-        "torque": actuation,
+        "actuation": actuation,
     } | {
         name: controller_system.GetOutputPort(name)
         for name in DIAGNOSTIC_PORTS

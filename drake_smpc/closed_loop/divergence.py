@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_smpc.closed_loop.diagram import ClosedLoop, joint_labels
+from drake_smpc.closed_loop.diagram import ClosedLoop
 from drake_smpc.config.scenario import Scenario
 
 # How often a run checks for divergence (and reports progress): the MPC's
@@ -24,7 +24,7 @@ class DivergenceGuard:
     def __init__(self, closed_loop: ClosedLoop, scenario: Scenario) -> None:
         bounds = scenario.divergence
         self._plant = closed_loop.plant
-        self._joint_names = joint_labels(closed_loop)
+        self._joint_names = closed_loop.joint_labels
         constraints = closed_loop.constraints
         ranges = constraints.position_ranges()
         velocity = constraints.velocity_limits()
@@ -89,7 +89,7 @@ class DivergenceGuard:
 
 
 def non_finite_signal(logs: dict[str, np.ndarray]) -> str | None:
-    for name in ("q", "v", "tau"):
+    for name in ("q", "v", "actuation"):
         bad = ~np.isfinite(logs[name]).all(axis=0)
         if bad.any():
             time = logs["time"][int(np.argmax(bad))]

@@ -126,11 +126,11 @@ def compute_metrics(
         return dict.fromkeys(SIGNAL_METRICS)
     error = logs["q"] - logs["q_d"]
     steady = time >= STEADY_STATE_START_S
-    torque = logs["tau"]
+    torque = logs["actuation"]
     tube_violation = None
-    if "xe" in logs:
+    if "deviation" in logs:
         outside_tube = np.any(
-            np.abs(logs["xe"]) >= logs["gamma"][None, :], axis=0
+            np.abs(logs["deviation"]) >= logs["tube_radius"][None, :], axis=0
         )
         outside_tube |= logs["tube_clipped"] > 0.5
         tube_violation = float(np.mean(outside_tube))
@@ -194,6 +194,31 @@ def quantiles(values, points: dict[str, float]) -> dict[str, float] | None:
 def solve_time_summary(solve_times: np.ndarray) -> dict[str, float] | None:
     """median / p99 / max of the MPC solve wall times (None if no MPC)."""
     return quantiles(solve_times, {"median": 50, "p99": 99, "max": 100})
+
+
+def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
+    """MPC and network fields of metrics.json (None where they do not
+    apply to the controller)."""
+    metrics: dict[str, Any] = {
+        "mpc_failures": None,
+        "mpc_backup_solves": None,
+        "mpc_solve_time_s": None,
+        "nn_nodes": None,
+    }
+    if "mpc_failures_total" in logs and len(logs["mpc_failures_total"]):
+        # The statistics last logged.
+        metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
+        metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
+    if "mpc_solve_time_s" in logs:  # every solve's wall time
+        metrics["mpc_solve_time_s"] = solve_time_summary(
+            logs["mpc_solve_time_s"]
+        )
+    if "nodes_f" in logs and len(logs["nodes_f"]):
+        metrics["nn_nodes"] = {
+            "f": int(logs["nodes_f"][-1]),
+            "b": int(logs["nodes_b"][-1]) if "nodes_b" in logs else None,
+        }
+    return metrics
 
 
 def reference_outside_limits_s(

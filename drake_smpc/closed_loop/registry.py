@@ -62,7 +62,8 @@ class ControllerEntry:
             line, exit 2).
         summary: one line for ``--help`` and the README table.
         label: how figures name it (default: ``name``).
-        color: its colour in every figure (default: one of a cycle).
+        color: its colour in every figure (default: one of
+            ``reporting.styles.OTHER_COLORS``).
         choice: the scenario's ``controller: !Tag {...}`` type that selects
             it (``config/choices.py``; None: ``!Registered {name: ...}``).
         mpc_variant: one of the MPC formulations the paper compares in
@@ -188,32 +189,20 @@ def _built_in_names(params: ControllerParams) -> list[str]:
     return [SM_ATMPC, PD, ANNC, *params.cmpc, COMPUTED_TORQUE]
 
 
-# Each built-in controller's colour in every figure, and the colours a
-# registered one without its own takes in turn.
-BUILT_IN_COLORS = {
-    SM_ATMPC: "#1f5fa8",
-    PD: "#7f7f7f",
-    ANNC: "#2ca02c",
-    "cmpc": "#d62728",
-    "cmpc-2": "#ff7f0e",
-    "cmpc-3": "#9467bd",
-    COMPUTED_TORQUE: "#8c564b",
-}
-OTHER_COLORS = ("#17becf", "#bcbd22", "#e377c2", "#393b79")
 MPC = {"mpc_variant": True}  # one of Fig. 7's MPC formulations
 
 
 def _entry(
     name: str, build, label: str, summary: str, choice: type, **more
 ) -> ControllerEntry:
-    """A built-in entry: its validator, colour and the given identity."""
+    """A built-in entry: its validator and the given identity (its figure
+    colour is ``reporting.styles``')."""
     return ControllerEntry(
         name,
         build,
         validate=_validator(name),
         summary=summary,
         label=label,
-        color=BUILT_IN_COLORS.get(name, ""),
         choice=choice,
         **more,
     )
@@ -248,20 +237,6 @@ def _built_in(params: ControllerParams) -> dict[str, ControllerEntry]:
         )
     )
     return {entry.name: entry for entry in entries}
-
-
-def controller_style(name: str) -> tuple[str, str]:
-    """(label, colour) of the controller ``name`` in figures: its entry's
-    (the built-ins of the paper's table, then the registered ones); a
-    name without an entry, or an entry without a colour, takes one of
-    ``OTHER_COLORS`` by its place among the names known."""
-    entries = controller_entries(ControllerParams())
-    entry = entries.get(name)
-    if entry is not None and entry.color:
-        return entry.figure_label, entry.color
-    others = [n for n, e in entries.items() if not e.color] + [name]
-    color = OTHER_COLORS[others.index(name) % len(OTHER_COLORS)]
-    return (entry.figure_label if entry else name), color
 
 
 def mpc_variants(params: ControllerParams) -> list[str]:

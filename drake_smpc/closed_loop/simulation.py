@@ -21,7 +21,6 @@ from pydrake.systems.framework import EventStatus
 from drake_smpc.closed_loop.diagram import (
     ClosedLoop,
     build_closed_loop,
-    joint_labels,
 )
 from drake_smpc.closed_loop.divergence import (
     DIVERGENCE_CHECK_PERIOD_S,
@@ -30,14 +29,14 @@ from drake_smpc.closed_loop.divergence import (
     is_integrator_failure,
     non_finite_signal,
 )
+from drake_smpc.closed_loop.logs import logs_from_loggers
 from drake_smpc.closed_loop.meshcat import RECORDING_FRAMES_PER_SECOND
-from drake_smpc.closed_loop.metrics import compute_metrics, solve_time_summary
+from drake_smpc.closed_loop.metrics import compute_metrics, controller_metrics
 from drake_smpc.config.loading import controller_params_for
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
 from drake_smpc.config.simulator import simulator_config_choice
 from drake_smpc.errors import ConfigError, DivergenceError
-from drake_smpc.systems.mpc.system import STATISTICS_FIELDS
 
 
 @dataclass
@@ -66,67 +65,6 @@ def make_simulator(
     return simulator
 
 
-# Wall-clock measurements: they differ from run to run, so they are kept
-# out of log.npz (which is bit-identical for the same config and seed).
-# They come from the MPC's side channel (``NominalMpc.solve_times``), one
-# sample per solve at the times ``mpc_solve_at_s``.
-TIMING_LOGS = ("mpc_solve_at_s", "mpc_solve_time_s", "mpc_osqp_solve_time_s")
-
-
-def split_timing(
-    logs: dict[str, np.ndarray],
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """(deterministic signals, wall-clock timings)."""
-    timing = {name: logs[name] for name in TIMING_LOGS if name in logs}
-    signals = {k: v for k, v in logs.items() if k not in TIMING_LOGS}
-    return signals, timing
-
-
-def collect_logs(closed_loop: ClosedLoop, context) -> dict[str, np.ndarray]:
-    """Named arrays from every logger (see ``log.npz`` in the README).
-
-    Signals a controller does not have (nominal state, tube, MPC
-    statistics) are absent.
-    """
-    n = closed_loop.plant.num_actuators()
-    loggers = closed_loop.loggers
-
-    def data(name: str) -> np.ndarray:
-        return loggers[name].FindLog(context).data()
-
-    state = data("state")
-    desired = data("desired_state")
-    logs = {
-        "time": loggers["state"].FindLog(context).sample_times(),
-        "q": state[:n],
-        "v": state[n:],
-        "q_d": desired[:n],
-        "v_d": desired[n:],
-        "tau": data("torque"),
-    }
-    if "nominal_state" in loggers:
-        nominal = data("nominal_state")
-        logs["q_nominal"] = nominal[:n]
-        logs["v_nominal"] = nominal[n:]
-        logs["nominal_input"] = data("nominal_input")
-    if "deviation" in loggers:
-        logs["xe"] = data("deviation")
-    if "tube_radius" in loggers:
-        logs["gamma"] = data("tube_radius")[0]
-    if "node_counts" in loggers:
-        counts = data("node_counts")
-        logs["nodes_f"] = counts[0]
-        if len(counts) > 1:
-            logs["nodes_b"] = counts[1]
-    if "tube_clipped" in loggers:
-        logs["tube_clipped"] = data("tube_clipped")[0]
-    if "solver_statistics" in loggers:
-        statistics = data("solver_statistics")
-        for index, name in enumerate(STATISTICS_FIELDS):
-            logs[f"mpc_{name}"] = statistics[index]
-    return logs
-
-
 def effective_simulator_config(simulator: Simulator) -> dict[str, Any]:
     """The SimulatorConfig the run used, as Drake reports it
     (``ExtractSimulatorConfig``), for metrics.json."""
@@ -140,7 +78,7 @@ def timing_logs(
 ) -> dict[str, np.ndarray]:
     """The MPC's solve times of the last run up to ``until_s`` (the logs'
     end: a diverged run's logs stop at its last finite sample)
-    (``TIMING_LOGS``; none for a controller without an MPC)."""
+    (``logs.TIMING_LOGS``; none for a controller without an MPC)."""
     if closed_loop.mpc is None:
         return {}
     times = closed_loop.mpc.solve_times.arrays()
@@ -150,31 +88,6 @@ def timing_logs(
         "mpc_solve_time_s": times["solve_time_s"][kept],
         "mpc_osqp_solve_time_s": times["osqp_solve_time_s"][kept],
     }
-
-
-def controller_metrics(logs: dict[str, np.ndarray]) -> dict[str, Any]:
-    """MPC and network fields of metrics.json (None where they do not
-    apply to the controller)."""
-    metrics: dict[str, Any] = {
-        "mpc_failures": None,
-        "mpc_backup_solves": None,
-        "mpc_solve_time_s": None,
-        "nn_nodes": None,
-    }
-    if "mpc_failures_total" in logs and len(logs["mpc_failures_total"]):
-        # The statistics last logged.
-        metrics["mpc_failures"] = int(logs["mpc_failures_total"][-1])
-        metrics["mpc_backup_solves"] = int(logs["mpc_backup_solves_total"][-1])
-    if "mpc_solve_time_s" in logs:  # every solve's wall time
-        metrics["mpc_solve_time_s"] = solve_time_summary(
-            logs["mpc_solve_time_s"]
-        )
-    if "nodes_f" in logs and len(logs["nodes_f"]):
-        metrics["nn_nodes"] = {
-            "f": int(logs["nodes_f"][-1]),
-            "b": int(logs["nodes_b"][-1]) if "nodes_b" in logs else None,
-        }
-    return metrics
 
 
 def simulate(
@@ -256,7 +169,9 @@ def simulate_closed_loop(
     context = simulator.get_context()
     if progress is not None and context.get_time() > last_report[0]:
         progress(context.get_time())  # the report ends where the run did
-    logs = collect_logs(closed_loop, context)
+    logs = logs_from_loggers(
+        closed_loop.loggers, context, closed_loop.plant.num_actuators()
+    )
     divergence = divergence or non_finite_signal(logs)
     stopped_at = float(context.get_time())
     if divergence is not None:
@@ -366,7 +281,7 @@ def _run_metrics(
         "status": "ok" if divergence is None else "diverged",
         "duration_s": duration,
         "seed": scenario.seed,
-        "joints": joint_labels(closed_loop),
+        "joints": closed_loop.joint_labels,
     }
     if divergence is not None:
         metrics["diverged_at_s"] = stopped_at

@@ -11,9 +11,7 @@ from pydrake.systems.framework import DiagramBuilder, System
 from pydrake.systems.primitives import (
     Adder,
     AffineSystem,
-    LogVectorOutput,
     RandomSource,
-    VectorLogSink,
 )
 
 from drake_smpc.arm.plant import (
@@ -25,17 +23,6 @@ from drake_smpc.systems.sensors import NoisyPositionSensor
 
 def output_or_none(system: System, name: str):
     return system.GetOutputPort(name) if system.HasOutputPort(name) else None
-
-
-def add_loggers(
-    builder: DiagramBuilder, ports: dict, period_s: float
-) -> dict[str, VectorLogSink]:
-    sinks = {}
-    for name, port in ports.items():
-        sink = LogVectorOutput(port, builder, period_s)
-        sink.set_name(f"{name}_logger")
-        sinks[name] = sink
-    return sinks
 
 
 def add_position_sensor(

@@ -1,7 +1,7 @@
 """Figures of a run (the paper's Fig. 3) and of a comparison (Fig. 5–9).
 
 Every figure is written as PNG and SVG. Each controller keeps one colour
-in every figure (its registry entry's ``color``). Figures are
+in every figure (``reporting.styles``). Figures are
 ``matplotlib.figure.Figure`` objects, not pyplot's: nothing here chooses or
 changes the user's backend (a notebook keeps its own).
 """
@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 
 from drake_smpc.closed_loop.metrics import SETTLING_TOLERANCE_RAD
-from drake_smpc.closed_loop.registry import controller_style
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.reporting.figure_layout import (
     DEVIATION_LINEAR_RANGE,
@@ -21,6 +20,7 @@ from drake_smpc.reporting.figure_layout import (
     finish_figure,
     subplots,
 )
+from drake_smpc.reporting.styles import controller_color, controller_label
 
 ACTUAL_COLOR = "#1f5fa8"
 NOMINAL_COLOR = "#e07b00"
@@ -28,16 +28,6 @@ DESIRED_COLOR = "#333333"
 LIMIT_COLOR = "#c0392b"
 TUBE_COLOR = "#9ecae1"
 ERROR_FLOOR = 1e-5
-
-
-def controller_color(name: str) -> str:
-    """The controller's colour in every figure (its registry entry's)."""
-    return controller_style(name)[1]
-
-
-def controller_label(name: str) -> str:
-    """How figures name the controller (its registry entry's label)."""
-    return controller_style(name)[0]
 
 
 def _limit_lines(axis, lower: float, upper: float) -> None:
@@ -115,7 +105,7 @@ def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
     """x_e with the tube ±γ(t) shaded around it, on a symmetric-log scale
     (linear within ±DEVIATION_LINEAR_RANGE), so that both the 3.5-wide tube
     and millimetre deviations are visible."""
-    time, gamma = logs["time"], logs["gamma"]
+    time, gamma = logs["time"], logs["tube_radius"]
     axis.fill_between(
         time,
         -gamma,
@@ -128,7 +118,8 @@ def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
     for sign in (-1.0, 1.0):
         axis.plot(time, sign * gamma, color=TUBE_COLOR, lw=1.0)
     name = r"$x_{e1}$" if row == 0 else r"$x_{e2}$"
-    axis.plot(time, logs["xe"][index], color=ACTUAL_COLOR, lw=0.9, label=name)
+    deviation = logs["deviation"][index]
+    axis.plot(time, deviation, color=ACTUAL_COLOR, lw=0.9, label=name)
     axis.set_yscale("symlog", linthresh=DEVIATION_LINEAR_RANGE)
     axis.set_ylim(-5.0, 5.0)
     axis.set_ylabel(f"deviation {name} [{unit}], symlog")
@@ -152,7 +143,7 @@ def plot_run(
     n = logs["q"].shape[0]
     ranges = PositionRanges.of(position_ranges)
     has_nominal = "q_nominal" in logs
-    has_tube = "xe" in logs
+    has_tube = "deviation" in logs
     rows = 5 if has_tube else 3
     figure, axes = subplots(
         rows, n, figsize=(4.2 * n, 2.3 * rows), sharex=True, squeeze=False
@@ -261,12 +252,13 @@ def plot_torques(
         for name, logs in runs.items():
             axes[1, j].plot(
                 logs["time"],
-                logs["tau"][j],
+                logs["actuation"][j],
                 color=controller_color(name),
                 lw=0.9,
                 label=_diverged_label(name, diverged),
             )
-            _mark_end(axes[1, j], name, logs["time"], logs["tau"][j], diverged)
+            torque = logs["actuation"][j]
+            _mark_end(axes[1, j], name, logs["time"], torque, diverged)
         axes[1, j].set_xlabel("time [s]")
     axes[0, 0].set_ylabel("reference $q_d$ [rad]")
     axes[1, 0].set_ylabel(r"controller torque $\tau$ [N·m]")
@@ -290,7 +282,7 @@ def plot_robustness(
         axes[0, j].set_title(joint_labels[j])
         _plot_deviation(axes[1, j], logs, 0, j, "rad")
         axes[2, j].plot(
-            logs["time"], logs["tau"][j], color=ACTUAL_COLOR, lw=0.7
+            logs["time"], logs["actuation"][j], color=ACTUAL_COLOR, lw=0.7
         )
         axes[2, j].set_ylabel(r"torque $\tau$ [N·m]")
         axes[2, j].set_xlabel("time [s]")

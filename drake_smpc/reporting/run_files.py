@@ -43,7 +43,7 @@ def write_run(
     out. A
     ``solver_timing.npz`` left by an earlier run in the same folder is
     removed when this run has none."""
-    from drake_smpc.closed_loop.simulation import split_timing
+    from drake_smpc.closed_loop.logs import split_timing
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -64,7 +64,7 @@ def write_run(
             )
     if not figures:
         return written
-    from drake_smpc.closed_loop.diagram import joint_labels
+    from drake_smpc.arm.plant import driven_joint_labels
     from drake_smpc.reporting.plots import plot_run  # matplotlib: ~1 s
 
     constraints = result.closed_loop.constraints
@@ -73,7 +73,7 @@ def write_run(
         constraints.position_ranges(),
         constraints.velocity_limits(),
         title or f"{metrics['controller']}, scenario '{metrics['scenario']}'",
-        joint_labels(result.closed_loop),
+        driven_joint_labels(result.closed_loop.plant),
         out / TRACKING_FIGURE,
         figure_formats,
         diverged_at_s=metrics.get("diverged_at_s"),

@@ -170,16 +170,15 @@ def run_summary_lines(metrics: dict[str, Any]) -> list[str]:
 
 
 def mode_table_lines(
-    time_s: float, modes: list[dict[str, Any]], limit: int
+    time_s: float, modes: list[dict[str, Any]], limit: int, band_rad_s: float
 ) -> list[str]:
-    """One time's modes: the least damped oscillatory mode below 100 rad/s
-    and the fastest mode first, then the rest by damping ratio."""
-    from drake_smpc.studies.stiffness import ACCEPTANCE_BAND_RAD_S
-
+    """One time's modes: the least damped oscillatory mode below
+    ``band_rad_s`` and the fastest mode first, then the rest by damping
+    ratio."""
     oscillatory = [
         mode
         for mode in modes
-        if mode["oscillatory"] and mode["magnitude"] < ACCEPTANCE_BAND_RAD_S
+        if mode["oscillatory"] and mode["magnitude"] < band_rad_s
     ]
     first = []
     if oscillatory:
@@ -195,7 +194,7 @@ def mode_table_lines(
     rows = (first + rest)[:limit]
     lines = [
         f"t = {time_s:g} s: {len(modes)} modes, {len(oscillatory)} "
-        f"oscillatory below {ACCEPTANCE_BAND_RAD_S:g} rad/s"
+        f"oscillatory below {band_rad_s:g} rad/s"
         + (
             f"; least damped ζ = {first[0]['damping_ratio']:.3f}"
             if oscillatory
@@ -241,5 +240,70 @@ def scenario_table(
             f"{m['max_velocity_violation_rad_s']:.3g} "
             f"| {_or_na(m['mpc_failures'])} | {m['integrator_steps']} "
             f"| {m['status']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _quantile_text(quantiles: dict[str, float] | None, digits: str) -> str:
+    if quantiles is None:
+        return "–"
+    return " / ".join(format(value, digits) for value in quantiles.values())
+
+
+def summary_markdown(
+    summary: dict[str, Any], command: str, drawn_quantities: tuple[str, ...]
+) -> str:
+    """A sweep's ``summary.md``: per-controller rates and quantiles, then
+    the settling time's correlation with each of ``drawn_quantities``."""
+    lines = [
+        "# Monte Carlo sweep",
+        "",
+        f"Produced by `{command}`. Settling time and steady RMSE are the",
+        "worst joint's; quantiles over the runs (p05 / p50 / p95 / max).",
+        "",
+        "| controller | runs | settle ≤ 2 s | limits kept | tube kept "
+        "| diverged | settling time [s] | steady RMSE [rad] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for controller, entry in summary.items():
+        tube = entry["tube_kept"]
+        settling = entry["settling_time_s"]
+        rmse = entry["rmse_steady_rad"]
+        lines.append(
+            f"| {controller} | {entry['runs']} "
+            f"| {entry['settled_by_2s']:.0%} | {entry['limits_kept']:.0%} "
+            f"| {'–' if tube is None else f'{tube:.0%}'} "
+            f"| {entry['diverged']} "
+            f"| {_quantile_text(settling, '.2f')} "
+            f"| {_quantile_text(rmse, '.1e')} |"
+        )
+    lines += [
+        "",
+        "What the worst settling time depends on: Pearson's r with each drawn",
+        "quantity (– where it was not drawn), which joint settles last",
+        "(joint: count), and the runs that",
+        "exceed the velocity limit.",
+        "",
+        "| controller | "
+        + " | ".join(f"r({name})" for name in drawn_quantities)
+        + " | last to settle | q̇ limit exceeded (max) |",
+        "|---|" + "---|" * (len(drawn_quantities) + 2),
+    ]
+    for controller, entry in summary.items():
+        found = entry["sensitivity"]
+        if found is None:
+            continue
+        correlations = " | ".join(
+            "–" if r is None else f"{r:+.2f}"
+            for r in found["settling_correlation"].values()
+        )
+        slowest = ", ".join(
+            f"{joint}: {count}"
+            for joint, count in found["slowest_joint_counts"].items()
+        )
+        lines.append(
+            f"| {controller} | {correlations} | {slowest} "
+            f"| {found['velocity_limit_exceeded_runs']} "
+            f"({found['max_velocity_violation_rad_s']:.3f} rad/s) |"
         )
     return "\n".join(lines) + "\n"

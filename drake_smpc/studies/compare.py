@@ -1,22 +1,27 @@
 """``compare``: every controller on the named scenarios, with the same
-parameters and seeds.
+parameters and seeds, and the runs the paper's figures draw; the files
+are written by ``reporting`` as the runs end.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from pathlib import Path
+from typing import Any
 
+from drake_smpc.closed_loop.registry import ANNC, SM_ATMPC, mpc_variants
 from drake_smpc.closed_loop.simulation import (
     SimulationResult,
     simulate,
 )
-from drake_smpc.config.loading import load_scenario_source
+from drake_smpc.config.loading import load_scenario_source, paper_scenario_names
 from drake_smpc.config.params import ControllerParams
-
-if TYPE_CHECKING:  # the CLI's bars; studies import no reporting
-    from drake_smpc.reporting.progress import ProgressBar
+from drake_smpc.config.scenario import QuinticWaypoints
+from drake_smpc.reporting.figures import ComparisonRuns, write_figures
+from drake_smpc.reporting.progress import ProgressBar
+from drake_smpc.reporting.run_files import write_run
+from drake_smpc.reporting.study_files import write_comparison_report
 
 REFERENCE_CHANGE_SCENARIO = "reference-change"
 DISTURBANCE_SCENARIO = "disturbance"
@@ -71,3 +76,89 @@ class Comparison:
             }
             for scenario in scenarios
         }
+
+
+def figure_runs(
+    comparison: Comparison,
+    scenario: str,
+    controllers: list[str],
+    own_scenario_only: bool = False,
+) -> ComparisonRuns:
+    """The runs Fig. 5–9 draw, making those not made yet.
+
+    Fig. 6, 8 and 9 come from the shipped reference-change, disturbance
+    and noise scenarios (SM-ATMPC and, for Fig. 6, ANNC); with
+    ``own_scenario_only`` (a user's scenario file, perhaps of another arm)
+    nothing else is run, and each of them is drawn from ``scenario`` itself
+    only if it has what the figure shows (waypoints, a disturbance,
+    observation noise)."""
+    results = comparison.results[scenario]
+    runs = ComparisonRuns(
+        scenario,
+        {name: results[name] for name in controllers if name in results},
+        [n for n in mpc_variants(comparison.params) if n in controllers],
+    )
+    if SM_ATMPC not in controllers:
+        return runs
+    sources = _figure_sources(comparison, scenario, own_scenario_only)
+    if sources[6] is not None:
+        runs.torques = {
+            name: comparison.run(sources[6], name)
+            for name in (ANNC, SM_ATMPC)
+            if name in controllers
+        }
+    for number in (8, 9):
+        if sources[number] is not None:
+            runs.robustness[number] = comparison.run(sources[number], SM_ATMPC)
+    return runs
+
+
+def _figure_sources(
+    comparison: Comparison, scenario: str, own_scenario_only: bool
+) -> dict[int, str | None]:
+    """The scenario each of Fig. 6, 8, 9 is drawn from (None: not drawn)."""
+    if not own_scenario_only:
+        return {
+            6: REFERENCE_CHANGE_SCENARIO,
+            8: DISTURBANCE_SCENARIO,
+            9: NOISE_SCENARIO,
+        }
+    config = next(iter(comparison.results[scenario].values())).scenario
+    return {
+        6: scenario if isinstance(config.reference, QuinticWaypoints) else None,
+        8: scenario if config.disturbance.amplitude_nm > 0.0 else None,
+        9: scenario if config.observation_noise.relative > 0.0 else None,
+    }
+
+
+def run_comparison(
+    comparison: Comparison,
+    scenarios: list[str],
+    controllers: list[str],
+    out: Path,
+    command: str,
+) -> tuple[dict[str, dict[str, Any]], list[Path]]:
+    """Runs every (scenario, controller) pair, writing each run's files
+    as it ends (``runs/<scenario>/<controller>/``: an interrupted
+    comparison keeps them), then the runs the figures need, the figures,
+    ``comparison.json`` and ``comparison.md``. Returns (metrics by
+    scenario, figure paths)."""
+    for scenario in scenarios:
+        for controller in controllers:
+            result = comparison.run(scenario, controller)
+            write_run(
+                result,
+                out / "runs" / result.metrics["scenario"] / controller,
+                figures=False,
+            )
+    names = list(comparison.results)  # by name (a file's too)
+    figure_scenario = "nominal" if "nominal" in names else names[0]
+    # A scenario file (a user's), or a shipped one of another arm than the
+    # paper's (seven-joint): nothing else runs.
+    paper = paper_scenario_names()
+    own = any(source not in paper for source in scenarios)
+    runs = figure_runs(comparison, figure_scenario, controllers, own)
+    figures = write_figures(runs, out)
+    metrics = comparison.metrics(names)
+    write_comparison_report(metrics, command, out)
+    return metrics, figures

@@ -28,7 +28,6 @@ from pydrake.systems.framework import Context, Diagram
 from drake_smpc.closed_loop.diagram import (
     ClosedLoop,
     build_closed_loop,
-    joint_labels,
 )
 from drake_smpc.closed_loop.simulation import make_simulator
 from drake_smpc.config.params import ControllerParams
@@ -71,7 +70,7 @@ def _slots(closed_loop: ClosedLoop) -> list[_Slot]:
     every leaf's discrete state but the MPC's (it does not update in the
     period) and, of the auxiliary controller, only its law state (its RBF
     centres and node counts are integers and growth events)."""
-    joints = joint_labels(closed_loop)
+    joints = closed_loop.joint_labels
     slots = []
     for system in leaf_systems(closed_loop.diagram):
         label = system.get_name()

@@ -21,7 +21,6 @@ from pydrake.systems.framework import Context, Diagram, EventStatus
 from drake_smpc.closed_loop.diagram import (
     ClosedLoop,
     build_closed_loop,
-    joint_labels,
 )
 from drake_smpc.closed_loop.registry import SM_ATMPC
 from drake_smpc.closed_loop.simulation import make_simulator
@@ -77,7 +76,7 @@ def leaf_systems(diagram: Diagram) -> list:
 def continuous_state_names(closed_loop: ClosedLoop) -> list[str]:
     """One readable name per entry of the diagram's continuous state."""
     names: list[str] = []
-    joints = joint_labels(closed_loop)
+    joints = closed_loop.joint_labels
     for system in leaf_systems(closed_loop.diagram):
         count = system.num_continuous_states()
         if count == 0:

@@ -1,11 +1,11 @@
 """A sweep's summary: per-controller quantiles, success rates and
-sensitivities, as JSON and Markdown.
+sensitivities (``reporting.tables.summary_markdown`` words it).
 """
 
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
@@ -15,10 +15,6 @@ from drake_smpc.studies.sweep.draws import (
     DrawModel,
 )
 from drake_smpc.studies.sweep.specs import DRAWN_QUANTITIES
-
-if TYPE_CHECKING:
-    pass
-
 
 TIMING_METRICS = ("wall_time_s", "realtime_factor", "mpc_solve_time_s")
 SETTLE_BY_S = 2.0
@@ -187,64 +183,3 @@ def sweep_description(
         "draw_model": yaml_dump_typed(model),
     }
     return json.loads(json.dumps(description))
-
-
-def _quantile_text(quantiles: dict[str, float] | None, digits: str) -> str:
-    if quantiles is None:
-        return "–"
-    return " / ".join(format(value, digits) for value in quantiles.values())
-
-
-def summary_markdown(summary: dict[str, Any], command: str) -> str:
-    lines = [
-        "# Monte Carlo sweep",
-        "",
-        f"Produced by `{command}`. Settling time and steady RMSE are the",
-        "worst joint's; quantiles over the runs (p05 / p50 / p95 / max).",
-        "",
-        "| controller | runs | settle ≤ 2 s | limits kept | tube kept "
-        "| diverged | settling time [s] | steady RMSE [rad] |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for controller, entry in summary.items():
-        tube = entry["tube_kept"]
-        settling = entry["settling_time_s"]
-        rmse = entry["rmse_steady_rad"]
-        lines.append(
-            f"| {controller} | {entry['runs']} "
-            f"| {entry['settled_by_2s']:.0%} | {entry['limits_kept']:.0%} "
-            f"| {'–' if tube is None else f'{tube:.0%}'} "
-            f"| {entry['diverged']} "
-            f"| {_quantile_text(settling, '.2f')} "
-            f"| {_quantile_text(rmse, '.1e')} |"
-        )
-    lines += [
-        "",
-        "What the worst settling time depends on: Pearson's r with each drawn",
-        "quantity (– where it was not drawn), which joint settles last",
-        "(joint: count), and the runs that",
-        "exceed the velocity limit.",
-        "",
-        "| controller | "
-        + " | ".join(f"r({name})" for name in DRAWN_QUANTITIES)
-        + " | last to settle | q̇ limit exceeded (max) |",
-        "|---|" + "---|" * (len(DRAWN_QUANTITIES) + 2),
-    ]
-    for controller, entry in summary.items():
-        found = entry["sensitivity"]
-        if found is None:
-            continue
-        correlations = " | ".join(
-            "–" if r is None else f"{r:+.2f}"
-            for r in found["settling_correlation"].values()
-        )
-        slowest = ", ".join(
-            f"{joint}: {count}"
-            for joint, count in found["slowest_joint_counts"].items()
-        )
-        lines.append(
-            f"| {controller} | {correlations} | {slowest} "
-            f"| {found['velocity_limit_exceeded_runs']} "
-            f"({found['max_velocity_violation_rad_s']:.3f} rad/s) |"
-        )
-    return "\n".join(lines) + "\n"

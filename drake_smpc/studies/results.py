@@ -13,7 +13,6 @@ command works from end to end.
 
 from __future__ import annotations
 
-import datetime
 import subprocess
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -32,11 +31,12 @@ from drake_smpc.config.loading import (
 from drake_smpc.config.scenario import ServoConfig
 from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_text
-from drake_smpc.reporting.study_files import write_comparison, write_sweep
+from drake_smpc.reporting.results_index import results_index
 from drake_smpc.reporting.tables import scenario_table
-from drake_smpc.studies.compare import Comparison
+from drake_smpc.studies.compare import Comparison, run_comparison
 from drake_smpc.studies.sweep.draws import load_draw_model
 from drake_smpc.studies.sweep.specs import draw_runs
+from drake_smpc.studies.sweep.study import run_sweep_study
 from drake_smpc.studies.sweep.summary import sweep_description
 
 REPOSITORY = Path(__file__).resolve().parents[2]
@@ -88,7 +88,7 @@ def _comparison(out: Path, size: ResultsSize, command: str) -> Comparison:
     params = controller_params_for(load_scenario(scenarios[0]))
     controllers = list(size.controllers or controller_names(params))
     comparison = Comparison(params, size.duration_s)
-    write_comparison(
+    run_comparison(
         comparison, scenarios, controllers, out / "comparison", command
     )
     return comparison
@@ -191,7 +191,7 @@ def _sweep(
         recorded, runs, seed, chosen, size.duration_s, model
     )
     specs = draw_runs(source, runs, seed, chosen, model, size.duration_s)
-    write_sweep(
+    run_sweep_study(
         specs,
         description,
         out,
@@ -246,7 +246,7 @@ def _commands(out: Path, size: ResultsSize) -> dict[str, str]:
     return commands
 
 
-def write_results(
+def regenerate_results(
     out: Path,
     short: bool = False,
     progress: Callable[[str], Callable[[int, int, str], None] | None]
@@ -304,7 +304,9 @@ def write_results(
     )
     _servo_results(out, size, commands, progress)
     index = out / "index.md"
-    write_text(index, _index(commands, short, runs))
+    command = f"drake-smpc results{' --short' if short else ''}"
+    rows = _index_rows(commands, runs)
+    write_text(index, results_index(rows, command, _git_commit()))
     return [
         index,
         out / "arms.md",
@@ -313,9 +315,11 @@ def write_results(
     ]
 
 
-def _index(commands: dict[str, str], short: bool, runs: int) -> str:
-    when = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    rows = [
+def _index_rows(
+    commands: dict[str, str], runs: int
+) -> list[tuple[str, str, str]]:
+    """(what, file, command) of every study, for the index."""
+    return [
         (
             "the paper's Table 1 and Fig. 5–9",
             "comparison/comparison.md",
@@ -363,15 +367,3 @@ def _index(commands: dict[str, str], short: bool, runs: int) -> str:
             f"`{commands['constraint_study_servo']}`",
         ),
     ]
-    lines = [
-        "# Results",
-        "",
-        f"Written by `drake-smpc results{' --short' if short else ''}` on "
-        f"{when}, commit {_git_commit()}. Each file says the command that "
-        "reproduces it.",
-        "",
-        "| result | file | command |",
-        "|---|---|---|",
-        *(f"| {what} | [{path}]({path}) | {how} |" for what, path, how in rows),
-    ]
-    return "\n".join(lines) + "\n"
