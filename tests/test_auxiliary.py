@@ -6,7 +6,6 @@ import pytest
 from drake_smpc.config.loading import (
     PARAMS_DIRECTORY,
     load_controller_params,
-    validate_controller,
 )
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
@@ -146,7 +145,7 @@ def test_unknown_design_choice_is_rejected():
     params = load_controller_params()
     params.auxiliary.adaptation_error = "lyapunov"
     with pytest.raises(ValueError, match="adaptation_error 'lyapunov'"):
-        validate_controller(params, 3)
+        params.validate_tube_mpc(3)
 
 
 def test_weight_derivatives_follow_the_adaptive_laws():
@@ -199,7 +198,7 @@ def test_bad_joint_learning_rate_scale_is_rejected(scale, message):
     with pytest.raises(
         ValueError, match=f"f_network.joint_learning_rate_scale {message}"
     ):
-        validate_controller(params, 3)
+        params.validate_tube_mpc(3)
 
 
 def test_learned_inertia_is_what_the_law_multiplies_the_nominal_input_by():

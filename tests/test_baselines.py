@@ -15,7 +15,7 @@ ALL_CONTROLLERS = ("sm-atmpc", *PAPER_BASELINES, "computed-torque")
 
 
 def test_every_controller_is_registered():
-    assert tuple(controller_names(load_controller_params())) == (
+    assert tuple(controller_names()) == (
         ALL_CONTROLLERS
     )
 

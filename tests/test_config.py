@@ -143,6 +143,7 @@ def test_a_params_file_states_only_what_differs_from_the_scenarios(tmp_path):
     # any-arm.yaml, whose k2 has 7 entries).
     seven = load_scenario("seven-joint")
     seven.controller_params = "controllers_7dof.yaml"
+    seven.controller = None  # a loaded file's selection holds its table
     table = load_controller_params(PARAMS_DIRECTORY / "controllers_7dof.yaml")
     path = tmp_path / "p.yaml"
     path.write_text("mpc: {max_nominal_input: 8.0}\n")
@@ -160,7 +161,7 @@ def test_a_params_file_states_only_what_differs_from_the_scenarios(tmp_path):
 
 def test_the_scenario_selects_and_parameterises_its_controller(tmp_path):
     path = tmp_path / "pd-run.yaml"
-    path.write_text("controller: !Pd {kp: [30.0, 12.0, 18.0]}\n")
+    path.write_text("controller: {name: pd, params: {pd: {kp: [30, 12, 18]}}}")
     scenario = load_scenario_file(path)
     assert selected_controller(scenario) == "pd"
     params = controller_params_for(scenario)
@@ -181,7 +182,9 @@ def test_the_scenario_selects_and_parameterises_its_controller(tmp_path):
 def test_a_cmpc_choice_keeps_its_variants_table_values(tmp_path):
     path = tmp_path / "s.yaml"
     path.write_text(
-        "controller: !Cmpc {variant: cmpc-3, cost: {input_weight: 0.02}}\n"
+        "controller:\n"
+        "  name: cmpc-3\n"
+        "  params: {cmpc: {cmpc-3: {input_weight: 0.02}}}\n"
     )
     scenario = load_scenario_file(path)
     assert selected_controller(scenario) == "cmpc-3"
@@ -204,33 +207,37 @@ def test_the_readmes_scenario_file_loads_and_builds(tmp_path):
 
 
 def test_one_yaml_path_reads_anchors_floats_and_merges_the_choice(tmp_path):
-    """Files are read by Drake's loader alone (schema check on its plain
-    data, then yaml_load_typed): root-level private keys hold anchors,
-    1e2 is a number, and the !Pd choice keeps the table's other gains."""
+    """Files are read by Drake's loader alone (yaml_load_typed; the
+    schema check words its errors): root-level private keys hold anchors,
+    1e2 is a number, and the controller block keeps the table's other
+    gains."""
     path = tmp_path / "anchored.yaml"
     path.write_text(
         "_arm: &arm {mass_scale: 1.2, payload_kg: 0.5}\n"
         "plant: *arm\n"
         "duration_s: 1e0\n"
-        "controller: !Pd {kp: [100.0, 100.0, 1e2]}\n"
+        "controller: {name: pd, params: {pd: {kp: [100.0, 100.0, 1e2]}}}\n"
     )
     scenario = load_scenario_file(path)
     assert (scenario.plant.mass_scale, scenario.plant.payload_kg) == (1.2, 0.5)
     assert scenario.duration_s == 1.0
-    assert scenario.controller.kp == [100.0, 100.0, 100.0]
+    assert scenario.controller.params.pd.kp == [100.0, 100.0, 100.0]
     table = load_controller_params()
-    assert scenario.controller.kq == table.pd.kq
-    path.write_text("controller: !Pd {kp: [1.0, 2.0, two]}\n")
-    with pytest.raises(ConfigError, match=r"'controller.kp\[2\]' must be a"):
+    assert scenario.controller.params.pd.kq == table.pd.kq
+    path.write_text("controller: {params: {pd: {kp: [1.0, 2.0, two]}}}\n")
+    with pytest.raises(
+        ConfigError, match=r"'controller.params.pd.kp\[2\]' must be a"
+    ):
         load_scenario_file(path)
 
 
 @pytest.mark.parametrize(
     "text, message",
     [
-        ('duration_s: "5"\n', r"'duration_s' must be a number, got '5'"),
-        ("controller: {_tag: Pd}\n", "given with a YAML tag"),
-        ("controller: !Pd\n", r"not valid YAML \(line 1\)"),
+        ('duration_s: "five"\n', r"'duration_s' must be a number, got 'five'"),
+        ("controller: {name: pd, kp: 1}\n", "unknown field 'controller.kp'"),
+        ("controller: {name: [pd\n", r"not valid YAML \(line 2\)"),
+        ("initial_offset: [0, .nan, 0]", r"'initial_offset\[1\]' must be fin"),
     ],
 )
 def test_what_is_not_a_number_or_a_tag_is_named(tmp_path, text, message):
@@ -270,3 +277,47 @@ def test_a_file_read_again_is_a_fresh_copy_of_its_current_text(tmp_path):
     scenario = load_scenario_file(scenario_path)
     scenario.duration_s = 9.0
     assert load_scenario_file(scenario_path).duration_s == 3.0
+
+
+def _count_calls(monkeypatch, owner, name: str) -> list:
+    calls = []
+    original = getattr(owner, name)
+
+    def counted(*args, **kwargs):
+        calls.append((args, kwargs))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(owner, name, counted)
+    return calls
+
+
+@pytest.mark.parametrize(
+    "scenario, files", [("nominal", 1), ("seven-joint", 2)]
+)
+def test_one_simulate_types_each_file_once_and_validates_once(
+    monkeypatch, tmp_path, scenario, files
+):
+    """``simulate`` from the CLI: Drake's typed loader once per file (the
+    scenario; seven-joint's table too), no plain-data parse, and each
+    setting validated once."""
+    from drake_smpc.cli import main
+    from drake_smpc.config import loading, schema
+    from drake_smpc.config.params import ControllerParams
+    from drake_smpc.config.scenario import PlantOptions, Scenario
+
+    typed = _count_calls(monkeypatch, loading, "yaml_load_typed")
+    plain = _count_calls(monkeypatch, schema, "yaml_load_data")
+    scenario_checks = _count_calls(monkeypatch, Scenario, "validate")
+    plant_checks = _count_calls(monkeypatch, PlantOptions, "validate")
+    params_checks = _count_calls(
+        monkeypatch, ControllerParams, "validate_tube_mpc"
+    )
+    out = tmp_path / "run"
+    arguments = ["simulate", "--scenario", scenario, "--duration", "0.02"]
+    assert main([*arguments, "--no-figures", "--out", str(out)]) == 0
+    assert [kwargs["schema"] for _, kwargs in typed] == [Scenario] + [
+        ControllerParams
+    ] * (files - 1)
+    assert plain == []
+    assert (len(scenario_checks), len(plant_checks)) == (1, 1)
+    assert len(params_checks) == 1

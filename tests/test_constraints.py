@@ -16,7 +16,6 @@ from drake_smpc.config.loading import (
     controller_params_for,
     load_controller_params,
     load_scenario,
-    validate_controller,
 )
 from drake_smpc.config.scenario import Sinusoid
 from drake_smpc.errors import ConfigError
@@ -371,9 +370,9 @@ def test_the_model_payload_enters_the_inertia_estimate():
     params = load_controller_params()
     params.auxiliary.inertia_estimate_kg_m2 = [1.0, 1.0, 1.0]
     with pytest.raises(ConfigError, match="would be ignored"):
-        validate_controller(params, 3)
+        params.validate_tube_mpc(3)
     params.auxiliary.inertia_model_payload_kg = 0.0
-    validate_controller(params, 3)
+    params.validate_tube_mpc(3)
 
 
 def test_ill_posed_problems_are_still_rejected():
@@ -391,13 +390,13 @@ def test_constraint_layer_needs_the_acceleration_choices():
     params = load_controller_params()
     params.auxiliary.feedback_units = "torque"
     with pytest.raises(ConfigError, match="constraint_layer needs"):
-        validate_controller(params, 3)
+        params.validate_tube_mpc(3)
     # Without the layer, torque units still need the tube error (v1).
     params.auxiliary.constraint_layer.enabled = False
     with pytest.raises(ConfigError, match="torque with auxiliary.adaptation"):
-        validate_controller(params, 3)
+        params.validate_tube_mpc(3)
     params.auxiliary.adaptation_error = "tube"
-    validate_controller(params, 3)
+    params.validate_tube_mpc(3)
 
 
 @pytest.mark.parametrize(

@@ -24,7 +24,7 @@ def _closed_loop(controller, loggers=False):
 
 
 @pytest.mark.parametrize("depth", [1, 2])
-@pytest.mark.parametrize("controller", controller_names(PARAMS))
+@pytest.mark.parametrize("controller", controller_names())
 def test_committed_diagram_is_current(controller, depth):
     folder = DIAGRAMS_DIRECTORY if depth == 1 else DIAGRAMS_DIRECTORY / "inside"
     committed = folder / f"{controller}.dot"

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
+from drake_smpc.closed_loop import registry
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.registry import (
     controller_entries,
@@ -19,10 +20,13 @@ from drake_smpc.closed_loop.registry import (
     unregister_controller,
 )
 from drake_smpc.closed_loop.simulation import simulate
-from drake_smpc.config.loading import load_controller_params, load_scenario
-from drake_smpc.config.params import ControllerParams
+from drake_smpc.config.loading import (
+    load_controller_params,
+    load_scenario,
+    load_scenario_file,
+)
 from drake_smpc.reporting.styles import OTHER_COLORS, controller_style
-from drake_smpc.systems.contract import check_port_contract
+from drake_smpc.systems.contract import ControllerEntry, check_port_contract
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -119,7 +123,7 @@ def registered():
 def test_registered_controller_runs_from_python(registered):
     registered("zero-torque", lambda setting: _Silent(setting.num_joints))
     params = load_controller_params()
-    assert controller_names(params)[-1] == "zero-torque"
+    assert controller_names()[-1] == "zero-torque"
     result = simulate(
         load_scenario("nominal"),
         params,
@@ -155,22 +159,58 @@ def test_built_in_names_cannot_be_taken():
 
 
 def test_each_built_in_entry_carries_its_identity():
-    """One entry per controller: label, the YAML choice that selects it,
-    and whether it is one of Fig. 7's MPC variants; reporting gives each
-    a distinct colour."""
-    params = load_controller_params()
-    entries = controller_entries(params)
+    """One entry per controller, declared beside its system: label,
+    summary (distinct: the CMPC variants say what they change), whether it
+    is a tube MPC (Fig. 7); reporting gives each a distinct colour."""
+    entries = controller_entries()
+    assert list(entries) == [entry.name for entry in registry.BUILT_IN]
     colors = [controller_style(name)[1] for name in entries]
     assert all(colors) and len(set(colors)) == len(colors)
     assert not set(colors) & set(OTHER_COLORS)
     assert all(entry.label for entry in entries.values())
-    assert mpc_variants(params) == ["sm-atmpc", "cmpc", "cmpc-2", "cmpc-3"]
+    summaries = [entry.summary for entry in entries.values()]
+    assert all(summaries) and len(set(summaries)) == len(summaries)
+    assert mpc_variants() == ["sm-atmpc", "cmpc", "cmpc-2", "cmpc-3"]
     for name, entry in entries.items():
         assert controller_style(name)[0] == entry.label
-        choice = entry.choice()
-        if hasattr(choice, "variant"):
-            choice.variant = name
-        assert choice.controller_name == name
+
+
+def _validate_hold(params, num_joints: int) -> None:
+    params.pd.validate(num_joints)
+
+
+# A new built-in controller as its own module would declare it.
+HOLD_ENTRY = ControllerEntry(
+    "hold-still",
+    lambda setting: _Silent(setting.num_joints),
+    label="hold still",
+    summary="zero torque (the firmware's gravity feed-forward holds it)",
+    validate=_validate_hold,
+)
+
+
+def test_a_new_built_in_controller_is_one_entry_and_one_registry_line(
+    monkeypatch, tmp_path
+):
+    """Declared once (``HOLD_ENTRY``) and listed in ``BUILT_IN`` (the
+    registry line), it is known everywhere: by name, to the figures, to a
+    scenario file's ``controller:`` block, to ``simulate``; its name is
+    taken; its validation runs."""
+    monkeypatch.setattr(registry, "BUILT_IN", (*registry.BUILT_IN, HOLD_ENTRY))
+    assert controller_names()[-1] == "hold-still"
+    assert controller_style("hold-still") == ("hold still", OTHER_COLORS[0])
+    with pytest.raises(ValueError, match="built-in"):
+        register_controller("hold-still", lambda setting: None)
+    path = tmp_path / "hold.yaml"
+    path.write_text("controller: {name: hold-still}\n")
+    result = simulate(load_scenario_file(path), duration_s=0.1)
+    assert result.metrics["controller"] == "hold-still"
+    assert np.all(result.logs["actuation"] == 0.0)
+    path.write_text(
+        "controller: {name: hold-still, params: {pd: {kp: [1.0]}}}\n"
+    )
+    with pytest.raises(ValueError, match="pd.kp has 1 entries"):
+        simulate(load_scenario_file(path), duration_s=0.1)
 
 
 def test_a_registered_controller_gets_its_own_style(registered):
@@ -182,7 +222,7 @@ def test_a_registered_controller_gets_its_own_style(registered):
     assert controller_style("styled") == ("my controller", "#000000")
     label, color = controller_style("plain")
     assert (label, color) == ("plain", OTHER_COLORS[0])
-    entries = controller_entries(ControllerParams())
+    entries = controller_entries()
     others = {controller_style(name)[1] for name in entries if name != "plain"}
     assert color not in others
 

@@ -81,18 +81,12 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
             "simulator_config.accuracy must be positive",
         ),
         (
-            "controller: !Lqr {}\n",
-            None,
-            "'controller' has the unknown type tag !Lqr; allowed: !SmAtmpc, "
-            "!Cmpc, !Pd, !Annc, !ComputedTorque, !Registered",
-        ),
-        (
-            "controller: !Pd {kp: [1.0, 2.0]}\n",
+            "controller: {name: pd, params: {pd: {kp: [1.0, 2.0]}}}\n",
             None,
             "pd.kp has 2 entries; the arm has 3 joints",
         ),
         (
-            "controller: !Registered {name: nope}\n",
+            "controller: {name: nope}\n",
             None,
             "unknown controller 'nope'",
         ),

@@ -434,7 +434,7 @@ def test_a_discrete_plant_step_must_divide_the_servo_period():
         scenario.validate(3)
     scenario.plant.time_step_s = math.inf
     with pytest.raises(ConfigError, match="finite"):
-        scenario.validate(3)
+        scenario.plant.validate()  # before the plant is built
 
 
 def test_modes_refuse_a_discrete_plant():

@@ -45,7 +45,7 @@ def run(out: Path) -> None:
     for name in ["nominal"] if SMOKE else scenario_names():
         scenario = load_scenario(name)
         params = controller_params_for(scenario)
-        controllers = ["pd"] if SMOKE else controller_names(params)
+        controllers = ["pd"] if SMOKE else controller_names()
         for controller in controllers:
             try:
                 result = simulate(

@@ -87,11 +87,11 @@ def params_for(arguments: argparse.Namespace, scenario):
     return controller_params_for(scenario, arguments.params)
 
 
-def parse_controllers(text: str | None, params) -> list[str]:
+def parse_controllers(text: str | None) -> list[str]:
     """Comma-separated names; empty or 'all' means every controller."""
     from drake_smpc.closed_loop.registry import controller_names
 
-    known = controller_names(params)
+    known = controller_names()
     if not text or text == "all":
         return known
     chosen = [name.strip() for name in text.split(",") if name.strip()]

@@ -22,7 +22,6 @@ from drake_smpc.cli.arguments import (
     start_meshcat,
 )
 from drake_smpc.config.loading import (
-    load_controller_params,
     load_scenario_source,
     paper_scenario_names,
     selected_controller,
@@ -86,7 +85,7 @@ def run_diagram(arguments: argparse.Namespace) -> int:
         raise ConfigError(f"--depth must be ≥ 1, got {arguments.depth}")
     scenario = scenario_from(arguments)
     params = params_for(arguments, scenario)
-    controllers = parse_controllers(arguments.controller, params)
+    controllers = parse_controllers(arguments.controller)
     out = output_folder(arguments.out)
     for controller in controllers:
         closed_loop = build_closed_loop(
@@ -105,12 +104,7 @@ def run_diagram(arguments: argparse.Namespace) -> int:
 def run_controllers(arguments: argparse.Namespace) -> int:
     from drake_smpc.closed_loop.registry import controller_entries
 
-    params = (
-        load_controller_params(arguments.params)
-        if arguments.params
-        else load_controller_params()
-    )
-    entries = controller_entries(params)
+    entries = controller_entries()
     width = max(len(name) for name in entries)
     for name, entry in entries.items():
         print(f"{name:<{width}}  {entry.summary}")
@@ -195,9 +189,9 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         else arguments.scenario
     )
     scenario = load_scenario_source(source)
-    params = params_for(arguments, scenario)
+    params_for(arguments, scenario)  # a bad --params fails here, not per run
     controllers = parse_controllers(
-        arguments.controller or selected_controller(scenario), params
+        arguments.controller or selected_controller(scenario)
     )
     model = load_draw_model(arguments.uncertainty)
     out = output_folder(arguments.out)
@@ -258,7 +252,7 @@ def run_compare(arguments: argparse.Namespace) -> int:
         scenarios = [arguments.scenario]
     first = load_scenario_source(scenarios[0])  # a clear error for a bad name
     params = params_for(arguments, first)
-    controllers = parse_controllers(arguments.controllers, params)
+    controllers = parse_controllers(arguments.controllers)
     out = output_folder(arguments.out)
     comparison = Comparison(
         params,

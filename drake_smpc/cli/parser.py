@@ -55,14 +55,16 @@ def _add_servo(command: argparse.ArgumentParser) -> None:
     )
 
 
-def _add_common(command: argparse.ArgumentParser) -> None:
-    """--params and --plugin, which every command that builds a loop takes."""
-    command.add_argument(
-        "--params",
-        metavar="FILE.yaml",
-        help="controller parameter YAML (default: the one the scenario "
-        "names, else the paper's table)",
-    )
+def _add_common(command: argparse.ArgumentParser, params: bool = True) -> None:
+    """--params and --plugin, which every command that builds a loop takes
+    (``controllers`` only --plugin)."""
+    if params:
+        command.add_argument(
+            "--params",
+            metavar="FILE.yaml",
+            help="controller parameter YAML (default: the one the scenario "
+            "names, else the paper's table)",
+        )
     command.add_argument(
         "--plugin",
         action="append",
@@ -331,7 +333,9 @@ def _add_controllers(commands) -> None:
         "controllers",
         "list every controller name (plugins included)",
         None,
+        common=False,
     )
+    _add_common(listing, params=False)
     listing.set_defaults(run=run_controllers)
 
 

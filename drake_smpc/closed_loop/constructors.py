@@ -98,15 +98,8 @@ def make_controller(
     if constraints is not None:
         constraints.validate(n)
     constraints = plant_constraints(robot, constraints or JointConstraints())
-    entry = find_controller(controller, params)
-    if entry.validate is not None:
-        entry.validate(params, n)
-    if controller == "sm-atmpc" or controller in params.cmpc:
-        params.check_room_inside(
-            constraints.position_ranges(),
-            constraints.velocity_limits(),
-            driven_joint_labels(robot),
-        )
+    entry = find_controller(controller)
+    entry.check(params, n, constraints, driven_joint_labels(robot))
     start = (
         robot.GetDefaultPositions()
         if initial_positions is None

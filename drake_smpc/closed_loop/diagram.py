@@ -57,8 +57,6 @@ from drake_smpc.closed_loop.wiring import (
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.loading import (
     selected_controller,
-    validate_plant_options,
-    validate_scenario,
 )
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import JointConstraints, PlantOptions, Scenario
@@ -248,8 +246,8 @@ def build_closed_loop(
     contract).
     """
     controller = controller or selected_controller(scenario)
-    entry = find_controller(controller, params)
-    validate_plant_options(scenario.plant)
+    entry = find_controller(controller)
+    scenario.plant.validate()
     builder = DiagramBuilder()
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
@@ -326,17 +324,11 @@ def _checked_scenario(
     (``JointLimits.resolve``, which checks that they lie inside the
     model's ranges); the non-interference warnings of the tube MPCs."""
     n = plant.num_actuators()
-    validate_scenario(scenario, n)
+    scenario.validate(n)
     names = driven_joint_labels(plant)
     constraints = limits.resolve(scenario.constraints, names)
-    if entry.validate is not None:
-        entry.validate(params, n)
-    if controller == "sm-atmpc" or controller in params.cmpc:
-        params.check_room_inside(
-            constraints.position_ranges(), constraints.velocity_limits(), names
-        )
-        for message in params.non_interference_warnings():
-            warn(message)
+    for message in entry.check(params, n, constraints, names):
+        warn(message)
     return dataclasses.replace(scenario, constraints=constraints)
 
 

@@ -115,13 +115,8 @@ def simulate(
     closed_loop = build_closed_loop(
         scenario, params, controller, meshcat=meshcat, duration_s=duration
     )
-    return simulate_closed_loop(
-        closed_loop,
-        scenario,
-        duration_s,
-        progress=progress,
-        meshcat=meshcat,
-        realtime_rate=realtime_rate,
+    return _run(
+        closed_loop, scenario, duration, progress, meshcat, realtime_rate
     )
 
 
@@ -150,6 +145,20 @@ def simulate_closed_loop(
     ``plant_options``. ``scenario`` gives the name, the constraints the
     metrics check, the default duration and the ``simulator_config``."""
     duration = _duration(scenario, duration_s)
+    return _run(
+        closed_loop, scenario, duration, progress, meshcat, realtime_rate
+    )
+
+
+def _run(
+    closed_loop: ClosedLoop,
+    scenario: Scenario,
+    duration: float,
+    progress: Callable[[float], None] | None,
+    meshcat: Meshcat | None,
+    realtime_rate: float,
+) -> SimulationResult:
+    """``simulate_closed_loop`` for a checked ``duration``."""
     simulator = make_simulator(
         closed_loop,
         scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),

@@ -1,9 +1,10 @@
 """Typed configuration: scenarios, controller parameters, simulator options.
 
 Everything is a dataclass loaded with ``pydrake.common.yaml.yaml_load_typed``
-(the way ``manipulation/station.py`` loads scenarios), after a field-by-field
-check against the same dataclasses (``schema.py``); sizes and signs are
-checked by ``validate_*``.
+(the way ``manipulation/station.py`` loads scenarios); a file Drake's loader
+refuses is checked field by field against the same dataclasses
+(``schema.py``) so the error names the field; sizes and signs are checked
+by each dataclass's ``validate``.
 
 The paper's parameter table (docs/method.md §10) lives in
 ``drake_smpc/params/controllers.yaml``; the named scenarios in
@@ -16,15 +17,6 @@ from drake_smpc.config.auxiliary import (
     AuxiliaryParams,
     ConstraintLayerParams,
     RbfNetworkParams,
-)
-from drake_smpc.config.choices import (
-    Annc,
-    Cmpc,
-    ComputedTorque,
-    ControllerChoice,
-    Pd,
-    Registered,
-    SmAtmpc,
 )
 from drake_smpc.config.loading import (
     PACKAGE_DIRECTORY,
@@ -40,9 +32,6 @@ from drake_smpc.config.loading import (
     scenario_controller_params,
     scenario_names,
     selected_controller,
-    validate_controller,
-    validate_plant_options,
-    validate_scenario,
 )
 from drake_smpc.config.mpc import (
     BACKUP_SOLVERS,
@@ -60,6 +49,7 @@ from drake_smpc.config.params import (
 )
 from drake_smpc.config.scenario import (
     ARM_MODELS,
+    ControllerSelection,
     Disturbance,
     DivergenceBounds,
     JointConstraints,
@@ -81,18 +71,15 @@ from drake_smpc.config.simulator import (
 __all__ = [
     "ADAPTATION_ERRORS",
     "ARM_MODELS",
-    "Annc",
     "AnncParams",
     "AuxiliaryParams",
     "BACKUP_SOLVERS",
     "CMPC_VARIANTS",
-    "Cmpc",
-    "ComputedTorque",
     "ComputedTorqueParams",
     "ConstrainedMpcParams",
     "ConstraintLayerParams",
-    "ControllerChoice",
     "ControllerParams",
+    "ControllerSelection",
     "Disturbance",
     "DivergenceBounds",
     "FEEDBACK_UNITS",
@@ -102,19 +89,16 @@ __all__ = [
     "OsqpOptions",
     "PACKAGE_DIRECTORY",
     "PARAMS_DIRECTORY",
-    "Pd",
     "PdParams",
     "PlantOptions",
     "QuinticWaypoints",
     "RbfNetworkParams",
     "ReferenceConfig",
-    "Registered",
     "SCENARIO_DIRECTORY",
     "Scenario",
     "ServoConfig",
     "Sinusoid",
     "SlidingModeMpcParams",
-    "SmAtmpc",
     "controller_params_for",
     "default_simulator_config",
     "derived_simulator_config",
@@ -129,7 +113,4 @@ __all__ = [
     "scenario_controller_params",
     "scenario_names",
     "selected_controller",
-    "validate_controller",
-    "validate_plant_options",
-    "validate_scenario",
 ]

@@ -1,26 +1,30 @@
 """Loading: shipped scenarios by name, scenario and parameter files by
-path (schema check, then ``yaml_load_typed``), the parameters a run uses,
-and the validation entry points.
+path, and the parameters a run uses.
+
+Each file is typed once by Drake's ``yaml_load_typed``, over defaults (the
+chaining manipulation's ``LoadScenario`` uses). Only when Drake's loader
+refuses a file is it read again, field by field (``schema.py``), to name
+the field at fault. A scenario file is typed a second time only where its
+defaults depend on the file itself: a ``controller:`` block in a file that
+names its own parameter table (the block is merged over that table), and
+a ``simulator_config:`` block (merged over ``default_simulator_config``,
+not over Drake's ``SimulatorConfig()``).
 """
 
 import copy
-import functools
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
+from yaml import YAMLError
 
 from drake_smpc.config.params import CMPC_VARIANTS, ControllerParams
 from drake_smpc.config.scenario import (
     ARM_MODELS,
+    ControllerSelection,
     PlantOptions,
     Scenario,
 )
-from drake_smpc.config.schema import (
-    check_schema,
-    choice_member,
-    read_yaml,
-    untagged,
-)
+from drake_smpc.config.schema import check_finite, check_schema, read_yaml
 from drake_smpc.config.simulator import default_simulator_config
 from drake_smpc.errors import ConfigError
 
@@ -53,24 +57,35 @@ def load_scenario(name: str) -> Scenario:
     return load_scenario_file(SCENARIO_DIRECTORY / f"{name}.yaml")
 
 
-def load_scenario_file(path: str | Path) -> "Scenario":
+def load_scenario_file(path: str | Path) -> Scenario:
     """Loads a scenario YAML file; unknown keys are an error. Without a
-    ``name:`` the scenario is named after the file's stem. The fields its
-    ``controller:`` choice leaves out come from the parameter table the
-    scenario names."""
+    ``name:`` the scenario is named after the file's stem. Its
+    ``controller`` is always set: the file's ``controller:`` block merged
+    over the parameter table the scenario names, else SM-ATMPC on that
+    table."""
     path = Path(path)
-    scenario, data = _load_with_data(
-        Scenario, path, defaults_for=_scenario_defaults
-    )
-    if not isinstance(data, dict):
-        return scenario
-    if "name" not in data:
-        scenario.name = path.stem
-    _resolve_model_paths(scenario.plant, data.get("plant"), path)
+    text = _read(path)
+    defaults = Scenario(name=path.stem)
+    scenario = _typed(Scenario, path, text, defaults)
+    table = scenario_controller_params(scenario)
+    again = False
+    if scenario.controller is None:
+        scenario.controller = ControllerSelection(params=table)
+    elif scenario.controller_params:
+        defaults.controller = ControllerSelection(params=table)
+        again = True
+    if scenario.simulator_config is not None:
+        # A partial block keeps our default's other fields (accuracy 1e-4),
+        # not SimulatorConfig()'s; an absent one stays None (derived).
+        defaults.simulator_config = default_simulator_config()
+        again = True
+    if again:
+        scenario = _typed(Scenario, path, text, defaults)
+    _resolve_model_paths(scenario.plant, path)
     return scenario
 
 
-def _resolve_model_paths(options: PlantOptions, data, path: Path) -> None:
+def _resolve_model_paths(options: PlantOptions, path: Path) -> None:
     """A relative model, model file or package path means: next to the
     scenario file. ConfigError for a file that gives both ``model`` and
     ``arm``."""
@@ -80,7 +95,7 @@ def _resolve_model_paths(options: PlantOptions, data, path: Path) -> None:
         options.model = str((folder / model).resolve())
     if options.arm is None:
         return
-    if isinstance(data, dict) and "model" in data:
+    if options.model != PlantOptions().model:
         raise ConfigError(
             f"{path}: plant gives both 'model' and 'arm'; an arm description "
             "names its own model_file"
@@ -95,35 +110,15 @@ def _resolve_model_paths(options: PlantOptions, data, path: Path) -> None:
     }
 
 
-def _scenario_defaults(data: dict) -> "Scenario":
-    """Scenario defaults whose controller choice (the one the file's tag
-    selects) holds the named parameter table's values, so that
-    ``yaml_load_typed`` merges the file's choice into them."""
-    defaults = Scenario()
-    if "simulator_config" in data:
-        # A partial block keeps our default's other fields (max step 10 ms),
-        # not SimulatorConfig()'s; an absent one stays None (derived).
-        defaults.simulator_config = default_simulator_config()
-    block = data.get("controller")
-    if not isinstance(block, dict):
-        return defaults
-    choice_type = choice_member(block)
-    table = Scenario(controller_params=data.get("controller_params", ""))
-    defaults.controller = choice_type.from_table(
-        scenario_controller_params(table), untagged(block)
-    )
-    return defaults
-
-
-def selected_controller(scenario: "Scenario") -> str:
+def selected_controller(scenario: Scenario) -> str:
     """The controller a scenario runs by default (its ``controller:``
-    choice, else SM-ATMPC)."""
+    block's name, else SM-ATMPC)."""
     if scenario.controller is None:
         return "sm-atmpc"
-    return scenario.controller.controller_name
+    return scenario.controller.name
 
 
-def load_scenario_source(source: str) -> "Scenario":
+def load_scenario_source(source: str) -> Scenario:
     """A shipped scenario by name, or a scenario file by path (anything
     ending in .yaml/.yml or naming an existing file)."""
     if source.endswith((".yaml", ".yml")) or Path(source).is_file():
@@ -134,7 +129,8 @@ def load_scenario_source(source: str) -> "Scenario":
 def load_controller_params(
     path: str | Path | None = None, defaults: ControllerParams | None = None
 ) -> ControllerParams:
-    """Loads controller parameters (default: the paper's table).
+    """Loads controller parameters (default: the paper's table,
+    ``controllers.yaml``).
 
     A file states only what differs from ``defaults`` (default: the
     dataclass defaults, which are the paper's 3-joint table). ``cmpc`` may
@@ -142,7 +138,9 @@ def load_controller_params(
     another controller); a new controller is registered with
     ``controllers.register_controller`` instead."""
     path = Path(path or PARAMS_DIRECTORY / "controllers.yaml")
-    params = _load(ControllerParams, path, defaults)
+    params = _typed(
+        ControllerParams, path, _read(path), defaults or ControllerParams()
+    )
     for variant in params.cmpc:
         if variant not in CMPC_VARIANTS:
             raise ConfigError(
@@ -152,106 +150,64 @@ def load_controller_params(
     return params
 
 
-def scenario_controller_params(scenario: "Scenario") -> "ControllerParams":
-    """The parameters a scenario asks for (its ``controller_params``)."""
+def scenario_controller_params(scenario: Scenario) -> ControllerParams:
+    """The table a scenario names (its ``controller_params``): a file in
+    ``drake_smpc/params``, or the paper's table (``ControllerParams()``,
+    which ``controllers.yaml`` states with its sources)."""
     if not scenario.controller_params:
-        return load_controller_params()
+        return ControllerParams()
     return load_controller_params(PARAMS_DIRECTORY / scenario.controller_params)
 
 
 def controller_params_for(
-    scenario: "Scenario", params_file: str | Path | None = None
-) -> "ControllerParams":
-    """The parameters a run of ``scenario`` uses: the table it names, its
-    ``controller:`` choice's sections over it, then ``params_file`` (the
-    command line's ``--params``) over those, each stating only what
-    differs."""
-    table = scenario_controller_params(scenario)
+    scenario: Scenario, params_file: str | Path | None = None
+) -> ControllerParams:
+    """The parameters a run of ``scenario`` uses (a copy): its
+    ``controller`` block's table (else the table it names), then
+    ``params_file`` (the command line's ``--params``) over it, stating
+    only what differs."""
     if scenario.controller is not None:
-        table = scenario.controller.apply_to(table)
+        table = copy.deepcopy(scenario.controller.params)
+    else:
+        table = scenario_controller_params(scenario)
     if not params_file:
         return table
     return load_controller_params(params_file, defaults=table)
-
-
-def _load(schema: type, path: Path, defaults=None):
-    return _load_with_data(schema, path, defaults)[0]
 
 
 def load_typed_file(schema: type, path: str | Path):
     """A YAML file typed as the dataclass ``schema`` (fields it does not
     state keep their defaults); ConfigError naming the file and the field
     for any mistake."""
-    return _load(schema, Path(path))
+    path = Path(path)
+    return _typed(schema, path, _read(path), schema())
 
 
-def _load_with_data(schema: type, path: Path, defaults=None, defaults_for=None):
-    """(the typed object, the plain YAML data) of one file, read once:
-    Drake's loader gives the plain data, the schema check names any
-    mistake's field, then ``yaml_load_typed`` types the text.
-
-    Fields the file does not state keep ``defaults`` (a ``schema`` object;
-    default: ``schema()``, or ``defaults_for(data)``), the way
-    ``yaml_load_typed(defaults=...)`` merges them."""
+def _read(path: Path) -> str:
     if not path.is_file():
         raise ConfigError(f"configuration file not found: {path}")
     try:
-        text = path.read_text()
+        return path.read_text()
     except (OSError, UnicodeDecodeError) as error:
         raise ConfigError(f"{path}: cannot read it: {error}") from None
-    if defaults is None and defaults_for is None:
-        # Copies: callers may change what they are given.
-        return copy.deepcopy(_typed_with_schema_defaults(schema, path, text))
-    return _typed(schema, path, text, defaults, defaults_for)
 
 
-@functools.lru_cache(maxsize=32)
-def _typed_with_schema_defaults(schema: type, path: Path, text: str):
-    """``_typed`` with ``schema()`` as defaults, kept per (schema, path,
-    text): Drake's loaders parse in Python, twice (the plain data, then the
-    typed object), ~60 ms for the parameter table, which every run reads
-    again. A ConfigError is not kept, so it is raised again each time."""
-    return _typed(schema, path, text, None, None)
-
-
-def _typed(schema: type, path: Path, text: str, defaults, defaults_for):
-    data = read_yaml(text, path)  # an empty file: every field its default
-    check_schema(schema, data, "", path)
-    if defaults is None:
-        defaults = defaults_for(data) if defaults_for else schema()
-    if not data:
-        return copy.deepcopy(defaults), data
+def _typed(schema: type, path: Path, text: str, defaults):
+    """``text`` typed as ``schema`` over ``defaults`` (an empty file: the
+    defaults). When Drake's loader refuses it, the field-by-field check
+    names the field at fault; a non-finite number is refused too."""
     try:
         typed = yaml_load_typed(schema=schema, data=text, defaults=defaults)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as error:
+        check_finite(typed, schema, path)
+    except (
+        RuntimeError, ValueError, TypeError, AssertionError, YAMLError
+    ) as error:
+        data = read_yaml(text, path)  # a YAML error is worded here
+        if not data:
+            return copy.deepcopy(defaults)
+        check_schema(schema, data, "", path)  # the file's words, if it can
+        if isinstance(error, ConfigError):
+            raise
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         raise ConfigError(f"{path}: {first}") from None
-    return typed, data
-
-
-def validate_plant_options(options: PlantOptions) -> None:
-    """Checks the plant options (before the plant is built)."""
-    options.validate()
-
-
-def validate_scenario(scenario: Scenario, num_joints: int) -> None:
-    """Checks sizes and signs of a scenario for an arm of ``num_joints``."""
-    scenario.validate(num_joints)
-
-
-def validate_controller(
-    params: ControllerParams, num_joints: int, controller: str = "sm-atmpc"
-) -> None:
-    """Checks the parameters ``controller`` uses (``sm-atmpc``, ``pd``,
-    ``annc``, ``computed-torque`` or a ``cmpc`` variant): each section
-    validates itself."""
-    if controller == "pd":
-        params.pd.validate(num_joints)
-    elif controller == "annc":
-        params.annc.validate(num_joints)
-    elif controller == "computed-torque":
-        params.computed_torque.validate()
-    else:
-        params.validate_tube_mpc(num_joints)
-        if controller in params.cmpc:
-            params.cmpc[controller].validate(controller, params.mpc.period_s)
+    return typed

@@ -9,8 +9,8 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_smpc.config.arm import ArmDescription
-from drake_smpc.config.choices import ControllerChoice
 from drake_smpc.config.joint_ranges import PositionEntry, PositionRanges
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.requirements import (
     require,
     require_length,
@@ -278,23 +278,39 @@ class ServoConfig:
 
 
 @dataclass
+class ControllerSelection:
+    """``controller: {name: pd, params: {pd: {kp: [30, 12, 18]}}}``: the
+    controller a scenario runs by default (``drake-smpc controllers``
+    lists the names), and the parameter table its runs use. In a file,
+    ``params`` states only what differs from the table the scenario names
+    (``controller_params``), the way ``yaml_load_typed(defaults=...)``
+    merges; in Python it is the whole table (``load_controller_params``).
+    """
+
+    name: str = "sm-atmpc"
+    params: ControllerParams = field(default_factory=ControllerParams)
+
+
+@dataclass
 class Scenario:
     """One closed-loop experiment: the reference, the arm and its troubles.
 
     ``initial_offset`` is q(0) − q_d(0) in rad; q̇(0) = 0.
-    ``controller_params`` names the parameter file (in
-    ``drake_smpc/params``) used when none is given; empty means the paper's
-    3-joint table ``controllers.yaml``. ``simulator_config`` is Drake's
+    ``controller_params`` names the parameter table (a file in
+    ``drake_smpc/params``); empty means the paper's 3-joint table
+    ``controllers.yaml``. ``simulator_config`` is Drake's
     ``SimulatorConfig`` (integration scheme, accuracy, maximum step); when
     it is None the run derives one from the scenario
     (``chosen_simulator_config``);
     ``log_period_s`` the sampling period of every logger; ``divergence``
     when a run stops as diverged. ``servo`` runs the controller as a
     periodic program with latency and real sensors (``ServoConfig``;
-    None: the continuous-time design). ``controller`` (a ``ControllerChoice``,
-    e.g. ``!Pd {kp: [...]}``) selects the controller the commands run by
-    default and overrides its sections of the table. A file without
-    ``name:`` is named after its stem.
+    None: the continuous-time design). ``controller`` (a
+    ``ControllerSelection``) selects the controller the commands run by
+    default and holds the table its runs use; a loaded file always has one
+    (SM-ATMPC on the named table if the file has no ``controller:``), a
+    Scenario built in Python may leave it None (SM-ATMPC on the named
+    table). A file without ``name:`` is named after its stem.
     """
 
     name: str = "nominal"
@@ -317,7 +333,7 @@ class Scenario:
     divergence: DivergenceBounds = field(
         default_factory=lambda: DivergenceBounds()
     )
-    controller: ControllerChoice | None = None
+    controller: ControllerSelection | None = None
     servo: ServoConfig | None = None
 
     def chosen_simulator_config(
@@ -331,7 +347,9 @@ class Scenario:
         return derived_simulator_config(self, fastest_rate_per_s)
 
     def validate(self, num_joints: int) -> None:
-        """Sizes and signs for an arm of ``num_joints``."""
+        """Sizes and signs for an arm of ``num_joints`` (the plant options
+        are checked before the plant is built, ``PlantOptions.validate``;
+        the controller's parameters by its entry's ``check``)."""
         require(
             0 <= self.seed < 2**32,
             f"seed must be a whole number in [0, 2**32), got {self.seed}",
@@ -350,7 +368,6 @@ class Scenario:
             )
         require_positive(self.log_period_s, "log_period_s")
         self.divergence.validate()
-        self.plant.validate()
         self.disturbance.validate()
         self.observation_noise.validate()
         if self.servo is not None:

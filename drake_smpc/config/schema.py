@@ -1,10 +1,10 @@
 """The field-by-field check of a YAML file against its dataclass schema,
-made before ``yaml_load_typed`` types it, so every mistake names its field.
+made when ``yaml_load_typed`` refuses the file, so the error names the
+field at fault; and the check of a typed object's numbers, which Drake's
+loader does not make (finite, a joint range's shape).
 """
 
-import copy
 import dataclasses
-import functools
 import math
 import re
 import types as types_module
@@ -14,7 +14,6 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_data
 from yaml import YAMLError
 
-from drake_smpc.config.choices import ControllerChoice
 from drake_smpc.config.joint_ranges import PositionEntry
 from drake_smpc.errors import ConfigError
 
@@ -28,20 +27,13 @@ def read_yaml(text: str, path: Path):
     Top-level keys that start with ``_`` are dropped, as Drake's loaders
     do (they hold YAML anchors)."""
     try:
-        data = copy.deepcopy(_plain_data(text))  # callers may change it
+        data = yaml_load_data(text)
     except YAMLError as error:
         first = (str(error).strip().splitlines() or [type(error).__name__])[0]
         mark = getattr(error, "problem_mark", None)
         where = "" if mark is None else f" (line {mark.line + 1})"
         raise ConfigError(f"{path}: not valid YAML{where}: {first}") from None
     return {} if data is None else data
-
-
-@functools.lru_cache(maxsize=64)
-def _plain_data(text: str):
-    """``yaml_load_data(text)``, kept per text: Drake's loader parses in
-    Python (~7 ms for a scenario, ~30 ms for the parameter table)."""
-    return yaml_load_data(text)
 
 
 def untagged(block: dict) -> dict:
@@ -70,12 +62,6 @@ def _number(value) -> bool:
     if isinstance(value, int | float):
         return True
     return isinstance(value, str) and _FLOAT.fullmatch(value) is not None
-
-
-def choice_member(block: dict, path: Path | str = "") -> type:
-    """The controller choice (``config/choices.py``) a scenario's
-    ``controller:`` mapping selects by its tag."""
-    return _union_member(ControllerChoice, block, "controller", path)
 
 
 def _union_member(field_type, value, where: str, path: Path):
@@ -190,3 +176,43 @@ def _describe(value) -> str:
     if isinstance(value, list):
         return f"a list {value!r}"
     return repr(value)
+
+
+def check_finite(typed, schema: type, path: Path, prefix: str = "") -> None:
+    """ConfigError naming the first field of the typed ``schema`` object
+    that is empty but not optional, whose number is not finite (a joint
+    range's side may be ±inf, never .nan) or whose joint range is not a
+    limit or a pair."""
+    for item in dataclasses.fields(schema):
+        _check_typed(
+            item.type, getattr(typed, item.name), f"{prefix}{item.name}", path
+        )
+
+
+def _check_typed(field_type, value, where: str, path: Path) -> None:
+    if value is None:  # an empty section: only an optional field may be
+        optional = type(None) in typing.get_args(field_type)
+        if not optional:
+            _check_value(field_type, value, where, path)  # words it
+        return
+    if field_type == PositionEntry:
+        _check_position_entry(value, where, path)
+        return
+    if isinstance(field_type, types_module.UnionType):
+        members = [
+            m for m in typing.get_args(field_type) if isinstance(value, m)
+        ]
+        field_type = members[0] if members else type(value)
+    origin = typing.get_origin(field_type)
+    if dataclasses.is_dataclass(field_type):
+        check_finite(value, field_type, path, f"{where}.")
+    elif origin is dict:
+        _, item_type = typing.get_args(field_type)
+        for name, item in value.items():
+            _check_typed(item_type, item, f"{where}.{name}", path)
+    elif origin is list:
+        (item_type,) = typing.get_args(field_type)
+        for index, item in enumerate(value):
+            _check_typed(item_type, item, f"{where}[{index}]", path)
+    elif field_type is float:
+        _require_kind(math.isfinite(value), "finite", value, where, path)

@@ -9,7 +9,6 @@ or takes one of ``OTHER_COLORS`` by its place among the controllers known.
 from __future__ import annotations
 
 from drake_smpc.closed_loop.registry import controller_entries
-from drake_smpc.config.params import ControllerParams
 
 BUILT_IN_COLORS = {
     "sm-atmpc": "#1f5fa8",
@@ -28,7 +27,7 @@ def controller_style(name: str) -> tuple[str, str]:
     built-ins' of ``BUILT_IN_COLORS``, a registered entry's own; a name
     without either takes one of ``OTHER_COLORS`` by its place among the
     names known."""
-    entries = controller_entries(ControllerParams())
+    entries = controller_entries()
     entry = entries.get(name)
     label = entry.figure_label if entry is not None else name
     color = BUILT_IN_COLORS.get(name) or (entry.color if entry else "")

@@ -96,7 +96,7 @@ def figure_runs(
     runs = ComparisonRuns(
         scenario,
         {name: results[name] for name in controllers if name in results},
-        [n for n in mpc_variants(comparison.params) if n in controllers],
+        [n for n in mpc_variants() if n in controllers],
     )
     if SM_ATMPC not in controllers:
         return runs

@@ -86,7 +86,7 @@ def _git_commit() -> str:
 def _comparison(out: Path, size: ResultsSize, command: str) -> Comparison:
     scenarios = list(size.scenarios or paper_scenario_names())
     params = controller_params_for(load_scenario(scenarios[0]))
-    controllers = list(size.controllers or controller_names(params))
+    controllers = list(size.controllers or controller_names())
     comparison = Comparison(params, size.duration_s)
     run_comparison(
         comparison, scenarios, controllers, out / "comparison", command
@@ -179,8 +179,7 @@ def _sweep(
     progress: Callable[[int, int, str], None] | None,
 ) -> None:
     scenario = load_scenario_source(source)
-    params = controller_params_for(scenario)
-    chosen = controllers or list(size.controllers or controller_names(params))
+    chosen = controllers or list(size.controllers or controller_names())
     model = load_draw_model(uncertainty)
     # A scenario file is recorded by its path in the repository, so that
     # the committed sweep.json matches a rerun in any checkout.

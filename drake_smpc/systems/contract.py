@@ -24,11 +24,14 @@ events (``DeclareInitializationUnrestrictedUpdateEvent`` reading
 ``estimated_state``: SM-ATMPC sets x̄(0) = x(0) and v̂(0) = q̇(0)), so a
 plain ``Simulator(diagram)`` starts it correctly.
 
-``ControllerSetting`` is what every controller builder receives.
+``ControllerSetting`` is what every controller builder receives;
+``ControllerEntry`` declares a controller to the closed loop (the built-in
+ones beside their systems, a user's by ``register_controller``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from pydrake.multibody.plant import MultibodyPlant
@@ -45,7 +48,7 @@ from drake_smpc.arm.plant import (
     populate_arm,
 )
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import Scenario, ServoConfig
+from drake_smpc.config.scenario import JointConstraints, Scenario, ServoConfig
 from drake_smpc.errors import ConfigError
 
 # Input port name → size in joints (None: abstract).
@@ -92,6 +95,67 @@ class ControllerSetting:
     robot: MultibodyPlant | None = None
     tool_body: RigidBody | None = None
     servo: ServoConfig | None = None
+
+
+@dataclass(frozen=True)
+class ControllerEntry:
+    """A controller the closed loop can run, declared once: a built-in one
+    beside its system (``systems/sm_atmpc.py``'s ``SM_ATMPC_ENTRY``, ...),
+    which ``closed_loop/registry.py`` only collects; a user's by
+    ``register_controller``. It travels whole to a sweep's Dask workers.
+
+    Args:
+        name: the name users select it by (``--controller NAME``,
+            ``controller: {name: NAME}``).
+        build: ``build(setting) -> System`` following the port contract.
+        label: how figures name it (default: ``name``).
+        summary: one line for ``drake-smpc controllers`` and the README.
+        color: its colour in every figure (default: ``reporting.styles``'
+            palette).
+        models_gravity: the controller compensates gravity itself, so the
+            firmware's gravity feed-forward is off in its loop.
+        validate: ``validate(params, num_joints)`` raises
+            ``drake_smpc.errors.ConfigError`` for parameters it cannot use
+            (called before anything is built; the CLI prints it as one
+            line, exit 2).
+        tube_mpc: a tube MPC (SM-ATMPC, the CMPC variants): its margins
+            must leave room inside the constraints, and the paper's Fig. 7
+            compares them.
+    """
+
+    name: str
+    build: Callable[[ControllerSetting], System]
+    label: str = ""
+    summary: str = ""
+    color: str = ""
+    models_gravity: bool = False
+    validate: Callable[[ControllerParams, int], None] | None = None
+    tube_mpc: bool = False
+
+    @property
+    def figure_label(self) -> str:
+        return self.label or self.name
+
+    def check(
+        self,
+        params: ControllerParams,
+        num_joints: int,
+        constraints: JointConstraints,
+        joint_names: list[str],
+    ) -> list[str]:
+        """ConfigError for ``params`` this controller cannot use on
+        ``num_joints`` joints within (complete) ``constraints``; returns
+        the tube MPCs' non-interference warnings (docs/method.md §14.5)."""
+        if self.validate is not None:
+            self.validate(params, num_joints)
+        if not self.tube_mpc:
+            return []
+        params.check_room_inside(
+            constraints.position_ranges(),
+            constraints.velocity_limits(),
+            joint_names,
+        )
+        return params.non_interference_warnings()
 
 
 def controller_arm_model(

@@ -16,6 +16,7 @@ from pydrake.systems.framework import (
 from drake_smpc.arm.plant import driven_joint_labels, nominal_mass_matrix
 from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
 from drake_smpc.config.mpc import SlidingModeMpcParams
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.errors import ConfigError, warn
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
@@ -26,6 +27,7 @@ from drake_smpc.systems.auxiliary.law_setup import (
     needs_inertia_model,
 )
 from drake_smpc.systems.contract import (
+    ControllerEntry,
     ControllerSetting,
     controller_arm_model,
 )
@@ -280,3 +282,17 @@ def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
         *constraint_arrays(setting),
     )
     return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1, inertia)
+
+
+def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
+    params.validate_tube_mpc(num_joints)
+
+
+SM_ATMPC_ENTRY = ControllerEntry(
+    "sm-atmpc",
+    build_sm_atmpc,
+    label="SM-ATMPC",
+    summary="the paper's sliding-mode adaptive tube MPC",
+    validate=_validate_tube_mpc,
+    tube_mpc=True,
+)

@@ -296,8 +296,7 @@ def sweep_speed(
     from drake_smpc.studies.sweep.run import load_records, run_sweep
     from drake_smpc.studies.sweep.specs import draw_runs
 
-    scenario = load_scenario(THREE_JOINT_SCENARIO)
-    controllers = controller_names(controller_params_for(scenario))
+    controllers = controller_names()
     specs = draw_runs(
         THREE_JOINT_SCENARIO, runs, 0, controllers, duration_s=duration_s
     )

@@ -14,13 +14,12 @@ from typing import TYPE_CHECKING, Any
 
 from drake_smpc.closed_loop.registry import (
     ControllerEntry,
-    register_controller,
+    register_entry,
     registered_controllers,
 )
 from drake_smpc.config.loading import (
     controller_params_for,
     load_scenario_source,
-    validate_plant_options,
 )
 from drake_smpc.config.scenario import Scenario, Sinusoid
 from drake_smpc.errors import ConfigError, warnings_as_lines
@@ -50,13 +49,7 @@ def run_one(
     known = registered_controllers()
     for name, entry in (controllers or {}).items():
         if name not in known:
-            register_controller(
-                name,
-                entry.build,
-                models_gravity=entry.models_gravity,
-                validate=entry.validate,
-                summary=entry.summary,
-            )
+            register_entry(entry)
     scenario = _drawn_scenario(spec)
     if spec.reference is None:
         built = _closed_loop(
@@ -97,7 +90,7 @@ def _drawn_scenario(spec: RunSpec) -> Scenario:
             frequency_hz=spec.reference.frequency_hz,
             phase=list(spec.reference.phase),
         )
-    validate_plant_options(scenario.plant)
+    scenario.plant.validate()
     return scenario
 
 

@@ -9,9 +9,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
-from drake_smpc.config.params import AnncParams
+from drake_smpc.config.params import AnncParams, ControllerParams
 from drake_smpc.systems.baselines import annc_law
 from drake_smpc.systems.checks import require_finite_ports
+from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
 
 
 def annc_centers(num_joints: int) -> np.ndarray:
@@ -145,3 +146,21 @@ class AdaptiveNnController(LeafSystem):
         derivatives.get_mutable_vector().SetFromVector(
             values[self._num_joints :]
         )
+
+
+def build_annc(setting: ControllerSetting) -> AdaptiveNnController:
+    """Adaptive NN control baseline (docs/method.md §7.2)."""
+    return AdaptiveNnController(setting.params.annc, setting.limits.effort_nm)
+
+
+def _validate_annc(params: ControllerParams, num_joints: int) -> None:
+    params.annc.validate(num_joints)
+
+
+ANNC_ENTRY = ControllerEntry(
+    "annc",
+    build_annc,
+    label="ANNC",
+    summary="adaptive NN control baseline",
+    validate=_validate_annc,
+)

@@ -16,7 +16,8 @@ from pydrake.systems.primitives import SharedPointerSystem
 from drake_smpc.arm.plant import (
     make_arm_plant,
 )
-from drake_smpc.systems.contract import ControllerSetting
+from drake_smpc.config.params import ControllerParams
+from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
 
 
 class ComputedTorqueController(Diagram):
@@ -61,3 +62,19 @@ class ComputedTorqueController(Diagram):
             builder.ExportInput(controller.GetInputPort(name), name)
         builder.ExportOutput(controller.GetOutputPort("actuation"), "actuation")
         builder.BuildInto(self)
+
+
+def _validate_computed_torque(
+    params: ControllerParams, num_joints: int
+) -> None:
+    params.computed_torque.validate()
+
+
+COMPUTED_TORQUE_ENTRY = ControllerEntry(
+    "computed-torque",
+    ComputedTorqueController,
+    label="computed torque",
+    summary="Drake's InverseDynamicsController, wrong-mass model",
+    models_gravity=True,
+    validate=_validate_computed_torque,
+)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import Context
 
-from drake_smpc.config.params import PdParams
+from drake_smpc.config.params import ControllerParams, PdParams
 from drake_smpc.systems.checks import require_finite
+from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
 from drake_smpc.systems.leaf_systems import LeafSystemWithoutContinuousState
 
 
@@ -76,3 +77,17 @@ class PdController(LeafSystemWithoutContinuousState):
         output.SetFromVector(
             np.clip(torque, -self._effort_limit, self._effort_limit)
         )
+
+
+def build_pd(setting: ControllerSetting) -> PdController:
+    """PD baseline (docs/method.md §7.1)."""
+    return PdController(setting.params.pd, setting.limits.effort_nm)
+
+
+def _validate_pd(params: ControllerParams, num_joints: int) -> None:
+    params.pd.validate(num_joints)
+
+
+PD_ENTRY = ControllerEntry(
+    "pd", build_pd, label="PD", summary="PD baseline", validate=_validate_pd
+)
