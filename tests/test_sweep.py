@@ -11,9 +11,11 @@ from dask.distributed import LocalCluster
 
 from drake_smpc.cli import main
 from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import load_scenario
+from drake_smpc.config.scenario import Sinusoid
 from drake_smpc.errors import ConfigError
 from drake_smpc.reporting.tables import summary_markdown
-from drake_smpc.studies.sweep.draws import DrawnSinusoid, load_draw_model
+from drake_smpc.studies.sweep.draws import load_draw_model
 from drake_smpc.studies.sweep.run import (
     _closed_loop,
     _drawn_scenario,
@@ -58,10 +60,10 @@ def test_each_run_is_fixed_by_seed_and_index():
     few, many = _specs(2), _specs(5)
     assert few == many[:2]
     assert draw_runs("noise", 2, 4, ["sm-atmpc"], duration_s=DURATION_S) != few
-    masses = [spec.mass_scale for spec in many]
+    masses = [spec.draw.plant.mass_scale for spec in many]
     assert all(0.7 <= m <= 1.3 for m in masses) and len(set(masses)) == 5
     paired = _specs(1, ("sm-atmpc", "pd"))
-    assert paired[0].mass_scale == paired[1].mass_scale
+    assert paired[0].draw == paired[1].draw
 
 
 def test_mass_only_model_varies_only_the_masses():
@@ -73,29 +75,35 @@ def test_mass_only_model_varies_only_the_masses():
         load_draw_model("mass"),
         duration_s=DURATION_S,
     )
-    assert all(s.payload_kg == 0.0 and s.damping_scale == 1.0 for s in specs)
-    assert all(s.initial_offset is None for s in specs)
-    assert len({s.mass_scale for s in specs}) == 3
+    nominal = load_scenario("nominal")
+    plants = [s.draw.plant for s in specs]
+    assert all(p.payload_kg == 0.0 and p.damping_scale == 1.0 for p in plants)
+    assert all(s.draw.initial_offset == nominal.initial_offset for s in specs)
+    assert all(s.draw.reference is None for s in specs)
+    assert len({p.mass_scale for p in plants}) == 3
 
 
 def test_the_shipped_yaml_models_draw_what_the_hard_coded_ones_drew():
     """full.yaml and mass.yaml replaced two hard-coded models; run i of an
     old sweep must stay run i (values printed by the hard-coded models of
     main at 67d8ef5)."""
-    full = draw_runs("noise", 2, 3, ["sm-atmpc"])
-    assert (full[1].mass_scale, full[1].payload_kg) == (
+    full = draw_runs("noise", 2, 3, ["sm-atmpc"])[1].draw
+    assert (full.plant.mass_scale, full.plant.payload_kg) == (
         0.8519518467101588,
         0.8143943825639897,
     )
-    assert full[1].damping_scale == 0.8413675820391235
-    assert full[1].initial_offset == (
+    assert full.plant.damping_scale == 0.8413675820391235
+    assert full.initial_offset == [
         -0.021766387800396858,
         0.011628406134773506,
         0.12196253735309706,
-    )
-    assert full[1].seed == 356624384
+    ]
+    assert full.seed == 356624384
     mass = draw_runs("nominal", 2, 0, ["sm-atmpc"], load_draw_model("mass"))
-    assert (mass[1].mass_scale, mass[1].seed) == (1.2338432747668806, 491113666)
+    assert (mass[1].draw.plant.mass_scale, mass[1].draw.seed) == (
+        1.2338432747668806,
+        491113666,
+    )
 
 
 USER_DRAW_MODEL = """
@@ -114,19 +122,19 @@ def test_a_users_yaml_draw_model_draws_arms_and_references(tmp_path):
     path = tmp_path / "my_draws.yaml"
     path.write_text(USER_DRAW_MODEL)
     specs = draw_runs("nominal", 6, 1, ["sm-atmpc"], load_draw_model(str(path)))
-    assert {s.mass_scale for s in specs} == {1.0}
-    assert {s.payload_kg for s in specs} == {0.5, 1.5}
-    assert {s.gravity_compensation for s in specs} == {0.85}
+    assert {s.draw.plant.mass_scale for s in specs} == {1.0}
+    assert {s.draw.plant.payload_kg for s in specs} == {0.5, 1.5}
+    assert {s.draw.plant.gravity_compensation for s in specs} == {0.85}
     for spec in specs:
-        reference = spec.reference
-        assert isinstance(reference, DrawnSinusoid)
+        reference = spec.draw.reference
+        assert isinstance(reference, Sinusoid)
         assert reference.frequency_hz == 0.4
         peak_speed = np.asarray(reference.amplitude) * 2 * np.pi * 0.4
         assert np.all((peak_speed >= 1.2 * 1.5) & (peak_speed <= 1.3 * 1.5))
         # q(0) is held 0.07 rad inside the position limits.
-        start = reference.start() + np.asarray(spec.initial_offset)
+        start = reference.start() + np.asarray(spec.draw.initial_offset)
         assert np.all(np.abs(start) <= np.array([1.5, 2.0, 2.0]) - 0.07 + 1e-12)
-        assert np.all(np.abs(spec.initial_offset) <= 0.2 + 1e-12)
+        assert np.all(np.abs(spec.draw.initial_offset) <= 0.2 + 1e-12)
 
 
 def test_a_drawn_reference_is_the_runs_reference(tmp_path):
@@ -140,7 +148,7 @@ def test_a_drawn_reference_is_the_runs_reference(tmp_path):
     )
     record = run_one(spec)
     scenario = _drawn_scenario(spec)
-    assert scenario.reference.amplitude == list(spec.reference.amplitude)
+    assert scenario.reference == spec.draw.reference
     assert scenario.plant.gravity_compensation == 0.85
     fresh = simulate(scenario, duration_s=0.5, controller="sm-atmpc")
     assert comparable(record["metrics"]) == comparable(fresh.metrics)
@@ -176,7 +184,8 @@ def test_a_reused_diagram_gives_exactly_a_freshly_built_runs_metrics():
     for the drawn scenario alone, bit for bit (and a drawn arm equals a
     rewritten URDF's: test_plant)."""
     specs = _specs(3, ("sm-atmpc", "pd"))
-    full = [s for s in specs if s.payload_kg > 0 and s.mass_scale != 1.0]
+    plants = [s.draw.plant for s in specs]
+    full = [p for p in plants if p.payload_kg > 0 and p.mass_scale != 1.0]
     assert full, "the draws should vary mass and payload"
     _closed_loop.cache_clear()
     records = [run_one(spec) for spec in specs]
@@ -300,9 +309,14 @@ def _record(mass_scale, payload_kg, settling, violation):
     return {
         "run": {
             "controller": "sm-atmpc",
-            "mass_scale": mass_scale,
-            "payload_kg": payload_kg,
-            "damping_scale": 1.0,
+            "draw": {
+                "plant": {
+                    "mass_scale": mass_scale,
+                    "payload_kg": payload_kg,
+                    "damping_scale": 1.0,
+                    "gravity_compensation": 0.9,
+                }
+            },
         },
         "metrics": {
             "settling_time_s": settling,

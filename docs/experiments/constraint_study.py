@@ -96,7 +96,7 @@ def run(spec) -> dict:
     if torque is not None:
         excess = np.asarray(torque) - effort_limit_nm(spec.scenario)
         torque_excess = float(max(0.0, excess.max()))
-    reference = spec.reference
+    reference, plant = spec.draw.reference, spec.draw.plant
     return {
         "index": spec.index,
         "controller": spec.controller,
@@ -107,10 +107,10 @@ def run(spec) -> dict:
                 * (2.0 * np.pi * reference.frequency_hz)
                 / velocity_limit_rad_s(spec.scenario)
             ).tolist(),
-            "mass_scale": spec.mass_scale,
-            "payload_kg": spec.payload_kg,
-            "damping_scale": spec.damping_scale,
-            "gravity_compensation": spec.gravity_compensation,
+            "mass_scale": plant.mass_scale,
+            "payload_kg": plant.payload_kg,
+            "damping_scale": plant.damping_scale,
+            "gravity_compensation": plant.gravity_compensation,
         },
         "status": metrics["status"],
         "position_violation_rad": metrics["max_position_violation_rad"],

@@ -38,6 +38,12 @@ class Sinusoid:
             require_length(getattr(self, name), num_joints, f"reference.{name}")
         require_positive(self.frequency_hz, "reference.frequency_hz")
 
+    def start(self) -> np.ndarray:
+        """q_d(0) [rad]."""
+        return np.asarray(self.offset) + np.asarray(self.amplitude) * np.sin(
+            self.phase
+        )
+
 
 @dataclass
 class QuinticWaypoints:

@@ -42,6 +42,7 @@ from pydrake.common.schema import (
 )
 
 from drake_smpc.config.joint_ranges import PositionRanges, sampled_span
+from drake_smpc.config.scenario import Sinusoid
 from drake_smpc.errors import ConfigError
 
 DRAW_MODELS_DIRECTORY = Path(__file__).resolve().parents[2] / "draws"
@@ -225,28 +226,12 @@ def sample_scalar(
     return float(sample(distribution, generator)[0])
 
 
-@dataclass(frozen=True)
-class DrawnSinusoid:
-    """One run's drawn reference (the fields of ``config.Sinusoid``)."""
-
-    offset: tuple[float, ...]
-    amplitude: tuple[float, ...]
-    frequency_hz: float
-    phase: tuple[float, ...]
-
-    def start(self) -> np.ndarray:
-        """q_d(0)."""
-        return np.asarray(self.offset) + np.asarray(self.amplitude) * np.sin(
-            self.phase
-        )
-
-
 def draw_reference(
     draw: ReferenceDraw,
     generator: np.random.Generator,
     position_ranges: PositionRanges,
     velocity_limit: np.ndarray,
-) -> DrawnSinusoid:
+) -> Sinusoid:
     """The offset is drawn about the middle of each joint's range, inside
     the room the amplitude leaves; a side without a bound is taken 2π
     beyond the other end (±π without either; ``sampled_span``)."""
@@ -262,16 +247,16 @@ def draw_reference(
     center = (lower + upper) / 2.0
     offset = np.where(center != 0.0, center + offset, offset)  # keeps −0.0
     phase = sample(draw.phase_rad, generator, joints)
-    return DrawnSinusoid(
-        offset=tuple(offset.tolist()),
-        amplitude=tuple(amplitude.tolist()),
+    return Sinusoid(
+        offset=offset.tolist(),
+        amplitude=amplitude.tolist(),
         frequency_hz=frequency,
-        phase=tuple(phase.tolist()),
+        phase=phase.tolist(),
     )
 
 
 def start_offset_inside(
-    reference: DrawnSinusoid,
+    reference: Sinusoid,
     offset: np.ndarray,
     position_ranges: PositionRanges,
     inside_rad: float,

@@ -21,7 +21,7 @@ from drake_smpc.config.loading import (
     controller_params_for,
     load_scenario_source,
 )
-from drake_smpc.config.scenario import Scenario, Sinusoid
+from drake_smpc.config.scenario import Scenario
 from drake_smpc.errors import ConfigError, warnings_as_lines
 from drake_smpc.io.files import write_json
 from drake_smpc.studies.sweep.specs import RunSpec
@@ -51,7 +51,7 @@ def run_one(
         if name not in known:
             register_entry(entry)
     scenario = _drawn_scenario(spec)
-    if spec.reference is None:
+    if spec.draw.reference is None:
         built = _closed_loop(
             spec.scenario, spec.controller, spec.params_file, spec.duration_s
         )
@@ -73,23 +73,9 @@ def run_one(
 
 
 def _drawn_scenario(spec: RunSpec) -> Scenario:
-    """The spec's scenario with the draw's seed, arm and initial offset."""
-    scenario = load_scenario_source(spec.scenario)
-    scenario.seed = spec.seed
-    scenario.plant.mass_scale = spec.mass_scale
-    scenario.plant.payload_kg = spec.payload_kg
-    scenario.plant.damping_scale = spec.damping_scale
-    if spec.gravity_compensation is not None:
-        scenario.plant.gravity_compensation = spec.gravity_compensation
-    if spec.initial_offset is not None:
-        scenario.initial_offset = list(spec.initial_offset)
-    if spec.reference is not None:
-        scenario.reference = Sinusoid(
-            offset=list(spec.reference.offset),
-            amplitude=list(spec.reference.amplitude),
-            frequency_hz=spec.reference.frequency_hz,
-            phase=list(spec.reference.phase),
-        )
+    """The spec's scenario under its draw (seed, arm, initial offset,
+    reference)."""
+    scenario = spec.draw.scenario_from(load_scenario_source(spec.scenario))
     scenario.plant.validate()
     return scenario
 

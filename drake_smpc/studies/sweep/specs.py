@@ -4,8 +4,10 @@ draw model.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -13,11 +15,10 @@ from drake_smpc.arm.plant import scenario_constraints
 from drake_smpc.config.loading import (
     load_scenario_source,
 )
-from drake_smpc.config.scenario import Scenario
+from drake_smpc.config.scenario import PlantOptions, Scenario, Sinusoid
 from drake_smpc.errors import ConfigError
 from drake_smpc.studies.sweep.draws import (
     DrawModel,
-    DrawnSinusoid,
     draw_reference,
     load_draw_model,
     sample,
@@ -25,12 +26,8 @@ from drake_smpc.studies.sweep.draws import (
     start_offset_inside,
 )
 
-if TYPE_CHECKING:
-    pass
-
-
-# The drawn plant quantities (RunSpec fields) the summary correlates the
-# worst joint's settling time with.
+# The drawn plant quantities (``PlantOptions`` fields) the summary
+# correlates the worst joint's settling time with.
 DRAWN_QUANTITIES = (
     "mass_scale",
     "payload_kg",
@@ -40,23 +37,40 @@ DRAWN_QUANTITIES = (
 
 
 @dataclass(frozen=True)
+class Draw:
+    """One run's conditions drawn from a draw model, as the scenario's own
+    config objects: the run's seed, the arm (``PlantOptions``: masses,
+    payload, damping, gravity compensation), q(0) − q_d(0), and the
+    reference (None: the scenario's)."""
+
+    seed: int
+    plant: PlantOptions
+    initial_offset: list[float]
+    reference: Sinusoid | None = None
+
+    def scenario_from(self, base: Scenario) -> Scenario:
+        """``base`` (the sweep's scenario) under this draw."""
+        scenario = copy.deepcopy(base)
+        scenario.seed = self.seed
+        scenario.plant = copy.deepcopy(self.plant)
+        scenario.initial_offset = list(self.initial_offset)
+        if self.reference is not None:
+            scenario.reference = copy.deepcopy(self.reference)
+        return scenario
+
+
+@dataclass(frozen=True)
 class RunSpec:
-    """Everything one run needs (small and picklable). ``reference``,
-    ``gravity_compensation`` and ``initial_offset`` None keep the
-    scenario's."""
+    """Everything one run needs (small and picklable): which run, the
+    controller, the sweep's scenario (a name or a file's path), the draw,
+    and the command line's duration and ``--params``."""
 
     index: int
     controller: str
     scenario: str
-    seed: int
-    mass_scale: float
-    payload_kg: float
-    damping_scale: float
-    initial_offset: tuple[float, ...] | None
+    draw: Draw
     duration_s: float | None = None
     params_file: str | None = None
-    gravity_compensation: float | None = None
-    reference: DrawnSinusoid | None = None
 
     @property
     def name(self) -> str:
@@ -94,9 +108,9 @@ def draw_runs(
                     index=index,
                     controller=controller,
                     scenario=scenario_name,
+                    draw=draw,
                     duration_s=duration_s,
                     params_file=params_file,
-                    **draw,
                 )
             )
     return specs
@@ -104,8 +118,8 @@ def draw_runs(
 
 def _draw(
     model: DrawModel, scenario: Scenario, generator: np.random.Generator
-) -> dict[str, Any]:
-    """One run's draw (RunSpec's fields) from its own generator."""
+) -> Draw:
+    """One run's draw from its own generator."""
     joints = len(scenario.initial_offset)
     draw: dict[str, Any] = {
         "mass_scale": sample_scalar(model.mass_scale, generator),
@@ -115,25 +129,31 @@ def _draw(
     offset = None
     if model.initial_offset_rad is not None:
         offset = sample(model.initial_offset_rad, generator, joints)
-    draw["seed"] = int(generator.integers(0, 2**31 - 1))
+    seed = int(generator.integers(0, 2**31 - 1))
     if model.gravity_compensation is not None:
         draw["gravity_compensation"] = sample_scalar(
             model.gravity_compensation, generator
         )
+    reference = None
     if model.reference is not None:
         constraints = scenario_constraints(scenario)
         position = constraints.position_ranges()
         reference = draw_reference(
             model.reference, generator, position, constraints.velocity_limits()
         )
-        draw["reference"] = reference
         offset = start_offset_inside(
             reference,
             np.zeros(joints) if offset is None else offset,
             position,
             model.reference.start_inside_limits_rad,
         )
-    draw["initial_offset"] = (
-        None if offset is None else tuple(float(v) for v in offset)
+    return Draw(
+        seed=seed,
+        plant=dataclasses.replace(scenario.plant, **draw),
+        initial_offset=(
+            list(scenario.initial_offset)
+            if offset is None
+            else [float(v) for v in offset]
+        ),
+        reference=reference,
     )
-    return draw

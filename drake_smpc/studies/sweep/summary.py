@@ -104,7 +104,9 @@ def sensitivity(records: list[dict[str, Any]]) -> dict[str, Any]:
         report[controller] = {
             "slowest_joint_counts": dict(sorted(slowest.items())),
             "settling_correlation": {
-                name: _correlation([r["run"].get(name) for r in runs], worst)
+                name: _correlation(
+                    [r["run"]["draw"]["plant"][name] for r in runs], worst
+                )
                 for name in DRAWN_QUANTITIES
             },
             "velocity_limit_exceeded_runs": int(sum(e > 0 for e in excess)),
