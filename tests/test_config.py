@@ -16,6 +16,7 @@ from drake_smpc.config.loading import (
     load_scenario_file,
     selected_controller,
 )
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import (
     QuinticWaypoints,
     Sinusoid,
@@ -321,3 +322,42 @@ def test_one_simulate_types_each_file_once_and_validates_once(
     assert plain == []
     assert (len(scenario_checks), len(plant_checks)) == (1, 1)
     assert len(params_checks) == 1
+
+
+def test_the_default_table_is_controllers_yaml():
+    """A scenario that names no table runs ``ControllerParams()``; the
+    shipped ``controllers.yaml`` states the same values with their
+    sources."""
+    assert load_controller_params() == ControllerParams()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[]\n", "the file must be a mapping of fields"),
+        ("false\n", "the file must be a mapping of fields"),
+        (
+            "controller: {name: cmpc-3, params: {cmpc: {cmpc3: {}}}}\n",
+            "unknown CMPC variant 'cmpc.cmpc3'",
+        ),
+        ("controller: {params: {cmpc: []}}\n", "'controller.params.cmpc' must"),
+        ("seed: true\n", "'seed' must be a whole number, got True"),
+    ],
+)
+def test_what_drakes_loader_would_take_silently_is_refused(
+    tmp_path, text, message
+):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_scenario_file(path)
+
+
+def test_a_loaded_scenario_always_has_its_controller(tmp_path):
+    """With a simulator_config block (typed twice) too."""
+    path = tmp_path / "s.yaml"
+    path.write_text("simulator_config: {max_step_size: 0.001}\n")
+    scenario = load_scenario_file(path)
+    assert scenario.controller.name == "sm-atmpc"
+    assert scenario.controller.params == ControllerParams()
+    assert scenario.simulator_config.accuracy == 1e-4

@@ -15,7 +15,6 @@ import copy
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
-from yaml import YAMLError
 
 from drake_smpc.config.params import CMPC_VARIANTS, ControllerParams
 from drake_smpc.config.scenario import (
@@ -68,12 +67,9 @@ def load_scenario_file(path: str | Path) -> Scenario:
     defaults = Scenario(name=path.stem)
     scenario = _typed(Scenario, path, text, defaults)
     table = scenario_controller_params(scenario)
-    again = False
-    if scenario.controller is None:
-        scenario.controller = ControllerSelection(params=table)
-    elif scenario.controller_params:
+    again = scenario.controller is not None and bool(scenario.controller_params)
+    if scenario.controller is None or again:
         defaults.controller = ControllerSelection(params=table)
-        again = True
     if scenario.simulator_config is not None:
         # A partial block keeps our default's other fields (accuracy 1e-4),
         # not SimulatorConfig()'s; an absent one stays None (derived).
@@ -81,6 +77,9 @@ def load_scenario_file(path: str | Path) -> Scenario:
         again = True
     if again:
         scenario = _typed(Scenario, path, text, defaults)
+    if scenario.controller is None:  # no controller: block
+        scenario.controller = defaults.controller
+    check_cmpc_variants(scenario.controller.params, f"{path}: controller")
     _resolve_model_paths(scenario.plant, path)
     return scenario
 
@@ -141,13 +140,19 @@ def load_controller_params(
     params = _typed(
         ControllerParams, path, _read(path), defaults or ControllerParams()
     )
+    check_cmpc_variants(params, str(path))
+    return params
+
+
+def check_cmpc_variants(params: ControllerParams, where: str) -> None:
+    """ConfigError for a ``cmpc`` entry that is not one of the paper's
+    variants (a misspelt one would silently be ignored)."""
     for variant in params.cmpc:
         if variant not in CMPC_VARIANTS:
             raise ConfigError(
-                f"{path}: unknown CMPC variant 'cmpc.{variant}'; allowed: "
+                f"{where}: unknown CMPC variant 'cmpc.{variant}'; allowed: "
                 f"{', '.join(CMPC_VARIANTS)}"
             )
-    return params
 
 
 def scenario_controller_params(scenario: Scenario) -> ControllerParams:
@@ -199,11 +204,9 @@ def _typed(schema: type, path: Path, text: str, defaults):
     try:
         typed = yaml_load_typed(schema=schema, data=text, defaults=defaults)
         check_finite(typed, schema, path)
-    except (
-        RuntimeError, ValueError, TypeError, AssertionError, YAMLError
-    ) as error:
+    except Exception as error:  # Drake's loader raises many kinds
         data = read_yaml(text, path)  # a YAML error is worded here
-        if not data:
+        if data == {}:  # an empty file (or only comments): the defaults
             return copy.deepcopy(defaults)
         check_schema(schema, data, "", path)  # the file's words, if it can
         if isinstance(error, ConfigError):

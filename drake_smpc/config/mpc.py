@@ -164,7 +164,7 @@ class SlidingModeMpcParams:
     max_nominal_input_configurations: str = "reference_start"
 
     def num_steps(self) -> int:
-        """N = T / Δt (checked to be whole by ``validate_controller``)."""
+        """N = T / Δt (checked to be whole by ``validate``)."""
         return int(round(self.horizon_s / self.period_s))
 
     def validate(self, num_joints: int) -> None:

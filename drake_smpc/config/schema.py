@@ -54,6 +54,16 @@ _FLOAT = re.compile(
 )
 
 
+def _as_float(value) -> float:
+    """A number of the plain data as a float (YAML's ``.inf``, ``.nan``
+    too)."""
+    if isinstance(value, str):
+        value = value.replace(".inf", "inf").replace(".Inf", "inf")
+        value = value.replace(".INF", "inf").replace(".nan", "nan")
+        value = value.replace(".NaN", "nan").replace(".NAN", "nan")
+    return float(value)
+
+
 def _number(value) -> bool:
     """A number as Drake's typed loader reads one: an int or a float, or a
     string in YAML 1.2's float syntax."""
@@ -131,7 +141,7 @@ def _check_value(field_type, value, where: str, path: Path) -> None:
             _check_value(item_type, item, f"{where}[{index}]", path)
     elif field_type is float:
         _require_kind(_number(value), "a number", value, where, path)
-        finite = math.isfinite(float(value))
+        finite = math.isfinite(_as_float(value))
         _require_kind(finite, "finite", value, where, path)
     elif field_type is int:
         whole = isinstance(value, int) and not isinstance(value, bool)
@@ -156,7 +166,7 @@ def _check_position_entry(value, where: str, path: Path) -> None:
         kind, value, where, path,
     )  # fmt: skip
     _require_kind(
-        not any(math.isnan(float(item)) for item in items),
+        not any(math.isnan(_as_float(item)) for item in items),
         "a number, not .nan", value, where, path,
     )  # fmt: skip
 
@@ -216,3 +226,11 @@ def _check_typed(field_type, value, where: str, path: Path) -> None:
             _check_typed(item_type, item, f"{where}[{index}]", path)
     elif field_type is float:
         _require_kind(math.isfinite(value), "finite", value, where, path)
+    elif field_type is int:
+        whole = isinstance(value, int) and not isinstance(value, bool)
+        _require_kind(whole, "a whole number", value, where, path)
+    elif field_type is bool:
+        is_bool = isinstance(value, bool)
+        _require_kind(is_bool, "true or false", value, where, path)
+    elif field_type is str:
+        _require_kind(isinstance(value, str), "a string", value, where, path)

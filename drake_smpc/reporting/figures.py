@@ -59,7 +59,7 @@ def write_figures(runs: ComparisonRuns, out: Path) -> list[Path]:
         out / "fig5_tracking_errors",
         _diverged(results),
     )
-    variants = {name: results[name] for name in runs.mpc_variants}
+    variants = {n: results[n] for n in runs.mpc_variants if n in results}
     if len(variants) > 1:
         paths += plot_errors(
             _logs(variants),

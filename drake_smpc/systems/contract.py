@@ -32,7 +32,7 @@ ones beside their systems, a user's by ``register_controller``).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RigidBody
@@ -125,6 +125,7 @@ class ControllerEntry:
 
     name: str
     build: Callable[[ControllerSetting], System]
+    _: KW_ONLY
     label: str = ""
     summary: str = ""
     color: str = ""
