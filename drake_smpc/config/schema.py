@@ -143,16 +143,22 @@ def _check_value(field_type, value, where: str, path: Path) -> None:
         _require_kind(_number(value), "a number", value, where, path)
         finite = math.isfinite(_as_float(value))
         _require_kind(finite, "finite", value, where, path)
-    elif field_type is int:
-        whole = isinstance(value, int) and not isinstance(value, bool)
-        _require_kind(whole, "a whole number", value, where, path)
-    elif field_type is bool:
-        is_bool = isinstance(value, bool)
-        _require_kind(is_bool, "true or false", value, where, path)
-    elif field_type is str:
-        _require_kind(isinstance(value, str), "a string", value, where, path)
+    elif field_type in SCALAR_KINDS:
+        _check_scalar(field_type, value, where, path)
     else:  # a Drake config struct (SimulatorConfig): its loader checks it
         _require_kind(isinstance(value, dict), "a mapping", value, where, path)
+
+
+# The kind each scalar field must be, as an error words it.
+SCALAR_KINDS = {int: "a whole number", bool: "true or false", str: "a string"}
+
+
+def _check_scalar(field_type: type, value, where: str, path: Path) -> None:
+    """An int (not a bool), a bool or a str field's value."""
+    ok = isinstance(value, field_type)
+    if field_type is int:
+        ok = ok and not isinstance(value, bool)
+    _require_kind(ok, SCALAR_KINDS[field_type], value, where, path)
 
 
 def _check_position_entry(value, where: str, path: Path) -> None:
@@ -226,11 +232,5 @@ def _check_typed(field_type, value, where: str, path: Path) -> None:
             _check_typed(item_type, item, f"{where}[{index}]", path)
     elif field_type is float:
         _require_kind(math.isfinite(value), "finite", value, where, path)
-    elif field_type is int:
-        whole = isinstance(value, int) and not isinstance(value, bool)
-        _require_kind(whole, "a whole number", value, where, path)
-    elif field_type is bool:
-        is_bool = isinstance(value, bool)
-        _require_kind(is_bool, "true or false", value, where, path)
-    elif field_type is str:
-        _require_kind(isinstance(value, str), "a string", value, where, path)
+    elif field_type in SCALAR_KINDS:
+        _check_scalar(field_type, value, where, path)
