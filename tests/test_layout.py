@@ -36,9 +36,13 @@ LAYERS = {
     "studies": 6,
     "cli": 7,
 }
-# Module size limits (README, "Code map"), and the pieces allowed past them.
-MAX_MODULE_LINES = 400
-MAX_FUNCTION_LINES = 80
+# Module and function sizes: past the soft limits a module is reported (a
+# warning in pytest's summary: is there a better split?), past the hard
+# ones it fails. A split that gives a worse shape (a base class reading
+# its subclass's attributes, one LeafSystem's accessors in another file)
+# is not made to stay under the soft limit.
+SOFT_MODULE_LINES, HARD_MODULE_LINES = 400, 600
+SOFT_FUNCTION_LINES, HARD_FUNCTION_LINES = 80, 120
 COMPILED_KERNELS = {"systems/auxiliary/law.py"}  # numba's evaluate_law
 
 
@@ -216,30 +220,48 @@ def test_the_cycle_check_finds_a_cycle():
         IMPORTS["drake_smpc.io.files"].remove("drake_smpc.cli")
 
 
-def _long_functions(tree: ast.AST):
+def _long_functions(tree: ast.AST, longer_than: int):
     for node in ast.walk(tree):
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
             length = node.end_lineno - node.lineno + 1
-            if length > MAX_FUNCTION_LINES:
+            if length > longer_than:
                 yield node.name, length
 
 
-def test_modules_and_functions_are_small():
-    """No module over ~400 lines, no function over ~80, except a compiled
-    kernel and the declarations of a LeafSystem's ``__init__``."""
-    too_long = []
+def _sizes() -> list[tuple[str, int, int, int]]:
+    """(what, lines, soft limit, hard limit) of every module and function
+    (a LeafSystem's declaring ``__init__`` and a compiled kernel aside)."""
+    sizes = []
     for path in MODULES.values():
         relative = path.relative_to(PACKAGE).as_posix()
         if relative in COMPILED_KERNELS:
             continue
         text = path.read_text()
-        lines = text.count("\n")
-        if lines > MAX_MODULE_LINES:
-            too_long.append(f"{relative}: {lines} lines")
-        for name, length in _long_functions(ast.parse(text)):
+        sizes.append(
+            (relative, text.count("\n"), SOFT_MODULE_LINES, HARD_MODULE_LINES)
+        )
+        for name, length in _long_functions(ast.parse(text), 1):
             if name != "__init__":
-                too_long.append(f"{relative}: {name}() {length} lines")
+                sizes.append(
+                    (
+                        f"{relative}: {name}()",
+                        length,
+                        SOFT_FUNCTION_LINES,
+                        HARD_FUNCTION_LINES,
+                    )
+                )
+    return sizes
+
+
+def test_modules_and_functions_are_small():
+    """No module over 600 lines, no function over 120; those over ~400 and
+    ~80 are reported (pytest's warnings summary)."""
+    sizes = _sizes()
+    too_long = [f"{what}: {n} lines" for what, n, _, hard in sizes if n > hard]
     assert not too_long, "\n".join(too_long)
+    for what, lines, soft, _ in sizes:
+        if lines > soft:
+            warnings.warn(f"{what}: {lines} lines (over {soft})", stacklevel=1)
 
 
 @pytest.mark.parametrize("name", drake_smpc.__all__)
