@@ -22,6 +22,20 @@ def _run(name: str, controller: str = "sm-atmpc"):
     return simulate(load_scenario(name), controller=controller)
 
 
+@functools.cache
+def _short_run(controller: str):
+    return simulate(
+        load_scenario("nominal"), duration_s=0.5, controller=controller
+    )
+
+
+@pytest.fixture(scope="session")
+def short_nominal_run():
+    """short_nominal_run(controller) -> SimulationResult of 0.5 s of
+    ``nominal`` (the golden logs' run, docs/experiments/golden_logs.py)."""
+    return _short_run
+
+
 @pytest.fixture(scope="session")
 def scenario_run():
     """scenario_run(name, controller="sm-atmpc") -> SimulationResult of the
@@ -86,8 +100,7 @@ def run_cli(tmp_path, monkeypatch, capsys):
         monkeypatch.setenv(
             "PYTHONPATH",
             os.pathsep.join(
-                [str(folder) for folder in plugin_folders]
-                + [outer_python_path]
+                [str(folder) for folder in plugin_folders] + [outer_python_path]
             ).rstrip(os.pathsep),
         )
         importlib.invalidate_caches()

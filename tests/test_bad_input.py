@@ -7,6 +7,8 @@ files it writes, the command, and what stderr must say.
 
 import json
 import os
+import pty
+import select
 import signal
 import subprocess
 import sys
@@ -273,23 +275,53 @@ def test_steady_metrics_of_a_short_run_are_null_and_shown_as_na(
     )
 
 
+def _read_until(descriptor: int, marker: str, timeout_s: float) -> str:
+    """What ``descriptor`` gives until ``marker`` appears (or the time is
+    up, or it closes)."""
+    text, end = "", time.monotonic() + timeout_s
+    while marker not in text and time.monotonic() < end:
+        ready, _, _ = select.select([descriptor], [], [], 0.5)
+        if ready:
+            try:
+                chunk = os.read(descriptor, 4096)
+            except OSError:  # the child closed its end
+                break
+            if not chunk:
+                break
+            text += chunk.decode(errors="replace")
+    return text
+
+
 @pytest.mark.slow
 def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
-    # A shell's background job (`pytest ... &`) runs with SIGINT ignored,
-    # and a child that inherits that never sees Ctrl-C: restore it.
+    """Ctrl-C once the run is under way (its progress bar, on a terminal,
+    says so): one line, exit 130, no result files. A shell's background
+    job (`pytest ... &`) runs with SIGINT ignored, and a child that
+    inherits that never sees Ctrl-C: restore it."""
+    terminal, child_end = pty.openpty()
     process = subprocess.Popen(
-        [sys.executable, "-m", "drake_smpc", "simulate", "--quiet"]
+        [sys.executable, "-m", "drake_smpc", "simulate"]
         + ["--duration", "600", "--out", str(tmp_path / "out")],
-        stderr=subprocess.PIPE,
+        stderr=child_end,
         stdout=subprocess.PIPE,
         text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(8.0)  # imports, build, and into the run
-    assert process.poll() is None, process.communicate()
+    os.close(child_end)
+    started = _read_until(terminal, "simulated", timeout_s=120.0)
+    assert "simulated" in started and process.poll() is None, started
     process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=60)
+    process.wait(timeout=60)
+    stderr = started + _read_until(terminal, "\0", timeout_s=5.0)
+    os.close(terminal)
     assert process.returncode == 130, stderr
-    lines = stderr.strip().splitlines()
-    assert lines == ["drake-smpc: interrupted; finished results are kept"]
+    # On a terminal the line is written over the progress bar.
+    lines = [
+        line.replace("\033[K", "").strip()
+        for line in stderr.replace("\r", "\n").splitlines()
+        if line.strip() and "simulated" not in line
+    ]
+    assert lines == ["drake-smpc: interrupted; finished results are kept"], (
+        repr(stderr)
+    )
     assert not Path(tmp_path / "out" / "metrics.json").exists()

@@ -5,7 +5,6 @@ import pytest
 
 from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.registry import controller_names
-from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import load_controller_params, load_scenario
 from drake_smpc.systems.baselines.annc import annc_centers
 from drake_smpc.systems.baselines.pd import PdController
@@ -21,10 +20,10 @@ def test_every_controller_is_registered():
 
 
 @pytest.mark.parametrize("controller", ALL_CONTROLLERS)
-def test_controller_runs_through_the_common_builder(controller):
-    result = simulate(
-        load_scenario("nominal"), duration_s=0.5, controller=controller
-    )
+def test_controller_runs_through_the_common_builder(
+    controller, short_nominal_run
+):
+    result = short_nominal_run(controller)
     torque = result.logs["actuation"]
     assert torque.shape == (3, len(result.logs["time"]))
     assert np.all(np.isfinite(torque))

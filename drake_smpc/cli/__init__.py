@@ -43,21 +43,25 @@ def _run(arguments) -> int:
         return arguments.run(arguments)
     except IllPosedProblemError as error:
         where = file_of(arguments, error.source)
-        print(f"drake-smpc: error: {where}: {error}", file=sys.stderr)
+        _say(f"drake-smpc: error: {where}: {error}")
         return EXIT_BAD_INPUT
     except ConfigError as error:
-        print(f"drake-smpc: error: {error}", file=sys.stderr)
+        _say(f"drake-smpc: error: {error}")
         return EXIT_BAD_INPUT
     except (KeyboardInterrupt, SystemError) as error:
         # Ctrl-C inside a compiled (numba) call reaches us as a SystemError
         # "returned a result with an exception set" caused by it.
         if not _interrupted(error):
             raise
-        print(
-            "drake-smpc: interrupted; finished results are kept",
-            file=sys.stderr,
-        )
+        _say("drake-smpc: interrupted; finished results are kept")
         return EXIT_INTERRUPTED
+
+
+def _say(line: str) -> None:
+    """One line on stderr; on a terminal, over a progress bar that may be
+    half drawn there (carriage return, clear to the line's end)."""
+    clear = "\r\033[K" if sys.stderr.isatty() else ""
+    print(f"{clear}{line}", file=sys.stderr)
 
 
 def _interrupted(error: BaseException | None) -> bool:
