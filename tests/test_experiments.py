@@ -44,6 +44,7 @@ def test_every_script_is_covered():
         "servo_study.py",
         "metrics_drift.py",
         "log_identity.py",
+        "golden_logs.py",  # tests/test_golden.py
     }
     assert {path.name for path in EXPERIMENTS.glob("*.py")} == covered
 

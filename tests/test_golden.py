@@ -3,6 +3,7 @@ deterministic array of ``log.npz`` equal bit for bit to the committed one
 (``tests/golden``, written by docs/experiments/golden_logs.py: rewrite them
 only for a change meant to move the numbers, and say what moved)."""
 
+import runpy
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ from drake_smpc.closed_loop.logs import split_timing
 from drake_smpc.closed_loop.registry import BUILT_IN
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
+SCRIPT = GOLDEN.parents[1] / "docs" / "experiments" / "golden_logs.py"
 
 
 @pytest.mark.parametrize("controller", [entry.name for entry in BUILT_IN])
@@ -31,3 +33,13 @@ def test_the_logs_equal_the_golden_ones_bit_for_bit(
             assert np.array_equal(expected, actual, equal_nan=True), (
                 f"{controller} {key}: largest difference {difference}"
             )
+
+
+def test_the_script_writes_what_the_golden_files_hold():
+    """docs/experiments/golden_logs.py reproduces a golden file (PD, the
+    cheapest run)."""
+    logs = runpy.run_path(str(SCRIPT))["golden_logs"]("pd")
+    with np.load(GOLDEN / "pd.npz") as golden:
+        assert sorted(golden.files) == sorted(logs)
+        for key in golden.files:
+            assert np.array_equal(golden[key], logs[key], equal_nan=True)
