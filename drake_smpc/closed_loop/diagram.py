@@ -82,9 +82,31 @@ from drake_smpc.systems.sources import DesiredTrajectory
 LOOP_INPUTS = ("estimated_state", "feedforward_torque")
 
 
+@dataclass(frozen=True, eq=False)  # eq: its array has no truth value
+class RunConditions:
+    """What a run of a built closed loop starts from, made once from a
+    Scenario (``of``): x(0) = [q_d(0) + initial_offset; 0], the seed of
+    its random sources, and the true arm's masses, payload and damping
+    (set per Context). A sweep runs every draw on one built diagram by
+    giving it new conditions."""
+
+    initial_state: np.ndarray
+    seed: int
+    plant_options: PlantOptions
+
+    @classmethod
+    def of(cls, scenario: Scenario, reference: Trajectory) -> RunConditions:
+        return cls(
+            initial_state=initial_state(scenario, reference),
+            seed=scenario.seed,
+            plant_options=copy.deepcopy(scenario.plant),
+        )
+
+
 @dataclass
 class ClosedLoop:
-    """The built diagram and the handles a user needs."""
+    """The built diagram, the handles a user needs, and the conditions a
+    run of it starts from."""
 
     diagram: Diagram
     plant: MultibodyPlant
@@ -94,10 +116,13 @@ class ClosedLoop:
     reference: Trajectory
     limits: JointLimits
     constraints: JointConstraints  # the scenario's, completed by the model's
-    initial_state: np.ndarray
-    seed: int
-    plant_options: PlantOptions
+    conditions: RunConditions
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+
+    @property
+    def initial_state(self) -> np.ndarray:
+        """x(0) of a run (``conditions``)."""
+        return self.conditions.initial_state
 
     @property
     def fastest_rate_per_s(self) -> float:
@@ -162,20 +187,23 @@ class ClosedLoop:
         initialization events, by which the controller starts from the
         measured state (SM-ATMPC: x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))), as a
         plain ``Simulator`` does at ``Initialize()``."""
-        self.diagram.SetRandomContext(context, RandomGenerator(self.seed))
+        seed = self.conditions.seed
+        self.diagram.SetRandomContext(context, RandomGenerator(seed))
         # The scenario's disturbance and noise are then seeded again from a
         # generator of their own, so that their realization depends on the
         # seed only, not on what else draws from the shared one (Drake's
         # LinearSystem, for one, draws its random initial state there): every
         # controller meets the same disturbance.
-        sources = RandomGenerator(self.seed)
+        sources = RandomGenerator(seed)
         for system in self.diagram.GetSystems():
             if isinstance(system, RandomSource):
                 system.SetRandomContext(
                     system.GetMyMutableContextFromRoot(context), sources
                 )
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
-        apply_plant_options(self.plant, plant_context, self.plant_options)
+        apply_plant_options(
+            self.plant, plant_context, self.conditions.plant_options
+        )
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
         self.diagram.ExecuteInitializationEvents(context)
 
@@ -277,7 +305,8 @@ def build_closed_loop(
     sinks = (
         add_loggers(builder, signals, scenario.log_period_s) if loggers else {}
     )
-    start = initial_state(scenario, reference)
+    conditions = RunConditions.of(scenario, reference)
+    start = conditions.initial_state
     plant.SetDefaultPositions(start[: plant.num_positions()])
     diagram = builder.Build()
     diagram.set_name("closed_loop")
@@ -290,9 +319,7 @@ def build_closed_loop(
         reference=reference,
         limits=limits,
         constraints=scenario.constraints,
-        initial_state=start,
-        seed=scenario.seed,
-        plant_options=copy.deepcopy(scenario.plant),
+        conditions=conditions,
         loggers=sinks,
     )
     closed_loop.check_initial_state()

@@ -43,7 +43,7 @@ def run_one(
     (applied per Context), initial state and seed. ``controllers``:
     registered (user) controllers the run may need; a Dask worker process
     registers them before it builds the loop."""
-    from drake_smpc.closed_loop.diagram import initial_state
+    from drake_smpc.closed_loop.diagram import RunConditions
     from drake_smpc.closed_loop.simulation import simulate_closed_loop
 
     known = registered_controllers()
@@ -60,10 +60,7 @@ def run_one(
             scenario, spec.controller, spec.params_file, spec.duration_s
         )
     closed_loop = dataclasses.replace(
-        built,
-        initial_state=initial_state(scenario, built.reference),
-        seed=scenario.seed,
-        plant_options=scenario.plant,
+        built, conditions=RunConditions.of(scenario, built.reference)
     )
     closed_loop.check_initial_state()
     result = simulate_closed_loop(
