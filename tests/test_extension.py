@@ -2,6 +2,7 @@
 (examples/joint_pd.py) through simulate, compare and a 2-run sweep, from
 the CLI as a user runs it, and from Python."""
 
+import dataclasses
 import json
 import re
 from pathlib import Path
@@ -25,6 +26,7 @@ from drake_smpc.config.loading import (
     load_scenario,
     load_scenario_file,
 )
+from drake_smpc.config.params import ControllerParams
 from drake_smpc.reporting.styles import OTHER_COLORS, controller_style
 from drake_smpc.systems.contract import ControllerEntry, check_port_contract
 
@@ -171,8 +173,19 @@ def test_each_built_in_entry_carries_its_identity():
     summaries = [entry.summary for entry in entries.values()]
     assert all(summaries) and len(set(summaries)) == len(summaries)
     assert mpc_variants() == ["sm-atmpc", "cmpc", "cmpc-2", "cmpc-3"]
+    sections = {field.name for field in dataclasses.fields(ControllerParams)}
     for name, entry in entries.items():
         assert controller_style(name)[0] == entry.label
+        assert entry.sections and set(entry.sections) <= sections
+
+
+def test_the_controllers_command_lists_each_with_what_it_reads(run_cli):
+    completed = run_cli(["controllers"])
+    assert completed.returncode == 0
+    lines = completed.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == controller_names()
+    assert lines[1].split(maxsplit=1)[1] == "PD baseline (parameters: pd)"
+    assert "(parameters: hofa, mpc, auxiliary, cmpc)" in lines[5]
 
 
 def _validate_hold(params, num_joints: int) -> None:

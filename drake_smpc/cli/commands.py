@@ -107,7 +107,10 @@ def run_controllers(arguments: argparse.Namespace) -> int:
     entries = controller_entries()
     width = max(len(name) for name in entries)
     for name, entry in entries.items():
-        print(f"{name:<{width}}  {entry.summary}")
+        reads = f" (parameters: {', '.join(entry.sections)})"
+        print(
+            f"{name:<{width}}  {entry.summary}{reads if entry.sections else ''}"
+        )
     return 0
 
 

@@ -121,6 +121,8 @@ class ControllerEntry:
         tube_mpc: a tube MPC (SM-ATMPC, the CMPC variants): its margins
             must leave room inside the constraints, and the paper's Fig. 7
             compares them.
+        sections: the sections of the parameter table (``ControllerParams``
+            fields, typed there) that it reads; ``validate`` checks them.
     """
 
     name: str
@@ -132,6 +134,7 @@ class ControllerEntry:
     models_gravity: bool = False
     validate: Callable[[ControllerParams, int], None] | None = None
     tube_mpc: bool = False
+    sections: tuple[str, ...] = ()
 
     @property
     def figure_label(self) -> str:

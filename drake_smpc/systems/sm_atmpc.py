@@ -284,6 +284,10 @@ def build_sm_atmpc(setting: ControllerSetting) -> TubeMpcController:
     return tube_mpc(setting, qp, "sliding_mode_mpc", a0, a1, inertia)
 
 
+# The parameter table's sections the tube MPCs read (the CMPCs also cmpc).
+TUBE_MPC_SECTIONS = ("hofa", "mpc", "auxiliary")
+
+
 def _validate_tube_mpc(params: ControllerParams, num_joints: int) -> None:
     params.validate_tube_mpc(num_joints)
 
@@ -295,4 +299,5 @@ SM_ATMPC_ENTRY = ControllerEntry(
     summary="the paper's sliding-mode adaptive tube MPC",
     validate=_validate_tube_mpc,
     tube_mpc=True,
+    sections=TUBE_MPC_SECTIONS,
 )

@@ -163,4 +163,5 @@ ANNC_ENTRY = ControllerEntry(
     label="ANNC",
     summary="adaptive NN control baseline",
     validate=_validate_annc,
+    sections=("annc",),
 )

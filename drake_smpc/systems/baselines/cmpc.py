@@ -14,6 +14,7 @@ from drake_smpc.config.params import CMPC_VARIANTS, ControllerParams
 from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
 from drake_smpc.systems.mpc.formulations import ConstrainedMpcQp
 from drake_smpc.systems.sm_atmpc import (
+    TUBE_MPC_SECTIONS,
     TubeMpcController,
     constraint_arrays,
     hofa_matrices,
@@ -66,6 +67,7 @@ CMPC_ENTRIES = tuple(
         summary=_VARIANT_SUMMARIES[variant],
         validate=_cmpc_validator(variant),
         tube_mpc=True,
+        sections=(*TUBE_MPC_SECTIONS, "cmpc"),
     )
     for variant in CMPC_VARIANTS
 )

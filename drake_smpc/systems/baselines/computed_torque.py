@@ -77,4 +77,5 @@ COMPUTED_TORQUE_ENTRY = ControllerEntry(
     summary="Drake's InverseDynamicsController, wrong-mass model",
     models_gravity=True,
     validate=_validate_computed_torque,
+    sections=("computed_torque",),
 )

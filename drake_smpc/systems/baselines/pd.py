@@ -89,5 +89,10 @@ def _validate_pd(params: ControllerParams, num_joints: int) -> None:
 
 
 PD_ENTRY = ControllerEntry(
-    "pd", build_pd, label="PD", summary="PD baseline", validate=_validate_pd
+    "pd",
+    build_pd,
+    label="PD",
+    summary="PD baseline",
+    validate=_validate_pd,
+    sections=("pd",),
 )
