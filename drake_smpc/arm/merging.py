@@ -286,22 +286,6 @@ def _copy_joints(
         target.AddJoint(_copy_joint(joint, parent_frame, child_frame))
 
 
-def merged_members(plant: MultibodyPlant, body: RigidBody, names) -> list:
-    """(link name, pose in ``body``) of the links of ``names`` that make up
-    ``body``: itself, then the frames ``add_merged_copy`` left for its
-    merged-away links, in the order they were merged."""
-    members = [(body.name(), RigidTransform())]
-    for index in plant.GetFrameIndices(body.model_instance()):
-        frame = plant.get_frame(index)
-        if (
-            frame.body().index() == body.index()
-            and not frame.is_body_frame()
-            and frame.name() in names
-        ):
-            members.append((frame.name(), frame.GetFixedPoseInBodyFrame()))
-    return members
-
-
 def _copy_frames(
     source, context, instance, roots, new_bodies, target, new_instance
 ):
