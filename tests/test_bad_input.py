@@ -303,17 +303,21 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
         [sys.executable, "-m", "drake_smpc", "simulate"]
         + ["--duration", "600", "--out", str(tmp_path / "out")],
         stderr=child_end,
-        stdout=subprocess.PIPE,
-        text=True,
+        stdout=subprocess.DEVNULL,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     os.close(child_end)
-    started = _read_until(terminal, "simulated", timeout_s=120.0)
-    assert "simulated" in started and process.poll() is None, started
-    process.send_signal(signal.SIGINT)
-    process.wait(timeout=60)
-    stderr = started + _read_until(terminal, "\0", timeout_s=5.0)
-    os.close(terminal)
+    try:
+        started = _read_until(terminal, "simulated", timeout_s=120.0)
+        assert "simulated" in started and process.poll() is None, started
+        process.send_signal(signal.SIGINT)
+        process.wait(timeout=60)
+        stderr = started + _read_until(terminal, "\0", timeout_s=5.0)
+    finally:
+        if process.poll() is None:  # a failed check leaves no run behind
+            process.kill()
+            process.wait()
+        os.close(terminal)
     assert process.returncode == 130, stderr
     # On a terminal the line is written over the progress bar.
     lines = [

@@ -257,3 +257,14 @@ def test_a_controller_with_set_initial_state_is_refused():
 
     with pytest.raises(ConfigError, match="defines set_initial_state"):
         check_port_contract(OldStyle(), "old", 1)
+
+
+def test_a_registered_controllers_sections_must_be_the_tables(registered):
+    def build(setting):
+        return _Silent(setting.num_joints)
+
+    entry = registered("reads-pd", build, sections=("pd",))
+    assert entry.sections == ("pd",)
+    for wrong in ("pd", ("pdd",)):
+        with pytest.raises(ValueError, match="sections must be a tuple"):
+            register_controller("wrong-sections", build, sections=wrong)

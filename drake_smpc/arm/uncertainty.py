@@ -63,9 +63,16 @@ def _scaled_inertias(arm: ArmDescription, mass_scale: float):
     if model_path(arm, make_package_map(arm)).suffix.lower() != ".urdf":
         return functools.partial(_scaled_default, mass_scale=mass_scale)
     rebuilt = make_arm_plant(arm, mass_scale=mass_scale)
-    return lambda body: rebuilt.GetBodyByName(
-        body.name()
-    ).default_spatial_inertia()
+
+    def scaled(body: RigidBody) -> SpatialInertia:
+        if not rebuilt.HasBodyNamed(body.name()):
+            raise ConfigError(
+                f"the plant's body '{body.name()}' is not a link of the arm "
+                "its plant options describe"
+            )
+        return rebuilt.GetBodyByName(body.name()).default_spatial_inertia()
+
+    return scaled
 
 
 def _scaled_default(body: RigidBody, mass_scale: float) -> SpatialInertia:

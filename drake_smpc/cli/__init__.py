@@ -60,7 +60,8 @@ def _run(arguments) -> int:
 def _say(line: str) -> None:
     """One line on stderr; on a terminal, over a progress bar that may be
     half drawn there (carriage return, clear to the line's end)."""
-    clear = "\r\033[K" if sys.stderr.isatty() else ""
+    stream = sys.stderr
+    clear = "\r\033[K" if stream is not None and stream.isatty() else ""
     print(f"{clear}{line}", file=sys.stderr)
 
 

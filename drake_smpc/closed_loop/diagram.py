@@ -16,7 +16,6 @@ after the paper's blocks, so the drawing reads like the block diagram.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 from dataclasses import dataclass, field
 
@@ -44,6 +43,7 @@ from drake_smpc.arm.plant import (
     joint_limits,
 )
 from drake_smpc.arm.uncertainty import apply_plant_options
+from drake_smpc.closed_loop.conditions import RunConditions
 from drake_smpc.closed_loop.logs import add_loggers
 from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
 from drake_smpc.closed_loop.metrics import reference_outside_limits_s
@@ -59,7 +59,7 @@ from drake_smpc.config.loading import (
     selected_controller,
 )
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.config.scenario import JointConstraints, PlantOptions, Scenario
+from drake_smpc.config.scenario import JointConstraints, Scenario
 from drake_smpc.errors import IllPosedProblemError, warn
 from drake_smpc.systems.auxiliary.controller import (
     NodeAdaptiveAuxiliaryController,
@@ -80,27 +80,6 @@ from drake_smpc.systems.sources import DesiredTrajectory
 # Contract inputs the loop itself feeds (the others come from the
 # reference): the measured state, and the firmware's feed-forward.
 LOOP_INPUTS = ("estimated_state", "feedforward_torque")
-
-
-@dataclass(frozen=True, eq=False)  # eq: its array has no truth value
-class RunConditions:
-    """What a run of a built closed loop starts from, made once from a
-    Scenario (``of``): x(0) = [q_d(0) + initial_offset; 0], the seed of
-    its random sources, and the true arm's masses, payload and damping
-    (set per Context). A sweep runs every draw on one built diagram by
-    giving it new conditions."""
-
-    initial_state: np.ndarray
-    seed: int
-    plant_options: PlantOptions
-
-    @classmethod
-    def of(cls, scenario: Scenario, reference: Trajectory) -> RunConditions:
-        return cls(
-            initial_state=initial_state(scenario, reference),
-            seed=scenario.seed,
-            plant_options=copy.deepcopy(scenario.plant),
-        )
 
 
 @dataclass
@@ -206,12 +185,6 @@ class ClosedLoop:
         )
         self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
         self.diagram.ExecuteInitializationEvents(context)
-
-
-def initial_state(scenario: Scenario, reference: Trajectory) -> np.ndarray:
-    """x(0) = [q_d(0) + initial_offset; 0]."""
-    positions = reference.value(0.0)[:, 0] + np.asarray(scenario.initial_offset)
-    return np.concatenate([positions, np.zeros_like(positions)])
 
 
 def _numbers(values) -> str:

@@ -15,6 +15,7 @@ MODULE`` imports a module that registers controllers). See the README,
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable
 
@@ -55,6 +56,7 @@ def register_controller(
     summary: str = "",
     label: str = "",
     color: str = "",
+    sections: tuple[str, ...] = (),
 ) -> ControllerEntry:
     """Makes ``name`` a controller of every command (see the module doc).
 
@@ -69,6 +71,7 @@ def register_controller(
             color=color,
             models_gravity=models_gravity,
             validate=validate,
+            sections=tuple(sections),
         )
     )
 
@@ -84,6 +87,17 @@ def register_entry(entry: ControllerEntry) -> ControllerEntry:
         )
     if any(name == built_in.name for built_in in BUILT_IN):
         raise ConfigError(f"'{name}' is a built-in controller; choose another")
+    known = {field.name for field in dataclasses.fields(ControllerParams)}
+    unknown = [
+        section
+        for section in entry.sections
+        if not isinstance(section, str) or section not in known
+    ]
+    if isinstance(entry.sections, str) or unknown:
+        raise ConfigError(
+            f"controller '{name}': sections must be a tuple of the parameter "
+            f"table's sections ({', '.join(known)}), got {entry.sections!r}"
+        )
     _REGISTERED[name] = entry
     return entry
 

@@ -141,9 +141,9 @@ def simulate_closed_loop(
 ) -> SimulationResult:
     """Simulates an already built ``closed_loop`` from a fresh Context
     (``closed_loop.create_context``), so one diagram serves many runs: a
-    sweep changes only the ClosedLoop's ``initial_state``, ``seed`` and
-    ``plant_options``. ``scenario`` gives the name, the constraints the
-    metrics check, the default duration and the ``simulator_config``."""
+    sweep changes only the ClosedLoop's ``conditions``. ``scenario`` gives
+    the name, the constraints the metrics check, the default duration and
+    the ``simulator_config``."""
     duration = _duration(scenario, duration_s)
     return _run(
         closed_loop, scenario, duration, progress, meshcat, realtime_rate

@@ -122,7 +122,8 @@ class ControllerEntry:
             must leave room inside the constraints, and the paper's Fig. 7
             compares them.
         sections: the sections of the parameter table (``ControllerParams``
-            fields, typed there) that it reads; ``validate`` checks them.
+            fields, typed there) that it reads, for ``drake-smpc
+            controllers`` (a registered entry's are checked to be fields).
     """
 
     name: str
