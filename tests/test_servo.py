@@ -448,3 +448,44 @@ def test_modes_refuse_a_discrete_plant():
         sampled_modes_along_run(
             scenario, load_controller_params(), [0.1], "sm-atmpc"
         )
+
+
+def test_annc_in_the_servo_form_is_discrete_forward_euler():
+    """ANNC's sampled form holds Ŵ as discrete state: at each tick after
+    t = 0, Ŵ_(k+1) = Ŵ_k + T Ŵ̇_k with the continuous form's Ŵ̇ on the held
+    inputs (so a latency of 0 is allowed for it)."""
+    from drake_smpc.config.loading import load_controller_params
+    from drake_smpc.systems.baselines.annc import AdaptiveNnController
+
+    params, effort = load_controller_params().annc, np.array([150, 80, 40.0])
+    period = 0.001
+    sampled = AdaptiveNnController(params, effort, sample_period_s=period)
+    continuous = AdaptiveNnController(params, effort)
+    assert sampled.num_continuous_states() == 0
+    inputs = {
+        "estimated_state": np.array([0.4, 0.1, -0.3, 0.2, -0.1, 0.05]),
+        "desired_state": np.array([0.5, 0.0, -0.2, 0.1, 0.1, 0.0]),
+        "desired_acceleration": np.array([0.3, -0.2, 0.1]),
+    }
+    contexts = {}
+    for name, system in (("sampled", sampled), ("continuous", continuous)):
+        context = system.CreateDefaultContext()
+        for port, value in inputs.items():
+            system.GetInputPort(port).FixValue(context, value)
+        contexts[name] = context
+    rates = continuous.EvalTimeDerivatives(contexts["continuous"])
+    simulator = Simulator(sampled, contexts["sampled"])
+    simulator.AdvanceTo(1.5 * period)  # t = 0 skipped, one step at T
+    weights = contexts["sampled"].get_discrete_state(0).CopyToVector()
+    np.testing.assert_allclose(
+        weights, period * rates.CopyToVector(), rtol=1e-15, atol=0.0
+    )
+    assert np.any(weights != 0.0)
+    # The torque is the continuous form's at the same weights.
+    contexts["continuous"].SetContinuousState(weights)
+    np.testing.assert_allclose(
+        sampled.GetOutputPort("actuation").Eval(contexts["sampled"]),
+        continuous.GetOutputPort("actuation").Eval(contexts["continuous"]),
+        rtol=1e-15,
+        atol=0.0,
+    )

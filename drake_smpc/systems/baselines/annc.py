@@ -7,12 +7,18 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import Context, LeafSystem, ValueProducer
+from pydrake.systems.framework import (
+    Context,
+    DiscreteValues,
+    LeafSystem,
+    ValueProducer,
+)
 
 from drake_smpc.config.params import AnncParams, ControllerParams
 from drake_smpc.systems.baselines import annc_law
 from drake_smpc.systems.checks import require_finite_ports
 from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
+from drake_smpc.systems.leaf_systems import first_tick
 
 
 def annc_centers(num_joints: int) -> np.ndarray:
@@ -53,10 +59,18 @@ class AdaptiveNnController(LeafSystem):
         actuation: τ, size n [N·m].
         node_counts: [number of fixed nodes] (64 for 3 joints), size 1.
     State:
-        continuous Ŵ (64 × n), row-major, starting at 0.
+        Ŵ (64 × n), row-major, starting at 0: continuous, or (the sampled
+        form, ``sample_period_s`` T) discrete, Ŵ_(k+1) = Ŵ_k + T Ŵ̇_k from
+        the inputs held since t_k (forward Euler, like SM-ATMPC's
+        weights; docs/method.md §15), nothing at t = 0.
     """
 
-    def __init__(self, params: AnncParams, effort_limit_nm: np.ndarray) -> None:
+    def __init__(
+        self,
+        params: AnncParams,
+        effort_limit_nm: np.ndarray,
+        sample_period_s: float | None = None,
+    ) -> None:
         super().__init__()
         n = len(effort_limit_nm)
         self._num_joints = n
@@ -74,7 +88,19 @@ class AdaptiveNnController(LeafSystem):
         self._desired_acceleration_port = self.DeclareVectorInputPort(
             "desired_acceleration", n
         )
-        self.DeclareContinuousState(len(self._centers) * n)
+        self._sample_period = sample_period_s
+        size = len(self._centers) * n
+        if sample_period_s is None:
+            self.DeclareContinuousState(size)
+            weights_ticket = self.xc_ticket()
+        else:
+            self._weights_index = self.DeclareDiscreteState(size)
+            self.DeclarePeriodicDiscreteUpdateEvent(
+                period_sec=sample_period_s,
+                offset_sec=0.0,  # and nothing at t = 0 (first_tick)
+                update=self._advance_weights,
+            )
+            weights_ticket = self.xd_ticket()
         self._scalars = np.zeros(annc_law.SCALARS)
         self._scalars[annc_law.POSITION_ERROR_SIGN] = (
             params.position_error_sign
@@ -93,7 +119,7 @@ class AdaptiveNnController(LeafSystem):
                 calc=self._calc_law,
             ),
             prerequisites_of_calc={
-                self.xc_ticket(),
+                weights_ticket,
                 self._estimated_state_port.ticket(),
                 self._desired_state_port.ticket(),
                 self._desired_acceleration_port.ticket(),
@@ -127,7 +153,7 @@ class AdaptiveNnController(LeafSystem):
         )
         status = annc_law.evaluate_annc(
             *(port.EvalBasicVector(context).value() for port in ports),
-            context.get_continuous_state_vector().value(),  # a view; read only
+            self._weights(context),  # a view; read only
             self._centers,
             self._k1,
             self._kp,
@@ -141,7 +167,26 @@ class AdaptiveNnController(LeafSystem):
         values = self._law_cache.Eval(context).values
         output.SetFromVector(values[: self._num_joints])
 
+    def _weights(self, context: Context) -> np.ndarray:
+        if self._sample_period is None:
+            return context.get_continuous_state_vector().value()
+        return context.get_discrete_state(self._weights_index).value()
+
+    def _advance_weights(
+        self, context: Context, discrete_state: DiscreteValues
+    ) -> None:
+        """Ŵ_(k+1) = Ŵ_k + T Ŵ̇_k (the inputs held since t_k, read before
+        this tick's samples replace them)."""
+        if first_tick(context, self._sample_period):
+            return
+        rates = self._law_cache.Eval(context).values[self._num_joints :]
+        discrete_state.get_mutable_vector(self._weights_index).SetFromVector(
+            self._weights(context) + self._sample_period * rates
+        )
+
     def DoCalcTimeDerivatives(self, context: Context, derivatives) -> None:
+        if self._sample_period is not None:
+            return  # no continuous state
         values = self._law_cache.Eval(context).values
         derivatives.get_mutable_vector().SetFromVector(
             values[self._num_joints :]
@@ -149,8 +194,14 @@ class AdaptiveNnController(LeafSystem):
 
 
 def build_annc(setting: ControllerSetting) -> AdaptiveNnController:
-    """Adaptive NN control baseline (docs/method.md §7.2)."""
-    return AdaptiveNnController(setting.params.annc, setting.limits.effort_nm)
+    """Adaptive NN control baseline (docs/method.md §7.2), with discrete
+    weights in the servo form."""
+    servo = setting.servo
+    return AdaptiveNnController(
+        setting.params.annc,
+        setting.limits.effort_nm,
+        None if servo is None else servo.period_s,
+    )
 
 
 def _validate_annc(params: ControllerParams, num_joints: int) -> None:
