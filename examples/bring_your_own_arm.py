@@ -32,13 +32,17 @@ from pydot import graph_from_dot_data
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import VectorLogSink
 
 from drake_smpc import (
     ArmDescription,
     make_arm_plant,
     make_controller,
     populate_arm,
+)
+from drake_smpc.closed_loop.logs import (
+    add_loggers,
+    logs_from_loggers,
+    metrics_from_loggers,
 )
 from drake_smpc.config import JointConstraints, Sinusoid
 from drake_smpc.reporting.drawing import diagram_dot
@@ -124,19 +128,16 @@ def build(controller_name: str):
     builder.Connect(
         controller.GetOutputPort("actuation"), plant.get_actuation_input_port()
     )
+    # Logged by port name, as `simulate` logs (closed_loop/logs.py).
     signals = {
         "state": plant.get_state_output_port(),
-        "desired": desired.GetOutputPort("desired_state"),
+        "desired_state": desired.GetOutputPort("desired_state"),
+        "actuation": controller.GetOutputPort("actuation"),
     }
-    for name in ("deviation", "tube_radius"):
+    for name in ("deviation", "tube_radius", "tube_clipped"):
         if controller.HasOutputPort(name):
             signals[name] = controller.GetOutputPort(name)
-    loggers = {}
-    for name, port in signals.items():
-        loggers[name] = builder.AddNamedSystem(
-            f"{name}_logger", VectorLogSink(port.size(), 0.01)
-        )
-        builder.Connect(port, loggers[name].get_input_port())
+    loggers = add_loggers(builder, signals, period_s=0.01)
     # The arm starts 0.1 rad away from the reference, at rest.
     plant.SetDefaultPositions(start + np.array([0.1, -0.1, 0.1]))
     diagram = builder.Build()
@@ -159,7 +160,10 @@ display(SVG(graph_from_dot_data(diagram_dot(diagram))[0].create_svg()))
 # ## 4. Simulate with a plain `Simulator`
 #
 # No extra call: the controller starts from the measured state by its own
-# initialization events (x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))).
+# initialization events (x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))). The logs
+# and `simulate`'s metrics come from the loggers (`logs_from_loggers`,
+# `metrics_from_loggers`): keys `q`, `v`, `q_d`, `v_d`, `actuation`,
+# `deviation`, `tube_radius`.
 
 
 # %%
@@ -167,18 +171,16 @@ def run(diagram, loggers, duration_s=4.0):
     simulator = Simulator(diagram)
     simulator.AdvanceTo(duration_s)
     context = simulator.get_context()
-    time = loggers["state"].FindLog(context).sample_times()
-    logs = {
-        name: logger.FindLog(context).data() for name, logger in loggers.items()
-    }
-    return time, logs
+    logs = logs_from_loggers(loggers, context, num_joints=3)
+    metrics = metrics_from_loggers(loggers, context, constraints, duration_s)
+    return logs, metrics
 
 
-time, logs = run(diagram, loggers)
-error = logs["state"][:3] - logs["desired"][:3]
-steady = time >= 2.0
-rmse = np.sqrt(np.mean(error[:, steady] ** 2, axis=1))
+logs, metrics = run(diagram, loggers)
+time, error = logs["time"], logs["q"] - logs["q_d"]
+rmse = np.array(metrics["rmse_steady_rad"])
 print("steady RMSE per joint [rad]:", np.array2string(rmse, precision=6))
+print("settling time per joint [s]:", metrics["settling_time_s"])
 assert np.all(rmse < 1e-3)
 
 # %% [markdown]
@@ -193,7 +195,7 @@ figure, axes = plt.subplots(1, 2, figsize=(11, 3.5))
 for joint, label in enumerate(labels):
     axes[0].semilogy(time, np.abs(error[joint]) + 1e-9, label=label)
     axes[1].semilogy(time, np.abs(logs["deviation"][joint]) + 1e-9, label=label)
-axes[1].semilogy(time, logs["tube_radius"][0], "k--", label="γ(t)")
+axes[1].semilogy(time, logs["tube_radius"], "k--", label="γ(t)")
 axes[0].set(xlabel="time [s]", ylabel="|q − q_d| [rad]", title="tracking")
 axes[1].set(xlabel="time [s]", ylabel="|x_e| [rad]", title="tube")
 for axis in axes:
@@ -210,9 +212,9 @@ plt.show()
 
 # %%
 baseline, baseline_loggers = build("computed-torque")
-time_b, logs_b = run(baseline, baseline_loggers)
-error_b = logs_b["state"][:3] - logs_b["desired"][:3]
-rmse_b = np.sqrt(np.mean(error_b[:, time_b >= 2.0] ** 2, axis=1))
+logs_b, metrics_b = run(baseline, baseline_loggers)
+time_b, error_b = logs_b["time"], logs_b["q"] - logs_b["q_d"]
+rmse_b = np.array(metrics_b["rmse_steady_rad"])
 print(
     "computed torque, steady RMSE [rad]:", np.array2string(rmse_b, precision=6)
 )

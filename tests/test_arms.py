@@ -715,3 +715,14 @@ def test_an_sdformat_arm_with_a_model_uri_loads(
     np.testing.assert_allclose(
         tip.translation(), l2.multiply([0.0, 0.0, 0.2]), atol=1e-12
     )
+
+
+def test_metrics_from_loggers_names_the_loggers_it_lacks():
+    with pytest.raises(ValueError, match="needs loggers named actuation"):
+        metrics_from_loggers({"state": None, "desired_state": None}, None,
+                             None, 1.0)  # fmt: skip
+    with pytest.raises(ValueError, match="tube_clipped, tube_radius"):
+        metrics_from_loggers(
+            dict.fromkeys(["state", "desired_state", "actuation", "deviation"]),
+            None, None, 1.0,
+        )  # fmt: skip

@@ -25,6 +25,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from drake_smpc.closed_loop.metrics import compute_metrics, controller_metrics
 from drake_smpc.config.scenario import JointConstraints
+from drake_smpc.errors import ConfigError
 from drake_smpc.systems.mpc.system import STATISTICS_FIELDS
 
 JOINTS = 0  # a column of n rows (one per actuated joint)
@@ -104,8 +105,17 @@ def metrics_from_loggers(
 ) -> dict[str, Any]:
     """The signal and controller fields of ``metrics.json`` from a
     diagram's loggers (``add_loggers``: ``state``, ``desired_state`` and
-    ``actuation`` at least), as ``simulate`` computes them from its logs
+    ``actuation`` at least; the tube's, ``deviation``, ``tube_radius`` and
+    ``tube_clipped`` together), as ``simulate`` computes them from its logs
     (its limit violations come from every integrator step instead)."""
+    needed = {"state", "desired_state", "actuation"}
+    if "deviation" in loggers:
+        needed |= {"tube_radius", "tube_clipped"}
+    missing = sorted(needed - set(loggers))
+    if missing:
+        raise ConfigError(
+            f"metrics_from_loggers needs loggers named {', '.join(missing)}"
+        )
     num_joints = loggers["actuation"].get_input_port().size()
     logs = logs_from_loggers(loggers, context, num_joints)
     metrics = compute_metrics(
