@@ -1,7 +1,7 @@
 """The package's layout: imports run one way, down the architecture.
 
-    errors, io → config → arm → systems → closed_loop → reporting
-    → studies → cli
+    errors, io → config → arm → systems → closed_loop → robot
+    → reporting → studies → cli
 
 (README, "Code map"). A module may import from its own folder and from the
 folders before it, never from one after it; ``io`` imports nothing from
@@ -32,9 +32,10 @@ LAYERS = {
     "arm": 2,
     "systems": 3,
     "closed_loop": 4,
-    "reporting": 5,
-    "studies": 6,
-    "cli": 7,
+    "robot": 5,
+    "reporting": 6,
+    "studies": 7,
+    "cli": 8,
 }
 # Module and function sizes: past the soft limits a module is reported (a
 # warning in pytest's summary: is there a better split?), past the hard

@@ -20,7 +20,6 @@ import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common import RandomGenerator
 from pydrake.geometry import Meshcat
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import (
@@ -31,7 +30,6 @@ from pydrake.systems.framework import (
     System,
 )
 from pydrake.systems.primitives import (
-    RandomSource,
     VectorLogSink,
 )
 from pydrake.trajectories import Trajectory
@@ -42,7 +40,6 @@ from drake_smpc.arm.plant import (
     driven_joint_labels,
     joint_limits,
 )
-from drake_smpc.arm.uncertainty import apply_plant_options
 from drake_smpc.closed_loop.conditions import RunConditions
 from drake_smpc.closed_loop.logs import add_loggers
 from drake_smpc.closed_loop.meshcat import add_meshcat_visualizers
@@ -166,24 +163,7 @@ class ClosedLoop:
         initialization events, by which the controller starts from the
         measured state (SM-ATMPC: x̄(0) = x(0), v̂(0) = q̇(0), M̂(q(0))), as a
         plain ``Simulator`` does at ``Initialize()``."""
-        seed = self.conditions.seed
-        self.diagram.SetRandomContext(context, RandomGenerator(seed))
-        # The scenario's disturbance and noise are then seeded again from a
-        # generator of their own, so that their realization depends on the
-        # seed only, not on what else draws from the shared one (Drake's
-        # LinearSystem, for one, draws its random initial state there): every
-        # controller meets the same disturbance.
-        sources = RandomGenerator(seed)
-        for system in self.diagram.GetSystems():
-            if isinstance(system, RandomSource):
-                system.SetRandomContext(
-                    system.GetMyMutableContextFromRoot(context), sources
-                )
-        plant_context = self.plant.GetMyMutableContextFromRoot(context)
-        apply_plant_options(
-            self.plant, plant_context, self.conditions.plant_options
-        )
-        self.plant.SetPositionsAndVelocities(plant_context, self.initial_state)
+        self.conditions.apply(self.diagram, self.plant, context)
         self.diagram.ExecuteInitializationEvents(context)
 
 

@@ -1,0 +1,84 @@
+"""The controller and a simulated robot over Drake's LCM messages
+(``robot/lcm_loop.py``): in one process over ``memq://``, one tick per
+status, the loop is the in-process sampled loop bit for bit."""
+
+import numpy as np
+import pytest
+from pydrake.lcm import DrakeLcm
+
+from drake_smpc.closed_loop.registry import find_controller
+from drake_smpc.closed_loop.simulation import simulate
+from drake_smpc.config.loading import controller_params_for, load_scenario
+from drake_smpc.config.scenario import ServoConfig
+from drake_smpc.errors import ConfigError
+from drake_smpc.reporting.drawing import diagram_dot
+from drake_smpc.robot.lcm_loop import (
+    build_served_controller,
+    build_simulated_robot,
+    run_lockstep,
+)
+
+DURATION_S = 0.3
+
+
+def _lockstep(scenario, controller: str) -> dict:
+    lcm = DrakeLcm("memq://")
+    gravity = find_controller(controller).models_gravity
+    robot = build_simulated_robot(scenario, lcm, models_gravity=gravity)
+    served = build_served_controller(
+        scenario, controller_params_for(scenario), controller, lcm
+    )
+    assert "status_publisher" in diagram_dot(robot.diagram)
+    assert "command_publisher" in diagram_dot(served.diagram)
+    return run_lockstep(robot, served, scenario, lcm, DURATION_S)
+
+
+@pytest.mark.parametrize(
+    "name, controller, latency_s",
+    [
+        ("nominal", "sm-atmpc", 0.001),
+        ("seven-joint", "sm-atmpc", 0.001),
+        ("disturbance", "cmpc-3", 0.003),
+        ("payload", "pd", 0.001),
+        ("nominal", "annc", 0.0),
+    ],
+)
+def test_the_lockstep_lcm_loop_is_the_in_process_sampled_loop(
+    name, controller, latency_s
+):
+    scenario = load_scenario(name)
+    scenario.servo = ServoConfig(latency_s=latency_s)
+    logs = _lockstep(scenario, controller)
+    reference = simulate(scenario, duration_s=DURATION_S, controller=controller)
+    for key in ("time", "q", "v"):
+        np.testing.assert_allclose(
+            logs[key], reference.logs[key], rtol=0.0, atol=1e-9, err_msg=key
+        )
+    # At t = 0 the robot has no command yet (the in-process loop at latency
+    # 0 logs τ(s_0) there); both apply τ(s_0) over [0, T).
+    assert np.all(logs["actuation"][:, 0] == 0.0)
+    np.testing.assert_allclose(
+        logs["actuation"][:, 1:],
+        reference.logs["actuation"][:, 1:],
+        rtol=0.0,
+        atol=1e-9,
+    )
+    assert np.any(logs["actuation"] != 0.0)
+
+
+def test_a_served_controller_is_a_periodic_program():
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig(latency_s=0.002)
+    with pytest.raises(ConfigError, match="keeps continuous state"):
+        build_served_controller(
+            scenario,
+            controller_params_for(scenario),
+            "computed-torque",
+            DrakeLcm("memq://"),
+        )
+
+
+def test_a_robot_needs_the_servo_form():
+    scenario = load_scenario("nominal")
+    with pytest.raises(ConfigError, match="no servo: section"):
+        build_simulated_robot(scenario, DrakeLcm("memq://"))
