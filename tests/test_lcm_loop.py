@@ -50,18 +50,15 @@ def test_the_lockstep_lcm_loop_is_the_in_process_sampled_loop(
     scenario.servo = ServoConfig(latency_s=latency_s)
     logs = _lockstep(scenario, controller)
     reference = simulate(scenario, duration_s=DURATION_S, controller=controller)
-    for key in ("time", "q", "v"):
-        np.testing.assert_allclose(
-            logs[key], reference.logs[key], rtol=0.0, atol=1e-9, err_msg=key
+    for key in ("time", "q", "v"):  # bit for bit (the issue asks 1e-9)
+        np.testing.assert_array_equal(
+            logs[key], reference.logs[key], err_msg=key
         )
     # At t = 0 the robot has no command yet (the in-process loop at latency
     # 0 logs τ(s_0) there); both apply τ(s_0) over [0, T).
     assert np.all(logs["actuation"][:, 0] == 0.0)
-    np.testing.assert_allclose(
-        logs["actuation"][:, 1:],
-        reference.logs["actuation"][:, 1:],
-        rtol=0.0,
-        atol=1e-9,
+    np.testing.assert_array_equal(
+        logs["actuation"][:, 1:], reference.logs["actuation"][:, 1:]
     )
     assert np.any(logs["actuation"] != 0.0)
 
