@@ -30,7 +30,7 @@ def _lockstep(scenario, controller: str) -> dict:
     )
     assert "status_publisher" in diagram_dot(robot.diagram)
     assert "command_publisher" in diagram_dot(served.diagram)
-    return run_lockstep(robot, served, scenario, lcm, DURATION_S)
+    return run_lockstep(robot, served, DURATION_S)
 
 
 @pytest.mark.parametrize(
@@ -54,8 +54,9 @@ def test_the_lockstep_lcm_loop_is_the_in_process_sampled_loop(
         np.testing.assert_array_equal(
             logs[key], reference.logs[key], err_msg=key
         )
-    # At t = 0 the robot has no command yet (the in-process loop at latency
-    # 0 logs τ(s_0) there); both apply τ(s_0) over [0, T).
+    # At t = 0 the robot has no command yet (the in-process loop logs τ(s_0)
+    # there for PD and for ANNC at latency 0); both apply τ(s_0) over
+    # [0, T).
     assert np.all(logs["actuation"][:, 0] == 0.0)
     np.testing.assert_array_equal(
         logs["actuation"][:, 1:], reference.logs["actuation"][:, 1:]
@@ -79,3 +80,27 @@ def test_a_robot_needs_the_servo_form():
     scenario = load_scenario("nominal")
     with pytest.raises(ConfigError, match="no servo: section"):
         build_simulated_robot(scenario, DrakeLcm("memq://"))
+
+
+def test_the_lockstep_driver_refuses_what_it_cannot_keep_exact():
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig()
+    lcm = DrakeLcm("memq://")
+    robot = build_simulated_robot(scenario, lcm)
+    served = build_served_controller(
+        scenario, controller_params_for(scenario), "sm-atmpc", lcm
+    )
+    other = build_served_controller(
+        scenario,
+        controller_params_for(scenario),
+        "sm-atmpc",
+        DrakeLcm("memq://"),
+    )
+    with pytest.raises(ConfigError, match="one memq:// LCM"):
+        run_lockstep(robot, other, 0.01)
+    gravity_off = build_simulated_robot(scenario, lcm, models_gravity=True)
+    with pytest.raises(ConfigError, match="models_gravity"):
+        run_lockstep(gravity_off, served, 0.01)
+    scenario.plant.time_step_s = 0.001
+    with pytest.raises(ConfigError, match="time_step_s must be 0"):
+        build_simulated_robot(scenario, lcm)

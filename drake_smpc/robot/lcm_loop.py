@@ -21,8 +21,9 @@ applies it over [t_k, t_(k+1)). Over ``memq://`` this is the in-process
 sampled loop (``simulate`` with ``servo:``) bit for bit: the sampled
 controller's own latency buffer holds the torque, the transport adds none.
 One difference: at t = 0 the robot has no command yet, so its torque log
-reads 0 there where the in-process loop at latency 0 logs τ(s_0); both
-apply τ(s_0) over [0, T).
+reads 0 there, where the in-process loop logs τ(s_0) for a controller
+whose torque needs no tick (PD, ANNC at latency 0); both apply τ(s_0)
+over [0, T). The plant must be continuous (``plant.time_step_s`` 0).
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ from pydrake.manipulation import (
 )
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, TriggerType
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import (
     ConstantVectorSource,
@@ -87,7 +88,7 @@ def _add_publisher(builder, name: str, channel: str, lcm_type, lcm):
             channel=channel,
             lcm_type=lcm_type,
             lcm=lcm,
-            publish_period=0.0,
+            publish_triggers={TriggerType.kForced},
             use_cpp_serializer=True,
         ),
     )
@@ -105,6 +106,12 @@ def _add_subscriber(builder, name: str, channel: str, lcm_type, lcm):
 
 
 def _check_servo(scenario: Scenario) -> None:
+    if scenario.plant.time_step_s > 0.0:
+        raise ConfigError(
+            f"scenario '{scenario.name}': plant.time_step_s must be 0 for the "
+            "LCM loop (a discrete plant's own update at a tick runs before "
+            "the command it receives there)"
+        )
     if scenario.servo is None:
         raise ConfigError(
             f"scenario '{scenario.name}' has no servo: section; a robot runs "
@@ -119,16 +126,24 @@ def _check_servo(scenario: Scenario) -> None:
 
 @dataclass
 class SimulatedRobot:
-    """The robot side: ``diagram`` (``plant`` behind the Panda driver's
-    receiver and sender), its status publisher (published by
-    ``run_lockstep`` at each tick) and loggers (``state``, ``actuation``:
-    the commanded torque, as ``simulate`` logs them)."""
+    """The robot side, for ``scenario`` on ``lcm``: ``diagram`` holds
+    ``plant`` (with the firmware's gravity feed-forward unless
+    ``models_gravity``, and the scenario's disturbance),
+    ``command_subscriber`` → ``command_receiver`` (Drake's
+    ``PandaCommandReceiver``, torque mode) → the plant's actuation, and
+    the plant's state → ``status_sender`` (``PandaStatusSender``: q, q̇,
+    the commanded torque) → ``status_publisher`` (published when told:
+    ``run_lockstep``, at each tick); ``loggers`` record ``state`` and
+    ``actuation`` (the commanded torque) as ``simulate`` logs them."""
 
     diagram: Diagram
     plant: MultibodyPlant
     status_publisher: LcmPublisherSystem
     loggers: dict[str, VectorLogSink]
     conditions: RunConditions
+    scenario: Scenario
+    lcm: DrakeLcmInterface
+    models_gravity: bool
 
 
 def build_simulated_robot(
@@ -190,18 +205,33 @@ def build_simulated_robot(
     diagram = builder.Build()
     diagram.set_name("simulated_robot")
     conditions = RunConditions.of(scenario, make_reference(scenario.reference))
-    return SimulatedRobot(diagram, plant, publisher, loggers, conditions)
+    return SimulatedRobot(
+        diagram,
+        plant,
+        publisher,
+        loggers,
+        conditions,
+        scenario,
+        lcm,
+        models_gravity,
+    )
 
 
 @dataclass
 class ServedController:
-    """The controller side: ``diagram`` (status → ``controller`` in its
-    sampled form → command) and its command publisher (published by
-    ``run_lockstep`` after each tick)."""
+    """The controller side on ``lcm``: ``diagram`` holds
+    ``status_subscriber`` → ``status_receiver`` (``PandaStatusReceiver``)
+    → ``estimated_state`` (q, q̇) → ``controller`` (its sampled form,
+    named as the controller) → ``command_sender`` (``PandaCommandSender``,
+    torque mode) → ``command_publisher`` (published when told:
+    ``run_lockstep``, after each tick), with the ``desired_trajectory``
+    and the firmware's gravity model of q as ``feedforward_torque``."""
 
     diagram: Diagram
     controller: Diagram
     command_publisher: LcmPublisherSystem
+    lcm: DrakeLcmInterface
+    models_gravity: bool
 
 
 def build_served_controller(
@@ -249,8 +279,9 @@ def build_served_controller(
         raise ConfigError(
             f"controller '{controller}' keeps continuous state in the servo "
             "form (it integrates its own ODEs between ticks); a served "
-            "controller is a periodic program: SM-ATMPC, a CMPC, PD, ANNC "
-            "or computed torque with ki = 0"
+            "controller is a periodic program: SM-ATMPC, a CMPC, PD or "
+            "ANNC (Drake's InverseDynamicsController keeps continuous state "
+            "at any ki)"
         )
     builder.Connect(
         state.get_output_port(), system.GetInputPort("estimated_state")
@@ -286,18 +317,30 @@ def build_served_controller(
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
     diagram = builder.Build()
     diagram.set_name("served_controller")
-    return ServedController(diagram, system, publisher)
+    return ServedController(
+        diagram, system, publisher, lcm, entry.models_gravity
+    )
 
 
 def run_lockstep(
-    robot: SimulatedRobot,
-    served: ServedController,
-    scenario: Scenario,
-    lcm: DrakeLcmInterface,
-    duration_s: float,
+    robot: SimulatedRobot, served: ServedController, duration_s: float
 ) -> dict[str, np.ndarray]:
-    """Both sides in this process, one tick per status: returns the
-    robot's logs (``time``, ``q``, ``v``, ``actuation``)."""
+    """Both sides in this process over one ``memq://`` LCM, one tick per
+    status: returns the robot's logs (``time``, ``q``, ``v``,
+    ``actuation``). Between processes (``udpm://``) a tick must wait for
+    its status; this driver does not."""
+    url = robot.lcm.get_lcm_url()
+    if served.lcm is not robot.lcm or not url.startswith("memq://"):
+        raise ConfigError(
+            "run_lockstep runs both sides on one memq:// LCM, got "
+            f"{url!r}" + ("" if served.lcm is robot.lcm else " and another")
+        )
+    if served.models_gravity != robot.models_gravity:
+        raise ConfigError(
+            "the robot's firmware gravity feed-forward must be off exactly "
+            "when the controller models gravity itself (models_gravity)"
+        )
+    lcm, scenario = robot.lcm, robot.scenario
     period = scenario.servo.period_s
     config = scenario.chosen_simulator_config()
     robot_simulator = Simulator(robot.diagram)
@@ -312,10 +355,10 @@ def run_lockstep(
         lcm.HandleSubscriptions(0)
 
     publish(robot.status_publisher, context)  # the status at t = 0
-    served_simulator.Initialize()
-    # The status subscriber takes the first status in the first pass; the
-    # controller's own initialization (x̄(0) = x(0), v̂(0) = q̇(0)) reads it
-    # in the second.
+    # Initialization twice: the status subscriber takes the first status in
+    # the first pass, the controller's own initialization (x̄(0) = x(0),
+    # v̂(0) = q̇(0)) reads it in the second. A served process must likewise
+    # wait for the first status before it initializes.
     served.diagram.ExecuteInitializationEvents(
         served_simulator.get_mutable_context()
     )

@@ -220,7 +220,7 @@ def sampled_modes_along_run(
             f"controller '{controller}' has continuous state in the servo "
             "form (it integrates its own ODEs on the held samples), so its "
             "loop has no one-period map of discrete states: sampled modes "
-            "need SM-ATMPC, a CMPC, PD, ANNC or computed torque with ki = 0"
+            "need SM-ATMPC, a CMPC, PD or ANNC"
         )
     simulator = make_simulator(
         closed_loop,

@@ -166,11 +166,12 @@ class SampledController(Diagram):
     torque is delayed by ``servo.latency_s`` (Drake's ``ZeroOrderHold``
     for one period, ``DiscreteTimeDelay`` for more; none at 0). A
     controller built with the same ``servo`` in its ``ControllerSetting``
-    (SM-ATMPC, the CMPCs) is discrete itself: its torque is then constant
-    over each period. Others (ANNC, computed torque with ki > 0,
-    registered controllers) still integrate their own ODEs on the held
-    samples; a latency of at least one period then holds their torque
-    too, and a latency of 0 is refused.
+    (SM-ATMPC, the CMPCs, ANNC) is discrete itself: its torque is then
+    constant over each period. Others (computed torque: Drake's
+    ``InverseDynamicsController`` keeps its integral as continuous state at
+    any ki; registered controllers) still integrate their own ODEs on the
+    held samples; a latency of at least one period then holds their
+    torque too, and a latency of 0 is refused.
 
     At the start, Drake's hold and delay blocks take their first sample at
     t = 0 (the controller's blocks skip that tick): with one period of
