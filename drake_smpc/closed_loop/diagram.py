@@ -47,6 +47,7 @@ from drake_smpc.closed_loop.metrics import reference_outside_limits_s
 from drake_smpc.closed_loop.registry import ControllerEntry, find_controller
 from drake_smpc.closed_loop.wiring import (
     add_actuation,
+    add_desired_trajectory,
     add_disturbance,
     add_position_sensor,
     output_or_none,
@@ -63,7 +64,6 @@ from drake_smpc.systems.auxiliary.controller import (
 )
 from drake_smpc.systems.contract import (
     DIAGNOSTIC_PORTS,
-    INPUT_PORTS,
     ControllerSetting,
     check_port_contract,
 )
@@ -72,11 +72,6 @@ from drake_smpc.systems.mpc.system import NominalMpc
 from drake_smpc.systems.reference import make_reference
 from drake_smpc.systems.servo import sampled_form
 from drake_smpc.systems.servo_design import servo_setting
-from drake_smpc.systems.sources import DesiredTrajectory
-
-# Contract inputs the loop itself feeds (the others come from the
-# reference): the measured state, and the firmware's feed-forward.
-LOOP_INPUTS = ("estimated_state", "feedforward_torque")
 
 
 @dataclass
@@ -322,15 +317,7 @@ def _connect_controller(
 ) -> dict[str, OutputPort]:
     """Wires the reference, the sensor, the actuation and the disturbance
     to ``controller_system``; returns the signals the loggers record."""
-    desired = builder.AddNamedSystem(
-        "desired_trajectory", DesiredTrajectory(reference)
-    )
-    for name in INPUT_PORTS:
-        if name in LOOP_INPUTS or not controller_system.HasInputPort(name):
-            continue
-        builder.Connect(
-            desired.GetOutputPort(name), controller_system.GetInputPort(name)
-        )
+    desired = add_desired_trajectory(builder, reference, controller_system)
     measured_state = add_position_sensor(builder, plant, scenario)
     builder.Connect(
         measured_state, controller_system.GetInputPort("estimated_state")

@@ -1,5 +1,6 @@
-"""The pieces ``build_closed_loop`` adds around the controller: loggers, the
-position sensor, the actuation sum, the disturbance.
+"""The pieces ``build_closed_loop`` (and the LCM loop's two sides) add
+around the controller: the desired trajectory, the position sensor, the
+actuation sum with the firmware's gravity feed-forward, the disturbance.
 """
 
 from __future__ import annotations
@@ -18,7 +19,9 @@ from drake_smpc.arm.plant import (
     add_firmware_gravity_compensation,
 )
 from drake_smpc.config.scenario import Scenario
+from drake_smpc.systems.contract import INPUT_PORTS
 from drake_smpc.systems.sensors import NoisyPositionSensor
+from drake_smpc.systems.sources import DesiredTrajectory
 
 
 def output_or_none(system: System, name: str):
@@ -47,6 +50,37 @@ def add_position_sensor(
     return sensor.GetOutputPort("measured_state")
 
 
+# Contract inputs the loop itself feeds (the others come from the
+# desired trajectory).
+LOOP_INPUTS = ("estimated_state", "feedforward_torque")
+
+
+def add_desired_trajectory(
+    builder: DiagramBuilder, reference, controller: System
+) -> DesiredTrajectory:
+    """``desired_trajectory`` (q_d, q̇_d, q̈_d and the trajectory itself)
+    connected to every contract input of ``controller`` it feeds."""
+    desired = builder.AddNamedSystem(
+        "desired_trajectory", DesiredTrajectory(reference)
+    )
+    for name in INPUT_PORTS:
+        if name in LOOP_INPUTS or not controller.HasInputPort(name):
+            continue
+        builder.Connect(
+            desired.GetOutputPort(name), controller.GetInputPort(name)
+        )
+    return desired
+
+
+def firmware_gravity_fraction(
+    scenario: Scenario, models_gravity: bool
+) -> float:
+    """The share of G(q) the robot's firmware adds to the torque: the
+    scenario's, 0 for a controller that models gravity itself (computed
+    torque runs with the firmware's feed-forward off)."""
+    return 0.0 if models_gravity else scenario.plant.gravity_compensation
+
+
 def add_actuation(
     builder: DiagramBuilder,
     plant: MultibodyPlant,
@@ -60,8 +94,8 @@ def add_actuation(
     A controller that models gravity itself (computed torque) runs with the
     firmware's feed-forward off.
     """
-    fraction = scenario.plant.gravity_compensation
-    if fraction == 0.0 or models_gravity:
+    fraction = firmware_gravity_fraction(scenario, models_gravity)
+    if fraction == 0.0:
         builder.Connect(actuation, plant.get_actuation_input_port())
         return None
     gravity = add_firmware_gravity_compensation(

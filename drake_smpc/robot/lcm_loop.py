@@ -60,23 +60,22 @@ from drake_smpc.closed_loop.conditions import RunConditions
 from drake_smpc.closed_loop.constructors import make_controller
 from drake_smpc.closed_loop.logs import add_loggers, logs_from_loggers
 from drake_smpc.closed_loop.registry import find_controller
-from drake_smpc.closed_loop.wiring import add_actuation, add_disturbance
+from drake_smpc.closed_loop.wiring import (
+    add_actuation,
+    add_desired_trajectory,
+    add_disturbance,
+    firmware_gravity_fraction,
+)
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.reference import make_reference
-from drake_smpc.systems.sources import DesiredTrajectory
+from drake_smpc.systems.servo import require_periodic_program
 
 # The channels drake-franka-driver uses by default.
 STATUS_CHANNEL = "PANDA_STATUS"
 COMMAND_CHANNEL = "PANDA_COMMAND"
 TORQUE_MODE = PandaControlMode.kTorque
-# The contract's inputs the desired trajectory feeds.
-REFERENCE_INPUTS = (
-    "reference_trajectory",
-    "desired_state",
-    "desired_acceleration",
-)
 
 
 def _add_publisher(builder, name: str, channel: str, lcm_type, lcm):
@@ -275,32 +274,14 @@ def build_served_controller(
             servo=scenario.servo,
         )
     )
-    if system.num_continuous_states():
-        raise ConfigError(
-            f"controller '{controller}' keeps continuous state in the servo "
-            "form (it integrates its own ODEs between ticks); a served "
-            "controller is a periodic program: SM-ATMPC, a CMPC, PD or "
-            "ANNC (Drake's InverseDynamicsController keeps continuous state "
-            "at any ki)"
-        )
+    require_periodic_program(system, controller, "served controllers")
     builder.Connect(
         state.get_output_port(), system.GetInputPort("estimated_state")
     )
-    desired = builder.AddNamedSystem(
-        "desired_trajectory", DesiredTrajectory(reference)
-    )
-    for name in REFERENCE_INPUTS:
-        if system.HasInputPort(name):
-            builder.Connect(
-                desired.GetOutputPort(name), system.GetInputPort(name)
-            )
-    fraction = scenario.plant.gravity_compensation
+    add_desired_trajectory(builder, reference, system)
     entry = find_controller(controller)
-    if (
-        system.HasInputPort("feedforward_torque")
-        and fraction > 0.0
-        and not entry.models_gravity
-    ):
+    fraction = firmware_gravity_fraction(scenario, entry.models_gravity)
+    if system.HasInputPort("feedforward_torque") and fraction > 0.0:
         gravity = add_firmware_gravity_compensation(
             builder, scenario.plant, fraction, state.get_output_port()
         )

@@ -32,7 +32,6 @@ from drake_smpc.closed_loop.diagram import (
 from drake_smpc.closed_loop.simulation import make_simulator
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
-from drake_smpc.errors import ConfigError
 from drake_smpc.studies.stiffness import (
     Mode,
     leaf_systems,
@@ -43,7 +42,7 @@ from drake_smpc.systems.auxiliary.controller import (
 )
 from drake_smpc.systems.hofa_model import SampledHofaModel
 from drake_smpc.systems.mpc.system import NominalMpc
-from drake_smpc.systems.servo import ServoSensor
+from drake_smpc.systems.servo import ServoSensor, require_periodic_program
 
 # |z − 1| below this: a state with no dynamics of its own over a period
 # (an inactive node's weight, a held value): no mode to report.
@@ -215,13 +214,11 @@ def sampled_modes_along_run(
     servo = dataclasses.replace(scenario.servo, position_resolution_rad=0.0)
     scenario = dataclasses.replace(scenario, servo=servo)
     closed_loop = build_closed_loop(scenario, params, controller)
-    if closed_loop.controller_system.num_continuous_states():
-        raise ConfigError(
-            f"controller '{controller}' has continuous state in the servo "
-            "form (it integrates its own ODEs on the held samples), so its "
-            "loop has no one-period map of discrete states: sampled modes "
-            "need SM-ATMPC, a CMPC, PD or ANNC"
-        )
+    require_periodic_program(
+        closed_loop.controller_system,
+        controller,
+        "sampled modes (a one-period map of discrete states)",
+    )
     simulator = make_simulator(
         closed_loop,
         scenario.chosen_simulator_config(closed_loop.fastest_rate_per_s),

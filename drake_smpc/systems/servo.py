@@ -251,6 +251,19 @@ class SampledController(Diagram):
         return getattr(self.inner, "auxiliary", None)
 
 
+def require_periodic_program(system: System, name: str, purpose: str) -> None:
+    """ConfigError unless the sampled form ``system`` of controller
+    ``name`` is a periodic program (discrete state only). ``purpose``: what
+    needs it, for the message."""
+    if system.num_continuous_states():
+        raise ConfigError(
+            f"controller '{name}' keeps continuous state in the servo form "
+            "(it integrates its own ODEs between ticks; Drake's "
+            "InverseDynamicsController keeps its integral at any ki); "
+            f"{purpose} need a periodic program: SM-ATMPC, a CMPC, PD or ANNC"
+        )
+
+
 def sampled_form(
     controller: System, name: str, servo: ServoConfig | None, num_joints: int
 ) -> System:
@@ -268,4 +281,3 @@ def sampled_form(
         num_joints,
         discrete=controller.num_continuous_states() == 0,
     )
-
