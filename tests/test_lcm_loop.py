@@ -15,8 +15,8 @@ from drake_smpc.reporting.drawing import diagram_dot
 from drake_smpc.robot.lcm_loop import (
     build_served_controller,
     build_simulated_robot,
-    run_lockstep,
 )
+from drake_smpc.robot.loops import run_lockstep
 
 DURATION_S = 0.3
 
@@ -39,7 +39,8 @@ def _lockstep(scenario, controller: str) -> dict:
         ("nominal", "sm-atmpc", 0.001),
         ("seven-joint", "sm-atmpc", 0.001),
         ("disturbance", "cmpc-3", 0.003),
-        ("payload", "pd", 0.001),
+        ("payload", "pd", 0.0),
+        ("seven-joint", "cmpc", 0.002),
         ("nominal", "annc", 0.0),
     ],
 )
@@ -56,7 +57,11 @@ def test_the_lockstep_lcm_loop_is_the_in_process_sampled_loop(
         )
     # At t = 0 the robot has no command yet (the in-process loop logs τ(s_0)
     # there for PD and for ANNC at latency 0); both apply τ(s_0) over
-    # [0, T).
+    # [0, T). (With a latency of a period or more, a controller whose torque
+    # needs no tick differs in the first period: in process its τ(s_0) is
+    # already sampled at t = 0; the robot applies nothing before its first
+    # command. SM-ATMPC's and the CMPCs' torque before their first tick is
+    # 0 in both.)
     assert np.all(logs["actuation"][:, 0] == 0.0)
     np.testing.assert_array_equal(
         logs["actuation"][:, 1:], reference.logs["actuation"][:, 1:]

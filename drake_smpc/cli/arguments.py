@@ -23,6 +23,7 @@ from drake_smpc.errors import ConfigError
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_HELD = 4  # a served controller held the arm and stopped; a robot stopped
 EXIT_INTERRUPTED = 130
 
 

@@ -142,7 +142,94 @@ def make_parser() -> argparse.ArgumentParser:
     _add_bench(commands)
     _add_controllers(commands)
     _add_results(commands)
+    _add_serve(commands)
+    _add_robot_sim(commands)
     return parser
+
+
+def _add_lcm_side(command: argparse.ArgumentParser) -> None:
+    """The options ``serve`` and ``robot-sim`` share."""
+    from drake_smpc.cli.robot_commands import DEFAULT_LCM_URL
+
+    command.add_argument(
+        "--lcm",
+        default=DEFAULT_LCM_URL,
+        metavar="URL",
+        help="the LCM both sides use (udpm://; ttl=0 keeps it on this "
+        "machine)",
+    )
+    command.add_argument(
+        "--robot",
+        choices=("panda", "iiwa"),
+        default="panda",
+        help="the messages: drake-franka-driver's (torque control) or "
+        "drake-iiwa-driver's (torque mode)",
+    )
+    command.add_argument(
+        "--status-channel",
+        metavar="NAME",
+        help="the status channel (default: PANDA_STATUS or IIWA_STATUS, "
+        "as Drake's drivers use)",
+    )
+    command.add_argument(
+        "--command-channel",
+        metavar="NAME",
+        help="the command channel (default: PANDA_COMMAND or IIWA_COMMAND)",
+    )
+    command.add_argument("--controller", help=CONTROLLER_HELP)
+    _add_servo(command)
+    command.add_argument(
+        "--duration",
+        type=float,
+        help="seconds of the robot's time (default: the scenario's "
+        "duration_s)",
+    )
+    command.add_argument("--out", required=True, help="output folder")
+
+
+def _add_serve(commands) -> None:
+    """The ``serve`` command's options."""
+    from drake_smpc.cli.robot_commands import run_serve
+    from drake_smpc.robot.processes import STALE_PERIODS
+
+    serve = _command(
+        commands,
+        "serve",
+        "run the scenario's controller as a process that answers a robot's "
+        "status messages with torque commands over LCM",
+    )
+    _add_lcm_side(serve)
+    serve.add_argument(
+        "--stale-periods",
+        type=int,
+        default=STALE_PERIODS,
+        help="hold the arm and stop when no status came for this many servo "
+        "periods",
+    )
+    serve.set_defaults(run=run_serve)
+
+
+def _add_robot_sim(commands) -> None:
+    """The ``robot-sim`` command's options."""
+    from drake_smpc.cli.robot_commands import run_robot_sim
+
+    robot = _command(
+        commands,
+        "robot-sim",
+        "run the scenario's arm as a simulated robot on LCM (status every "
+        "servo period, paced at real time) for `serve` to drive",
+    )
+    _add_lcm_side(robot)
+    robot.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="no real-time pacing: each status waits for its command "
+        "(deterministic, for tests)",
+    )
+    robot.add_argument(
+        "--seed", type=int, help="random seed (default: the scenario's)"
+    )
+    robot.set_defaults(run=run_robot_sim)
 
 
 def _add_simulate(commands) -> None:

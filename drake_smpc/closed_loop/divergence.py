@@ -6,9 +6,15 @@ failure.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
 
+from drake_smpc.arm.plant import JointLimits, driven_joint_labels
 from drake_smpc.closed_loop.diagram import ClosedLoop
-from drake_smpc.config.scenario import Scenario
+from drake_smpc.config.scenario import (
+    DivergenceBounds,
+    JointConstraints,
+    Scenario,
+)
 
 # How often a run checks for divergence (and reports progress): the MPC's
 # period, so a diverged run stops within one update of leaving the bounds.
@@ -19,16 +25,21 @@ class DivergenceGuard:
     """Says why a run must stop: a non-finite arm state, or one far outside
     its limits (|q_i| beyond the URDF limit + the scenario's
     ``divergence.position_margin_rad`` or |q̇_i| beyond
-    ``divergence.velocity_factor`` × its constraint)."""
+    ``divergence.velocity_factor`` × its constraint). ``constraints``:
+    complete (``plant_constraints``); ``limits``: the model's."""
 
-    def __init__(self, closed_loop: ClosedLoop, scenario: Scenario) -> None:
-        bounds = scenario.divergence
-        self._plant = closed_loop.plant
-        self._joint_names = closed_loop.joint_labels
-        constraints = closed_loop.constraints
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        constraints: JointConstraints,
+        limits: JointLimits,
+        bounds: DivergenceBounds,
+    ) -> None:
+        self._plant = plant
+        self._joint_names = driven_joint_labels(plant)
         ranges = constraints.position_ranges()
         velocity = constraints.velocity_limits()
-        far = closed_loop.limits.position.widened(bounds.position_margin_rad)
+        far = limits.position.widened(bounds.position_margin_rad)
         self._position_bound = far
         self._velocity_bound = bounds.velocity_factor * velocity
         self._state_lower = np.concatenate([far.lower, -self._velocity_bound])
@@ -36,6 +47,16 @@ class DivergenceGuard:
         self._constraint_lower = np.concatenate([ranges.lower, -velocity])
         self._constraint_upper = np.concatenate([ranges.upper, velocity])
         self._worst_excess = np.zeros(2)
+
+    @staticmethod
+    def of(closed_loop: ClosedLoop, scenario: Scenario) -> DivergenceGuard:
+        """The guard of ``closed_loop`` with ``scenario``'s bounds."""
+        return DivergenceGuard(
+            closed_loop.plant,
+            closed_loop.constraints,
+            closed_loop.limits,
+            scenario.divergence,
+        )
 
     def record(self, root_context) -> None:
         """Keeps the largest excess of |q| and |q̇| over the constraints at

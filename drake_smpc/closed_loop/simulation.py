@@ -237,7 +237,7 @@ def _monitor(
     """The Simulator monitor (the divergence guard, its full-rate limit
     check and the progress report), the list holding the last reported
     time, and the guard."""
-    guard = DivergenceGuard(closed_loop, scenario)
+    guard = DivergenceGuard.of(closed_loop, scenario)
     next_check = [0.0]
     last_report = [-np.inf]
 

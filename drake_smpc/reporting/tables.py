@@ -151,9 +151,9 @@ def run_summary_lines(metrics: dict[str, Any]) -> list[str]:
             f"{violation(metrics['max_velocity_violation_rad_s'], 'rad/s')}",
         ),
         ("tube violation", _fraction(metrics["tube_violation_fraction"])),
-        ("MPC failures", _or_na(metrics["mpc_failures"])),
+        ("MPC failures", _or_na(metrics.get("mpc_failures"))),
         ("MPC backup solves", _or_na(metrics.get("mpc_backup_solves"))),
-        ("NN nodes F / B", _nodes(metrics["nn_nodes"])),
+        ("NN nodes F / B", _nodes(metrics.get("nn_nodes"))),
         ("real-time factor", f"{metrics['realtime_factor']:.1f}x"),
     ]
     if metrics.get("mpc_solve_time_s"):

@@ -1,29 +1,32 @@
 """A controller driving a robot over Drake's LCM messages, the way
-drake-franka-driver runs a Panda in torque mode: the robot publishes
-``lcmt_panda_status`` every servo period and applies the torque of the
-last ``lcmt_panda_command`` it received.
+drake-franka-driver runs a Panda in torque mode (and drake-iiwa-driver an
+iiwa): the robot publishes its status every servo period and applies the
+torque of the last command it received (``robot/interfaces.py``).
 
 Two Drake Diagrams, each with its LCM publisher and subscriber, so each
 draws with ``diagram_dot``:
 
 - ``build_simulated_robot``: the scenario's arm (its masses, payload,
   damping, disturbance and the firmware's gravity feed-forward, as in
-  ``build_closed_loop``) behind Drake's ``PandaCommandReceiver`` and
-  ``PandaStatusSender``.
-- ``build_served_controller``: Drake's ``PandaStatusReceiver`` → the
-  scenario's controller in its sampled form (``servo:``, docs/method.md
-  §15) → ``PandaCommandSender``.
+  ``build_closed_loop``) behind Drake's command receiver, the servo's
+  latency, and Drake's status sender.
+- ``build_served_controller``: Drake's status receiver → the scenario's
+  controller in its sampled form (``servo:``, docs/method.md §15), its
+  torque leaving at its tick → Drake's command sender.
 
-``run_lockstep`` runs both in one process, one servo tick per status
-message: the robot steps to t_k and publishes its status; the controller
-takes it, runs its tick at t_k and publishes its command; the robot
-applies it over [t_k, t_(k+1)). Over ``memq://`` this is the in-process
-sampled loop (``simulate`` with ``servo:``) bit for bit: the sampled
-controller's own latency buffer holds the torque, the transport adds none.
-One difference: at t = 0 the robot has no command yet, so its torque log
-reads 0 there, where the in-process loop logs τ(s_0) for a controller
-whose torque needs no tick (PD, ANNC at latency 0); both apply τ(s_0)
-over [0, T). The plant must be continuous (``plant.time_step_s`` 0).
+Where the latency lives: on hardware the measurement-to-torque delay is
+the robot's (a Panda applies a command in the cycle after the status it
+answers), so the served controller sends τ(s_k) as soon as it has it, and
+the simulated robot delays what it receives by ``servo.latency_s`` with the
+block the in-process sampled form uses (``servo.actuation_latency``). The
+gains are designed for that latency either way. ``robot/loops.py`` runs
+the two sides: in lockstep (one process over ``memq://``, or two over
+``udpm://``) this is the in-process sampled loop (``simulate`` with
+``servo:``) bit for bit. One difference: at t = 0 the robot has no command
+yet, so its torque log reads 0 there, where the in-process loop logs
+τ(s_0) for a controller whose torque needs no tick (PD, ANNC at latency 0);
+both apply τ(s_0) over [0, T). The plant must be continuous
+(``plant.time_step_s`` 0).
 """
 
 from __future__ import annotations
@@ -31,17 +34,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from drake import lcmt_panda_command, lcmt_panda_status
 from pydrake.lcm import DrakeLcmInterface
-from pydrake.manipulation import (
-    PandaCommandReceiver,
-    PandaCommandSender,
-    PandaControlMode,
-    PandaStatusReceiver,
-    PandaStatusSender,
-)
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, TriggerType
 from pydrake.systems.lcm import LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import (
@@ -58,7 +52,7 @@ from drake_smpc.arm.plant import (
 )
 from drake_smpc.closed_loop.conditions import RunConditions
 from drake_smpc.closed_loop.constructors import make_controller
-from drake_smpc.closed_loop.logs import add_loggers, logs_from_loggers
+from drake_smpc.closed_loop.logs import add_loggers
 from drake_smpc.closed_loop.registry import find_controller
 from drake_smpc.closed_loop.wiring import (
     add_actuation,
@@ -69,18 +63,15 @@ from drake_smpc.closed_loop.wiring import (
 from drake_smpc.config.params import ControllerParams
 from drake_smpc.config.scenario import Scenario
 from drake_smpc.errors import ConfigError
+from drake_smpc.robot.interfaces import PANDA, RobotInterface
 from drake_smpc.systems.reference import make_reference
-from drake_smpc.systems.servo import require_periodic_program
-
-# The channels drake-franka-driver uses by default.
-STATUS_CHANNEL = "PANDA_STATUS"
-COMMAND_CHANNEL = "PANDA_COMMAND"
-TORQUE_MODE = PandaControlMode.kTorque
+from drake_smpc.systems.servo import actuation_latency, require_periodic_program
+from drake_smpc.systems.sources import DesiredTrajectory
 
 
 def _add_publisher(builder, name: str, channel: str, lcm_type, lcm):
     """A publisher of Drake's C++ message type that publishes only when
-    told (``run_lockstep``: at each tick)."""
+    told (``robot/loops.py``: at each tick)."""
     return builder.AddNamedSystem(
         name,
         LcmPublisherSystem.Make(
@@ -123,17 +114,38 @@ def _check_servo(scenario: Scenario) -> None:
         )
 
 
+@dataclass(frozen=True)
+class Channels:
+    """The LCM channels of one robot: its status and its command (default:
+    the ones Drake's drivers use, ``RobotInterface``)."""
+
+    status: str
+    command: str
+
+    @staticmethod
+    def of(
+        interface: RobotInterface,
+        status: str | None = None,
+        command: str | None = None,
+    ) -> Channels:
+        return Channels(
+            status or interface.status_channel,
+            command or interface.command_channel,
+        )
+
+
 @dataclass
 class SimulatedRobot:
     """The robot side, for ``scenario`` on ``lcm``: ``diagram`` holds
     ``plant`` (with the firmware's gravity feed-forward unless
     ``models_gravity``, and the scenario's disturbance),
-    ``command_subscriber`` → ``command_receiver`` (Drake's
-    ``PandaCommandReceiver``, torque mode) → the plant's actuation, and
-    the plant's state → ``status_sender`` (``PandaStatusSender``: q, q̇,
-    the commanded torque) → ``status_publisher`` (published when told:
-    ``run_lockstep``, at each tick); ``loggers`` record ``state`` and
-    ``actuation`` (the commanded torque) as ``simulate`` logs them."""
+    ``command_subscriber`` → ``command_receiver`` (Drake's, torque mode) →
+    ``actuation_latency`` (``servo.latency_s``; none at 0) → the plant's
+    actuation, and the plant's state → ``status_sender`` (q, q̇, the
+    commanded torque) → ``status_publisher`` (published when told);
+    ``loggers`` record ``state``, ``actuation`` (the torque applied, the
+    firmware's feed-forward aside) and ``desired_state`` (the scenario's
+    reference, for the metrics) as ``simulate`` logs them."""
 
     diagram: Diagram
     plant: MultibodyPlant
@@ -143,67 +155,97 @@ class SimulatedRobot:
     scenario: Scenario
     lcm: DrakeLcmInterface
     models_gravity: bool
+    interface: RobotInterface
+    channels: Channels
 
 
 def build_simulated_robot(
     scenario: Scenario,
     lcm: DrakeLcmInterface,
     models_gravity: bool = False,
-    status_channel: str = STATUS_CHANNEL,
-    command_channel: str = COMMAND_CHANNEL,
+    interface: RobotInterface = PANDA,
+    channels: Channels | None = None,
 ) -> SimulatedRobot:
-    """The scenario's arm as a Panda-driver robot on ``lcm``: the torque of
-    the last command (zero before the first) plus the firmware's gravity
+    """The scenario's arm as a ``interface`` robot (a Panda by default) on
+    ``lcm``: the torque of the last command (zero before the first),
+    delayed by ``servo.latency_s``, plus the firmware's gravity
     feed-forward (off with ``models_gravity``) drives the plant; its status
     carries q, q̇ and the commanded torque."""
     _check_servo(scenario)
+    channels = channels or Channels.of(interface)
     builder = DiagramBuilder()
     plant = add_arm(builder, scenario.plant)
     n = plant.num_actuators()
     subscriber = _add_subscriber(
-        builder, "command_subscriber", command_channel, lcmt_panda_command, lcm
+        builder,
+        "command_subscriber",
+        channels.command,
+        interface.command_type,
+        lcm,
     )
     receiver = builder.AddNamedSystem(
-        "command_receiver", PandaCommandReceiver(n, TORQUE_MODE)
+        "command_receiver", interface.command_receiver(n)
     )
     state = builder.AddNamedSystem("state_split", Demultiplexer([n, n]))
     builder.Connect(plant.get_state_output_port(), state.get_input_port())
-    builder.Connect(
-        subscriber.get_output_port(),
-        receiver.GetInputPort("lcmt_panda_command"),
-    )
+    builder.Connect(subscriber.get_output_port(), receiver.get_input_port(0))
     builder.Connect(
         state.get_output_port(0), receiver.GetInputPort("position_measured")
     )
-    torque = receiver.GetOutputPort("torque")
+    commanded = receiver.GetOutputPort("torque")
+    torque = commanded
+    if scenario.servo.latency_periods > 0:
+        latency = builder.AddNamedSystem(
+            "actuation_latency", actuation_latency(scenario.servo, n)
+        )
+        builder.Connect(commanded, latency.get_input_port())
+        torque = latency.get_output_port()
     add_actuation(builder, plant, scenario, torque, models_gravity)
     add_disturbance(builder, plant, scenario)
-    sender = builder.AddNamedSystem("status_sender", PandaStatusSender(n))
+    sender = builder.AddNamedSystem("status_sender", interface.status_sender(n))
     zeros = builder.AddNamedSystem(
         "unreported", ConstantVectorSource(np.zeros(n))
     )
     sources = {
-        "position_commanded": state.get_output_port(0),
+        "position_commanded": (
+            receiver.GetOutputPort("position")
+            if interface.command_position
+            else state.get_output_port(0)
+        ),
         "position_measured": state.get_output_port(0),
-        "velocity_measured": state.get_output_port(1),
-        "torque_commanded": torque,
+        interface.status_velocity_port: state.get_output_port(1),
+        "torque_commanded": commanded,
     }
     for index in range(sender.num_input_ports()):
         port = sender.get_input_port(index)
+        if port.get_name() == "time_measured":
+            continue  # optional: the message's time is the context's
         source = sources.get(port.get_name(), zeros.get_output_port())
         builder.Connect(source, port)
     publisher = _add_publisher(
-        builder, "status_publisher", status_channel, lcmt_panda_status, lcm
+        builder,
+        "status_publisher",
+        channels.status,
+        interface.status_type,
+        lcm,
     )
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
+    reference = make_reference(scenario.reference)
+    desired = builder.AddNamedSystem(
+        "desired_trajectory", DesiredTrajectory(reference)
+    )
     loggers = add_loggers(
         builder,
-        {"state": plant.get_state_output_port(), "actuation": torque},
+        {
+            "state": plant.get_state_output_port(),
+            "actuation": torque,
+            "desired_state": desired.GetOutputPort("desired_state"),
+        },
         scenario.log_period_s,
     )
     diagram = builder.Build()
     diagram.set_name("simulated_robot")
-    conditions = RunConditions.of(scenario, make_reference(scenario.reference))
+    conditions = RunConditions.of(scenario, reference)
     return SimulatedRobot(
         diagram,
         plant,
@@ -213,24 +255,31 @@ def build_simulated_robot(
         scenario,
         lcm,
         models_gravity,
+        interface,
+        channels,
     )
 
 
 @dataclass
 class ServedController:
     """The controller side on ``lcm``: ``diagram`` holds
-    ``status_subscriber`` → ``status_receiver`` (``PandaStatusReceiver``)
-    → ``estimated_state`` (q, q̇) → ``controller`` (its sampled form,
-    named as the controller) → ``command_sender`` (``PandaCommandSender``,
-    torque mode) → ``command_publisher`` (published when told:
-    ``run_lockstep``, after each tick), with the ``desired_trajectory``
-    and the firmware's gravity model of q as ``feedforward_torque``."""
+    ``status_subscriber`` → ``status_receiver`` (Drake's) →
+    ``estimated_state`` (q, q̇) → ``controller`` (its sampled form, the
+    torque undelayed, named as the controller) → ``command_sender``
+    (Drake's, torque mode; the iiwa's position command is the measured
+    position) → ``command_publisher`` (published when told), with the
+    ``desired_trajectory`` and the firmware's gravity model of q as
+    ``feedforward_torque``."""
 
     diagram: Diagram
     controller: Diagram
     command_publisher: LcmPublisherSystem
     lcm: DrakeLcmInterface
     models_gravity: bool
+    scenario: Scenario
+    name: str
+    interface: RobotInterface
+    channels: Channels
 
 
 def build_served_controller(
@@ -238,30 +287,36 @@ def build_served_controller(
     params: ControllerParams,
     controller: str,
     lcm: DrakeLcmInterface,
-    status_channel: str = STATUS_CHANNEL,
-    command_channel: str = COMMAND_CHANNEL,
+    interface: RobotInterface = PANDA,
+    channels: Channels | None = None,
 ) -> ServedController:
     """The scenario's ``controller`` (sampled form, its own model of the
     arm: nominal masses, no payload) on ``lcm``: the status's q and q̇ are
     its ``estimated_state``, the firmware's gravity model of q its
-    ``feedforward_torque``; its torque goes out as a torque command."""
+    ``feedforward_torque``; its torque goes out as a torque command at
+    its tick (the robot applies the latency, ``servo.latency_s``)."""
     _check_servo(scenario)
+    channels = channels or Channels.of(interface)
     builder = DiagramBuilder()
     subscriber = _add_subscriber(
-        builder, "status_subscriber", status_channel, lcmt_panda_status, lcm
+        builder,
+        "status_subscriber",
+        channels.status,
+        interface.status_type,
+        lcm,
     )
     robot = make_arm_plant(scenario.plant)
     n = robot.num_actuators()
-    receiver = builder.AddNamedSystem("status_receiver", PandaStatusReceiver(n))
-    builder.Connect(
-        subscriber.get_output_port(), receiver.GetInputPort("lcmt_panda_status")
+    receiver = builder.AddNamedSystem(
+        "status_receiver", interface.status_receiver(n)
     )
+    builder.Connect(subscriber.get_output_port(), receiver.get_input_port(0))
     state = builder.AddNamedSystem("estimated_state", Multiplexer([n, n]))
+    position = receiver.GetOutputPort("position_measured")
+    builder.Connect(position, state.get_input_port(0))
     builder.Connect(
-        receiver.GetOutputPort("position_measured"), state.get_input_port(0)
-    )
-    builder.Connect(
-        receiver.GetOutputPort("velocity_measured"), state.get_input_port(1)
+        receiver.GetOutputPort(interface.status_velocity_port),
+        state.get_input_port(1),
     )
     reference = make_reference(scenario.reference)
     system = builder.AddSystem(
@@ -272,6 +327,7 @@ def build_served_controller(
             scenario.constraints,
             initial_positions=reference.value(0.0)[:, 0],
             servo=scenario.servo,
+            latency_at_robot=True,
         )
     )
     require_periodic_program(system, controller, "served controllers")
@@ -287,74 +343,31 @@ def build_served_controller(
         )
         builder.Connect(gravity, system.GetInputPort("feedforward_torque"))
     sender = builder.AddNamedSystem(
-        "command_sender", PandaCommandSender(n, TORQUE_MODE)
+        "command_sender", interface.command_sender(n)
     )
     builder.Connect(
         system.GetOutputPort("actuation"), sender.GetInputPort("torque")
     )
+    if interface.command_position:
+        builder.Connect(position, sender.GetInputPort("position"))
     publisher = _add_publisher(
-        builder, "command_publisher", command_channel, lcmt_panda_command, lcm
+        builder,
+        "command_publisher",
+        channels.command,
+        interface.command_type,
+        lcm,
     )
     builder.Connect(sender.get_output_port(), publisher.get_input_port())
     diagram = builder.Build()
     diagram.set_name("served_controller")
     return ServedController(
-        diagram, system, publisher, lcm, entry.models_gravity
+        diagram,
+        system,
+        publisher,
+        lcm,
+        entry.models_gravity,
+        scenario,
+        controller,
+        interface,
+        channels,
     )
-
-
-def run_lockstep(
-    robot: SimulatedRobot, served: ServedController, duration_s: float
-) -> dict[str, np.ndarray]:
-    """Both sides in this process over one ``memq://`` LCM, one tick per
-    status: returns the robot's logs (``time``, ``q``, ``v``,
-    ``actuation``). Between processes (``udpm://``) a tick must wait for
-    its status; this driver does not."""
-    url = robot.lcm.get_lcm_url()
-    if served.lcm is not robot.lcm or not url.startswith("memq://"):
-        raise ConfigError(
-            "run_lockstep runs both sides on one memq:// LCM, got "
-            f"{url!r}" + ("" if served.lcm is robot.lcm else " and another")
-        )
-    if served.models_gravity != robot.models_gravity:
-        raise ConfigError(
-            "the robot's firmware gravity feed-forward must be off exactly "
-            "when the controller models gravity itself (models_gravity)"
-        )
-    lcm, scenario = robot.lcm, robot.scenario
-    period = scenario.servo.period_s
-    config = scenario.chosen_simulator_config()
-    robot_simulator = Simulator(robot.diagram)
-    context = robot_simulator.get_mutable_context()
-    robot.conditions.apply(robot.diagram, robot.plant, context)
-    ApplySimulatorConfig(config, robot_simulator)
-    served_simulator = Simulator(served.diagram)
-    ApplySimulatorConfig(config, served_simulator)
-
-    def publish(publisher: LcmPublisherSystem, root) -> None:
-        publisher.ForcedPublish(publisher.GetMyContextFromRoot(root))
-        lcm.HandleSubscriptions(0)
-
-    publish(robot.status_publisher, context)  # the status at t = 0
-    # Initialization twice: the status subscriber takes the first status in
-    # the first pass, the controller's own initialization (x̄(0) = x(0),
-    # v̂(0) = q̇(0)) reads it in the second. A served process must likewise
-    # wait for the first status before it initializes.
-    served.diagram.ExecuteInitializationEvents(
-        served_simulator.get_mutable_context()
-    )
-    served_simulator.Initialize()
-    served_simulator.AdvancePendingEvents()  # the tick at t = 0
-    # The robot starts without a command (its torque log reads 0 at t = 0)
-    # and applies the first over [0, T).
-    robot_simulator.Initialize()
-    publish(served.command_publisher, served_simulator.get_context())
-    for tick in range(1, int(round(duration_s / period)) + 1):
-        time = tick * period
-        robot_simulator.AdvanceTo(time)
-        publish(robot.status_publisher, context)
-        served_simulator.AdvanceTo(time)
-        served_simulator.AdvancePendingEvents()  # the tick at t_k itself
-        publish(served.command_publisher, served_simulator.get_context())
-    n = robot.plant.num_actuators()
-    return logs_from_loggers(robot.loggers, context, n)

@@ -149,11 +149,11 @@ class ServoSensor(LeafSystemWithoutContinuousState):
         self._write_held(context, values)
 
 
-def _actuation_latency(servo: ServoConfig, num_joints: int) -> System:
-    """The torque's delay: a block updated at the ticks reads the torque
-    of the sample held since the last tick, so it already delays by one
-    period (a ``ZeroOrderHold``); each further period is one step of
-    Drake's ``DiscreteTimeDelay``."""
+def actuation_latency(servo: ServoConfig, num_joints: int) -> System:
+    """The torque's delay (``servo.latency_periods`` ≥ 1): a block
+    updated at the ticks reads the torque of the sample held since the
+    last tick, so it already delays by one period (a ``ZeroOrderHold``);
+    each further period is one step of Drake's ``DiscreteTimeDelay``."""
     periods = servo.latency_periods
     if periods == 1:
         return ZeroOrderHold(servo.period_s, num_joints)
@@ -185,6 +185,12 @@ class SampledController(Diagram):
     Subsystems: ``servo_sensor`` → ``control_law`` (the controller) →
     ``actuation_latency``. ``servo`` is validated where it enters
     (``Scenario.validate``, ``make_controller``).
+
+    ``latency_at_robot``: the torque leaves at its tick, undelayed, and the
+    robot applies it ``servo.latency_s`` later (a served controller: on
+    hardware the delay is the robot's own; robot/lcm_loop.py's simulated
+    robot puts this same delay block after its command receiver). The
+    gains are designed for ``servo.latency_s`` either way.
     """
 
     def __init__(
@@ -193,6 +199,7 @@ class SampledController(Diagram):
         servo: ServoConfig,
         num_joints: int,
         discrete: bool,
+        latency_at_robot: bool = False,
     ) -> None:
         super().__init__()
         if servo.latency_periods == 0 and not discrete:
@@ -225,9 +232,9 @@ class SampledController(Diagram):
                 "reference_trajectory",
             )
         actuation = controller.GetOutputPort("actuation")
-        if servo.latency_periods > 0:
+        if servo.latency_periods > 0 and not latency_at_robot:
             delay = builder.AddNamedSystem(
-                "actuation_latency", _actuation_latency(servo, n)
+                "actuation_latency", actuation_latency(servo, n)
             )
             builder.Connect(actuation, delay.get_input_port())
             actuation = delay.get_output_port()
@@ -265,12 +272,16 @@ def require_periodic_program(system: System, name: str, purpose: str) -> None:
 
 
 def sampled_form(
-    controller: System, name: str, servo: ServoConfig | None, num_joints: int
+    controller: System,
+    name: str,
+    servo: ServoConfig | None,
+    num_joints: int,
+    latency_at_robot: bool = False,
 ) -> System:
     """``controller`` (built with ``servo`` in its setting) as the servo
     runs it: a ``SampledController`` around it, or itself when ``servo``
     is None (the continuous-time design). ``name``: the controller's name,
-    for messages."""
+    for messages; ``latency_at_robot``: as ``SampledController``'s."""
     if servo is None:
         return controller
     check_port_contract(controller, name, num_joints)
@@ -280,4 +291,5 @@ def sampled_form(
         servo,
         num_joints,
         discrete=controller.num_continuous_states() == 0,
+        latency_at_robot=latency_at_robot,
     )
