@@ -38,13 +38,16 @@ def _url(offset: int) -> str:
     return f"udpm://239.255.76.67:{port}?ttl=0"
 
 
-def _side(command: str, url: str, out: Path, *extra: str) -> subprocess.Popen:
+def _side(
+    command: str, url: str, out: Path, *extra: str, env=None
+) -> subprocess.Popen:
     return subprocess.Popen(
         [*CLI, command, "--scenario", "nominal", "--servo", "--lcm", url,
          "--out", str(out), *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        env=env,
     )  # fmt: skip
 
 
@@ -173,14 +176,7 @@ def _serve(url: str, out: Path, fault: str) -> subprocess.Popen:
         extra += ["--plugin", "failing_plugin", "--controller",
                   "fails-at-tick-5"]  # fmt: skip
     environment = os.environ | {"PYTHONPATH": str(out)}
-    return subprocess.Popen(
-        [*CLI, "serve", "--scenario", "nominal", "--servo", "--lcm", url,
-         "--out", str(out), *extra],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=environment,
-    )  # fmt: skip
+    return _side("serve", url, out, *extra, env=environment)
 
 
 @pytest.mark.parametrize(

@@ -34,13 +34,13 @@ def _lcm(arguments: argparse.Namespace):
     from pydrake.lcm import DrakeLcm
 
     url = arguments.lcm
-    if not url.startswith(("udpm://", "memq://")):
-        raise ConfigError(f"--lcm {url!r}: give a udpm:// URL")
     if url.startswith("memq://"):
         raise ConfigError(
             "--lcm memq:// lives inside one process; two processes talk over "
             f"udpm:// (e.g. {DEFAULT_LCM_URL})"
         )
+    if not url.startswith("udpm://"):
+        raise ConfigError(f"--lcm {url!r}: give a udpm:// URL")
     try:
         return DrakeLcm(url)
     except RuntimeError as error:
@@ -48,8 +48,8 @@ def _lcm(arguments: argparse.Namespace):
 
 
 def _side(arguments: argparse.Namespace):
-    """The scenario (checked for the LCM loop), its interface, channels,
-    duration, controller and output folder."""
+    """The scenario (with a servo: section), the robot's interface, the
+    channels, the duration and the controller."""
     from drake_smpc.robot.interfaces import robot_interface
     from drake_smpc.robot.lcm_loop import Channels
 

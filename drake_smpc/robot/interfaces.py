@@ -11,6 +11,7 @@ hold command is. ``robot/lcm_loop.py`` builds both sides from it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,13 +49,38 @@ class StatusSample:
     velocities: np.ndarray
 
 
+def _panda_hold(message: Any, positions: np.ndarray) -> None:
+    """Zero torque in torque control mode (the firmware compensates
+    gravity)."""
+    n = len(positions)
+    message.control_mode_expected = lcmt_panda_status.CONTROL_MODE_TORQUE
+    message.num_joint_torque = n
+    message.joint_torque = [0.0] * n
+
+
+def _iiwa_hold(message: Any, positions: np.ndarray) -> None:
+    """The position command at ``positions`` with zero torque: the iiwa's
+    joint impedance holds the arm there."""
+    n = len(positions)
+    message.num_joints = n
+    message.joint_position = [float(value) for value in positions]
+    message.num_torques = n
+    message.joint_torque = [0.0] * n
+
+
 @dataclass(frozen=True)
 class RobotInterface:
-    """One robot's messages and the pydrake systems that speak them.
+    """One robot's messages and the pydrake systems that speak them, each
+    made for a number of joints: on the robot's side (``robot-sim``) the
+    ``command_receiver`` and ``status_sender``, on the controller's
+    (``serve``) the ``status_receiver`` and ``command_sender``, all in
+    torque mode.
 
-    ``status_velocity_port``: the status receiver's and sender's q̇ port;
-    ``command_position``: True when the torque command also carries a
-    position (the iiwa's: the measured one, so its impedance holds still).
+    ``status_position_field`` / ``status_velocity_field``: the status
+    message's q and q̇; ``status_velocity_port``: the status receiver's and
+    sender's q̇ port; ``command_position``: True when the torque command
+    also carries a position (the iiwa's: the measured one, so its impedance
+    holds still); ``fill_hold``: writes the hold command into a message.
     """
 
     name: str
@@ -62,48 +88,23 @@ class RobotInterface:
     command_type: Any
     status_channel: str
     command_channel: str
+    command_receiver: Callable[[int], LeafSystem]
+    status_sender: Callable[[int], LeafSystem]
+    status_receiver: Callable[[int], LeafSystem]
+    command_sender: Callable[[int], LeafSystem]
+    status_position_field: str
+    status_velocity_field: str
     status_velocity_port: str
     command_position: bool
-
-    # The robot's side (robot-sim).
-    def command_receiver(self, num_joints: int) -> LeafSystem:
-        if self.name == "panda":
-            return PandaCommandReceiver(num_joints, PandaControlMode.kTorque)
-        return IiwaCommandReceiver(
-            num_joints, IiwaControlMode.kPositionAndTorque
-        )
-
-    def status_sender(self, num_joints: int) -> LeafSystem:
-        if self.name == "panda":
-            return PandaStatusSender(num_joints)
-        return IiwaStatusSender(num_joints)
-
-    # The controller's side (serve).
-    def status_receiver(self, num_joints: int) -> LeafSystem:
-        if self.name == "panda":
-            return PandaStatusReceiver(num_joints)
-        return IiwaStatusReceiver(num_joints)
-
-    def command_sender(self, num_joints: int) -> LeafSystem:
-        if self.name == "panda":
-            return PandaCommandSender(num_joints, PandaControlMode.kTorque)
-        return IiwaCommandSender(num_joints, IiwaControlMode.kPositionAndTorque)
+    fill_hold: Callable[[Any, np.ndarray], None]
 
     def decode_status(self, data: bytes) -> StatusSample:
         """The status message ``data`` as q, q̇ and the robot's time."""
         message = self.status_type.decode(data)
-        if self.name == "panda":
-            positions, velocities = (
-                message.joint_position,
-                message.joint_velocity,
-            )
-        else:
-            positions = message.joint_position_measured
-            velocities = message.joint_velocity_estimated
         return StatusSample(
             message.utime * 1e-6,
-            np.asarray(positions, dtype=float),
-            np.asarray(velocities, dtype=float),
+            np.asarray(getattr(message, self.status_position_field), float),
+            np.asarray(getattr(message, self.status_velocity_field), float),
         )
 
     @staticmethod
@@ -117,20 +118,9 @@ class RobotInterface:
         the robot's gravity compensation (Panda), and the iiwa's position
         command at ``positions`` (the last finite measurement) with zero
         torque, so its joint impedance holds the arm there."""
-        n = len(positions)
         message = self.command_type()
         message.utime = int(round(time_s * 1e6))
-        if self.name == "panda":
-            message.control_mode_expected = (
-                lcmt_panda_status.CONTROL_MODE_TORQUE
-            )
-            message.num_joint_torque = n
-            message.joint_torque = [0.0] * n
-        else:
-            message.num_joints = n
-            message.joint_position = [float(value) for value in positions]
-            message.num_torques = n
-            message.joint_torque = [0.0] * n
+        self.fill_hold(message, positions)
         return message.encode()
 
 
@@ -140,8 +130,17 @@ PANDA = RobotInterface(
     command_type=lcmt_panda_command,
     status_channel="PANDA_STATUS",
     command_channel="PANDA_COMMAND",
+    command_receiver=lambda n: PandaCommandReceiver(
+        n, PandaControlMode.kTorque
+    ),
+    status_sender=PandaStatusSender,
+    status_receiver=PandaStatusReceiver,
+    command_sender=lambda n: PandaCommandSender(n, PandaControlMode.kTorque),
+    status_position_field="joint_position",
+    status_velocity_field="joint_velocity",
     status_velocity_port="velocity_measured",
     command_position=False,
+    fill_hold=_panda_hold,
 )
 IIWA = RobotInterface(
     name="iiwa",
@@ -149,8 +148,19 @@ IIWA = RobotInterface(
     command_type=lcmt_iiwa_command,
     status_channel="IIWA_STATUS",
     command_channel="IIWA_COMMAND",
+    command_receiver=lambda n: IiwaCommandReceiver(
+        n, IiwaControlMode.kPositionAndTorque
+    ),
+    status_sender=IiwaStatusSender,
+    status_receiver=IiwaStatusReceiver,
+    command_sender=lambda n: IiwaCommandSender(
+        n, IiwaControlMode.kPositionAndTorque
+    ),
+    status_position_field="joint_position_measured",
+    status_velocity_field="joint_velocity_estimated",
     status_velocity_port="velocity_estimated",
     command_position=True,
+    fill_hold=_iiwa_hold,
 )
 ROBOT_INTERFACES = {interface.name: interface for interface in (PANDA, IIWA)}
 

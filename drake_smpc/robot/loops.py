@@ -24,6 +24,7 @@
 from __future__ import annotations
 
 import time as wall_clock
+from collections.abc import Callable
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -50,7 +51,14 @@ def pump(lcm, timeout_s: float) -> None:
     """Handles every LCM message that arrived, waiting up to ``timeout_s``
     for the first. Drake's ``HandleSubscriptions`` handles one message per
     call and waits whole milliseconds: below one this polls, then sleeps
-    50 µs (not to take a core from the other side)."""
+    50 µs (not to take a core from the other side).
+
+    ``DrakeLcm`` queues one message per subscription and keeps the *first*:
+    of the messages that arrive between two calls, the later ones are
+    dropped (drake issue 15234; pydrake does not expose the queue's
+    capacity). A tick longer than a period therefore loses the statuses
+    that came during it, and the next tick answers the oldest of them
+    (``missed_statuses`` counts the gap)."""
     if timeout_s >= 1e-3:
         handled = lcm.HandleSubscriptions(int(timeout_s * 1e3))
     else:
@@ -59,6 +67,19 @@ def pump(lcm, timeout_s: float) -> None:
             wall_clock.sleep(min(timeout_s, 5e-5))
     while handled:
         handled = lcm.HandleSubscriptions(0)
+
+
+def pump_until(lcm, done: Callable[[], bool], timeout_s: float) -> bool:
+    """Pumps ``lcm`` until ``done()``: True when that came within
+    ``timeout_s``."""
+    end = wall_clock.perf_counter() + timeout_s
+    pump(lcm, 0.0)
+    while not done():
+        left = end - wall_clock.perf_counter()
+        if left <= 0.0:
+            return False
+        pump(lcm, left)
+    return True
 
 
 class RobotLoop:
@@ -108,15 +129,9 @@ class RobotLoop:
     def wait_for_answer(self, timeout_s: float) -> bool:
         """Waits for the command that answers the status of this tick: True
         when it came within ``timeout_s``."""
-        lcm = self.robot.lcm
-        end = wall_clock.perf_counter() + timeout_s
-        pump(lcm, 0.0)
-        while self.answered < self.tick:
-            left = end - wall_clock.perf_counter()
-            if left <= 0.0:
-                return False
-            pump(lcm, left)
-        return True
+        return pump_until(
+            self.robot.lcm, lambda: self.answered >= self.tick, timeout_s
+        )
 
     def begin(self) -> None:
         """Starts the clock at t = 0 and publishes the first status. The
@@ -143,9 +158,16 @@ class RobotLoop:
     def step(self) -> str | None:
         """Steps the plant to the next tick, runs that tick's events (the
         latency block samples the command received) and publishes the
-        status; returns why the run diverged, or None. At real time with a
-        latency, the command of the last status may arrive during the step:
-        it counts late if it has not come when the latency block samples."""
+        status; returns why the run diverged, or None. At real time the
+        command of the last status counts late if it has not come when it
+        takes effect: at latency 0 before the step (waited for until 90 %
+        of the period), else when the latency block samples it."""
+        if (
+            self.realtime
+            and self.latency_periods == 0
+            and not self.wait_for_answer(self.command_deadline_s())
+        ):
+            self.late_commands += 1  # the step needs it now
         self.tick += 1
         status = self.simulator.AdvanceTo(self.tick * self.period_s)
         if status.reason() == status.ReturnReason.kReachedTerminationCondition:
@@ -189,7 +211,6 @@ class ServedLoop:
         self.last_positions: np.ndarray | None = None
         self.missed_statuses = 0
         self.repeated_statuses = 0
-        self.last_time_s = -np.inf
         self.first_tick_s = 0.0
         self.tick_times_s: list[float] = []
         self.compute_s: list[float] = []
@@ -206,11 +227,15 @@ class ServedLoop:
         sample = self.pending
         if sample is None:
             return False
-        if self.first_time_s is not None and sample.time_s == self.last_time_s:
+        if self.first_time_s is not None and self._index(sample) == self.tick:
             self.pending = None
             self.repeated_statuses += 1
             return False
         return True
+
+    def _index(self, sample: StatusSample) -> int:
+        """The tick of ``sample``: periods since the first status."""
+        return round((sample.time_s - self.first_time_s) / self.period_s)
 
     @property
     def time_s(self) -> float:
@@ -220,14 +245,7 @@ class ServedLoop:
     def wait_for_status(self, timeout_s: float) -> bool:
         """Waits for the next status: True when one came within
         ``timeout_s``."""
-        end = wall_clock.perf_counter() + timeout_s
-        pump(self.served.lcm, 0.0)
-        while not self._new_status_pending():
-            left = end - wall_clock.perf_counter()
-            if left <= 0.0:
-                return False
-            pump(self.served.lcm, left)
-        return True
+        return pump_until(self.served.lcm, self._new_status_pending, timeout_s)
 
     def run_tick(self) -> None:
         """The tick of the pending status: the controller at that status's
@@ -246,7 +264,6 @@ class ServedLoop:
                 f"the tick at t = {max(self.time_s, 0.0):.3f} s raised "
                 f"{type(error).__name__}: {first}"
             ) from error
-        self.last_time_s = sample.time_s
         compute = wall_clock.perf_counter() - self.received_at_s
         if self.tick == 0:
             self.first_tick_s = compute  # with the controller's initialization
@@ -276,7 +293,7 @@ class ServedLoop:
         if self.first_time_s is None:
             self._first_tick(sample)
         else:
-            index = round((sample.time_s - self.first_time_s) / self.period_s)
+            index = self._index(sample)
             if index <= self.tick:
                 raise HeldArm(
                     f"stale status: robot time {sample.time_s:.4f} s is not "
@@ -366,13 +383,13 @@ def run_lockstep(
         if not served_loop.wait_for_status(0.0):
             raise RuntimeError("the status did not arrive over memq://")
         served_loop.run_tick()
+        if not robot_loop.wait_for_answer(0.0):
+            raise RuntimeError("the command did not arrive over memq://")
 
     robot_loop.begin()
     answer()
-    robot_loop.wait_for_answer(0.0)
     for _ in range(int(round(duration_s / robot_loop.period_s))):
         if robot_loop.step() is not None:
             break
         answer()
-        robot_loop.wait_for_answer(0.0)
     return robot_loop.logs()

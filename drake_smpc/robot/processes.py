@@ -150,18 +150,16 @@ def run_robot(
     ticks = int(round(duration_s / loop.period_s)) if status == "ok" else 0
     try:
         while loop.tick < ticks:
-            if lockstep:
-                if not loop.wait_for_answer(LOCKSTEP_COMMAND_TIMEOUT_S):
-                    status = "stopped"
-                    reason = (
-                        f"no command for the status at t = "
-                        f"{loop.tick * loop.period_s:.3f} s within "
-                        f"{LOCKSTEP_COMMAND_TIMEOUT_S:g} s (lockstep)"
-                    )
-                    break
-            elif loop.latency_periods == 0:
-                if not loop.wait_for_answer(loop.command_deadline_s()):
-                    loop.late_commands += 1
+            if lockstep and not loop.wait_for_answer(
+                LOCKSTEP_COMMAND_TIMEOUT_S
+            ):
+                status = "stopped"
+                reason = (
+                    f"no command for the status at t = "
+                    f"{loop.tick * loop.period_s:.3f} s within "
+                    f"{LOCKSTEP_COMMAND_TIMEOUT_S:g} s (lockstep)"
+                )
+                break
             divergence = loop.step()
             if divergence is not None:
                 status, reason = "diverged", divergence
