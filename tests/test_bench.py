@@ -91,6 +91,21 @@ def test_bench_quick_writes_every_key(tmp_path, monkeypatch):
     servo = report["scenarios_servo"]
     assert set(servo) == {"nominal", "seven-joint"}
     assert all(entry["integrator_steps"] >= 300 for entry in servo.values())
+    # The served controller's ticks (0.06 s: 60 ticks after the first),
+    # its MPC solved at the tick or between ticks; only the latter has
+    # work between them.
+    served = report["served_ticks"]
+    assert set(served) == {
+        f"{name}/{when}"
+        for name in ("nominal", "seven-joint")
+        for when in ("at_tick", "between_ticks")
+    }
+    for key, entry in served.items():
+        assert entry["ticks"] == 61, key
+        assert 0 < entry["compute_p50_ms"] <= entry["compute_p99_ms"]
+        assert entry["compute_p99_ms"] <= entry["compute_max_ms"]
+        between = key.endswith("between_ticks")
+        assert ("between_ticks_max_ms" in entry) == between, key
     for moment in ("start", "end"):
         speed = report[f"machine_speed_at_{moment}"]
         assert speed["plant_derivative_s"] > 0 < speed["numpy_expression_s"]

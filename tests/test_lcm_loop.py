@@ -2,6 +2,9 @@
 (``robot/lcm_loop.py``): in one process over ``memq://``, one tick per
 status, the loop is the in-process sampled loop bit for bit."""
 
+import copy
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.lcm import DrakeLcm
@@ -21,35 +24,45 @@ from drake_smpc.robot.loops import run_lockstep
 DURATION_S = 0.3
 
 
-def _lockstep(scenario, controller: str) -> dict:
+def _lockstep(scenario, controller: str, mpc_solve: str = "at_tick") -> dict:
+    """The lockstep loop, its controller's MPC solving at ``mpc_solve``."""
     lcm = DrakeLcm("memq://")
     gravity = find_controller(controller).models_gravity
     robot = build_simulated_robot(scenario, lcm, models_gravity=gravity)
+    served_scenario = copy.deepcopy(scenario)
+    served_scenario.servo = dataclasses.replace(
+        scenario.servo, mpc_solve=mpc_solve
+    )
     served = build_served_controller(
-        scenario, controller_params_for(scenario), controller, lcm
+        served_scenario, controller_params_for(scenario), controller, lcm
     )
     assert "status_publisher" in diagram_dot(robot.diagram)
+    assert "encoders" in diagram_dot(robot.diagram)
     assert "command_publisher" in diagram_dot(served.diagram)
-    return run_lockstep(robot, served, DURATION_S)
+    return run_lockstep(robot, served, DURATION_S).logs
 
 
 @pytest.mark.parametrize(
-    "name, controller, latency_s",
+    "name, controller, latency_s, mpc_solve",
     [
-        ("nominal", "sm-atmpc", 0.001),
-        ("seven-joint", "sm-atmpc", 0.001),
-        ("disturbance", "cmpc-3", 0.003),
-        ("payload", "pd", 0.0),
-        ("seven-joint", "cmpc", 0.002),
-        ("nominal", "annc", 0.0),
+        ("nominal", "sm-atmpc", 0.001, "at_tick"),
+        ("nominal", "sm-atmpc", 0.001, "between_ticks"),
+        ("seven-joint", "sm-atmpc", 0.001, "between_ticks"),
+        ("disturbance", "cmpc-3", 0.003, "between_ticks"),
+        ("payload", "pd", 0.0, "at_tick"),
+        ("seven-joint", "cmpc", 0.002, "at_tick"),
+        ("nominal", "annc", 0.0, "at_tick"),
     ],
 )
 def test_the_lockstep_lcm_loop_is_the_in_process_sampled_loop(
-    name, controller, latency_s
+    name, controller, latency_s, mpc_solve
 ):
+    """The robot's encoders and latency and the served controller's
+    tick (its MPC solved at the tick or half a period ahead) make the
+    in-process sampled loop (the MPC at its ticks) bit for bit."""
     scenario = load_scenario(name)
     scenario.servo = ServoConfig(latency_s=latency_s)
-    logs = _lockstep(scenario, controller)
+    logs = _lockstep(scenario, controller, mpc_solve)
     reference = simulate(scenario, duration_s=DURATION_S, controller=controller)
     for key in ("time", "q", "v"):  # bit for bit (the issue asks 1e-9)
         np.testing.assert_array_equal(

@@ -92,12 +92,17 @@ def test_two_processes_at_real_time_keep_the_limits_and_time_each_tick(
     robot, served = _both(tmp_path, _url(1), "5")
     assert robot["max_position_violation_rad"] <= 1e-3
     assert robot["max_velocity_violation_rad_s"] <= 1e-3
+    assert max(robot["max_abs_error_steady_rad"]) <= 1e-2  # after 2 s
     assert 0.9 < robot["realtime_factor"] < 1.1  # paced, not free-running
     statistics = served["tick_statistics"]
     assert statistics["ticks"] > 4500
     for key in ("compute_p50_ms", "compute_p99_ms", "compute_max_ms"):
         assert 0.0 < statistics[key] < 1e3
     assert statistics["compute_p50_ms"] <= statistics["compute_p99_ms"]
+    # serve's default: the MPC solves between the ticks, timed apart.
+    for key in ("between_ticks_p50_ms", "between_ticks_p99_ms"):
+        assert 0.0 < statistics[key] <= statistics["between_ticks_max_ms"]
+    assert statistics["statuses_behind_between"] >= 0
     ticks = read_log(tmp_path / "ctl" / "ticks.npz")
     assert ticks["compute_s"].size == statistics["ticks"] - 1
 

@@ -17,8 +17,10 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_smpc.closed_loop.diagram import build_closed_loop
 from drake_smpc.closed_loop.simulation import simulate
 from drake_smpc.config.loading import (
+    controller_params_for,
     load_controller_params,
     load_scenario,
     load_scenario_file,
@@ -29,6 +31,7 @@ from drake_smpc.systems.hofa_model import (
     HofaNominalModel,
     SampledHofaModel,
 )
+from drake_smpc.systems.mpc.system import NominalMpc
 from drake_smpc.systems.servo import (
     SampledController,
     ServoSensor,
@@ -489,3 +492,60 @@ def test_annc_in_the_servo_form_is_discrete_forward_euler():
         rtol=1e-15,
         atol=0.0,
     )
+
+
+def test_the_mpc_solved_between_ticks_is_the_mpc_solved_at_them():
+    """``servo.mpc_solve: between_ticks``: each QP is solved half a period
+    before its tick from the nominal model's x̄ there, and its τ̄ takes
+    effect at the tick. The nominal model does not see the plant, so the
+    nominal input and state are the at-tick ones bit for bit, though the
+    plant's integrator now also stops between ticks."""
+    runs = {}
+    for when in ("at_tick", "between_ticks"):
+        scenario = load_scenario("nominal")
+        scenario.servo = dataclasses.replace(ROBOT, mpc_solve=when)
+        runs[when] = simulate(scenario, duration_s=0.3)
+    at_tick, between = runs["at_tick"], runs["between_ticks"]
+    for key in ("nominal_input", "q_nominal", "v_nominal"):
+        np.testing.assert_array_equal(
+            between.logs[key], at_tick.logs[key], err_msg=key
+        )
+    # Solved ahead, the QP of t = 0.3 s is already solved when the run ends.
+    solved = between.logs["mpc_solve_at_s"]
+    np.testing.assert_array_equal(solved[:-1], at_tick.logs["mpc_solve_at_s"])
+    assert solved[-1] == pytest.approx(0.3)
+    mpc = between.closed_loop.mpc
+    assert mpc.solve_ahead_s == 0.5 * ROBOT.period_s
+    np.testing.assert_allclose(
+        between.logs["q"], at_tick.logs["q"], rtol=0, atol=1e-6
+    )
+
+
+def test_a_solve_ahead_takes_effect_at_its_tick():
+    """Half a period before the MPC's tick Δt the solution waits in the
+    pending state; the output switches to it at Δt, not before."""
+    scenario = load_scenario("nominal")
+    scenario.servo = dataclasses.replace(ROBOT, mpc_solve="between_ticks")
+    closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
+    mpc = closed_loop.mpc
+    simulator = Simulator(closed_loop.diagram)
+    simulator.Initialize()
+    context = mpc.GetMyContextFromRoot(simulator.get_context())
+    period = mpc.qp.period_s
+    simulator.AdvanceTo(0.25 * ROBOT.period_s)  # past the solve of t = 0
+    first = mpc.GetOutputPort("nominal_input").Eval(context).copy()
+    simulator.AdvanceTo(period - 0.25 * ROBOT.period_s)
+    np.testing.assert_array_equal(
+        mpc.GetOutputPort("nominal_input").Eval(context), first
+    )
+    pending = context.get_discrete_state(mpc.num_discrete_state_groups() - 1)
+    waiting = pending.value()[: mpc.qp.num_joints].copy()
+    assert not np.array_equal(waiting, first)
+    simulator.AdvanceTo(period + 0.25 * ROBOT.period_s)
+    np.testing.assert_array_equal(
+        mpc.GetOutputPort("nominal_input").Eval(context), waiting
+    )
+    with pytest.raises(ConfigError, match="solve_ahead_s"):
+        NominalMpc(mpc.qp, np.ones(3), np.ones(3), solve_ahead_s=period)
+    with pytest.raises(ConfigError, match="servo.mpc_solve 'sometimes'"):
+        ServoConfig(mpc_solve="sometimes").validate()

@@ -190,6 +190,7 @@ def _add_lcm_side(command: argparse.ArgumentParser) -> None:
 def _add_serve(commands) -> None:
     """The ``serve`` command's options."""
     from drake_smpc.cli.robot_commands import run_serve
+    from drake_smpc.config.scenario import MPC_SOLVE_TIMES
     from drake_smpc.robot.processes import STALE_PERIODS
 
     serve = _command(
@@ -205,6 +206,15 @@ def _add_serve(commands) -> None:
         default=STALE_PERIODS,
         help="hold the arm and stop when no status came for this many servo "
         "periods",
+    )
+    serve.add_argument(
+        "--mpc-solve",
+        choices=MPC_SOLVE_TIMES,
+        default="between_ticks",
+        help="when a tube MPC solves its QP (servo.mpc_solve; the torques "
+        "are the same either way): between_ticks (default: half a period "
+        "before its tick, so the tick does not wait for it) or at_tick "
+        "(inside the tick, as `simulate` does by default)",
     )
     serve.set_defaults(run=run_serve)
 

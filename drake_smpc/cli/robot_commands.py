@@ -5,6 +5,7 @@ scenario's arm as a simulated robot)."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 from drake_smpc.cli.arguments import (
@@ -83,6 +84,9 @@ def run_serve(arguments: argparse.Namespace) -> int:
     from drake_smpc.robot.processes import serve
 
     scenario, interface, channels, duration, controller = _side(arguments)
+    scenario.servo = dataclasses.replace(
+        scenario.servo, mpc_solve=arguments.mpc_solve
+    )
     if find_controller(controller).models_gravity:
         raise ConfigError(
             f"controller '{controller}' models gravity itself; a Panda's and "
@@ -112,6 +116,15 @@ def run_serve(arguments: argparse.Namespace) -> int:
             "ticks {ticks}: compute p50 {compute_p50_ms:.3f} ms, p99 "
             "{compute_p99_ms:.3f} ms, max {compute_max_ms:.3f} ms; "
             "{late_ticks} longer than the period".format(**statistics)
+        )
+    if "between_ticks_p50_ms" in statistics:
+        print(
+            "between ticks (the MPC's solve ahead): p50 "
+            "{between_ticks_p50_ms:.3f} ms, p99 {between_ticks_p99_ms:.3f} "
+            "ms, max {between_ticks_max_ms:.3f} ms; "
+            "{statuses_behind_between} statuses waited for it".format(
+                **statistics
+            )
         )
     print(f"wrote {out}/metrics.json, ticks.npz, served_controller.dot")
     return _finish(report, out, "serve")

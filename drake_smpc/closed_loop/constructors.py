@@ -62,7 +62,7 @@ def make_controller(
     initial_positions: np.ndarray | None = None,
     tool_frame: str = "",
     servo: ServoConfig | None = None,
-    latency_at_robot: bool = False,
+    served: bool = False,
 ) -> System:
     """A built-in or registered controller for ``robot``.
 
@@ -90,10 +90,11 @@ def make_controller(
             period, latency, encoder resolution, velocity estimate;
             docs/method.md §15): a ``SampledController`` with the same
             ports. None: the continuous-time design.
-        latency_at_robot: with ``servo``, the torque leaves at its tick and
-            the robot delays it by ``servo.latency_s`` (a served
-            controller, ``robot/lcm_loop.py``); the gains are designed for
-            that latency either way.
+        served: with ``servo``, the robot's firmware senses and delays
+            (a served controller, ``robot/lcm_loop.py``): the controller
+            takes the status's q and q̇ as they come and its torque leaves
+            at its tick, for the robot to apply ``servo.latency_s`` later;
+            the gains are designed for the full ``servo`` either way.
 
     Raises ConfigError for a robot without one actuator per joint, an
     unknown controller, or parameters or constraints of the wrong size.
@@ -129,7 +130,7 @@ def make_controller(
         servo.validate()
     setting = servo_setting(setting)
     system = sampled_form(
-        entry.build(setting), controller, servo, n, latency_at_robot
+        entry.build(setting), controller, servo, n, served
     )
     check_port_contract(system, controller, n)
     system.set_name(controller.replace("-", "_"))

@@ -217,6 +217,7 @@ class DivergenceBounds:
 
 
 VELOCITY_SOURCES = ("differentiated", "measured")
+MPC_SOLVE_TIMES = ("at_tick", "between_ticks")
 
 
 @dataclass
@@ -241,6 +242,14 @@ class ServoConfig:
             sampled).
         velocity_filter_hz: the first-order low-pass of the differentiated
             velocity [Hz] (0: none); unused with ``velocity: measured``.
+        mpc_solve: when a tube MPC solves its QP: ``at_tick`` (inside the
+            servo tick of t_k, before its torque) or ``between_ticks``
+            (half a period before t_k, from the nominal model's x̄(t_k),
+            which is exact: the same τ̄ bit for bit, and the tick no longer
+            waits for the solve; ``NominalMpc``'s ``solve_ahead_s``). The
+            torques at the ticks are the same either way; what differs is
+            when the work is done, which decides whether a real-time tick
+            (``drake-smpc serve``) fits its period.
     """
 
     period_s: float = 0.001
@@ -248,6 +257,7 @@ class ServoConfig:
     position_resolution_rad: float = 6.0e-6
     velocity: str = "differentiated"
     velocity_filter_hz: float = 200.0
+    mpc_solve: str = "at_tick"
 
     @property
     def latency_periods(self) -> int:
@@ -273,6 +283,11 @@ class ServoConfig:
         )
         require_non_negative(
             self.velocity_filter_hz, "servo.velocity_filter_hz"
+        )
+        require(
+            self.mpc_solve in MPC_SOLVE_TIMES,
+            f"servo.mpc_solve '{self.mpc_solve}' is not one of: "
+            f"{', '.join(MPC_SOLVE_TIMES)}",
         )
         if self.velocity_filter_hz > 0.0:
             require(

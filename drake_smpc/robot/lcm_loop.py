@@ -9,17 +9,22 @@ draws with ``diagram_dot``:
 - ``build_simulated_robot``: the scenario's arm (its masses, payload,
   damping, disturbance and the firmware's gravity feed-forward, as in
   ``build_closed_loop``) behind Drake's command receiver, the servo's
-  latency, and Drake's status sender.
+  latency, the servo's encoders and Drake's status sender.
 - ``build_served_controller``: Drake's status receiver → the scenario's
   controller in its sampled form (``servo:``, docs/method.md §15), its
   torque leaving at its tick → Drake's command sender.
 
-Where the latency lives: on hardware the measurement-to-torque delay is
-the robot's (a Panda applies a command in the cycle after the status it
-answers), so the served controller sends τ(s_k) as soon as it has it, and
-the simulated robot delays what it receives by ``servo.latency_s`` with the
-block the in-process sampled form uses (``servo.actuation_latency``). The
-gains are designed for that latency either way. ``robot/loops.py`` runs
+Where the sensing and the latency live: on hardware both are the robot's.
+Its firmware quantises the encoders and estimates q̇ (a Panda's status
+carries both), and it applies a command in the cycle after the status it
+answers. So the simulated robot's ``encoders`` are the in-process form's
+``ServoSensor`` and its ``actuation_latency`` the same delay block; the
+served controller holds the status's q and q̇ as they come and sends
+τ(s_k) as soon as it has it (``make_controller(..., served=True)``). The
+gains are designed for the full ``servo`` either way. (With the
+differentiation in the controller, a status lost on the way made it
+differentiate a repeated position: a velocity dip, then a spike, and
+≈150 N·m torque jumps at real time.) ``robot/loops.py`` runs
 the two sides: in lockstep (one process over ``memq://``, or two over
 ``udpm://``) this is the in-process sampled loop (``simulate`` with
 ``servo:``) bit for bit. One difference: at t = 0 the robot has no command
@@ -65,7 +70,11 @@ from drake_smpc.config.scenario import Scenario
 from drake_smpc.errors import ConfigError
 from drake_smpc.robot.interfaces import PANDA, RobotInterface
 from drake_smpc.systems.reference import make_reference
-from drake_smpc.systems.servo import actuation_latency, require_periodic_program
+from drake_smpc.systems.servo import (
+    ServoSensor,
+    actuation_latency,
+    require_periodic_program,
+)
 from drake_smpc.systems.sources import DesiredTrajectory
 
 
@@ -141,8 +150,10 @@ class SimulatedRobot:
     ``models_gravity``, and the scenario's disturbance),
     ``command_subscriber`` → ``command_receiver`` (Drake's, torque mode) →
     ``actuation_latency`` (``servo.latency_s``; none at 0) → the plant's
-    actuation, and the plant's state → ``status_sender`` (q, q̇, the
-    commanded torque) → ``status_publisher`` (published when told);
+    actuation, and the plant's state → ``encoders`` (the firmware's
+    sensing at the ticks: ``servo``'s quantised q and velocity estimate,
+    ``ServoSensor``) → ``status_sender`` (q, q̇, the commanded torque) →
+    ``status_publisher`` (published when told);
     ``loggers`` record ``state``, ``actuation`` (the torque applied, the
     firmware's feed-forward aside) and ``desired_state`` (the scenario's
     reference, for the metrics) as ``simulate`` logs them."""
@@ -202,6 +213,18 @@ def build_simulated_robot(
         torque = latency.get_output_port()
     add_actuation(builder, plant, scenario, torque, models_gravity)
     add_disturbance(builder, plant, scenario)
+    # The firmware's sensing: quantised encoders and the velocity estimate
+    # at the servo ticks, the arithmetic of the in-process servo form.
+    encoders = builder.AddNamedSystem(
+        "encoders", ServoSensor(n, scenario.servo)
+    )
+    builder.Connect(
+        plant.get_state_output_port(), encoders.GetInputPort("state")
+    )
+    measured = builder.AddNamedSystem("measured_split", Demultiplexer([n, n]))
+    builder.Connect(
+        encoders.GetOutputPort("measured_state"), measured.get_input_port()
+    )
     sender = builder.AddNamedSystem("status_sender", interface.status_sender(n))
     zeros = builder.AddNamedSystem(
         "unreported", ConstantVectorSource(np.zeros(n))
@@ -210,10 +233,10 @@ def build_simulated_robot(
         "position_commanded": (
             receiver.GetOutputPort("position")
             if interface.command_position
-            else state.get_output_port(0)
+            else measured.get_output_port(0)
         ),
-        "position_measured": state.get_output_port(0),
-        interface.status_velocity_port: state.get_output_port(1),
+        "position_measured": measured.get_output_port(0),
+        interface.status_velocity_port: measured.get_output_port(1),
         "torque_commanded": commanded,
     }
     for index in range(sender.num_input_ports()):
@@ -327,7 +350,7 @@ def build_served_controller(
             scenario.constraints,
             initial_positions=reference.value(0.0)[:, 0],
             servo=scenario.servo,
-            latency_at_robot=True,
+            served=True,
         )
     )
     require_periodic_program(system, controller, "served controllers")

@@ -12,10 +12,14 @@
   late and the last one kept, as a robot does.
 - ``ServedLoop``: the controller. Each status it receives is one servo
   tick at that status's time (the robot's clock drives it, as on
-  hardware); the command goes out as soon as the tick has run. It records
-  each tick's compute time. Anything it cannot vouch for (a non-finite
-  status or torque, a status not newer than the last, an exception in the
-  tick) stops it with ``HeldArm`` after it has sent the hold command.
+  hardware); the command goes out as soon as the tick has run. With
+  ``servo.mpc_solve: between_ticks`` it then runs the controller's events
+  between this tick and the next (the MPC's QP for the next tick, solved
+  ahead), so the tick itself never waits for a solve. It records each
+  tick's compute time and each between-ticks run's. Anything it cannot
+  vouch for (a non-finite status or torque, a status not newer than the
+  last, an exception in the tick) stops it with ``HeldArm`` after it has
+  sent the hold command.
 
 ``run_lockstep`` runs both in one process over ``memq://``; ``serve`` and
 ``run_robot`` (``robot/processes.py``) each run one side as a process.
@@ -25,6 +29,7 @@ from __future__ import annotations
 
 import time as wall_clock
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -214,6 +219,14 @@ class ServedLoop:
         self.first_tick_s = 0.0
         self.tick_times_s: list[float] = []
         self.compute_s: list[float] = []
+        # Where the events between two ticks end (a share of the period),
+        # or None: servo.mpc_solve at_tick puts none there.
+        servo = served.scenario.servo
+        self.between_ticks_share = (
+            0.75 if servo.mpc_solve == "between_ticks" else None
+        )
+        self.between_s: list[float] = []
+        self.statuses_behind_between = 0
         served.lcm.Subscribe(served.channels.status, self._on_status)
 
     def _on_status(self, data: bytes) -> None:
@@ -258,18 +271,46 @@ class ServedLoop:
             self.hold()
             raise error
         except Exception as error:
-            self.hold()
-            first = str(error).strip().splitlines()[0] if str(error) else ""
-            raise HeldArm(
-                f"the tick at t = {max(self.time_s, 0.0):.3f} s raised "
-                f"{type(error).__name__}: {first}"
+            raise self._held_after(
+                error, f"the tick at t = {max(self.time_s, 0.0):.3f} s"
             ) from error
         compute = wall_clock.perf_counter() - self.received_at_s
         if self.tick == 0:
             self.first_tick_s = compute  # with the controller's initialization
-            return
-        self.compute_s.append(compute)
-        self.tick_times_s.append(self.time_s)
+        else:
+            self.compute_s.append(compute)
+            self.tick_times_s.append(self.time_s)
+        if self.between_ticks_share is not None:
+            self._run_between_ticks()
+
+    def _held_after(self, error: Exception, where: str) -> HeldArm:
+        """Sends the hold command; the ``HeldArm`` that says ``where``
+        ``error`` was raised (its first line)."""
+        self.hold()
+        first = str(error).strip().splitlines()[0] if str(error) else ""
+        return HeldArm(f"{where} raised {type(error).__name__}: {first}")
+
+    def _run_between_ticks(self) -> None:
+        """The controller's events in (t_k, t_k + share·T], after the
+        command has left: the QP of the next tick when one is due. A status
+        that came while they ran is counted (``statuses_behind_between``):
+        its tick starts late by up to their time, which the tick's own
+        compute time (from receipt) does not show."""
+        start = wall_clock.perf_counter()
+        try:
+            self.simulator.AdvanceTo(
+                self.time_s + self.between_ticks_share * self.period_s
+            )
+        except Exception as error:
+            raise self._held_after(
+                error,
+                f"the controller's work after the tick at t = "
+                f"{self.time_s:.3f} s",
+            ) from error
+        self.between_s.append(wall_clock.perf_counter() - start)
+        pump(self.served.lcm, 0.0)
+        if self._new_status_pending():
+            self.statuses_behind_between += 1
 
     def _tick(self, sample: StatusSample) -> None:
         if not (
@@ -355,16 +396,39 @@ class ServedLoop:
             "late_ticks": int(np.count_nonzero(compute > period)),
             "missed_statuses": int(self.missed_statuses),
             "repeated_statuses": int(self.repeated_statuses),
+            **self._between_statistics(),
         }
+
+    def _between_statistics(self) -> dict[str, float | int]:
+        """The work between ticks (``servo.mpc_solve: between_ticks``):
+        p50 / p99 / max [ms] and the statuses that waited for it."""
+        between = np.asarray(self.between_s)
+        if between.size == 0:
+            return {}
+        return {
+            "between_ticks_p50_ms": float(np.percentile(between, 50) * 1e3),
+            "between_ticks_p99_ms": float(np.percentile(between, 99) * 1e3),
+            "between_ticks_max_ms": float(between.max() * 1e3),
+            "statuses_behind_between": int(self.statuses_behind_between),
+        }
+
+
+@dataclass
+class LockstepRun:
+    """What ``run_lockstep`` returns: the robot's logs (``time``, ``q``,
+    ``v``, ``q_d``, ``v_d``, ``actuation``) and the served controller's
+    ``tick_statistics`` (its compute per tick, no other process beside)."""
+
+    logs: dict[str, np.ndarray]
+    tick_statistics: dict[str, float | int]
 
 
 def run_lockstep(
     robot: SimulatedRobot, served: ServedController, duration_s: float
-) -> dict[str, np.ndarray]:
+) -> LockstepRun:
     """Both sides in this process over one ``memq://`` LCM, one tick per
-    status: returns the robot's logs (``time``, ``q``, ``v``, ``q_d``,
-    ``v_d``, ``actuation``). The same ``RobotLoop`` and ``ServedLoop`` run
-    as two processes in ``robot/processes.py``."""
+    status. The same ``RobotLoop`` and ``ServedLoop`` run as two processes
+    in ``robot/processes.py``."""
     url = robot.lcm.get_lcm_url()
     if served.lcm is not robot.lcm or not url.startswith("memq://"):
         raise ConfigError(
@@ -392,4 +456,4 @@ def run_lockstep(
         if robot_loop.step() is not None:
             break
         answer()
-    return robot_loop.logs()
+    return LockstepRun(robot_loop.logs(), served_loop.tick_statistics())

@@ -12,6 +12,7 @@ the held samples.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -149,6 +150,15 @@ class ServoSensor(LeafSystemWithoutContinuousState):
         self._write_held(context, values)
 
 
+def served_sensing(servo: ServoConfig) -> ServoConfig:
+    """The sensing left to a served controller: the robot's status
+    carries the quantised q and its velocity estimate, so the controller's
+    sensor holds them as they come (no quantisation, ``measured``)."""
+    return dataclasses.replace(
+        servo, position_resolution_rad=0.0, velocity="measured"
+    )
+
+
 def actuation_latency(servo: ServoConfig, num_joints: int) -> System:
     """The torque's delay (``servo.latency_periods`` ≥ 1): a block
     updated at the ticks reads the torque of the sample held since the
@@ -186,11 +196,15 @@ class SampledController(Diagram):
     ``actuation_latency``. ``servo`` is validated where it enters
     (``Scenario.validate``, ``make_controller``).
 
-    ``latency_at_robot``: the torque leaves at its tick, undelayed, and the
-    robot applies it ``servo.latency_s`` later (a served controller: on
-    hardware the delay is the robot's own; robot/lcm_loop.py's simulated
-    robot puts this same delay block after its command receiver). The
-    gains are designed for ``servo.latency_s`` either way.
+    ``served``: the robot's firmware does the sensing and the delay (a
+    served controller, ``robot/lcm_loop.py``): the status already carries
+    the quantised q and the estimated q̇, so the sensor only holds them
+    (``served_sensing``), and the torque leaves at its tick, undelayed,
+    for the robot to apply ``servo.latency_s`` later. The simulated robot
+    puts this module's ``ServoSensor`` before its status sender and its
+    delay block after its command receiver: the same arithmetic, on the
+    robot's side. The gains are designed for the full ``servo`` either
+    way.
     """
 
     def __init__(
@@ -199,7 +213,7 @@ class SampledController(Diagram):
         servo: ServoConfig,
         num_joints: int,
         discrete: bool,
-        latency_at_robot: bool = False,
+        served: bool = False,
     ) -> None:
         super().__init__()
         if servo.latency_periods == 0 and not discrete:
@@ -213,7 +227,10 @@ class SampledController(Diagram):
         self.inner = controller
         self.servo = servo
         builder = DiagramBuilder()
-        sensor = builder.AddNamedSystem("servo_sensor", ServoSensor(n, servo))
+        sensor = builder.AddNamedSystem(
+            "servo_sensor",
+            ServoSensor(n, served_sensing(servo) if served else servo),
+        )
         builder.AddSystem(controller)
         builder.ExportInput(sensor.GetInputPort("state"), "estimated_state")
         builder.Connect(
@@ -232,7 +249,7 @@ class SampledController(Diagram):
                 "reference_trajectory",
             )
         actuation = controller.GetOutputPort("actuation")
-        if servo.latency_periods > 0 and not latency_at_robot:
+        if servo.latency_periods > 0 and not served:
             delay = builder.AddNamedSystem(
                 "actuation_latency", actuation_latency(servo, n)
             )
@@ -276,12 +293,12 @@ def sampled_form(
     name: str,
     servo: ServoConfig | None,
     num_joints: int,
-    latency_at_robot: bool = False,
+    served: bool = False,
 ) -> System:
     """``controller`` (built with ``servo`` in its setting) as the servo
     runs it: a ``SampledController`` around it, or itself when ``servo``
     is None (the continuous-time design). ``name``: the controller's name,
-    for messages; ``latency_at_robot``: as ``SampledController``'s."""
+    for messages; ``served``: as ``SampledController``'s."""
     if servo is None:
         return controller
     check_port_contract(controller, name, num_joints)
@@ -291,5 +308,5 @@ def sampled_form(
         servo,
         num_joints,
         discrete=controller.num_continuous_states() == 0,
-        latency_at_robot=latency_at_robot,
+        served=served,
     )

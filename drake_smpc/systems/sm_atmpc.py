@@ -259,8 +259,13 @@ def tube_mpc(
         if servo is None
         else SampledHofaModel(a0, a1, servo.period_s)
     )
+    solve_ahead_s = (
+        0.5 * servo.period_s
+        if servo is not None and servo.mpc_solve == "between_ticks"
+        else 0.0
+    )
     return TubeMpcController(
-        NominalMpc(qp, a0, a1), hofa_model, auxiliary, mpc_name
+        NominalMpc(qp, a0, a1, solve_ahead_s), hofa_model, auxiliary, mpc_name
     )
 
 

@@ -372,3 +372,36 @@ def simulate_command_time(
                 "simulation_wall_time_s": metrics["wall_time_s"],
             }
     return {"scenario": scenario_name, "duration_s": duration_s, **times}
+
+
+def served_tick_times(
+    scenario_name: str, mpc_solve: str, duration_s: float
+) -> dict[str, Any]:
+    """The served controller's compute per servo tick (status received →
+    command sent, ``ServedLoop.tick_statistics``) at 1 kHz with 1 ms
+    latency, its MPC solved ``mpc_solve`` (``servo.mpc_solve``): the
+    lockstep loop over ``memq://`` in this process, so no robot process
+    competes for the cores (``drake-smpc serve`` beside ``robot-sim``
+    reports the real-time figures in its metrics.json)."""
+    from pydrake.lcm import DrakeLcm
+
+    from drake_smpc.robot.lcm_loop import (
+        build_served_controller,
+        build_simulated_robot,
+    )
+    from drake_smpc.robot.loops import run_lockstep
+
+    scenario = load_scenario(scenario_name)
+    scenario.servo = ServoConfig(mpc_solve=mpc_solve)
+    lcm = DrakeLcm("memq://")
+    robot = build_simulated_robot(scenario, lcm)
+    served = build_served_controller(
+        scenario, controller_params_for(scenario), SM_ATMPC, lcm
+    )
+    run = run_lockstep(robot, served, duration_s)
+    return {
+        "scenario": scenario_name,
+        "mpc_solve": mpc_solve,
+        "duration_s": duration_s,
+        **run.tick_statistics,
+    }

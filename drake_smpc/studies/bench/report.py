@@ -10,7 +10,7 @@ from drake_smpc.closed_loop.registry import COMPUTED_TORQUE, SM_ATMPC
 from drake_smpc.config.loading import (
     scenario_names,
 )
-from drake_smpc.config.scenario import ServoConfig
+from drake_smpc.config.scenario import MPC_SOLVE_TIMES, ServoConfig
 from drake_smpc.studies.bench.measure import (
     CLOSED_LOOP_REPEATS,
     SEVEN_JOINT_SCENARIO,
@@ -24,6 +24,7 @@ from drake_smpc.studies.bench.measure import (
     machine_speed,
     mpc_update_latency,
     probe_scale,
+    served_tick_times,
     simulate_command_time,
     sweep_speed,
 )
@@ -78,6 +79,12 @@ def run_benchmark(
             name, SM_ATMPC, duration, repeats=loop_repeats, servo=ServoConfig()
         )
         for name in (THREE_JOINT_SCENARIO, SEVEN_JOINT_SCENARIO)
+    }
+    # The served controller's compute per tick, both MPC schedules.
+    report["served_ticks"] = {
+        f"{name}/{when}": served_tick_times(name, when, duration / 5)
+        for name in (THREE_JOINT_SCENARIO, SEVEN_JOINT_SCENARIO)
+        for when in MPC_SOLVE_TIMES
     }
     report["simulate_command"] = simulate_command_time(
         THREE_JOINT_SCENARIO,
@@ -330,6 +337,8 @@ def _run_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 "form's wall time",
             )
         )
+    for entry in report.get("served_ticks", {}).values():
+        rows.append(_served_tick_row(entry, scale))
     for label, entry in report["integrators_3_joints"].items():
         rows.append(
             (
@@ -340,6 +349,29 @@ def _run_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
             )
         )
     return rows
+
+
+def _served_tick_row(
+    entry: dict[str, Any], scale: float
+) -> tuple[str, str]:
+    """One served controller's compute per tick (probe-scaled: ÷ scale)."""
+    value = (
+        f"p50 / p99 / max {entry['compute_p50_ms']:.3f} / "
+        f"{entry['compute_p99_ms']:.3f} / {entry['compute_max_ms']:.3f} ms "
+        f"({entry['compute_p50_ms'] / scale:.3f} / "
+        f"{entry['compute_p99_ms'] / scale:.3f} / "
+        f"{entry['compute_max_ms'] / scale:.3f} ms probe-scaled), "
+        f"{entry['late_ticks']} of {entry['ticks']} over the period"
+    )
+    if "between_ticks_p99_ms" in entry:
+        value += (
+            f"; between ticks p99 / max {entry['between_ticks_p99_ms']:.3f} "
+            f"/ {entry['between_ticks_max_ms']:.3f} ms"
+        )
+    joints = "3" if entry["scenario"] == "nominal" else "7"
+    return (
+        f"served tick, {joints} joints, MPC {entry['mpc_solve']}", value
+    )
 
 
 def _stiffness_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
