@@ -20,7 +20,9 @@
 # masses are close to a UR5's.
 #
 # `jupytext --to ipynb examples/bring_your_own_arm.py` makes it a notebook;
-# the test suite executes it (`tests/test_notebook.py`).
+# the test suite executes it (`tests/test_notebook.py`), and so does the
+# documentation site's build. It runs from any folder of the repository: it
+# finds `examples/six_joint_description/` from where it runs.
 
 # %%
 from pathlib import Path
@@ -35,10 +37,12 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_smpc import (
     ArmDescription,
+    load_controller_params,
     make_arm_plant,
     make_controller,
     populate_arm,
 )
+from drake_smpc.closed_loop.constructors import ANY_ARM_PARAMS
 from drake_smpc.closed_loop.logs import (
     add_loggers,
     logs_from_loggers,
@@ -49,7 +53,21 @@ from drake_smpc.reporting.drawing import diagram_dot
 from drake_smpc.systems.reference import make_reference
 from drake_smpc.systems.sources import DesiredTrajectory
 
-PACKAGE = Path("six_joint_description").resolve()
+
+def example_folder(name: str) -> Path:
+    """``examples/<name>`` of this repository, looked for from the
+    working folder up (a notebook has no ``__file__``)."""
+    for folder in (Path.cwd(), *Path.cwd().parents):
+        for candidate in (folder / name, folder / "examples" / name):
+            if (candidate / "package.xml").is_file():
+                return candidate.resolve()
+    raise FileNotFoundError(
+        f"examples/{name} not found from {Path.cwd()}: run this notebook "
+        "inside the drake_smpc repository"
+    )
+
+
+PACKAGE = example_folder("six_joint_description")
 
 # %% [markdown]
 # ## 1. The arm description
@@ -76,9 +94,10 @@ arm = ArmDescription(
 # controller gets its *own* model of the arm (`make_arm_plant`: a separate,
 # finalized plant) and is built like Drake's
 # `InverseDynamicsController(robot, ...)`. Here that model is wrong the way
-# real ones are: its link masses are 20 % low. `params/any-arm.yaml`
-# serves any arm: its gains are rates in 1/s and its inertia estimate is
-# the model's mass matrix at the nominal configuration, M̂(q̄).
+# real ones are: its link masses are 20 % low. The parameter table
+# `params/any-arm.yaml` (`make_controller`'s default) serves any arm: its
+# gains are rates in 1/s and its inertia estimate is the model's mass
+# matrix at the nominal configuration, M̂(q̄).
 
 # %%
 reference = make_reference(
@@ -90,6 +109,7 @@ reference = make_reference(
     )
 )
 start = reference.value(0.0)[:, 0]
+ANY_ARM_TABLE = load_controller_params(ANY_ARM_PARAMS)
 constraints = JointConstraints(
     position_rad=[2.5, 2.5, 2.5], velocity_rad_s=[1.5, 1.5, 1.5]
 )
@@ -104,7 +124,7 @@ def build(controller_name: str):
         make_controller(
             make_arm_plant(arm, mass_scale=0.8),
             controller_name,
-            None,  # the parameters: params/any-arm.yaml
+            ANY_ARM_TABLE,
             constraints,
             initial_positions=start,
         )
@@ -150,11 +170,14 @@ diagram, loggers = build("sm-atmpc")
 # %% [markdown]
 # ## 3. The diagram
 #
-# Every block has the paper's name; inside `sm_atmpc` (depth 2) are the
-# sliding-mode MPC, the HOFA nominal model and the auxiliary controller.
+# Every block has the paper's name. At depth 1 (below) the controller
+# `sm_atmpc` is one block; `diagram_dot(diagram, max_depth=2)` opens it:
+# the sliding-mode MPC, the HOFA nominal model and the auxiliary controller.
 
 # %%
-display(SVG(graph_from_dot_data(diagram_dot(diagram))[0].create_svg()))
+display(
+    SVG(graph_from_dot_data(diagram_dot(diagram, max_depth=1))[0].create_svg())
+)
 
 # %% [markdown]
 # ## 4. Simulate with a plain `Simulator`

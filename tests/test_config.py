@@ -194,9 +194,10 @@ def test_a_cmpc_choice_keeps_its_variants_table_values(tmp_path):
     assert cost.horizon_s == 0.08  # the table's cmpc-3 horizon, kept
 
 
-def test_the_readmes_scenario_file_loads_and_builds(tmp_path):
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
-    section = readme.split("Everything it can say:", 1)[1]
+def test_the_guides_scenario_file_loads_and_builds(tmp_path):
+    guide = Path(__file__).resolve().parent.parent / "docs" / "guide"
+    text = (guide / "cli.md").read_text()
+    section = text.split("Everything it can say:", 1)[1]
     text = re.search(r"```yaml\n(.*?)```", section, re.DOTALL)[1]
     path = tmp_path / "readme.yaml"
     path.write_text(text)

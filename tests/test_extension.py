@@ -35,10 +35,9 @@ EXAMPLES = ROOT / "examples"
 DURATION = "0.4"
 
 
-def test_readme_shows_the_example_file_verbatim():
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Add your own controller", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, re.DOTALL)[1]
+def test_the_guide_shows_the_example_file_verbatim():
+    page = (ROOT / "docs" / "guide" / "controllers.md").read_text()
+    code = re.search(r"```python\n(.*?)```", page, re.DOTALL)[1]
     assert code == (EXAMPLES / "joint_pd.py").read_text()
 
 

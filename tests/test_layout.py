@@ -271,9 +271,11 @@ def test_public_name_imports(name):
 
 
 def _readme_imports() -> list[str]:
-    """Every ``import``/``from ... import`` line of the README's Python
-    blocks that names drake_smpc."""
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    """Every ``import``/``from ... import`` line of the README's and the
+    user guide's Python blocks that names drake_smpc."""
+    pages = [README, *sorted((README.parent / "docs" / "guide").glob("*.md"))]
+    text = "".join(page.read_text() for page in pages)
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     lines = []
     for block in blocks:
         tree = ast.parse(block)

@@ -10,6 +10,7 @@ jupytext = pytest.importorskip("jupytext")
 nbclient = pytest.importorskip("nbclient")
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+DOCS_TUTORIAL = EXAMPLES.parent / "docs" / "tutorial"
 
 
 def test_the_tutorial_notebook_runs(tmp_path):
@@ -18,7 +19,9 @@ def test_the_tutorial_notebook_runs(tmp_path):
         notebook,
         timeout=600,
         kernel_name="python3",
-        resources={"metadata": {"path": str(EXAMPLES)}},
+        # Where the documentation site runs it, not examples/: it finds
+        # its arm description from any folder of the repository.
+        resources={"metadata": {"path": str(DOCS_TUTORIAL)}},
     )
     client.execute()
     outputs = [o for cell in notebook.cells for o in cell.get("outputs", [])]

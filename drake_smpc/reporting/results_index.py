@@ -22,5 +22,12 @@ def results_index(
         "| result | file | command |",
         "|---|---|---|",
         *(f"| {what} | [{path}]({path}) | {how} |" for what, path, how in rows),
+        "",
+        # The documentation site's table of contents for these pages.
+        "```{toctree}",
+        ":hidden:",
+        "",
+        *(path.removesuffix(".md") for _, path, _ in rows),
+        "```",
     ]
     return "\n".join(lines) + "\n"

@@ -1,0 +1,1 @@
+../../examples/bring_your_own_arm.py
