@@ -19,8 +19,10 @@ CLI prints each as one line ``warning: ...``.
 """
 
 import contextlib
+import difflib
 import sys
 import warnings
+from collections.abc import Iterable
 from pathlib import Path
 
 # The package's own files: a warning is told at the first frame outside.
@@ -29,6 +31,14 @@ _PACKAGE_DIRECTORY = str(Path(__file__).resolve().parent)
 
 class ConfigError(ValueError):
     """Bad input (a ValueError, so ``except ValueError`` still sees it)."""
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """`` did you mean 'X'?`` for the known name closest to ``name`` (a
+    misspelling), else empty: for the messages that refuse an unknown
+    name."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f" did you mean '{close[0]}'?" if close else ""
 
 
 class IllPosedProblemError(ConfigError):

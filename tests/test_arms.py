@@ -726,3 +726,21 @@ def test_metrics_from_loggers_names_the_loggers_it_lacks():
             dict.fromkeys(["state", "desired_state", "actuation", "deviation"]),
             None, None, 1.0,
         )  # fmt: skip
+
+
+def test_make_arm_plant_refuses_to_drop_a_plant_options_payload():
+    """A PlantOptions names the arm; its payload, masses and damping are
+    the simulated arm's and would not be built in: refused with the way
+    to give them, and the arguments build them in."""
+    from drake_smpc.config.scenario import PlantOptions
+
+    options = PlantOptions(payload_kg=1.2, mass_scale=1.1)
+    with pytest.raises(
+        ConfigError, match=r"payload_kg = 1.2, mass_scale = 1.1: pass them"
+    ):
+        make_arm_plant(options)
+    bare = make_arm_plant(PlantOptions())
+    loaded = make_arm_plant(PlantOptions(), payload_kg=1.2)
+    assert loaded.CalcTotalMass(loaded.CreateDefaultContext()) == (
+        pytest.approx(bare.CalcTotalMass(bare.CreateDefaultContext()) + 1.2)
+    )

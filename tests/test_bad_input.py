@@ -60,6 +60,32 @@ def _simulate(*extra):
 
 
 CASES = [
+    # A misspelt name gets the closest known one.
+    (
+        "misspelt scenario",
+        {},
+        _simulate("--scenario", "nomnal"),
+        "unknown scenario 'nomnal'; did you mean 'nominal'? choose one of:",
+    ),
+    (
+        "misspelt controller",
+        {},
+        _simulate("--controller", "sm-atmcp"),
+        "unknown controller 'sm-atmcp'; did you mean 'sm-atmpc'?",
+    ),
+    (
+        "misspelt field",
+        {SCENARIO: "plant: {paylod_kg: 1.0}\n"},
+        _simulate("--config", SCENARIO),
+        f"{SCENARIO}: unknown field 'plant.paylod_kg'; did you mean "
+        "'payload_kg'? allowed:",
+    ),
+    (
+        "unrelated field",
+        {SCENARIO: "zzz: 1\n"},
+        _simulate("--config", SCENARIO),
+        "unknown field 'zzz'; allowed: name,",
+    ),
     # Tracebacks that were (exit 1) are now one line.
     (
         "scalar for a list",

@@ -35,7 +35,17 @@ def test_compare_writes_all_files(tmp_path, capsys):
         == 0
     )
     comparison = json.loads((out / "comparison.json").read_text())
-    assert list(comparison) == ["nominal"]
+    # Fig. 6, 8 and 9 ran the shipped scenarios for them: saved and said.
+    figure_runs = {
+        "reference-change": ["annc", "sm-atmpc"],
+        "disturbance": ["sm-atmpc"],
+        "noise": ["sm-atmpc"],
+    }
+    assert list(comparison) == ["nominal", *figure_runs]
+    for scenario, names in figure_runs.items():
+        assert sorted(comparison[scenario]) == names
+        for name in names:
+            assert (out / "runs" / scenario / name / "metrics.json").exists()
     assert list(comparison["nominal"]) == controllers.split(",")
     for metrics in comparison["nominal"].values():
         assert metrics["duration_s"] == 0.6
@@ -46,7 +56,12 @@ def test_compare_writes_all_files(tmp_path, capsys):
     for stem in FIGURES:
         for suffix in (".png", ".svg"):
             assert (out / f"{stem}{suffix}").stat().st_size > 10_000
-    assert "| sm-atmpc |" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "| sm-atmpc |" in printed
+    assert (
+        "for Fig. 6, 8 and 9 it also ran reference-change (annc, sm-atmpc); "
+        "disturbance (sm-atmpc); noise (sm-atmpc)"
+    ) in printed
     for name in controllers.split(","):  # every run's own files
         run = out / "runs" / "nominal" / name
         assert (

@@ -98,7 +98,8 @@ NO_ACTUATOR_URDF = """<?xml version="1.0"?>
         (
             None,
             "cmpc: {cmpc-2: {input_weigth: 0.1}}\n",
-            "unknown field 'cmpc.cmpc-2.input_weigth'; allowed: "
+            "unknown field 'cmpc.cmpc-2.input_weigth'; did you mean "
+            "'input_weight'? allowed: "
             "position_weight, velocity_weight, input_weight, horizon_s",
         ),
         ("plant: [1, 2\n", None, "not valid YAML"),
@@ -302,14 +303,16 @@ def test_compare_marks_diverged_runs(tmp_path, run_cli):
     lines = completed.stdout.splitlines()
     (pd_row,) = [line for line in lines if line.startswith("| pd ")]
     assert "| DIVERGED at " in pd_row and pd_row.split("|")[2].strip() == "–"
-    (sm_row,) = [line for line in lines if line.startswith("| sm-atmpc ")]
-    assert sm_row.rstrip().endswith("| ok |")
+    # nominal's row first, then the runs for Fig. 6, 8 and 9 (5 runs in all)
+    sm_rows = [line for line in lines if line.startswith("| sm-atmpc ")]
+    assert len(sm_rows) == 4
+    assert all(row.rstrip().endswith("| ok |") for row in sm_rows)
     assert any(
-        line.startswith("1 of 2 runs diverged: pd on nominal at ")
+        line.startswith("1 of 5 runs diverged: pd on nominal at ")
         for line in lines
     ), completed.stdout
     report = (out / "comparison.md").read_text()
-    assert "**1 of 2 runs diverged: pd on nominal at " in report
+    assert "**1 of 5 runs diverged: pd on nominal at " in report
 
 
 def test_limit_violations_are_checked_at_every_step():

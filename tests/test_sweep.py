@@ -385,7 +385,12 @@ def test_sweep_command_writes_summary_and_resumes(tmp_path, capsys):
         assert (out / name).exists(), name
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == {"sm-atmpc", "pd"}
-    assert "computed 4 runs, reused 0" in capsys.readouterr().out
+    printed = capsys.readouterr()
+    assert "computed 4 runs, reused 0" in printed.out
+    # Where the runs went: said before they start, and recorded.
+    assert "sweep: 4 runs on " in printed.err
+    execution = json.loads((out / "sweep.json").read_text())["execution"]
+    assert execution["runs"] == 4 and execution["workers"] >= 1
     assert main(arguments) == 0
     assert "computed 0 runs, reused 4" in capsys.readouterr().out
     assert main([*arguments, "--seed", "9"]) == 2
@@ -396,9 +401,17 @@ def test_a_sweep_without_dask_writes_the_same_records(tmp_path, scheduler):
     """workers=0: the runs one after another in this process give the
     records a Dask sweep gives (each run is fixed by its spec)."""
     specs = draw_runs("nominal", 2, 5, ["pd"], duration_s=0.2)
-    assert run_sweep(specs, tmp_path / "serial", workers=0) == [
-        spec.name for spec in specs
-    ]
+    calls, executions = [], []
+    assert run_sweep(
+        specs,
+        tmp_path / "serial",
+        workers=0,
+        progress=lambda done, total, name: calls.append(done),
+        on_start=executions.append,
+    ) == [spec.name for spec in specs]
+    # The progress clock starts with the runs, not at the first result.
+    assert calls == [0, 1, 2]
+    assert executions == [{"kind": "in-process", "runs": 2, "workers": 1}]
     serial = load_records(tmp_path / "serial", specs)
     run_sweep(specs, tmp_path / "dask", scheduler=scheduler)
     distributed = load_records(tmp_path / "dask", specs)

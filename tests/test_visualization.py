@@ -118,3 +118,17 @@ def test_headless_chromium_draws_the_arm(tmp_path, replay):
     arm_blue = (blue > 0.55) & (red < 0.4) & (blue - red > 0.3)
     assert arm_blue.sum() > 500, f"only {arm_blue.sum()} arm pixels"
     assert np.std(image) > 0.05
+
+
+def test_an_offline_replay_does_not_announce_a_server(capfd):
+    """--meshcat-html writes a file: Drake's "Meshcat listening for
+    connections at http://localhost:..." would send the user to a server
+    that is gone when the run ends; --meshcat serves, and says where."""
+    import argparse
+
+    from drake_smpc.cli.arguments import start_meshcat
+
+    start_meshcat(argparse.Namespace(meshcat=False, meshcat_html="r.html"))
+    assert "listening" not in "".join(capfd.readouterr())
+    start_meshcat(argparse.Namespace(meshcat=True, meshcat_html=None))
+    assert "Meshcat is serving the arm at http" in capfd.readouterr().out

@@ -218,7 +218,29 @@ def make_arm_plant(
     damping_scale: float = 1.0,
 ) -> MultibodyPlant:
     """A finalized continuous plant, not part of any diagram, with its
-    masses, payload and damping built in (from a rewritten URDF)."""
+    masses, payload and damping built in (from a rewritten URDF): the
+    arguments', never a ``PlantOptions``' own (``model`` names the arm
+    only). A ``PlantOptions`` with a payload, masses or damping of its own
+    that the arguments do not repeat is refused, so they are not dropped
+    unseen."""
+    if isinstance(model, PlantOptions):
+        own = {  # the options' value, the bare arm's, the argument
+            "payload_kg": (model.payload_kg, 0.0, payload_kg),
+            "mass_scale": (model.mass_scale, 1.0, mass_scale),
+            "damping_scale": (model.damping_scale, 1.0, damping_scale),
+        }
+        kept = [
+            f"{name} = {value:g}"
+            for name, (value, bare, given) in own.items()
+            if value not in (bare, given)
+        ]
+        if kept:
+            raise ConfigError(
+                "make_arm_plant takes the arm of a PlantOptions, not its "
+                f"{', '.join(kept)}: pass them as make_arm_plant's arguments "
+                "(payload_kg=, mass_scale=, damping_scale=), or the options' "
+                "arm alone (description_of(options))"
+            )
     plant = MultibodyPlant(time_step=0.0)
     populate_arm(plant, model, payload_kg, mass_scale, damping_scale)
     return plant
@@ -238,7 +260,7 @@ def scenario_constraints(scenario: Scenario) -> JointConstraints:
     limits where they leave a list empty (the arm is loaded only then)."""
     if scenario.constraints.complete:
         return scenario.constraints
-    plant = make_arm_plant(scenario.plant)
+    plant = make_arm_plant(description_of(scenario.plant))
     return plant_constraints(plant, scenario.constraints)
 
 
@@ -250,7 +272,7 @@ def nominal_mass_matrix(
     """M(q) of the nominal arm (nominal masses, a ``payload_kg`` solid
     sphere at the tool frame, default none) [kg·m²]: the controllers' model
     of the arm, never the simulated one."""
-    plant = make_arm_plant(model, payload_kg=payload_kg)
+    plant = make_arm_plant(description_of(model), payload_kg=payload_kg)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, positions)
     return plant.CalcMassMatrix(context)
@@ -319,7 +341,7 @@ def add_firmware_gravity_compensation(
     firmware knows the arm, not what it carries. That plant is kept alive
     by a ``SharedPointerSystem`` (InverseDynamics does not own it).
     """
-    firmware_plant = make_arm_plant(model)
+    firmware_plant = make_arm_plant(description_of(model))
     SharedPointerSystem.AddToBuilder(builder, firmware_plant)
     gravity = builder.AddNamedSystem(
         "firmware_gravity_model",

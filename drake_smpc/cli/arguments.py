@@ -19,7 +19,7 @@ from drake_smpc.config.loading import (
     load_scenario_file,
 )
 from drake_smpc.config.scenario import ServoConfig
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, did_you_mean
 
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
@@ -99,7 +99,8 @@ def parse_controllers(text: str | None) -> list[str]:
     unknown = [name for name in chosen if name not in known]
     if unknown:
         raise ConfigError(
-            f"unknown controller '{unknown[0]}'; choose from: "
+            f"unknown controller '{unknown[0]}';"
+            f"{did_you_mean(unknown[0], known)} choose from: "
             f"{', '.join(known)}"
         )
     return chosen
@@ -181,9 +182,17 @@ class RunBars:
 def start_meshcat(arguments: argparse.Namespace):
     if not (arguments.meshcat or arguments.meshcat_html):
         return None
+    from pydrake.common import _set_log_level
     from pydrake.geometry import Meshcat
 
-    meshcat = Meshcat()
+    # Drake's Meshcat says where it listens; for an offline file that line
+    # would send the user to a server that is gone when the run ends.
+    level = _set_log_level("warn") if not arguments.meshcat else None
+    try:
+        meshcat = Meshcat()
+    finally:
+        if level is not None:
+            _set_log_level(level)
     if arguments.meshcat:
         print(f"Meshcat is serving the arm at {meshcat.web_url()}", flush=True)
     return meshcat

@@ -182,6 +182,7 @@ def run_bench(arguments: argparse.Namespace) -> int:
 
 def run_sweep_command(arguments: argparse.Namespace) -> int:
     from drake_smpc.studies.sweep.draws import load_draw_model
+    from drake_smpc.studies.sweep.run import execution_line
     from drake_smpc.studies.sweep.specs import draw_runs
     from drake_smpc.studies.sweep.study import run_sweep_study
     from drake_smpc.studies.sweep.summary import sweep_description
@@ -226,6 +227,9 @@ def run_sweep_command(arguments: argparse.Namespace) -> int:
         scheduler=arguments.scheduler,
         workers=arguments.workers,
         progress=bars.for_study("sweep"),
+        on_start=lambda execution: print(
+            execution_line(execution), file=sys.stderr
+        ),
     )
     bars.close()
     print(report)
@@ -268,8 +272,20 @@ def run_compare(arguments: argparse.Namespace) -> int:
         comparison, scenarios, controllers, out, _command_line(arguments)
     )
     for scenario in metrics:
-        print(f"\nscenario '{scenario}'")
+        figure_only = scenario in comparison.figure_only
+        print(
+            f"\nscenario '{scenario}'"
+            + (" (run for Fig. 6, 8 and 9)" if figure_only else "")
+        )
         print("\n".join(terminal_rows(metrics[scenario])))
+    if comparison.figure_only:
+        print(
+            "\nfor Fig. 6, 8 and 9 it also ran "
+            + "; ".join(
+                f"{name} ({', '.join(comparison.results[name])})"
+                for name in comparison.figure_only
+            )
+        )
     closing = diverged_line([m for by in metrics.values() for m in by.values()])
     if closing is not None:
         print(f"\n{closing}")

@@ -37,10 +37,13 @@ def _add_scenario_source(
     )
 
 
-CONTROLLER_HELP = (
+CONTROLLER_NAMES_HELP = (
     "sm-atmpc, pd, annc, cmpc, cmpc-2, cmpc-3, computed-torque, or one "
-    "registered by a --plugin (`drake-smpc controllers` lists them); "
-    "default: the scenario's controller: choice, else sm-atmpc"
+    "registered by a --plugin (`drake-smpc controllers` lists them)"
+)
+CONTROLLER_HELP = (
+    CONTROLLER_NAMES_HELP
+    + "; default: the scenario's controller: choice, else sm-atmpc"
 )
 
 
@@ -294,11 +297,13 @@ def _add_compare(commands) -> None:
         "compare",
         "run every controller on a scenario; write the Table-1 analogue "
         "and Fig. 5-9",
-        ", or 'all' (every scenario of the paper's 3-joint arm)",
+        ", or 'all' (the paper's 3-joint scenarios: every named one but "
+        "seven-joint)",
     )
     compare.add_argument(
         "--controllers",
-        help="comma-separated names (default: all): " + CONTROLLER_HELP,
+        help="comma-separated names (default: all of them): "
+        + CONTROLLER_NAMES_HELP,
     )
     compare.add_argument(
         "--duration", type=float, help="seconds to simulate each run"

@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pydrake.systems.framework import System
 
 from drake_smpc.config.params import ControllerParams
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, did_you_mean
 from drake_smpc.systems.baselines.annc import ANNC_ENTRY
 from drake_smpc.systems.baselines.cmpc import CMPC_ENTRIES
 from drake_smpc.systems.baselines.computed_torque import COMPUTED_TORQUE_ENTRY
@@ -138,8 +138,8 @@ def find_controller(name: str) -> ControllerEntry:
     entries = controller_entries()
     if name not in entries:
         raise ConfigError(
-            f"unknown controller '{name}'; choose one of: "
-            f"{', '.join(entries)}"
+            f"unknown controller '{name}';{did_you_mean(name, entries)} "
+            f"choose one of: {', '.join(entries)}"
         )
     return entries[name]
 

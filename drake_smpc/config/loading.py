@@ -25,7 +25,7 @@ from drake_smpc.config.scenario import (
 )
 from drake_smpc.config.schema import check_finite, check_schema, read_yaml
 from drake_smpc.config.simulator import default_simulator_config
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, did_you_mean
 
 PACKAGE_DIRECTORY = Path(__file__).resolve().parents[1]
 SCENARIO_DIRECTORY = PACKAGE_DIRECTORY / "scenarios"
@@ -51,7 +51,8 @@ def load_scenario(name: str) -> Scenario:
     names = scenario_names()
     if name not in names:
         raise ConfigError(
-            f"unknown scenario '{name}'; choose one of: {', '.join(names)}"
+            f"unknown scenario '{name}';{did_you_mean(name, names)} "
+            f"choose one of: {', '.join(names)}"
         )
     return load_scenario_file(SCENARIO_DIRECTORY / f"{name}.yaml")
 

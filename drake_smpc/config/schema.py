@@ -15,7 +15,7 @@ from pydrake.common.yaml import yaml_load_data
 from yaml import YAMLError
 
 from drake_smpc.config.joint_ranges import PositionEntry
-from drake_smpc.errors import ConfigError
+from drake_smpc.errors import ConfigError, did_you_mean
 
 TAG_KEY = "_tag"  # how Drake's yaml_load_data reports a !Tag
 
@@ -112,7 +112,8 @@ def check_schema(schema: type, data, prefix: str, path: Path) -> None:
         field_where = f"{prefix}{key}"
         if key not in types:
             raise ConfigError(
-                f"{path}: unknown field '{field_where}'; allowed: "
+                f"{path}: unknown field '{field_where}';"
+                f"{did_you_mean(str(key), types)} allowed: "
                 f"{', '.join(types)}"
             )
         _check_value(types[key], value, field_where, path)

@@ -57,10 +57,15 @@ class ProgressBar:
         bar = "#" * filled + "." * (self._width - filled)
         elapsed = now - self._start
         if counting:
-            remaining = elapsed / done * (self._total - done) if done else 0.0
+            # The clock runs from the start of the runs (update(0) then).
+            eta = (
+                f"{elapsed / done * (self._total - done):5.0f} s"
+                if done
+                else "    ? s"
+            )
             text = (
                 f"{done:.0f}/{self._total:.0f} {self._unit}, {elapsed:5.1f} s"
-                f", ETA {remaining:5.0f} s"
+                f", ETA {eta}"
             )
             if note:
                 text += f", last {note:<24}"

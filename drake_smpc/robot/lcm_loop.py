@@ -53,6 +53,7 @@ from pydrake.systems.primitives import (
 from drake_smpc.arm.plant import (
     add_arm,
     add_firmware_gravity_compensation,
+    description_of,
     make_arm_plant,
 )
 from drake_smpc.closed_loop.conditions import RunConditions
@@ -328,7 +329,7 @@ def build_served_controller(
         interface.status_type,
         lcm,
     )
-    robot = make_arm_plant(scenario.plant)
+    robot = make_arm_plant(description_of(scenario.plant))
     n = robot.num_actuators()
     receiver = builder.AddNamedSystem(
         "status_receiver", interface.status_receiver(n)

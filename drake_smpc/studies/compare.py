@@ -38,6 +38,8 @@ class Comparison:
     results: dict[str, dict[str, SimulationResult]] = field(
         default_factory=dict
     )
+    # The scenarios run only for Fig. 6, 8 and 9 (``run_comparison``).
+    figure_only: list[str] = field(default_factory=list)
 
     def run(self, scenario: str, controller: str) -> SimulationResult:
         """Simulates (scenario, controller) once; later calls reuse it.
@@ -140,17 +142,13 @@ def run_comparison(
 ) -> tuple[dict[str, dict[str, Any]], list[Path]]:
     """Runs every (scenario, controller) pair, writing each run's files
     as it ends (``runs/<scenario>/<controller>/``: an interrupted
-    comparison keeps them), then the runs the figures need, the figures,
+    comparison keeps them), then the runs the figures need (their files
+    too; ``comparison.figure_only`` names their scenarios), the figures,
     ``comparison.json`` and ``comparison.md``. Returns (metrics by
-    scenario, figure paths)."""
+    scenario, the figures' scenarios included; figure paths)."""
     for scenario in scenarios:
         for controller in controllers:
-            result = comparison.run(scenario, controller)
-            write_run(
-                result,
-                out / "runs" / result.metrics["scenario"] / controller,
-                figures=False,
-            )
+            _save_run(comparison.run(scenario, controller), controller, out)
     names = list(comparison.results)  # by name (a file's too)
     figure_scenario = "nominal" if "nominal" in names else names[0]
     # A scenario file (a user's), or a shipped one of another arm than the
@@ -158,7 +156,21 @@ def run_comparison(
     paper = paper_scenario_names()
     own = any(source not in paper for source in scenarios)
     runs = figure_runs(comparison, figure_scenario, controllers, own)
+    # What ran only for the figures is saved and reported like the rest.
+    comparison.figure_only = [s for s in comparison.results if s not in names]
+    for scenario in comparison.figure_only:
+        for controller, result in comparison.results[scenario].items():
+            _save_run(result, controller, out)
     figures = write_figures(runs, out)
-    metrics = comparison.metrics(names)
+    metrics = comparison.metrics(names + comparison.figure_only)
     write_comparison_report(metrics, command, out)
     return metrics, figures
+
+
+def _save_run(result: SimulationResult, controller: str, out: Path) -> None:
+    """One run's files: ``out/runs/<scenario>/<controller>/``."""
+    write_run(
+        result,
+        out / "runs" / result.metrics["scenario"] / controller,
+        figures=False,
+    )

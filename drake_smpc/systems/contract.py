@@ -80,8 +80,11 @@ class ControllerSetting:
 
     ``robot``: the controller's own model of the arm, a finalized
     MultibodyPlant whose actuated joints are the driven ones (given by
-    ``make_controller``); None: the scenario's arm (``scenario.plant``)
-    with nominal masses. ``tool_body``: ``robot``'s link that carries the
+    ``make_controller``); None when the loop is built from a scenario (the
+    command line, ``build_closed_loop``, ``simulate``): a model-based
+    controller then builds the scenario's arm with nominal masses itself,
+    ``make_arm_plant(description_of(setting.scenario.plant))``, as the
+    built-in ones do. ``tool_body``: ``robot``'s link that carries the
     model payload (None: ``flange``, else the last link). ``servo``: the
     servo settings of a sampled form (docs/method.md §15); a controller
     that has one builds it (discrete state at ``servo.period_s``), the

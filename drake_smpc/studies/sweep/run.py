@@ -156,6 +156,40 @@ def _client(scheduler: str | None, workers: int):
     return Client(cluster), cluster
 
 
+def execution_of(client, cluster, runs: int) -> dict[str, Any]:
+    """Where ``runs`` runs go: ``in-process`` (no Dask), a ``local`` Dask
+    cluster this sweep started, or a ``remote`` scheduler; its address,
+    worker processes and threads, and the dashboard's link."""
+    if client is None:
+        return {"kind": "in-process", "runs": runs, "workers": 1}
+    workers = client.scheduler_info().get("workers", {})
+    return {
+        "kind": "remote" if cluster is None else "local",
+        "runs": runs,
+        "scheduler": client.scheduler.address,
+        "workers": len(workers),
+        "threads": sum(w.get("nthreads", 1) for w in workers.values()),
+        "dashboard": client.dashboard_link,
+    }
+
+
+def execution_line(execution: dict[str, Any]) -> str:
+    """One line for the terminal: where a sweep's runs go."""
+    runs = execution["runs"]
+    if execution["kind"] == "in-process":
+        return f"sweep: {runs} runs in this process, one after another"
+    where = (
+        "a local Dask cluster"
+        if execution["kind"] == "local"
+        else f"the Dask scheduler at {execution['scheduler']}"
+    )
+    return (
+        f"sweep: {runs} runs on {where} of {execution['workers']} worker "
+        f"processes ({execution['threads']} threads); dashboard "
+        f"{execution['dashboard']}"
+    )
+
+
 def run_sweep(
     specs: list[RunSpec],
     out: Path,
@@ -163,18 +197,25 @@ def run_sweep(
     workers: int = 2,
     progress: Callable[[int, int, str], None] | None = None,
     on_result: Callable[[RunSpec], None] | None = None,
+    on_start: Callable[[dict[str, Any]], None] | None = None,
 ) -> list[str]:
     """Runs every spec without a result file on Dask; returns the names of
     the runs computed now (finished ones are skipped). ``progress(done,
-    total, name)``, if given, is called as each run ends (the CLI draws a
-    ``ProgressBar`` of runs with it). ``workers=0`` without a scheduler
-    runs them one after another in this process, without Dask (the same
-    records: each run is fixed by its spec)."""
+    total, name)``, if given, is called with 0 when the runs start and as
+    each run ends (the CLI draws a ``ProgressBar`` of runs with it; its
+    clock starts at the start). ``on_start(execution)`` is told where the
+    runs go (``execution_of``) before they do. ``workers=0`` without a
+    scheduler runs them one after another in this process, without Dask
+    (the same records: each run is fixed by its spec)."""
     pending = [s for s in specs if not _finished(result_path(out, s))]
     computed: list[str] = []
     if not pending:
         return computed
     if scheduler is None and workers == 0:
+        if on_start is not None:
+            on_start(execution_of(None, None, len(pending)))
+        if progress is not None:
+            progress(0, len(pending), "")
         for spec in pending:
             _write_record(result_path(out, spec), run_one(spec))
             computed.append(spec.name)
@@ -187,6 +228,10 @@ def run_sweep(
 
     client, cluster = _client(scheduler, workers)
     try:
+        if on_start is not None:
+            on_start(execution_of(client, cluster, len(pending)))
+        if progress is not None:
+            progress(0, len(pending), "")
         used = {spec.controller for spec in pending}
         futures = client.map(
             _run_one_in_worker,

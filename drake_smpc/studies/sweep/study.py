@@ -45,16 +45,34 @@ def run_sweep_study(
     scheduler: str | None = None,
     workers: int = 2,
     progress: Callable[[int, int, str], None] | None = None,
+    on_start: Callable[[dict[str, Any]], None] | None = None,
 ) -> tuple[str, list[str]]:
     """Runs the sweep into ``out`` (resuming: finished runs are kept),
-    then writes ``sweep.json``, ``summary.json``, ``summary.md`` and the
-    distributions figure. Returns (the Markdown report, the runs computed
-    now)."""
+    then writes ``sweep.json`` (with where this invocation's runs went,
+    ``execution``, when some ran), ``summary.json``, ``summary.md`` and
+    the distributions figure. Returns (the Markdown
+    report, the runs computed now). ``on_start``: as ``run_sweep``'s."""
     check_same_sweep(out / "sweep.json", description)
     write_json(out / "sweep.json", description)
+    executions: list[dict[str, Any]] = []
+
+    def started(execution: dict[str, Any]) -> None:
+        executions.append(execution)
+        if on_start is not None:
+            on_start(execution)
+
     computed = run_sweep(
-        specs, out, scheduler=scheduler, workers=workers, progress=progress
+        specs,
+        out,
+        scheduler=scheduler,
+        workers=workers,
+        progress=progress,
+        on_start=started,
     )
+    if executions:  # sweep.json records where this invocation's runs went
+        write_json(
+            out / "sweep.json", {**description, "execution": executions[0]}
+        )
     records = load_records(out, specs)
     report = write_sweep_report(
         summarize(records),

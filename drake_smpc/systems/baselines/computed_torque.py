@@ -14,6 +14,7 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import SharedPointerSystem
 
 from drake_smpc.arm.plant import (
+    description_of,
     make_arm_plant,
 )
 from drake_smpc.config.params import ControllerParams
@@ -39,7 +40,7 @@ class ComputedTorqueController(Diagram):
         gains = setting.params.computed_torque
         n = setting.num_joints
         controller_plant: MultibodyPlant = setting.robot or make_arm_plant(
-            setting.scenario.plant,
+            description_of(setting.scenario.plant),
             mass_scale=1.0 + gains.model_mass_error,
         )
         builder = DiagramBuilder()
