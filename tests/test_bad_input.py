@@ -235,6 +235,21 @@ CASES = [
         "joint 2 2.07 outside [-2.0433, 2.0433]",
     ),
     (
+        # One line: the error, with no warning before it that the run
+        # would go on, and not blaming an initial_offset that is 0.
+        "reference starting outside the tightened limits",
+        {
+            SCENARIO: "reference: {offset: [1.48, 0.3, -0.2], amplitude: "
+            "[0.0, 0.5, 0.4], frequency_hz: 0.2}\ninitial_offset: [0, 0, 0]\n"
+            "constraints: {position_rad: [1.5, 2.0, 2.0], velocity_rad_s: "
+            "[0.3, 1.5, 1.5]}\n"
+        },
+        _simulate("--config", SCENARIO),
+        f"{SCENARIO}: the reference starts outside the MPC's tightened "
+        "limits (constraints.position_rad less mpc.position_margin_rad): "
+        "joint 2 1.48 outside [-1.45, 1.45] (q(0) = q_d(0) + initial_offset)",
+    ),
+    (
         "margins wider than the limits",
         {PARAMS: "mpc: {velocity_margin_rad_s: 1.6}\n"},
         _simulate("--params", PARAMS),

@@ -193,6 +193,26 @@ def test_reference_outside_the_limits_is_accepted_with_one_warning(
     assert warning[0].startswith("scenario 'nominal'")
 
 
+def test_a_reference_beyond_only_the_tightened_limits_is_named_so(
+    package_warnings,
+):
+    """Inside the constraints (peak |q̇_d| 0.628 < 0.66 rad/s) but beyond
+    the MPC's tightened 0.51: the warning says so and names the margins;
+    PD, which has no tightened limits, gets none."""
+    scenario = load_scenario("nominal")
+    scenario.constraints.velocity_rad_s = [0.66, 0.66, 0.66]
+    scenario.duration_s = 2.0
+    build_closed_loop(scenario, load_controller_params())
+    (warning,) = package_warnings()
+    assert "stays inside the constraints but leaves the MPC's tightened " in (
+        warning
+    )
+    assert "mpc.velocity_margin_rad_s 0.15" in warning
+    assert "against [0.51, 0.51, 0.51]" in warning
+    build_closed_loop(scenario, load_controller_params(), controller="pd")
+    assert package_warnings() == [warning]
+
+
 def test_feasible_reference_gets_no_warning_and_zero_outside_time(
     package_warnings,
 ):

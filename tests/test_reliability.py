@@ -259,7 +259,7 @@ def test_figures_show_where_a_run_diverged(monkeypatch, tmp_path):
 
     drawn = {}
 
-    def keep(figure, axes, title, path_stem, formats=("png",)):
+    def keep(figure, axes, title, path_stem, formats=("png",), **margins):
         drawn[path_stem.name] = (figure, title)
         return []
 

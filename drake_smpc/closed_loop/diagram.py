@@ -137,12 +137,24 @@ class ClosedLoop:
         outside = np.flatnonzero(ranges.excess(positions) > 0.0)
         if outside.size:
             names = self.joint_labels
+            start = self.reference.value(0.0)[:, 0]
+            offset = positions - start
             where = ", ".join(
                 f"{names[j]} {positions[j]:.4g} outside {ranges.describe(j)}"
                 for j in outside
             )
+            # Say which of the two put it there: the reference's start, the
+            # offset from it, or both.
+            cause = (
+                "the reference starts"
+                if not np.any(offset[outside])
+                else "initial_offset puts q(0)"
+                if not np.any(ranges.excess(start)[outside] > 0.0)
+                else "the reference starts, and initial_offset puts q(0),"
+            )
             raise IllPosedProblemError(
-                f"initial_offset puts q(0) outside {what}: {where}",
+                f"{cause} outside {what}: {where} (q(0) = q_d(0) + "
+                f"initial_offset)",
                 "scenario",
             )
 
@@ -168,29 +180,54 @@ def _numbers(values) -> str:
 
 
 def _warn_if_reference_outside_limits(
-    scenario: Scenario, reference: Trajectory, duration_s: float
+    closed_loop: ClosedLoop, scenario: Scenario, duration_s: float
 ) -> None:
-    """One warning line when q_d or q̇_d leaves the constraints: a normal
+    """One warning line when q_d or q̇_d leaves the constraints, or (for an
+    MPC) stays inside them but leaves the MPC's tightened limits: a normal
     use of the MPCs, which keep the limits and follow the feasible part
     (docs/method.md §14.5); metrics.json's ``reference_outside_limits_s``
-    says for how long."""
-    ranges = scenario.constraints.position_ranges()
-    outside, span, velocities = reference_outside_limits_s(
-        reference, ranges, scenario.constraints.velocity_limits(), duration_s
-    )
-    if outside > 0.0:
+    says for how long it leaves the constraints."""
+    constraints = scenario.constraints
+    limits = [
+        (
+            "the constraints",
+            constraints.position_ranges(),
+            constraints.velocity_limits(),
+        )
+    ]
+    mpc = closed_loop.mpc
+    if mpc is not None:
+        margins = mpc.qp.params
+        limits.append(
+            (
+                "the MPC's tightened limits (the constraints less "
+                f"mpc.position_margin_rad {margins.position_margin_rad:g}, "
+                f"mpc.velocity_margin_rad_s {margins.velocity_margin_rad_s:g})",
+                mpc.qp.tightened_position_ranges,
+                mpc.qp.tightened_state_range[1][mpc.qp.num_joints :],
+            )
+        )
+    for what, ranges, speeds in limits:
+        outside, span, velocities = reference_outside_limits_s(
+            closed_loop.reference, ranges, speeds, duration_s
+        )
+        if outside == 0.0:
+            continue
         positions = (
             f"peak |q_d| {_numbers(np.abs(span).max(axis=0))}"
             if ranges.is_symmetric
-            else f"q_d in {PositionRanges(*span).describe()} against "
-            f"{ranges.describe()}"
+            else f"q_d in {PositionRanges(*span).describe()}"
         )
+        inside = "" if what == "the constraints" else "stays inside the "
+        inside += "constraints but " if inside else ""
         warn(
-            f"scenario '{scenario.name}': the reference leaves the "
-            f"constraints for {outside:.2f} s of {duration_s:g} s "
-            f"({positions}, |q̇_d| {_numbers(velocities)}); the "
-            "limits are kept and the feasible part followed"
+            f"scenario '{scenario.name}': the reference {inside}leaves "
+            f"{what} for {outside:.2f} s of {duration_s:g} s ({positions} "
+            f"against {ranges.describe()}, peak |q̇_d| {_numbers(velocities)} "
+            f"against {_numbers(speeds)}); the limits are kept and the "
+            "feasible part followed"
         )
+        return
 
 
 def build_closed_loop(
@@ -232,9 +269,6 @@ def build_closed_loop(
         scenario, params, controller, entry, plant, limits
     )
     reference = make_reference(scenario.reference)
-    if warn_infeasible_reference:
-        horizon = scenario.duration_s if duration_s is None else duration_s
-        _warn_if_reference_outside_limits(scenario, reference, horizon)
     setting = ControllerSetting(
         scenario, params, reference, limits, n, servo=scenario.servo
     )
@@ -270,7 +304,10 @@ def build_closed_loop(
         conditions=conditions,
         loggers=sinks,
     )
-    closed_loop.check_initial_state()
+    closed_loop.check_initial_state()  # an error before any warning
+    if warn_infeasible_reference:
+        horizon = scenario.duration_s if duration_s is None else duration_s
+        _warn_if_reference_outside_limits(closed_loop, scenario, horizon)
     return closed_loop
 
 

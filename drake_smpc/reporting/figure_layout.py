@@ -97,6 +97,20 @@ DEVIATION_LINEAR_RANGE = 1e-2
 SYMLOG_TICKS = (-1.0, -DEVIATION_LINEAR_RANGE, 0.0, DEVIATION_LINEAR_RANGE, 1.0)
 
 
+def symlog_ticks(axis) -> list[float]:
+    """0, ± the linear range and ± at most two decades up to the axis'
+    top, for a symmetric-log axis (``SYMLOG_TICKS`` for the deviation
+    plots' ±5 axis linear within ±1e-2)."""
+    linear = axis.yaxis.get_transform().linthresh
+    top = max(abs(limit) for limit in axis.get_ylim())
+    low, high = np.log10(linear), np.floor(np.log10(top))
+    decades = [low] if high <= low else [low, high]
+    if high - low >= 4:
+        decades.insert(1, np.round(0.5 * (low + high)))
+    positive = [float(10.0**decade) for decade in decades]
+    return [-v for v in reversed(positive)] + [0.0] + positive
+
+
 def _plain_number(value: float, _position=None) -> str:
     return f"{value:g}"
 
@@ -106,7 +120,7 @@ def _few_ticks(axis) -> None:
     axis.xaxis.set_major_locator(MaxNLocator(TIME_TICKS))
     axis.xaxis.set_minor_locator(NullLocator())
     if axis.get_yscale() == "symlog":
-        axis.yaxis.set_major_locator(FixedLocator(SYMLOG_TICKS))
+        axis.yaxis.set_major_locator(FixedLocator(symlog_ticks(axis)))
         axis.yaxis.set_major_formatter(FuncFormatter(_plain_number))
     elif axis.get_yscale() == "linear":
         axis.yaxis.set_major_locator(MaxNLocator(VALUE_TICKS))

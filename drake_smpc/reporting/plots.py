@@ -96,9 +96,19 @@ def _plot_error(axis, logs, j, has_nominal) -> None:
         color="#cccccc",
         alpha=0.5,
         lw=0,
+        label=f"±{SETTLING_TOLERANCE_RAD:g} rad",
     )
-    axis.set_ylim(-0.05, 0.05)
-    axis.set_ylabel("tracking error [rad]")
+    # Symmetric-log: the start's 0.1 rad and a steady 1e-5 rad both show.
+    error = np.abs(logs["q"][j] - logs["q_d"][j])
+    finite = error[np.isfinite(error)]
+    steady = finite[finite.size // 2 :]
+    small = float(np.median(steady)) if steady.size else 0.0
+    threshold = 10.0 ** np.floor(np.log10(small)) if small > 0.0 else 1e-4
+    threshold = float(np.clip(threshold, 1e-8, SETTLING_TOLERANCE_RAD))
+    top = max(float(finite.max()) if finite.size else 0.0, 0.05)
+    axis.set_yscale("symlog", linthresh=threshold)
+    axis.set_ylim(-1.5 * top, 1.5 * top)
+    axis.set_ylabel("error [rad], symlog")
 
 
 def _plot_deviation(axis, logs, row: int, index: int, unit: str) -> None:
@@ -199,13 +209,13 @@ def plot_errors(
     diverged = diverged or {}
     n = len(joint_labels)
     figure, axes = subplots(
-        1, n, figsize=(4.6 * n, 3.8), sharey=True, squeeze=False
-    )
+        1, n, figsize=(4.6 * n + LEGEND_WIDTH_IN, 3.8), sharey=True,
+        squeeze=False,
+    )  # fmt: skip
+    floor = error_floor(runs)
     for j, axis in enumerate(axes[0]):
         for name, logs in runs.items():
-            error = np.maximum(
-                np.abs(logs["q"][j] - logs["q_d"][j]), ERROR_FLOOR
-            )
+            error = np.maximum(np.abs(logs["q"][j] - logs["q_d"][j]), floor)
             axis.semilogy(
                 logs["time"],
                 error,
@@ -214,13 +224,46 @@ def plot_errors(
                 label=_diverged_label(name, diverged),
             )
             _mark_end(axis, name, logs["time"], error, diverged)
-        axis.axhline(SETTLING_TOLERANCE_RAD, color="#555555", lw=0.8, ls="--")
+        axis.axhline(
+            SETTLING_TOLERANCE_RAD,
+            color="#555555",
+            lw=0.8,
+            ls="--",
+            label=f"settling band {SETTLING_TOLERANCE_RAD:g} rad",
+        )
         axis.set_title(joint_labels[j])
         axis.set_xlabel("time [s]")
-        axis.set_ylim(ERROR_FLOOR, 1.0)
+        axis.set_ylim(floor, 1.0)
     axes[0, 0].set_ylabel(r"tracking error $|q - q_d|$ [rad]")
-    axes[0, -1].legend(loc="upper right", fontsize=8)
-    return finish_figure(figure, axes, title, path_stem)
+    # Beside the axes, where it covers no curve.
+    axes[0, -1].legend(
+        loc="upper left", bbox_to_anchor=(1.03, 1.0), fontsize=8, frameon=False
+    )
+    return finish_figure(
+        figure, axes, title, path_stem, right=LEGEND_WIDTH_IN + 0.2
+    )
+
+
+# Room beside the last axes for a figure's legend [in].
+LEGEND_WIDTH_IN = 1.9
+
+
+def error_floor(runs: dict[str, dict[str, np.ndarray]]) -> float:
+    """The log axis' floor for |q − q_d|: a decade below the smallest
+    steady error of any run (the median over the run's second half, per
+    joint), so that the best controller's error is drawn, not the axis;
+    ERROR_FLOOR at most, 1e-9 at least."""
+    steady = []
+    for logs in runs.values():
+        error = np.abs(logs["q"] - logs["q_d"])
+        half = error[:, error.shape[1] // 2 :]
+        if half.size:
+            steady.extend(np.median(half, axis=1))
+    positive = [value for value in steady if value > 0.0]
+    if not positive:
+        return ERROR_FLOOR
+    floor = 10.0 ** (np.floor(np.log10(min(positive))) - 1.0)
+    return float(np.clip(floor, 1e-9, ERROR_FLOOR))
 
 
 def plot_torques(
