@@ -277,7 +277,10 @@ def test_figures_show_where_a_run_diverged(monkeypatch, tmp_path):
     plots.plot_errors({"pd": logs}, "errors", labels, tmp_path / "e", diverged)
     figure, _ = drawn["e"]
     legend = figure.axes[-1].get_legend().get_texts()
-    assert [text.get_text() for text in legend] == ["PD (diverged at 0.50 s)"]
+    assert [text.get_text() for text in legend] == [
+        "PD (diverged at 0.50 s)",
+        "settling band 0.01 rad",
+    ]
     limits = np.full(3, 2.0)
     plots.plot_run(logs, limits, limits, "pd", labels, tmp_path / "r",
                    diverged_at_s=0.5)  # fmt: skip
