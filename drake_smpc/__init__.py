@@ -17,7 +17,8 @@ does not load Drake):
   the configuration (``config/``);
 - ``ConfigError``, ``DivergenceError``: the error types (``errors.py``).
 
-The README's "Code map" says which folder holds which block of the paper.
+docs/guide/architecture.md's "Code map" says which folder holds which block
+of the paper.
 """
 
 from importlib import import_module

@@ -1,5 +1,6 @@
-"""``drake-smpc results --short``: every study the README quotes, from end
-to end on a token size, and an index whose every link is a written file."""
+"""``drake-smpc results --short``: every study the documentation quotes,
+from end to end on a token size, and an index whose every link is a
+written file."""
 
 import json
 import re

@@ -446,7 +446,7 @@ def _add_results(commands) -> None:
     results = _command(
         commands,
         "results",
-        "regenerate every table and figure the README quotes (compare "
+        "regenerate every table and figure the documentation quotes (compare "
         "--scenario all, every named scenario, the three 50-draw sweeps, "
         "the user's-arm examples, the constraint study) into one folder, "
         "with an index",

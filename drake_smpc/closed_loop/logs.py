@@ -1,7 +1,7 @@
 """The logged signals of a closed loop: one ``VectorLogSink`` per logged
 port, named as the port; the log keys of ``log.npz`` are the ports'
 names, except where ``LOG_COLUMNS`` splits a port's rows into named
-columns (README, "Metrics").
+columns (docs/guide/cli.md, "Metrics").
 
 A diagram built by hand gets the same logs and metrics as ``simulate``
 from ``add_loggers`` and ``metrics_from_loggers``::

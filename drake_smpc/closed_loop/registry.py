@@ -9,8 +9,8 @@ Your own controller is one call:
 where ``build_my_pd(setting: ControllerSetting) -> System``. It is then
 available to ``build_closed_loop``, ``simulate``, ``compare``, ``sweep``
 (the entry travels whole to the Dask workers) and the CLI (``--plugin
-MODULE`` imports a module that registers controllers). See the README,
-"Add your own controller".
+MODULE`` imports a module that registers controllers). See
+docs/guide/controllers.md.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ MODEL_FILE_SUFFIXES = (".urdf", ".sdf", ".xml")
 
 @dataclass
 class ArmDescription:
-    """A robot arm as third-party descriptions come (docs: README, "Bring
+    """A robot arm as third-party descriptions come (docs/guide/arms.md, "Bring
     your own arm").
 
     Args:

@@ -182,8 +182,8 @@ class AuxiliaryParams:
     joint's inertia, so one value serves any arm). ``node_growth_period_s``
     is how often the growth rule (§5.2) is checked.
 
-    The choices the paper leaves open (README, "Design choices"; the first
-    reconstruction's are in ``params/reconstruction-v1.yaml``):
+    The choices the paper leaves open (docs/design.md, "Design choices"; the
+    first reconstruction's are in ``params/reconstruction-v1.yaml``):
 
     Args:
         feedback_units: ``"acceleration"``: the backstepping feedback of

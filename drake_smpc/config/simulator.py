@@ -22,7 +22,7 @@ class Scenario(Protocol):
 
 def default_simulator_config() -> SimulatorConfig:
     """Error-controlled RK3 at 1e-4 accuracy, steps ≤ 10 ms (the MPC
-    period); README, "Performance", measures the alternatives."""
+    period); docs/performance.md measures the alternatives."""
     return SimulatorConfig(
         integration_scheme="runge_kutta3",
         max_step_size=0.01,
@@ -33,7 +33,7 @@ def default_simulator_config() -> SimulatorConfig:
 
 # A scenario with a sample-and-hold signal (a disturbance or noise redrawn
 # every period_s) and no simulator_config integrates with this scheme at a
-# fixed step: error control would restart at every redraw (README,
+# fixed step: error control would restart at every redraw (docs/performance.md,
 # "Performance": 0.5–0.7x real time at 1 ms against 2.5x fixed-step). RK2's
 # real-axis stability bound is |hλ| ≤ 2 at the loop's fastest mode; the step
 # is kept a factor 2 inside it, h ≤ 1/λ: ≤ 2 ms for the loops whose fastest

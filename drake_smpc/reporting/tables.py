@@ -220,7 +220,7 @@ def scenario_table(
     command: str,
     title: str = "SM-ATMPC on every named scenario",
 ) -> str:
-    """SM-ATMPC on every named scenario (the README's scenario table), as
+    """SM-ATMPC on every named scenario (docs/results/scenarios.md), as
     a Markdown document: {scenario: metrics} → one row each."""
     lines = [
         f"# {title}",

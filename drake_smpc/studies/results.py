@@ -1,8 +1,8 @@
-"""``drake-smpc results``: every table and figure the README quotes,
+"""``drake-smpc results``: every table and figure the documentation quotes,
 regenerated into one folder (docs/results/ in the repository), with the
 command that reproduces each and an index.
 
-The full setting is the README's: ``compare --scenario all`` (the paper's
+The full setting is the documentation's: ``compare --scenario all`` (the paper's
 Table 1 and Fig. 5–9), SM-ATMPC on every named scenario, the two 50-draw
 sweeps, the 7-joint sweep, the user's-arm examples and the constraint
 study (the sweep of
@@ -45,7 +45,7 @@ SERVO_CONSTRAINT_STUDY = CONSTRAINT_STUDY.with_name(
     "constraint-study-servo.yaml"
 )
 EXAMPLES = REPOSITORY / "examples"
-# The user's-arm examples (README, "Bring your own arm").
+# The user's-arm examples (docs/guide/arms.md).
 ARM_EXAMPLES = (
     "six_joint_arm.yaml",
     "six_joint_arm_all_joints.yaml",
@@ -345,7 +345,7 @@ def _index_rows(
             f"`{commands['sweep_seven_joint']}`",
         ),
         (
-            'SM-ATMPC on a user\'s arm (README, "Bring your own arm")',
+            'SM-ATMPC on a user\'s arm (the guide, "Bring your own arm")',
             "arms.md",
             _ARMS_COMMAND,
         ),

@@ -112,7 +112,7 @@ class ControllerEntry:
             ``controller: {name: NAME}``).
         build: ``build(setting) -> System`` following the port contract.
         label: how figures name it (default: ``name``).
-        summary: one line for ``drake-smpc controllers`` and the README.
+        summary: one line for ``drake-smpc controllers`` and the guide.
         color: its colour in every figure (default: ``reporting.styles``'
             palette).
         models_gravity: the controller compensates gravity itself, so the
