@@ -8,6 +8,7 @@ import subprocess
 import tempfile
 
 import matplotlib.image
+import msgpack
 import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
@@ -35,6 +36,30 @@ def test_meshcat_html_is_written(replay):
     text = replay.read_text()
     assert text.startswith("<!DOCTYPE html>")
     assert len(text) > 1_000_000  # the viewer is inlined: plays offline
+    # The camera looks at the arm (Meshcat's frame is y-up: x, z, -y).
+    commands = _replay_commands(text)
+    assert {"type": "set_target", "value": [0.3, 0.45, 0.0]} in commands
+    assert any(
+        c.get("path") == "/Cameras/default/rotated/<object>"
+        and c.get("property") == "position"
+        and c.get("value") == [1.2, 1.0, 1.5]
+        for c in commands
+    )
+
+
+def _replay_commands(html: str) -> list[dict]:
+    """Meshcat's commands the replay embeds (msgpack, base64)."""
+    commands = []
+    for match in re.finditer(r"base64,([A-Za-z0-9+/=]+)", html):
+        try:
+            command = msgpack.unpackb(
+                base64.b64decode(match.group(1)), strict_map_key=False
+            )
+        except (ValueError, msgpack.ExtraData, msgpack.FormatError):
+            continue
+        if isinstance(command, dict):
+            commands.append(command)
+    return commands
 
 
 def _replay_opacities(html: str) -> dict[str, set[float]]:

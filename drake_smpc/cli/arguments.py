@@ -179,6 +179,11 @@ class RunBars:
             self._label = None
 
 
+# Where the replay's camera is and what it looks at, in the world [m].
+REPLAY_CAMERA_M = (1.2, -1.5, 1.0)
+REPLAY_TARGET_M = (0.3, 0.0, 0.45)
+
+
 def start_meshcat(arguments: argparse.Namespace):
     if not (arguments.meshcat or arguments.meshcat_html):
         return None
@@ -193,6 +198,12 @@ def start_meshcat(arguments: argparse.Namespace):
     finally:
         if level is not None:
             _set_log_level(level)
+    # Meshcat's default camera sits at the floor's height, 3 m away: the
+    # arm is small and seen edge-on. This one looks down on it from the
+    # front right, at its middle (an arm of about 1 m).
+    meshcat.SetCameraPose(
+        camera_in_world=REPLAY_CAMERA_M, target_in_world=REPLAY_TARGET_M
+    )
     if arguments.meshcat:
         print(f"Meshcat is serving the arm at {meshcat.web_url()}", flush=True)
     return meshcat
