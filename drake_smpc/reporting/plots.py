@@ -101,8 +101,7 @@ def _plot_error(axis, logs, j, has_nominal) -> None:
     # Symmetric-log: the start's 0.1 rad and a steady 1e-5 rad both show.
     error = np.abs(logs["q"][j] - logs["q_d"][j])
     finite = error[np.isfinite(error)]
-    steady = finite[finite.size // 2 :]
-    small = float(np.median(steady)) if steady.size else 0.0
+    small = steady_error(error)
     threshold = 10.0 ** np.floor(np.log10(small)) if small > 0.0 else 1e-4
     threshold = float(np.clip(threshold, 1e-8, SETTLING_TOLERANCE_RAD))
     top = max(float(finite.max()) if finite.size else 0.0, 0.05)
@@ -248,18 +247,26 @@ def plot_errors(
 LEGEND_WIDTH_IN = 1.9
 
 
+def steady_error(error: np.ndarray) -> float:
+    """The median of one joint's finite |q − q_d| samples over the second
+    half of the run (0 without samples): the steady error the error axes
+    are scaled around."""
+    finite = error[np.isfinite(error)]
+    steady = finite[finite.size // 2 :]
+    return float(np.median(steady)) if steady.size else 0.0
+
+
 def error_floor(runs: dict[str, dict[str, np.ndarray]]) -> float:
     """The log axis' floor for |q − q_d|: a decade below the smallest
     steady error of any run (the median over the run's second half, per
     joint), so that the best controller's error is drawn, not the axis;
     ERROR_FLOOR at most, 1e-9 at least."""
-    steady = []
-    for logs in runs.values():
-        error = np.abs(logs["q"] - logs["q_d"])
-        half = error[:, error.shape[1] // 2 :]
-        if half.size:
-            steady.extend(np.median(half, axis=1))
-    positive = [value for value in steady if value > 0.0]
+    positive = [
+        value
+        for logs in runs.values()
+        for error in np.abs(logs["q"] - logs["q_d"])
+        if (value := steady_error(error)) > 0.0
+    ]
     if not positive:
         return ERROR_FLOOR
     floor = 10.0 ** (np.floor(np.log10(min(positive))) - 1.0)

@@ -38,6 +38,7 @@ from pydrake.systems.framework import EventStatus
 from drake_smpc.arm.plant import joint_limits, plant_constraints
 from drake_smpc.closed_loop.divergence import DivergenceGuard
 from drake_smpc.closed_loop.logs import logs_from_loggers
+from drake_smpc.closed_loop.metrics import quantiles
 from drake_smpc.errors import ConfigError
 from drake_smpc.robot.interfaces import StatusSample
 from drake_smpc.robot.lcm_loop import ServedController, SimulatedRobot
@@ -390,9 +391,7 @@ class ServedLoop:
             "ticks": int(compute.size) + 1,
             "first_tick_ms": self.first_tick_s * 1e3,
             "period_ms": period * 1e3,
-            "compute_p50_ms": float(np.percentile(compute, 50) * 1e3),
-            "compute_p99_ms": float(np.percentile(compute, 99) * 1e3),
-            "compute_max_ms": float(compute.max() * 1e3),
+            **_milliseconds("compute", compute),
             "late_ticks": int(np.count_nonzero(compute > period)),
             "missed_statuses": int(self.missed_statuses),
             "repeated_statuses": int(self.repeated_statuses),
@@ -402,15 +401,20 @@ class ServedLoop:
     def _between_statistics(self) -> dict[str, float | int]:
         """The work between ticks (``servo.mpc_solve: between_ticks``):
         p50 / p99 / max [ms] and the statuses that waited for it."""
-        between = np.asarray(self.between_s)
-        if between.size == 0:
+        if not self.between_s:
             return {}
         return {
-            "between_ticks_p50_ms": float(np.percentile(between, 50) * 1e3),
-            "between_ticks_p99_ms": float(np.percentile(between, 99) * 1e3),
-            "between_ticks_max_ms": float(between.max() * 1e3),
+            **_milliseconds("between_ticks", self.between_s),
             "statuses_behind_between": int(self.statuses_behind_between),
         }
+
+
+def _milliseconds(name: str, seconds) -> dict[str, float]:
+    """``{name}_p50_ms``, ``_p99_ms``, ``_max_ms`` of wall times [s]."""
+    return quantiles(
+        np.asarray(seconds) * 1e3,
+        {f"{name}_p50_ms": 50, f"{name}_p99_ms": 99, f"{name}_max_ms": 100},
+    )
 
 
 @dataclass

@@ -401,6 +401,7 @@ def served_tick_times(
     run = run_lockstep(robot, served, duration_s)
     return {
         "scenario": scenario_name,
+        "joints": served.controller.GetOutputPort("actuation").size(),
         "mpc_solve": mpc_solve,
         "duration_s": duration_s,
         **run.tick_statistics,

@@ -368,9 +368,9 @@ def _served_tick_row(
             f"; between ticks p99 / max {entry['between_ticks_p99_ms']:.3f} "
             f"/ {entry['between_ticks_max_ms']:.3f} ms"
         )
-    joints = "3" if entry["scenario"] == "nominal" else "7"
     return (
-        f"served tick, {joints} joints, MPC {entry['mpc_solve']}", value
+        f"served tick, {entry['joints']} joints, MPC {entry['mpc_solve']}",
+        value,
     )
 
 

@@ -211,27 +211,31 @@ def run_sweep(
     computed: list[str] = []
     if not pending:
         return computed
-    if scheduler is None and workers == 0:
+
+    def started(client, cluster) -> None:
         if on_start is not None:
-            on_start(execution_of(None, None, len(pending)))
+            on_start(execution_of(client, cluster, len(pending)))
         if progress is not None:
             progress(0, len(pending), "")
+
+    def finished(spec: RunSpec, record: dict[str, Any]) -> None:
+        _write_record(result_path(out, spec), record)
+        computed.append(spec.name)
+        if progress is not None:
+            progress(len(computed), len(pending), spec.name)
+        if on_result is not None:
+            on_result(spec)
+
+    if scheduler is None and workers == 0:
+        started(None, None)
         for spec in pending:
-            _write_record(result_path(out, spec), run_one(spec))
-            computed.append(spec.name)
-            if progress is not None:
-                progress(len(computed), len(pending), spec.name)
-            if on_result is not None:
-                on_result(spec)
+            finished(spec, run_one(spec))
         return computed
     from dask.distributed import as_completed
 
     client, cluster = _client(scheduler, workers)
     try:
-        if on_start is not None:
-            on_start(execution_of(client, cluster, len(pending)))
-        if progress is not None:
-            progress(0, len(pending), "")
+        started(client, cluster)
         used = {spec.controller for spec in pending}
         futures = client.map(
             _run_one_in_worker,
@@ -249,13 +253,7 @@ def run_sweep(
             for future, spec in zip(futures, pending, strict=True)
         }
         for future in as_completed(futures):
-            spec = by_key[future.key]
-            _write_record(result_path(out, spec), future.result())
-            computed.append(spec.name)
-            if progress is not None:
-                progress(len(computed), len(pending), spec.name)
-            if on_result is not None:
-                on_result(spec)
+            finished(by_key[future.key], future.result())
     finally:
         client.close()
         if cluster is not None:
