@@ -1,7 +1,5 @@
 """``python -m drake_smpc`` is the ``drake-smpc`` command."""
 
-import sys
+from drake_smpc.cli import console_main
 
-from drake_smpc.cli import main
-
-sys.exit(main())
+console_main()

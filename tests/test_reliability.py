@@ -281,6 +281,13 @@ def test_figures_show_where_a_run_diverged(monkeypatch, tmp_path):
         "PD (diverged at 0.50 s)",
         "settling band 0.01 rad",
     ]
+    from drake_smpc.reporting import run_figure
+
+    def keep_run(figure, path_stem, formats=("png",)):
+        drawn[path_stem.name] = (figure, figure._suptitle.get_text())
+        return []
+
+    monkeypatch.setattr(run_figure, "save_figure", keep_run)
     limits = np.full(3, 2.0)
     plots.plot_run(logs, limits, limits, "pd", labels, tmp_path / "r",
                    diverged_at_s=0.5)  # fmt: skip

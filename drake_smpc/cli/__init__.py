@@ -6,6 +6,7 @@ package's warnings (``DrakeSmpcWarning``) print as one line each.
 
 from __future__ import annotations
 
+import os
 import sys
 
 from drake_smpc.cli.arguments import (
@@ -30,6 +31,19 @@ def main(argv: list[str] | None = None) -> int:
     arguments.argv = argv
     with warnings_as_lines():
         return _run(arguments)
+
+
+def console_main() -> None:
+    """The ``drake-smpc`` program (and ``python -m drake_smpc``): ``main``
+    on the command line, then the process ends with its status at once,
+    its output flushed. Everything a command writes is closed by then, and
+    skipping the interpreter's teardown of Drake, numba and matplotlib
+    saves the user half a second per command. A bug's exception still
+    ends the process the usual way, with its traceback."""
+    status = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 def _run(arguments) -> int:

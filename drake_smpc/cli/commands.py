@@ -32,8 +32,22 @@ from drake_smpc.reporting.tables import mode_table_lines, run_summary_lines
 
 
 def run_simulate(arguments: argparse.Namespace) -> int:
-    from drake_smpc.closed_loop.simulation import simulate
-    from drake_smpc.reporting.run_files import write_run
+    from drake_smpc.reporting.figure_worker import RunFigureWorker
+
+    # The figure's matplotlib work starts now, on the other core, while
+    # this process imports Drake, builds and simulates.
+    figure_worker = None if arguments.no_figures else RunFigureWorker()
+    try:
+        return _simulate(arguments, figure_worker)
+    finally:
+        if figure_worker is not None:
+            figure_worker.close()
+
+
+def _simulate(arguments: argparse.Namespace, figure_worker) -> int:
+    from drake_smpc.closed_loop.diagram import build_closed_loop
+    from drake_smpc.closed_loop.simulation import simulate_closed_loop
+    from drake_smpc.reporting.run_files import run_figure_layout, write_run
 
     scenario = scenario_from(arguments)
     if arguments.seed is not None:
@@ -44,13 +58,17 @@ def run_simulate(arguments: argparse.Namespace) -> int:
     if arguments.meshcat_html:
         output_file(arguments.meshcat_html, "--meshcat-html")
     duration = arguments.duration or scenario.duration_s
-    bar = progress_bar(arguments, duration, controller)
     meshcat = start_meshcat(arguments)
-    result = simulate(
+    closed_loop = build_closed_loop(
+        scenario, params, controller, meshcat=meshcat, duration_s=duration
+    )
+    if figure_worker is not None:
+        figure_worker.prepare(run_figure_layout(closed_loop))
+    bar = progress_bar(arguments, duration, controller)
+    result = simulate_closed_loop(
+        closed_loop,
         scenario,
-        params,
-        duration_s=arguments.duration,
-        controller=controller,
+        duration_s=duration,
         progress=bar.callback,
         meshcat=meshcat,
         realtime_rate=1.0 if arguments.meshcat else 0.0,
@@ -63,6 +81,7 @@ def run_simulate(arguments: argparse.Namespace) -> int:
         out,
         figures=not arguments.no_figures,
         figure_formats=("png", "svg") if arguments.svg else ("png",),
+        figure_worker=figure_worker,
     )
     print("\n".join(run_summary_lines(result.metrics)))
     print(f"wrote {out}/" + ", ".join(path.name for path in written))

@@ -193,8 +193,7 @@ def _add_lcm_side(command: argparse.ArgumentParser) -> None:
 def _add_serve(commands) -> None:
     """The ``serve`` command's options."""
     from drake_smpc.cli.robot_commands import run_serve
-    from drake_smpc.config.scenario import MPC_SOLVE_TIMES
-    from drake_smpc.robot.processes import STALE_PERIODS
+    from drake_smpc.config.scenario import MPC_SOLVE_TIMES, STALE_PERIODS
 
     serve = _command(
         commands,

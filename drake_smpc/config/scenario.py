@@ -218,6 +218,9 @@ class DivergenceBounds:
 
 VELOCITY_SOURCES = ("differentiated", "measured")
 MPC_SOLVE_TIMES = ("at_tick", "between_ticks")
+# A status older than this many servo periods is stale: the served
+# controller (``drake-smpc serve --stale-periods``) holds the arm and stops.
+STALE_PERIODS = 10
 
 
 @dataclass

@@ -127,6 +127,23 @@ def _few_ticks(axis) -> None:
     axis.yaxis.set_minor_locator(NullLocator())
 
 
+def lay_out_figure(
+    figure,
+    axes,
+    title: str,
+    time_axes: bool = True,
+    **margins_in: float,
+) -> None:
+    """Grid on every axis (with few ticks if they are ``time_axes``), the
+    title and the fixed margins."""
+    for axis in np.ravel(axes):
+        axis.grid(True, lw=0.3, alpha=0.6)
+        if time_axes:
+            _few_ticks(axis)
+    figure.suptitle(title)
+    _fixed_layout(figure, axes, **margins_in)
+
+
 def finish_figure(
     figure,
     axes,
@@ -136,12 +153,24 @@ def finish_figure(
     time_axes: bool = True,
     **margins_in: float,
 ) -> list[Path]:
-    """Grid on every axis (with few ticks if they are ``time_axes``), the
-    title, fixed margins; saved in ``formats``."""
-    for axis in np.ravel(axes):
-        axis.grid(True, lw=0.3, alpha=0.6)
-        if time_axes:
-            _few_ticks(axis)
-    figure.suptitle(title)
-    _fixed_layout(figure, axes, **margins_in)
+    """``lay_out_figure``, then saved in ``formats``."""
+    lay_out_figure(figure, axes, title, time_axes, **margins_in)
     return save_figure(figure, path_stem, formats)
+
+
+def remove_drawing(axes) -> None:
+    """Removes what was drawn on ``axes`` (lines, spans, fills, texts,
+    legends) and forgets its data limits, keeping the axes themselves
+    with their ticks, so that the next drawing lays them out as a fresh
+    figure would. Making axes costs more than drawing on them (their ticks
+    are artists), which is why a figure drawn once to warm up
+    (``reporting/figure_worker.py``) keeps them."""
+    for axis in np.ravel(axes):
+        for artist in (
+            *axis.lines, *axis.collections, *axis.patches, *axis.texts
+        ):  # fmt: skip
+            artist.remove()
+        if axis.legend_ is not None:
+            axis.legend_.remove()
+        axis.ignore_existing_data_limits = True
+        axis.set_autoscale_on(True)

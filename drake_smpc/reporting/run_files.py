@@ -11,13 +11,18 @@ without figures); Python users call it on the ``SimulationResult`` that
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from drake_smpc.errors import DrakeSmpcWarning
 from drake_smpc.io.files import write_json, write_log
 
 if TYPE_CHECKING:
+    from drake_smpc.closed_loop.diagram import ClosedLoop
     from drake_smpc.closed_loop.simulation import SimulationResult
+    from drake_smpc.reporting.figure_worker import RunFigureWorker
+    from drake_smpc.reporting.run_figure_layout import RunFigureLayout
 
 
 METRICS_FILE = "metrics.json"
@@ -29,18 +34,34 @@ TRACKING_FIGURE = "tracking"
 RUN_FIGURE_FORMATS = ("png",)
 
 
+def run_figure_layout(closed_loop: ClosedLoop) -> RunFigureLayout:
+    """The layout of ``closed_loop``'s tracking figure, known before it
+    runs: one column per actuated joint, the nominal and tube rows if it
+    logs them."""
+    from drake_smpc.reporting.run_figure_layout import RunFigureLayout
+
+    loggers = closed_loop.loggers
+    return RunFigureLayout(
+        num_joints=loggers["actuation"].get_input_port().size(),
+        has_nominal="nominal_state" in loggers,
+        has_tube="deviation" in loggers,
+    )
+
+
 def write_run(
     result: SimulationResult,
     out_dir: str | Path,
     title: str | None = None,
     figures: bool = True,
     figure_formats: tuple[str, ...] = RUN_FIGURE_FORMATS,
+    figure_worker: RunFigureWorker | None = None,
 ) -> list[Path]:
     """Writes one run's files into ``out_dir`` (created if needed) and
     returns their paths. ``title`` heads the tracking figure (default:
     "<controller>, scenario '<name>'"), written in ``figure_formats``
     (``("png", "svg")`` adds the vector copy); ``figures=False`` leaves it
-    out. A
+    out. With ``figure_worker`` (``reporting/figure_worker.py``) the figure
+    is drawn there; if the worker fails, here, with a warning. A
     ``solver_timing.npz`` left by an earlier run in the same folder is
     removed when this run has none."""
     from drake_smpc.closed_loop.logs import split_timing
@@ -65,10 +86,9 @@ def write_run(
     if not figures:
         return written
     from drake_smpc.arm.plant import driven_joint_labels
-    from drake_smpc.reporting.plots import plot_run  # matplotlib: ~1 s
 
     constraints = result.closed_loop.constraints
-    written += plot_run(
+    arguments = (
         result.logs,
         constraints.position_ranges(),
         constraints.velocity_limits(),
@@ -76,6 +96,19 @@ def write_run(
         driven_joint_labels(result.closed_loop.plant),
         out / TRACKING_FIGURE,
         figure_formats,
-        diverged_at_s=metrics.get("diverged_at_s"),
+        metrics.get("diverged_at_s"),
     )
-    return written
+    if figure_worker is not None:
+        from drake_smpc.reporting.figure_worker import FigureWorkerError
+
+        try:
+            return written + figure_worker.draw(*arguments)
+        except FigureWorkerError as error:
+            warnings.warn(
+                f"{error}; drawing the figure in this process instead",
+                DrakeSmpcWarning,
+                stacklevel=2,
+            )
+    from drake_smpc.reporting.run_figure import plot_run  # matplotlib
+
+    return written + plot_run(*arguments)

@@ -20,12 +20,10 @@ import numpy as np
 
 from drake_smpc.arm.plant import driven_joint_labels
 from drake_smpc.closed_loop.metrics import compute_metrics
+from drake_smpc.config.scenario import STALE_PERIODS
 from drake_smpc.robot.lcm_loop import ServedController, SimulatedRobot
 from drake_smpc.robot.loops import HeldArm, RobotLoop, ServedLoop
 
-# A status older than this many servo periods is stale: the served
-# controller holds the arm and stops.
-STALE_PERIODS = 10
 # How long each side waits for the other to start [s].
 CONNECT_TIMEOUT_S = 30.0
 # In lockstep, how long the robot waits for the command of one status [s].

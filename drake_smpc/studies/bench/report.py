@@ -285,13 +285,14 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
             continue
         process = entry["process_wall_time_s"]
         simulation = entry["simulation_wall_time_s"]
+        own = process - simulation
         rows.append(
             (
                 f"simulate --scenario {command['scenario']}, "
                 + label.replace("_", " "),
                 f"process {process:5.2f} s, simulation {simulation:5.2f} s: "
-                f"process = {(process - 1.5 * scale) / simulation:4.2f} x "
-                "simulation + 1.5 s probe-scaled",
+                f"own cost (imports, build, files, figure) {own:4.2f} s, "
+                f"{own / scale:4.2f} s probe-scaled (target 1.5 s)",
             )
         )
     if "no_figures" not in command:
