@@ -24,6 +24,7 @@ from drake_smpc.config.loading import (
 
 EXPERIMENTS = Path(__file__).resolve().parent.parent / "docs" / "experiments"
 IN_PROCESS = {
+    "blind_interval.py": [],
     "gamma_f_scan.py": [],
     "integrators.py": ["0.05"],
     "integrator_agreement.py": [
