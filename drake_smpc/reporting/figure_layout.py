@@ -27,6 +27,8 @@ def subplots(rows: int, columns: int, **options):
 
 
 FIGURE_FORMATS = ("png", "svg")
+# the figures' resolution [dots per inch]
+SAVE_DPI = 110
 
 
 def save_figure(
@@ -41,7 +43,7 @@ def save_figure(
         write_atomically(
             path,
             lambda temporary, kind=kind: figure.savefig(
-                temporary, dpi=110, format=kind
+                temporary, dpi=SAVE_DPI, format=kind
             ),
         )
         paths.append(path)

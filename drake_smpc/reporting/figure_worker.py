@@ -156,10 +156,10 @@ def stand_in_logs(layout) -> dict[str, np.ndarray]:
 
 
 def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
-    import io
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     from drake_smpc.reporting import run_figure
-    from drake_smpc.reporting.figure_layout import save_figure
+    from drake_smpc.reporting.figure_layout import SAVE_DPI, save_figure
 
     figures: dict[Any, tuple] = {}
     while True:
@@ -173,7 +173,10 @@ def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
             limits = np.full(body.num_joints, 2.0)
             labels = [f"joint {j + 1}" for j in range(body.num_joints)]
             run_figure.draw_run(figure, axes, logs, limits, limits, "", labels)
-            figure.savefig(io.BytesIO(), format="png", dpi=110)
+            # drawn at the saved resolution, not encoded (the PNG's part
+            # is the same every time)
+            figure.set_dpi(SAVE_DPI)
+            FigureCanvasAgg(figure).draw()
             figures[body] = (figure, axes)
             continue
         try:
