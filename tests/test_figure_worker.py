@@ -84,9 +84,9 @@ def test_a_failed_worker_says_why_and_the_figure_is_drawn_here(
 ):
     result = short_nominal_run("sm-atmpc")
     worker = RunFigureWorker()
-    worker.prepare(run_figure_layout(result.closed_loop))
     worker._process.kill()
     worker._process.wait()
+    worker.prepare(run_figure_layout(result.closed_loop))  # no error yet
     with pytest.raises(FigureWorkerError, match="figure worker stopped"):
         worker.draw(result.logs, 1.0, np.ones(3), "t", LABELS,
                     tmp_path / "x", ("png",))  # fmt: skip

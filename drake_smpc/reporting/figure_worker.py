@@ -49,6 +49,7 @@ class RunFigureWorker:
     asks for the figure. A context manager (closing ends the worker)."""
 
     def __init__(self) -> None:
+        self._failure: str | None = None
         self._errors = tempfile.TemporaryFile()
         self._process = subprocess.Popen(
             [sys.executable, "-m", __name__],
@@ -65,8 +66,12 @@ class RunFigureWorker:
 
     def prepare(self, layout) -> None:
         """Makes the axes of a ``run_figure.RunFigureLayout`` and warms
-        them, while this process goes on."""
-        self._send(("prepare", layout))
+        them, while this process goes on. A worker that is gone already is
+        not this process's error: ``draw`` reports it."""
+        try:
+            self._send(("prepare", layout))
+        except FigureWorkerError as error:
+            self._failure = str(error)
 
     def draw(
         self,
@@ -81,6 +86,8 @@ class RunFigureWorker:
     ) -> list[Path]:
         """``run_figure.plot_run`` with these arguments, in the worker;
         waits for its files."""
+        if self._failure is not None:
+            raise FigureWorkerError(self._failure)
         figure_logs = {k: v for k, v in logs.items() if k in FIGURE_LOGS}
         arguments = (
             figure_logs, position_ranges, np.asarray(velocity_limit), title,
@@ -108,8 +115,10 @@ class RunFigureWorker:
                 self._process.kill()
                 self._process.wait()
         for stream in (self._process.stdin, self._process.stdout):
-            if stream is not None and not stream.closed:
+            try:  # a dead worker's pipe may still hold what it never read
                 stream.close()
+            except OSError:
+                pass
         self._errors.close()
 
     def _send(self, message: tuple) -> None:
