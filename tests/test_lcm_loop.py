@@ -122,3 +122,32 @@ def test_the_lockstep_driver_refuses_what_it_cannot_keep_exact():
     scenario.plant.time_step_s = 0.001
     with pytest.raises(ConfigError, match="time_step_s must be 0"):
         build_simulated_robot(scenario, lcm)
+
+
+def test_a_robot_resends_its_last_status_until_it_is_answered():
+    # DrakeLcm keeps the first of the messages queued between two pumps:
+    # a controller busy when the last two statuses came gets the older one
+    # only, and would wait for the last one for ever. The robot re-sends it.
+    from drake_smpc.robot.loops import RobotLoop, pump
+
+    scenario = load_scenario("nominal")
+    scenario.servo = ServoConfig()
+    lcm = DrakeLcm("memq://")
+    robot = build_simulated_robot(scenario, lcm)
+    received = []
+    lcm.Subscribe(robot.channels.status, received.append)
+    loop = RobotLoop(robot, realtime=True)
+    loop.begin()
+    for _ in range(3):
+        loop.step()
+    pump(lcm, 0.0)
+    received.clear()
+    assert not loop.hand_over_last_status(0.02)  # nobody answers
+    pump(lcm, 0.0)
+    assert len(received) >= 5
+    assert len(set(received)) == 1  # the same status again
+    received.clear()
+    loop.answered = loop.tick  # what the command for it records
+    assert loop.hand_over_last_status(0.02)
+    pump(lcm, 0.0)
+    assert received == []

@@ -191,6 +191,19 @@ class RobotLoop:
         self.publish_status()
         return None
 
+    def hand_over_last_status(self, timeout_s: float) -> bool:
+        """At the end of a run, re-publishes the last status every period
+        until the command that answers it comes, as a robot keeps
+        streaming its status: a controller whose ``DrakeLcm`` dropped that
+        status (``pump``) would otherwise wait for one that never comes
+        and hold. True when it was answered within ``timeout_s``."""
+        end = wall_clock.perf_counter() + timeout_s
+        while not self.wait_for_answer(self.period_s):
+            if wall_clock.perf_counter() >= end:
+                return False
+            self.publish_status()
+        return True
+
     def logs(self) -> dict[str, np.ndarray]:
         """The robot's logs (``time``, ``q``, ``v``, ``q_d``, ``v_d``,
         ``actuation``), as ``simulate`` logs them."""

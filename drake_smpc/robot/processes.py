@@ -28,6 +28,9 @@ from drake_smpc.robot.loops import HeldArm, RobotLoop, ServedLoop
 CONNECT_TIMEOUT_S = 30.0
 # In lockstep, how long the robot waits for the command of one status [s].
 LOCKSTEP_COMMAND_TIMEOUT_S = 5.0
+# At real time, how long the robot re-sends its last status for its
+# command after the run (``RobotLoop.hand_over_last_status``) [s].
+FINAL_STATUS_TIMEOUT_S = 0.2
 
 
 @dataclass
@@ -162,6 +165,8 @@ def run_robot(
             if divergence is not None:
                 status, reason = "diverged", divergence
                 break
+        if status == "ok" and not lockstep:
+            loop.hand_over_last_status(FINAL_STATUS_TIMEOUT_S)
     except KeyboardInterrupt:
         status, reason = "interrupted", "interrupted (Ctrl-C)"
     wall_time = wall_clock.perf_counter() - loop.wall_start_s
