@@ -224,3 +224,33 @@ def test_the_packages_warnings_are_one_line_each(tmp_path, run_cli):
         "warning: scenario 'fast-reference': the reference leaves the "
         "constraints for "
     )
+
+
+def test_the_program_ends_at_once_but_runs_atexit_and_profilers(tmp_path):
+    # console_main skips the interpreter's teardown (os._exit) after the
+    # atexit functions; a profiler (Python 3.12's cProfile works through
+    # sys.monitoring) still gets to write its output, and the status holds.
+    import subprocess
+    import sys
+
+    marker = tmp_path / "atexit_ran"
+    script = (
+        "import atexit, sys\n"
+        f"atexit.register(lambda: open({str(marker)!r}, 'w').write('ran'))\n"
+        "sys.argv = ['drake-smpc', 'simulate', '--scenario', 'nowhere',\n"
+        "            '--out', 'x']\n"
+        "from drake_smpc.cli import console_main\n"
+        "console_main()\n"
+    )
+    completed = subprocess.run([sys.executable, "-c", script],
+                               capture_output=True, text=True)  # fmt: skip
+    assert completed.returncode == 2, completed.stderr  # bad input
+    assert "did you mean" in completed.stderr or "nowhere" in completed.stderr
+    assert marker.read_text() == "ran"
+    profile = tmp_path / "profile.out"
+    subprocess.run(
+        [sys.executable, "-m", "cProfile", "-o", str(profile), "-m",
+         "drake_smpc", "controllers"],
+        check=True, capture_output=True,
+    )  # fmt: skip
+    assert profile.stat().st_size > 10_000

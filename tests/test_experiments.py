@@ -143,3 +143,15 @@ def test_log_identity_finds_no_difference_and_one(monkeypatch, tmp_path):
     worst = script["drift"](tmp_path / "a", tmp_path / "b")
     assert worst["settling_time_s"][0] == pytest.approx(0.02)
     assert worst["rmse_rad"] == (pytest.approx(0.05), "nominal/pd")
+
+
+def test_the_blind_interval_bound_is_what_method_md_quotes():
+    # docs/method.md §15 "What a sampled loop cannot keep" quotes these.
+    script = runpy.run_path(str(EXPERIMENTS / "blind_interval.py"))
+    scenario = script["user_scenario"]()
+    reach, room, labels = script["blind_interval_reach"](scenario, 601)
+    assert labels == ["joint 2", "joint 4", "joint 6"]
+    np.testing.assert_allclose(reach, [26.6, 117.0, 247.4], rtol=0.01)
+    np.testing.assert_allclose(room, 0.188, atol=1e-3)
+    # at 1 kHz with 1 ms latency joint 6 gains 0.49 rad/s, the room 0.19
+    assert reach[2] * 0.002 > 2.5 * room[2]

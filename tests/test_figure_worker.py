@@ -57,20 +57,23 @@ def test_the_worker_draws_what_one_process_draws(tmp_path):
     limits = np.array([2.0, 2.2, 2.6])
     runs = [
         ("tube", _logs(True, 1), None),
-        ("again", _logs(True, 2), 3.1),  # the warm figure twice, diverged
+        ("diverged", _logs(True, 2), 3.1),  # the warm figure again
+        ("after", _logs(True, 4), None),  # its stop line and title removed
         ("pd", _logs(False, 3), None),  # a layout it was not told
+        ("pd again", _logs(False, 5), 1.0),  # on the axes made for "pd"
     ]
     with RunFigureWorker() as worker:
         worker.prepare(RunFigureLayout.of(runs[0][1]))
         for name, logs, diverged in runs:
             arguments = (ranges, limits, f"run {name}", LABELS)
+            stem = name.replace(" ", "_")
             drawn = worker.draw(
-                logs, *arguments, tmp_path / f"worker_{name}", ("png",),
+                logs, *arguments, tmp_path / f"worker_{stem}", ("png",),
                 diverged,
             )  # fmt: skip
-            assert drawn == [tmp_path / f"worker_{name}.png"]
+            assert drawn == [tmp_path / f"worker_{stem}.png"]
             here = plot_run(
-                logs, *arguments, tmp_path / f"here_{name}", ("png",),
+                logs, *arguments, tmp_path / f"here_{stem}", ("png",),
                 diverged_at_s=diverged,
             )  # fmt: skip
             worker_pixels, here_pixels = _pixels(drawn[0]), _pixels(here[0])
@@ -125,3 +128,27 @@ def test_simulate_leaves_matplotlib_to_the_worker(tmp_path):
     assert not [name for name in imported if name.startswith("matplotlib")]
     assert "tracking.png" in completed.stdout
     assert _pixels(tmp_path / "run" / "tracking.png").shape[0] > 500
+
+
+def test_a_worker_that_cannot_draw_says_why_and_goes_on(tmp_path):
+    logs = _logs(True, 1)
+    del logs["v"]  # the velocity panel has nothing to draw
+    limits = np.full(3, 2.0)
+    with RunFigureWorker() as worker:
+        with pytest.raises(FigureWorkerError, match="KeyError: 'v'"):
+            worker.draw(logs, limits, limits, "t", LABELS, tmp_path / "x",
+                        ("png",))  # fmt: skip
+        drawn = worker.draw(_logs(True, 2), limits, limits, "t", LABELS,
+                            tmp_path / "y", ("png",))  # fmt: skip
+    assert drawn == [tmp_path / "y.png"]
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_a_worker_that_did_not_start_is_drawn_here(monkeypatch, tmp_path):
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "no-python"))
+    worker = RunFigureWorker()
+    worker.prepare(RunFigureLayout(3, True, True))
+    with pytest.raises(FigureWorkerError, match="did not start"):
+        worker.draw(_logs(True, 1), 2.0, np.ones(3), "t", LABELS,
+                    tmp_path / "x", ("png",))  # fmt: skip
+    worker.close()

@@ -3,24 +3,26 @@ a sampled loop's torque can answer it (issue "Run it the way a robot runs
 it", the ``user`` scenario in the servo form).
 
 A torque applied at t was computed from a measurement of t − latency, and
-a measurement misses what happened since the last tick: a disturbance that
-starts just after a tick acts for at least period + latency before any
-torque answers it. Over that blind interval joint j gains up to
+a measurement misses what happened since the last tick: a disturbance step
+just after a tick acts for at least period + latency before any torque
+answers it. In that time it adds
 
-    Δq̇_j = (period + latency) · max_q Σ_k |M(q)⁻¹_jk| · d_k,
+    Δq̇_j = (period + latency) · Σ_k |M(q)⁻¹_jk| d_k
 
-whatever the controller (M the arm's mass matrix over the workspace the
-reference visits, d_k the disturbance's amplitude on joint k). A
-reference that runs closer than Δq̇_j to joint j's speed limit cannot be
-followed with the limit kept against that disturbance.
+to joint j's speed at its worst (each d_k, the disturbance's amplitude on
+joint k, of the sign that adds), whatever the controller: a lower bound on
+what the loop cannot prevent (a differentiated, filtered velocity sees the
+step later still, and the loop's answer is not immediate). Where the
+reference runs closer than Δq̇_j to joint j's speed limit, that limit
+cannot be kept against the disturbance while the reference is followed.
 
     .venv/bin/python docs/experiments/blind_interval.py [--simulate]
 
-prints that bound for the ``user`` scenario of integrator_agreement.py
-(±3 N·m on each joint, 1.2 kg payload) at the servo settings below, and the
-room its reference leaves (1.5 − 1.31 rad/s at its peaks); ``--simulate``
-adds the largest speed-limit violation of the run in both forms with the
-disturbance held 1, 2 and 4 ms (about a minute).
+prints Δq̇ for the ``user`` scenario of integrator_agreement.py at the
+servo settings below, with M(q) at the reference's positions where its
+speed is within 10 % of its peak, and the room the reference leaves
+there; ``--simulate`` adds the largest speed-limit violation of the run in
+both forms with the disturbance held 1, 2 and 4 ms (about a minute).
 """
 
 from __future__ import annotations
@@ -46,35 +48,39 @@ from drake_smpc.systems.reference import sample_reference  # noqa: E402
 SETTINGS = ((0.001, 0.001), (0.001, 0.003), (0.002, 0.002))
 
 
-def disturbance_accelerations(
+def blind_interval_reach(
     scenario, samples: int
-) -> tuple[np.ndarray, list[str]]:
-    """(max over the reference's positions of Σ_k |M⁻¹_jk| d_k [rad/s²]
-    per driven joint, the joints' labels)."""
+) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """(Σ_k |M⁻¹_jk| d_k [rad/s²], the speed limit less the reference's
+    peak speed [rad/s], the joints' labels), per driven joint; M at the
+    reference's positions where joint j's speed is within 10 % of its
+    peak."""
     closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
     plant = closed_loop.plant
     context = plant.CreateDefaultContext()
     times = np.linspace(0.0, scenario.duration_s, samples)
     positions = sample_reference(closed_loop.reference, times)
-    amplitude = scenario.disturbance.amplitude_nm
-    worst = np.zeros(plant.num_velocities())
-    for q in positions.T:
+    speeds = np.abs(sample_reference(closed_loop.reference, times, 1))
+    peaks = speeds.max(axis=1)
+    n = plant.num_velocities()
+    amplitude = np.broadcast_to(scenario.disturbance.amplitude_nm, n)
+    reach = np.zeros(n)
+    for i, q in enumerate(positions.T):
+        near_peak = speeds[:, i] >= 0.9 * peaks
+        if not near_peak.any():
+            continue
         plant.SetPositions(context, q)
         inverse = np.linalg.inv(plant.CalcMassMatrix(context))
-        worst = np.maximum(worst, np.abs(inverse).sum(axis=1) * amplitude)
-    return worst, driven_joint_labels(plant)
-
-
-def reference_room(scenario, samples: int) -> np.ndarray:
-    """The speed limit less the reference's peak speed, per joint."""
-    closed_loop = build_closed_loop(scenario, controller_params_for(scenario))
-    times = np.linspace(0.0, scenario.duration_s, samples)
-    speeds = sample_reference(closed_loop.reference, times, 1)
-    limits = scenario.constraints.velocity_limits()
-    return limits - np.abs(speeds).max(axis=1)
+        reach = np.where(
+            near_peak, np.maximum(reach, np.abs(inverse) @ amplitude), reach
+        )
+    room = scenario.constraints.velocity_limits() - peaks
+    return reach, room, driven_joint_labels(plant)
 
 
 def measured_violations() -> list[str]:
+    """One line per hold time and form: the run's status and its largest
+    speed-limit violation (checked at every integrator step)."""
     lines = []
     for hold, servo in itertools.product((0.001, 0.002, 0.004), (None, ROBOT)):
         scenario = user_scenario(hold_s=hold)
@@ -90,28 +96,27 @@ def measured_violations() -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """Prints the bound (and with ``--simulate`` the measured runs)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--simulate", action="store_true")
     arguments = parser.parse_args(argv)
     smoke = os.environ.get("DRAKE_SMPC_EXPERIMENT_SMOKE") == "1"
-    samples = 61 if smoke else 601
     scenario = user_scenario()
-    acceleration, labels = disturbance_accelerations(scenario, samples)
-    room = reference_room(scenario, samples)
+    reach, room, labels = blind_interval_reach(scenario, 61 if smoke else 601)
     print(
-        f"user scenario ({', '.join(labels)}): ±3 N·m on each joint, "
-        "1.2 kg payload; max_q Σ_k |M⁻¹_jk| d_k = "
-        f"{np.round(acceleration, 1)} rad/s²"
+        f"user scenario ({', '.join(labels)}), ±"
+        f"{scenario.disturbance.amplitude_nm:g} N·m, payload "
+        f"{scenario.plant.payload_kg:g} kg: Σ_k |M⁻¹_jk| d_k near the peak "
+        f"speeds {np.round(reach, 1)} rad/s²"
     )
     print(f"room the reference leaves below the speed limits: "
           f"{np.round(room, 3)} rad/s")  # fmt: skip
     for period, latency in SETTINGS:
-        blind = period + latency
-        gained = acceleration * blind
+        gained = reach * (period + latency)
         short = [labels[j] for j in np.flatnonzero(gained > room)]
         print(
             f"period {period * 1e3:g} ms + latency {latency * 1e3:g} ms: "
-            f"speed gained before any torque answers "
+            f"speed a disturbance step adds before any torque answers "
             f"{np.round(gained, 3)} rad/s; more than the room on "
             f"{', '.join(short) or 'no joint'}"
         )

@@ -6,6 +6,7 @@ package's warnings (``DrakeSmpcWarning``) print as one line each.
 
 from __future__ import annotations
 
+import atexit
 import os
 import sys
 
@@ -36,14 +37,34 @@ def main(argv: list[str] | None = None) -> int:
 def console_main() -> None:
     """The ``drake-smpc`` program (and ``python -m drake_smpc``): ``main``
     on the command line, then the process ends with its status at once,
-    its output flushed. Everything a command writes is closed by then, and
-    skipping the interpreter's teardown of Drake, numba and matplotlib
-    saves the user half a second per command. A bug's exception still
-    ends the process the usual way, with its traceback."""
+    its ``atexit`` functions run and its output flushed. Everything a
+    command writes is closed by then, and skipping the interpreter's
+    teardown of Drake's, numba's and matplotlib's objects saves the user
+    half a second per command. Under a profiler or tracer (``python -m
+    cProfile``), and after a bug's exception (its traceback), the process
+    ends the usual way."""
     status = main()
-    sys.stdout.flush()
-    sys.stderr.flush()
+    if _observed():
+        sys.exit(status)  # a profiler or tracer writes its output at exit
+    atexit._run_exitfuncs()  # coverage's, a plugin's, logging's flush
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe (| head): nothing to do
+            pass
     os._exit(status)
+
+
+def _observed() -> bool:
+    """Whether a profiler, tracer, debugger or coverage tool watches this
+    process (``sys.setprofile`` / ``settrace``, or a ``sys.monitoring``
+    tool: Python 3.12's cProfile is one)."""
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        return True
+    monitoring = getattr(sys, "monitoring", None)
+    if monitoring is None:
+        return False
+    return any(monitoring.get_tool(tool) is not None for tool in range(6))
 
 
 def _run(arguments) -> int:

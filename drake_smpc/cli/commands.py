@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from drake_smpc.cli.arguments import (
     EXIT_DIVERGED,
@@ -30,13 +31,20 @@ from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_atomically, write_json, write_text
 from drake_smpc.reporting.tables import mode_table_lines, run_summary_lines
 
+if TYPE_CHECKING:
+    from drake_smpc.reporting.figure_worker import RunFigureWorker
+
 
 def run_simulate(arguments: argparse.Namespace) -> int:
-    from drake_smpc.reporting.figure_worker import RunFigureWorker
+    from drake_smpc.reporting.figure_worker import (
+        RunFigureWorker,
+        figure_worker_useful,
+    )
 
     # The figure's matplotlib work starts now, on the other core, while
     # this process imports Drake, builds and simulates.
-    figure_worker = None if arguments.no_figures else RunFigureWorker()
+    use_worker = not arguments.no_figures and figure_worker_useful()
+    figure_worker = RunFigureWorker() if use_worker else None
     try:
         return _simulate(arguments, figure_worker)
     finally:
@@ -44,7 +52,9 @@ def run_simulate(arguments: argparse.Namespace) -> int:
             figure_worker.close()
 
 
-def _simulate(arguments: argparse.Namespace, figure_worker) -> int:
+def _simulate(
+    arguments: argparse.Namespace, figure_worker: RunFigureWorker | None
+) -> int:
     from drake_smpc.closed_loop.diagram import build_closed_loop
     from drake_smpc.closed_loop.simulation import simulate_closed_loop
     from drake_smpc.reporting.run_files import run_figure_layout, write_run

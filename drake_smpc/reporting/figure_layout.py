@@ -162,14 +162,17 @@ def finish_figure(
 
 def remove_drawing(axes) -> None:
     """Removes what was drawn on ``axes`` (lines, spans, fills, texts,
-    legends) and forgets its data limits, keeping the axes themselves
-    with their ticks, so that the next drawing lays them out as a fresh
-    figure would. Making axes costs more than drawing on them (their ticks
-    are artists), which is why a figure drawn once to warm up
-    (``reporting/figure_worker.py``) keeps them."""
+    images, containers, legends) and forgets its data limits, keeping the
+    axes themselves with their ticks, so that the next drawing lays them
+    out as a fresh figure would. Making axes costs more than drawing on
+    them (their ticks are artists), which is why a figure drawn once to
+    warm up (``reporting/figure_worker.py``) keeps them."""
     for axis in np.ravel(axes):
+        for container in list(axis.containers):  # bars, error bars, stems
+            container.remove()
         for artist in (
-            *axis.lines, *axis.collections, *axis.patches, *axis.texts
+            *axis.lines, *axis.collections, *axis.patches, *axis.texts,
+            *axis.images, *axis.artists,
         ):  # fmt: skip
             artist.remove()
         if axis.legend_ is not None:

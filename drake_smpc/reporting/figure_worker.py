@@ -15,8 +15,11 @@ The worker reads pickled requests on its stdin and answers on its stdout:
 (answered ``("written", paths)`` or ``("failed", message)``). It exits at
 the end of its input, so it never outlives its parent.
 
-Run it as ``python -m drake_smpc.reporting.figure_worker``; its imports are
-numpy, matplotlib and this package's figure modules, not Drake.
+Run it as ``python -m drake_smpc.reporting.figure_worker``; it imports
+numpy, matplotlib and this package's figure modules (with the
+configuration's: Drake's YAML and trajectories, not its multibody or
+systems code). ``simulate`` starts it only where the process may use two
+cores (``figure_worker_useful``).
 """
 
 from __future__ import annotations
@@ -28,15 +31,30 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from drake_smpc.config.joint_ranges import PositionRanges
+    from drake_smpc.reporting.run_figure_layout import RunFigureLayout
+
+# The worker's niceness: below the simulation where they share a core.
+WORKER_NICENESS = 10
 # the logs the figure draws (a run's others stay in this process)
 FIGURE_LOGS = (
     "time", "q", "v", "q_d", "v_d", "q_nominal", "v_nominal", "deviation",
     "tube_radius",
 )  # fmt: skip
+
+
+def figure_worker_useful() -> bool:
+    """Whether this process may run on two cores or more: on one, the
+    worker would only take time from the simulation."""
+    try:
+        return len(os.sched_getaffinity(0)) >= 2
+    except AttributeError:  # no sched_getaffinity (macOS)
+        return (os.cpu_count() or 1) >= 2
 
 
 class FigureWorkerError(RuntimeError):
@@ -46,17 +64,24 @@ class FigureWorkerError(RuntimeError):
 
 class RunFigureWorker:
     """The client side: starts the worker process, tells it the layout,
-    asks for the figure. A context manager (closing ends the worker)."""
+    asks for the figure. A context manager (closing ends the worker). The
+    worker runs at a lower priority (``WORKER_NICENESS``): where the two
+    processes share a core, the simulation and its timings come first."""
 
     def __init__(self) -> None:
         self._failure: str | None = None
         self._errors = tempfile.TemporaryFile()
-        self._process = subprocess.Popen(
-            [sys.executable, "-m", __name__],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            stderr=self._errors,
-        )
+        self._errors_said = 0  # how much of the worker's stderr was passed on
+        try:
+            self._process: subprocess.Popen | None = subprocess.Popen(
+                [sys.executable, "-m", __name__],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=self._errors,
+            )
+        except OSError as error:
+            self._process = None
+            self._failure = f"the figure worker did not start: {error}"
 
     def __enter__(self) -> RunFigureWorker:
         return self
@@ -64,10 +89,12 @@ class RunFigureWorker:
     def __exit__(self, *exception) -> None:
         self.close()
 
-    def prepare(self, layout) -> None:
-        """Makes the axes of a ``run_figure.RunFigureLayout`` and warms
-        them, while this process goes on. A worker that is gone already is
-        not this process's error: ``draw`` reports it."""
+    def prepare(self, layout: RunFigureLayout) -> None:
+        """Makes the axes of ``layout`` and warms them, while this process
+        goes on. A worker that is gone already is not this process's error:
+        ``draw`` reports it."""
+        if self._failure is not None:
+            return
         try:
             self._send(("prepare", layout))
         except FigureWorkerError as error:
@@ -76,7 +103,7 @@ class RunFigureWorker:
     def draw(
         self,
         logs: dict[str, np.ndarray],
-        position_ranges,
+        position_ranges: PositionRanges | np.ndarray,
         velocity_limit: np.ndarray,
         title: str,
         joint_labels: list[str],
@@ -85,7 +112,8 @@ class RunFigureWorker:
         diverged_at_s: float | None = None,
     ) -> list[Path]:
         """``run_figure.plot_run`` with these arguments, in the worker;
-        waits for its files."""
+        waits for its files. What the worker printed on stderr meanwhile
+        (matplotlib's warnings) is printed here."""
         if self._failure is not None:
             raise FigureWorkerError(self._failure)
         figure_logs = {k: v for k, v in logs.items() if k in FIGURE_LOGS}
@@ -98,27 +126,25 @@ class RunFigureWorker:
             kind, answer = pickle.load(self._process.stdout)
         except (EOFError, OSError, pickle.UnpicklingError) as error:
             raise FigureWorkerError(self._why(error)) from None
+        self._pass_on_stderr()
         if kind != "written":
             raise FigureWorkerError(answer)
         return answer
 
     def close(self) -> None:
-        """Ends the worker (the end of its input) and waits for it."""
-        if self._process.poll() is None:
-            try:
-                self._process.stdin.close()
-            except OSError:
-                pass
-            try:
-                self._process.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
+        """Ends the worker. Its files are written before it answers, so
+        nothing is lost by killing it; a worker still warming up a figure
+        that will not be drawn (the run failed or was interrupted) is not
+        waited for."""
+        if self._process is not None:
+            if self._process.poll() is None:
                 self._process.kill()
-                self._process.wait()
-        for stream in (self._process.stdin, self._process.stdout):
-            try:  # a dead worker's pipe may still hold what it never read
-                stream.close()
-            except OSError:
-                pass
+            self._process.wait()
+            for stream in (self._process.stdin, self._process.stdout):
+                try:  # a dead worker's pipe may still hold what it never read
+                    stream.close()
+                except OSError:
+                    pass
         self._errors.close()
 
     def _send(self, message: tuple) -> None:
@@ -127,6 +153,13 @@ class RunFigureWorker:
             self._process.stdin.flush()
         except OSError as error:  # the worker is gone
             raise FigureWorkerError(self._why(error)) from None
+
+    def _pass_on_stderr(self) -> None:
+        self._errors.seek(self._errors_said)
+        said = self._errors.read()
+        self._errors_said += len(said)
+        if said:
+            sys.stderr.write(said.decode(errors="replace"))
 
     def _why(self, error: BaseException) -> str:
         """What the worker said on stderr before it stopped, or ``error``."""
@@ -141,7 +174,7 @@ class RunFigureWorker:
         return f"the figure worker stopped (exit {status}): {last}"
 
 
-def stand_in_logs(layout) -> dict[str, np.ndarray]:
+def stand_in_logs(layout: RunFigureLayout) -> dict[str, np.ndarray]:
     """A run of ``layout``'s shape to warm the figure with: 10 s of slow
     sinusoids of a real run's sizes (so its ticks and labels are of the
     same kind)."""
@@ -191,9 +224,9 @@ def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
         try:
             logs, ranges, limit, title, labels, stem, formats, diverged = body
             layout = run_figure.RunFigureLayout.of(logs)
-            figure, axes = figures.get(layout) or run_figure.run_figure_axes(
-                layout
-            )
+            if layout not in figures:  # not prepared: made now, kept
+                figures[layout] = run_figure.run_figure_axes(layout)
+            figure, axes = figures[layout]
             run_figure.draw_run(
                 figure, axes, logs, ranges, limit, title, labels, diverged
             )
@@ -208,6 +241,7 @@ def main() -> None:
     # A short-lived process of many small objects: the collector's
     # passes would be a third of the figure's drawing.
     gc.disable()
+    os.nice(WORKER_NICENESS)
     try:
         _serve(sys.stdin.buffer, sys.stdout.buffer)
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group

@@ -9,13 +9,14 @@ simulate`` uses): ``run_figure_axes`` makes the figure and its axes for a
 an earlier drawing, so one figure serves several runs). ``plot_run`` does
 both and saves the figure.
 
-This module imports matplotlib and numpy, not Drake, so that the figure
-worker starts fast.
+This module imports matplotlib and numpy and, of Drake, only what the
+configuration imports, so that the figure worker starts fast.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,6 +31,10 @@ from drake_smpc.reporting.figure_layout import (
     subplots,
 )
 from drake_smpc.reporting.run_figure_layout import RunFigureLayout
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 ACTUAL_COLOR = "#1f5fa8"
 NOMINAL_COLOR = "#e07b00"
@@ -83,7 +88,9 @@ def _plot_velocity(axis, logs, j, limit, has_nominal) -> None:
     axis.set_ylabel("velocity [rad/s]")
 
 
-def draw_error_panel(axis, logs, j, has_nominal) -> None:
+def draw_error_panel(
+    axis: Axes, logs: dict[str, np.ndarray], j: int, has_nominal: bool
+) -> None:
     """q − q_d of joint ``j`` (and the nominal's, ``has_nominal``) with the
     settling band, on a symmetric-log axis."""
     time = logs["time"]
@@ -123,7 +130,7 @@ def draw_error_panel(axis, logs, j, has_nominal) -> None:
 
 
 def draw_deviation_panel(
-    axis, logs, row: int, index: int, unit: str
+    axis: Axes, logs: dict[str, np.ndarray], row: int, index: int, unit: str
 ) -> None:
     """x_e with the tube ±γ(t) shaded around it, on a symmetric-log scale
     (linear within ±DEVIATION_LINEAR_RANGE), so that both the 3.5-wide tube
@@ -148,7 +155,7 @@ def draw_deviation_panel(
     axis.set_ylabel(f"deviation {name} [{unit}], symlog")
 
 
-def run_figure_axes(layout: RunFigureLayout):
+def run_figure_axes(layout: RunFigureLayout) -> tuple[Figure, np.ndarray]:
     """(figure, axes[row, joint]) of a run's figure, nothing drawn."""
     n = layout.num_joints
     return subplots(
@@ -161,8 +168,8 @@ def run_figure_axes(layout: RunFigureLayout):
 
 
 def draw_run(
-    figure,
-    axes,
+    figure: Figure,
+    axes: np.ndarray,
     logs: dict[str, np.ndarray],
     position_ranges: PositionRanges | np.ndarray,
     velocity_limit: np.ndarray,

@@ -22,6 +22,7 @@ class RunFigureLayout:
 
     @classmethod
     def of(cls, logs: dict[str, np.ndarray]) -> RunFigureLayout:
+        """The layout of a run's logs (``simulate``'s keys)."""
         return cls(
             num_joints=int(logs["q"].shape[0]),
             has_nominal="q_nominal" in logs,
@@ -30,4 +31,5 @@ class RunFigureLayout:
 
     @property
     def rows(self) -> int:
+        """Position, velocity, error; and x_e1, x_e2 for a tube."""
         return 5 if self.has_tube else 3

@@ -28,8 +28,8 @@ from drake_smpc.robot.loops import HeldArm, RobotLoop, ServedLoop
 CONNECT_TIMEOUT_S = 30.0
 # In lockstep, how long the robot waits for the command of one status [s].
 LOCKSTEP_COMMAND_TIMEOUT_S = 5.0
-# At real time, how long the robot re-sends its last status for its
-# command after the run (``RobotLoop.hand_over_last_status``) [s].
+# How long the robot re-sends its last status for its command after the
+# run (``RobotLoop.hand_over_last_status``) [s].
 FINAL_STATUS_TIMEOUT_S = 0.2
 
 
@@ -165,11 +165,14 @@ def run_robot(
             if divergence is not None:
                 status, reason = "diverged", divergence
                 break
-        if status == "ok" and not lockstep:
-            loop.hand_over_last_status(FINAL_STATUS_TIMEOUT_S)
+        wall_time = wall_clock.perf_counter() - loop.wall_start_s
+        last_answered = status == "ok" and loop.hand_over_last_status(
+            FINAL_STATUS_TIMEOUT_S
+        )
     except KeyboardInterrupt:
         status, reason = "interrupted", "interrupted (Ctrl-C)"
-    wall_time = wall_clock.perf_counter() - loop.wall_start_s
+        wall_time = wall_clock.perf_counter() - loop.wall_start_s
+        last_answered = False
     logs = loop.logs()
     stopped_at = loop.context.get_time()
     metrics = _robot_metrics(loop, logs, duration_s, lockstep)
@@ -178,6 +181,7 @@ def run_robot(
         "stopped_at_s": stopped_at,
         "wall_time_s": wall_time,
         "realtime_factor": stopped_at / wall_time if wall_time > 0 else None,
+        "last_status_answered": last_answered,
     }
     if status != "ok":
         metrics["reason"] = reason
