@@ -310,6 +310,17 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
                 "the process's wall time less --no-figures')",
             )
         )
+        # The figure's worker can slow the simulation beside it (a shared
+        # core): its own cost counted against the simulation run alone.
+        alone = command["no_figures"]["simulation_wall_time_s"]
+        own = command[label]["process_wall_time_s"] - alone
+        rows.append(
+            (
+                "  the same, against the simulation alone",
+                f"own cost {own:4.2f} s, {own / scale:4.2f} s probe-scaled "
+                "(the process less the --no-figures run's simulation)",
+            )
+        )
     return rows
 
 
