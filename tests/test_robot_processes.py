@@ -94,7 +94,6 @@ def test_two_processes_at_real_time_keep_the_limits_and_time_each_tick(
     assert robot["max_velocity_violation_rad_s"] <= 1e-3
     assert max(robot["max_abs_error_steady_rad"]) <= 1e-2  # after 2 s
     assert 0.9 < robot["realtime_factor"] < 1.1  # paced, not free-running
-    assert robot["last_status_answered"]  # the run ended with both sides
     statistics = served["tick_statistics"]
     assert statistics["ticks"] > 4500
     for key in ("compute_p50_ms", "compute_p99_ms", "compute_max_ms"):

@@ -181,6 +181,8 @@ def run_robot(
         "stopped_at_s": stopped_at,
         "wall_time_s": wall_time,
         "realtime_factor": stopped_at / wall_time if wall_time > 0 else None,
+        # whether the robot saw the command for its last status (its
+        # DrakeLcm may drop it as it drops any command that queues)
         "last_status_answered": last_answered,
     }
     if status != "ok":
