@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import nullcontext
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from drake_smpc.cli.arguments import (
     EXIT_DIVERGED,
@@ -31,33 +31,12 @@ from drake_smpc.errors import ConfigError
 from drake_smpc.io.files import write_atomically, write_json, write_text
 from drake_smpc.reporting.tables import mode_table_lines, run_summary_lines
 
-if TYPE_CHECKING:
-    from drake_smpc.reporting.figure_worker import RunFigureWorker
-
 
 def run_simulate(arguments: argparse.Namespace) -> int:
     from drake_smpc.reporting.figure_worker import (
         RunFigureWorker,
         figure_worker_useful,
     )
-
-    # The figure's matplotlib work starts now, on the other core, while
-    # this process imports Drake, builds and simulates.
-    use_worker = not arguments.no_figures and figure_worker_useful()
-    figure_worker = RunFigureWorker() if use_worker else None
-    try:
-        return _simulate(arguments, figure_worker)
-    finally:
-        if figure_worker is not None:
-            figure_worker.close()
-
-
-def _simulate(
-    arguments: argparse.Namespace, figure_worker: RunFigureWorker | None
-) -> int:
-    from drake_smpc.closed_loop.diagram import build_closed_loop
-    from drake_smpc.closed_loop.simulation import simulate_closed_loop
-    from drake_smpc.reporting.run_files import run_figure_layout, write_run
 
     scenario = scenario_from(arguments)
     if arguments.seed is not None:
@@ -68,31 +47,42 @@ def _simulate(
     if arguments.meshcat_html:
         output_file(arguments.meshcat_html, "--meshcat-html")
     duration = arguments.duration or scenario.duration_s
-    meshcat = start_meshcat(arguments)
-    closed_loop = build_closed_loop(
-        scenario, params, controller, meshcat=meshcat, duration_s=duration
-    )
-    if figure_worker is not None:
-        figure_worker.prepare(run_figure_layout(closed_loop))
-    bar = progress_bar(arguments, duration, controller)
-    result = simulate_closed_loop(
-        closed_loop,
-        scenario,
-        duration_s=duration,
-        progress=bar.callback,
-        meshcat=meshcat,
-        realtime_rate=1.0 if arguments.meshcat else 0.0,
-    )
-    bar.close()
-    if meshcat is not None:
-        finish_meshcat(arguments, meshcat)
-    written = write_run(
-        result,
-        out,
-        figures=not arguments.no_figures,
-        figure_formats=("png", "svg") if arguments.svg else ("png",),
-        figure_worker=figure_worker,
-    )
+    # The input is good: the figure's matplotlib work starts now, on the
+    # other core, while this process imports Drake, builds and simulates.
+    use_worker = not arguments.no_figures and figure_worker_useful()
+    with RunFigureWorker() if use_worker else nullcontext() as figure_worker:
+        from drake_smpc.closed_loop.diagram import build_closed_loop
+        from drake_smpc.closed_loop.simulation import simulate_closed_loop
+        from drake_smpc.reporting.run_files import (
+            run_figure_layout,
+            write_run,
+        )
+
+        meshcat = start_meshcat(arguments)
+        closed_loop = build_closed_loop(
+            scenario, params, controller, meshcat=meshcat, duration_s=duration
+        )
+        if figure_worker is not None:
+            figure_worker.prepare(run_figure_layout(closed_loop))
+        bar = progress_bar(arguments, duration, controller)
+        result = simulate_closed_loop(
+            closed_loop,
+            scenario,
+            duration_s=duration,
+            progress=bar.callback,
+            meshcat=meshcat,
+            realtime_rate=1.0 if arguments.meshcat else 0.0,
+        )
+        bar.close()
+        if meshcat is not None:
+            finish_meshcat(arguments, meshcat)
+        written = write_run(
+            result,
+            out,
+            figures=not arguments.no_figures,
+            figure_formats=("png", "svg") if arguments.svg else ("png",),
+            figure_worker=figure_worker,
+        )
     print("\n".join(run_summary_lines(result.metrics)))
     print(f"wrote {out}/" + ", ".join(path.name for path in written))
     if result.metrics["status"] != "ok":
