@@ -21,7 +21,7 @@ docs/guide/architecture.md's "Code map" says which folder holds which block
 of the paper.
 """
 
-from importlib import import_module
+from drake_smpc.lazy_names import first_use_getattr
 
 _PUBLIC = {
     "build_closed_loop": "drake_smpc.closed_loop.diagram",
@@ -42,9 +42,4 @@ _PUBLIC = {
     "DivergenceError": "drake_smpc.errors",
 }
 __all__ = sorted(_PUBLIC)
-
-
-def __getattr__(name: str):
-    if name in _PUBLIC:
-        return getattr(import_module(_PUBLIC[name]), name)
-    raise AttributeError(f"module 'drake_smpc' has no attribute '{name}'")
+__getattr__ = first_use_getattr(__name__, _PUBLIC)

@@ -62,6 +62,21 @@ def assert_law_equals():
     return check
 
 
+@pytest.fixture
+def imported_modules():
+    """The modules a ``python -X importtime`` process imported, from its
+    stderr."""
+
+    def names(stderr: str) -> list[str]:
+        return [
+            line.split("|")[-1].strip()
+            for line in stderr.splitlines()
+            if line.startswith("import time:")
+        ]
+
+    return names
+
+
 @dataclass
 class CliRun:
     """What one in-process ``drake-smpc`` command left (the fields of

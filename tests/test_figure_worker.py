@@ -110,7 +110,7 @@ def test_the_layout_is_known_before_the_run(short_nominal_run):
         assert RunFigureLayout.of(result.logs) == layout
 
 
-def test_simulate_leaves_matplotlib_to_the_worker(tmp_path):
+def test_simulate_leaves_matplotlib_to_the_worker(tmp_path, imported_modules):
     # The command's process imports no matplotlib: the figure's import and
     # warm-up ran beside the simulation. The figure is still written.
     completed = subprocess.run(
@@ -119,11 +119,7 @@ def test_simulate_leaves_matplotlib_to_the_worker(tmp_path):
          str(tmp_path / "run")],
         capture_output=True, text=True, check=True,
     )  # fmt: skip
-    imported = [
-        line.split("|")[-1].strip()
-        for line in completed.stderr.splitlines()
-        if line.startswith("import time:")
-    ]
+    imported = imported_modules(completed.stderr)
     assert "drake_smpc.closed_loop.simulation" in imported
     assert not [name for name in imported if name.startswith("matplotlib")]
     assert "tracking.png" in completed.stdout
@@ -152,3 +148,18 @@ def test_a_worker_that_did_not_start_is_drawn_here(monkeypatch, tmp_path):
         worker.draw(_logs(True, 1), 2.0, np.ones(3), "t", LABELS,
                     tmp_path / "x", ("png",))  # fmt: skip
     worker.close()
+
+
+def test_the_worker_imports_no_drake(imported_modules):
+    # Its imports are on the figure's path when the run ends first: only
+    # matplotlib and the figure's modules (PositionRanges' module without
+    # the configuration's loaders, Drake's YAML or trajectories).
+    completed = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m",
+         "drake_smpc.reporting.figure_worker"],
+        stdin=subprocess.DEVNULL, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    imported = imported_modules(completed.stderr)
+    assert "drake_smpc.reporting.run_figure" in imported
+    assert "drake_smpc.config.joint_ranges" in imported
+    assert not [name for name in imported if name.startswith("pydrake")]

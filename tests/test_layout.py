@@ -1,6 +1,6 @@
 """The package's layout: imports run one way, down the architecture.
 
-    errors, io → config → arm → systems → closed_loop → robot
+    errors, io, lazy_names → config → arm → systems → closed_loop → robot
     → reporting → studies → cli
 
 (README, "Code map"). A module may import from its own folder and from the
@@ -28,6 +28,7 @@ README = PACKAGE.parent / "README.md"
 LAYERS = {
     "errors": 0,
     "io": 0,
+    "lazy_names": 0,
     "config": 1,
     "arm": 2,
     "systems": 3,

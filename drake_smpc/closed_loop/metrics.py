@@ -34,13 +34,14 @@ the true joint positions, not the measured ones):
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydrake.trajectories import Trajectory
 
 from drake_smpc.config.joint_ranges import PositionRanges
-from drake_smpc.systems.reference import sample_reference
+
+if TYPE_CHECKING:  # the figure worker imports this module without Drake
+    from pydrake.trajectories import Trajectory
 
 SETTLING_TOLERANCE_RAD = 0.01
 STEADY_STATE_START_S = 2.0
@@ -231,6 +232,8 @@ def reference_outside_limits_s(
     within ``duration_s`` during which the reference leaves the position
     ranges or the velocity limits (sampled every 5 ms, at least 2001
     samples), and its extremes."""
+    from drake_smpc.systems.reference import sample_reference
+
     samples = max(2001, int(200 * duration_s))
     times = np.linspace(0.0, duration_s, samples)
     positions = sample_reference(reference, times, 0)

@@ -9,108 +9,60 @@ by each dataclass's ``validate``.
 The paper's parameter table (docs/method.md §10) lives in
 ``drake_smpc/params/controllers.yaml``; the named scenarios in
 ``drake_smpc/scenarios/*.yaml``. The names below are the ones users import
-(``from drake_smpc.config import load_scenario``).
+(``from drake_smpc.config import load_scenario``). They are imported on
+first use, so that importing one module of the package
+(``drake_smpc.config.joint_ranges`` in the figure worker) does not load
+the loaders and Drake's YAML and trajectories with it.
 """
-from drake_smpc.config.auxiliary import (
-    ADAPTATION_ERRORS,
-    FEEDBACK_UNITS,
-    AuxiliaryParams,
-    ConstraintLayerParams,
-    RbfNetworkParams,
-)
-from drake_smpc.config.loading import (
-    PACKAGE_DIRECTORY,
-    PARAMS_DIRECTORY,
-    SCENARIO_DIRECTORY,
-    controller_params_for,
-    load_controller_params,
-    load_scenario,
-    load_scenario_file,
-    load_scenario_source,
-    load_typed_file,
-    paper_scenario_names,
-    scenario_controller_params,
-    scenario_names,
-    selected_controller,
-)
-from drake_smpc.config.mpc import (
-    BACKUP_SOLVERS,
-    HofaParams,
-    OsqpOptions,
-    SlidingModeMpcParams,
-)
-from drake_smpc.config.params import (
-    CMPC_VARIANTS,
-    AnncParams,
-    ComputedTorqueParams,
-    ConstrainedMpcParams,
-    ControllerParams,
-    PdParams,
-)
-from drake_smpc.config.scenario import (
-    ARM_MODELS,
-    ControllerSelection,
-    Disturbance,
-    DivergenceBounds,
-    JointConstraints,
-    ObservationNoise,
-    PlantOptions,
-    QuinticWaypoints,
-    ReferenceConfig,
-    Scenario,
-    ServoConfig,
-    Sinusoid,
-)
-from drake_smpc.config.simulator import (
-    default_simulator_config,
-    derived_simulator_config,
-    held_signal_periods,
-    simulator_config_choice,
-)
 
-__all__ = [
-    "ADAPTATION_ERRORS",
-    "ARM_MODELS",
-    "AnncParams",
-    "AuxiliaryParams",
-    "BACKUP_SOLVERS",
-    "CMPC_VARIANTS",
-    "ComputedTorqueParams",
-    "ConstrainedMpcParams",
-    "ConstraintLayerParams",
-    "ControllerParams",
-    "ControllerSelection",
-    "Disturbance",
-    "DivergenceBounds",
-    "FEEDBACK_UNITS",
-    "HofaParams",
-    "JointConstraints",
-    "ObservationNoise",
-    "OsqpOptions",
-    "PACKAGE_DIRECTORY",
-    "PARAMS_DIRECTORY",
-    "PdParams",
-    "PlantOptions",
-    "QuinticWaypoints",
-    "RbfNetworkParams",
-    "ReferenceConfig",
-    "SCENARIO_DIRECTORY",
-    "Scenario",
-    "ServoConfig",
-    "Sinusoid",
-    "SlidingModeMpcParams",
-    "controller_params_for",
-    "default_simulator_config",
-    "derived_simulator_config",
-    "held_signal_periods",
-    "simulator_config_choice",
-    "load_controller_params",
-    "load_scenario",
-    "load_scenario_file",
-    "load_scenario_source",
-    "load_typed_file",
-    "paper_scenario_names",
-    "scenario_controller_params",
-    "scenario_names",
-    "selected_controller",
-]
+from drake_smpc.lazy_names import first_use_getattr
+
+# Each public name and the module of this package that defines it.
+_PUBLIC = {
+    "ADAPTATION_ERRORS": "drake_smpc.config.auxiliary",
+    "ARM_MODELS": "drake_smpc.config.scenario",
+    "AnncParams": "drake_smpc.config.params",
+    "AuxiliaryParams": "drake_smpc.config.auxiliary",
+    "BACKUP_SOLVERS": "drake_smpc.config.mpc",
+    "CMPC_VARIANTS": "drake_smpc.config.params",
+    "ComputedTorqueParams": "drake_smpc.config.params",
+    "ConstrainedMpcParams": "drake_smpc.config.params",
+    "ConstraintLayerParams": "drake_smpc.config.auxiliary",
+    "ControllerParams": "drake_smpc.config.params",
+    "ControllerSelection": "drake_smpc.config.scenario",
+    "Disturbance": "drake_smpc.config.scenario",
+    "DivergenceBounds": "drake_smpc.config.scenario",
+    "FEEDBACK_UNITS": "drake_smpc.config.auxiliary",
+    "HofaParams": "drake_smpc.config.mpc",
+    "JointConstraints": "drake_smpc.config.scenario",
+    "ObservationNoise": "drake_smpc.config.scenario",
+    "OsqpOptions": "drake_smpc.config.mpc",
+    "PACKAGE_DIRECTORY": "drake_smpc.config.loading",
+    "PARAMS_DIRECTORY": "drake_smpc.config.loading",
+    "PdParams": "drake_smpc.config.params",
+    "PlantOptions": "drake_smpc.config.scenario",
+    "QuinticWaypoints": "drake_smpc.config.scenario",
+    "RbfNetworkParams": "drake_smpc.config.auxiliary",
+    "ReferenceConfig": "drake_smpc.config.scenario",
+    "SCENARIO_DIRECTORY": "drake_smpc.config.loading",
+    "Scenario": "drake_smpc.config.scenario",
+    "ServoConfig": "drake_smpc.config.scenario",
+    "Sinusoid": "drake_smpc.config.scenario",
+    "SlidingModeMpcParams": "drake_smpc.config.mpc",
+    "controller_params_for": "drake_smpc.config.loading",
+    "default_simulator_config": "drake_smpc.config.simulator",
+    "derived_simulator_config": "drake_smpc.config.simulator",
+    "held_signal_periods": "drake_smpc.config.simulator",
+    "simulator_config_choice": "drake_smpc.config.simulator",
+    "load_controller_params": "drake_smpc.config.loading",
+    "load_scenario": "drake_smpc.config.loading",
+    "load_scenario_file": "drake_smpc.config.loading",
+    "load_scenario_source": "drake_smpc.config.loading",
+    "load_typed_file": "drake_smpc.config.loading",
+    "paper_scenario_names": "drake_smpc.config.loading",
+    "scenario_controller_params": "drake_smpc.config.loading",
+    "scenario_names": "drake_smpc.config.loading",
+    "selected_controller": "drake_smpc.config.loading",
+}
+__all__ = list(_PUBLIC)
+__getattr__ = first_use_getattr(__name__, _PUBLIC)

@@ -8,9 +8,9 @@ x̄̇ = Ā x̄ + B̄ τ̄ (7) with x̄ = [q̄; q̄̇], Ā = [0 I; −A0 −A1], 
 from __future__ import annotations
 
 import numpy as np
+from pydrake.systems.analysis import DiscreteTimeApproximation
 from pydrake.systems.framework import Context
 from pydrake.systems.primitives import LinearSystem
-from scipy.linalg import expm
 
 from drake_smpc.errors import ConfigError
 from drake_smpc.systems.leaf_systems import (
@@ -35,14 +35,15 @@ def zero_order_hold(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact ZOH discretisation: Φ = e^{ĀΔ}, Γ = ∫₀^Δ e^{Ās} ds B̄.
 
-    One matrix exponential of the augmented matrix [[Ā, B̄], [0, 0]]·Δ.
+    Drake's ``DiscreteTimeApproximation`` of the linear system: one matrix
+    exponential of the augmented matrix [[Ā, B̄], [0, 0]]·Δ.
     """
     states, inputs = b_bar.shape
-    augmented = np.zeros((states + inputs, states + inputs))
-    augmented[:states, :states] = a_bar
-    augmented[:states, states:] = b_bar
-    exponential = expm(augmented * interval_s)
-    return exponential[:states, :states], exponential[:states, states:]
+    continuous = LinearSystem(
+        a_bar, b_bar, np.zeros((0, states)), np.zeros((0, inputs))
+    )
+    discrete = DiscreteTimeApproximation(continuous, interval_s)
+    return discrete.A(), discrete.B()
 
 
 class HofaNominalModel(LinearSystem):

@@ -28,6 +28,7 @@ from drake_smpc.studies.bench.measure import (
     simulate_command_time,
     sweep_speed,
 )
+from drake_smpc.systems.kernels import kernel_form
 
 
 def run_benchmark(
@@ -86,6 +87,7 @@ def run_benchmark(
         for name in (THREE_JOINT_SCENARIO, SEVEN_JOINT_SCENARIO)
         for when in MPC_SOLVE_TIMES
     }
+    report["kernel_form"] = kernel_form()  # "aot", else numba's JIT
     report["simulate_command"] = simulate_command_time(
         THREE_JOINT_SCENARIO,
         duration,
@@ -279,7 +281,16 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
     tracking figure."""
     scale = report["probe_scale"]
     command = report["simulate_command"]
-    rows = []
+    form = report.get("kernel_form", "aot")
+    rows = [
+        (
+            "loop kernels",
+            "compiled ahead of time (systems/kernels.py)"
+            if form == "aot"
+            else "numba's JIT: ~0.7 s more at each start (the compiled "
+            "module could not be built, or DRAKE_SMPC_KERNELS=jit)",
+        )
+    ]
     for label, entry in command.items():
         if label in ("scenario", "duration_s"):
             continue

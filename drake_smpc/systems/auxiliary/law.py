@@ -5,9 +5,10 @@ the weight (and identifier) derivatives, x_e, γ, the clip flag and the
 growth test's largest activations, written into one preallocated buffer.
 It runs at every integrator stage, where numpy's per-call overhead on 3–7
 joints and ≤ 40 nodes costs far more than the arithmetic, so it is a loop
-kernel compiled by numba (``cache=True``: compiled once per checkout, then
-loaded from the cache beside this module). The same function runs
-uncompiled, for a debugger, as ``evaluate_law.py_func``.
+kernel written for numba and compiled ahead of time (``systems/kernels.py``:
+built once per version of the kernels' sources, then imported without
+numba). With ``DRAKE_SMPC_KERNELS=jit`` it is numba's ``njit`` instead,
+and ``NUMBA_DISABLE_JIT=1`` then runs it as Python, for a debugger.
 
 Everything but the signals is packed once at construction
 (``pack_constants``); the named indices below say where each value sits.
@@ -19,9 +20,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from drake_smpc.config.auxiliary import AuxiliaryParams
+from drake_smpc.systems.kernels import kernel
 
 # Rows of the joint-gain table (one column per joint). POSITION_LOWER_BOUND,
 # POSITION_BOUND (upper) and VELOCITY_BOUND are the constraint layer's
@@ -83,7 +84,7 @@ def output_slices(num_joints: int, state_size: int) -> dict[str, slice]:
     }
 
 
-@njit(cache=True)
+@kernel("b1(f8[::1])")
 def all_finite(values: np.ndarray) -> bool:
     """No NaN or infinity in ``values`` (shared by the compiled laws)."""
     for value in values:
@@ -92,7 +93,7 @@ def all_finite(values: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True)
+@kernel("f8[::1](f8[:,::1], f8[::1])")
 def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
     """matrix @ vector, summed left to right."""
     product = np.zeros(matrix.shape[0])
@@ -102,7 +103,7 @@ def _multiply(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return product
 
 
-@njit(cache=True)
+@kernel("f8(f8[::1], f8[::1], f8)")
 def near_limit_share(
     speed: np.ndarray, speed_limit: np.ndarray, band: float
 ) -> float:
@@ -117,7 +118,7 @@ def near_limit_share(
     return min(share, 1.0)
 
 
-@njit(cache=True)
+@kernel("f8(f8[::1], f8[::1], f8, f8, f8)")
 def scheduled_prediction_gain(
     velocity: np.ndarray,
     velocity_bound: np.ndarray,
@@ -136,7 +137,7 @@ def scheduled_prediction_gain(
     return gain + share * (limit_gain - gain)
 
 
-@njit(cache=True)
+@kernel("UniTuple(f8, 2)(f8, f8, f8, f8, f8, f8, f8)")
 def barrier_bounds(
     position: float,
     velocity: float,
@@ -167,7 +168,7 @@ def barrier_bounds(
     return lower, upper
 
 
-@njit(cache=True)
+@kernel("void(f8[::1], f8[::1], f8[:,::1], f8[::1], f8[::1], f8[::1])")
 def allocate_torque(
     acceleration: np.ndarray,
     learned: np.ndarray,
@@ -230,7 +231,10 @@ def allocate_torque(
         out[j] = min(max(torque[j], lower[j]), upper[j])
 
 
-@njit(cache=True)
+@kernel(
+    "i8(f8, f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8[:,::1],"
+    " f8[:,::1], f8[:,::1], f8[:,::1], f8[:,::1], f8[::1], i8[::1], f8[::1])"
+)
 def evaluate_law(
     time: float,
     state: np.ndarray,
@@ -514,9 +518,10 @@ def pack_constants(
 
 
 def load_compiled_law(constants: LawConstants, state_size: int) -> None:
-    """Compiles ``evaluate_law`` (or loads it from numba's cache, ~0.3 s
-    once per process) with the argument types of the simulation, so that
-    its first integrator stage does not pay for it."""
+    """Calls ``evaluate_law`` once with the argument types of the
+    simulation: numba's JIT form compiles it (or loads it from numba's
+    cache, ~0.3 s once per process) here, not at the first integrator
+    stage. The compiled-ahead form checks its argument types."""
     n = constants.joint_gains.shape[1]
     evaluate_law(
         0.0,

@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from drake_smpc.systems.auxiliary.law import FINITE, all_finite
+from drake_smpc.systems.kernels import kernel
 
 # Entries of the scalar table.
 POSITION_ERROR_SIGN, VARIANCE, LEARNING_RATE, SIGMA_MODIFICATION = range(4)
@@ -24,7 +24,10 @@ ESTIMATED_STATE_NOT_FINITE, DESIRED_STATE_NOT_FINITE = 1, 2
 DESIRED_ACCELERATION_NOT_FINITE = 3
 
 
-@njit(cache=True)
+@kernel(
+    "i8(f8[::1], f8[::1], f8[::1], f8[::1], f8[:,::1], f8[::1], f8[::1],"
+    " f8[::1], f8[::1], f8[::1])"
+)
 def evaluate_annc(
     state: np.ndarray,
     desired: np.ndarray,
@@ -87,8 +90,9 @@ def evaluate_annc(
 
 
 def load_compiled_law(num_joints: int, nodes: int) -> None:
-    """Compiles ``evaluate_annc`` (or loads it from numba's cache) with the
-    simulation's argument types, before the first integrator stage."""
+    """Calls ``evaluate_annc`` once with the simulation's argument types,
+    before the first integrator stage (numba's JIT form compiles it
+    here)."""
     n = num_joints
     evaluate_annc(
         np.zeros(2 * n),

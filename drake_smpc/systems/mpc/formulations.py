@@ -5,13 +5,12 @@ sliding-mode cost, §3.4) and ``ConstrainedMpcQp`` (the CMPC baseline, §3.6).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import block_diag, solve_continuous_are
 
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.config.params import ConstrainedMpcParams
 from drake_smpc.systems.mpc.preview import ReferencePreview
-from drake_smpc.systems.mpc.qp import NominalMpcQp
+from drake_smpc.systems.mpc.qp import NominalMpcQp, block_diagonal
 
 
 class SlidingModeQp(NominalMpcQp):
@@ -133,6 +132,9 @@ class ConstrainedMpcQp(NominalMpcQp):
             [cost.position_weight] * n + [cost.velocity_weight] * n
         )
         self.input_weight = cost.input_weight * np.eye(n)
+        # SciPy only here (0.2 s to import): CMPC's terminal weight.
+        from scipy.linalg import solve_continuous_are
+
         self.terminal_weight = solve_continuous_are(
             a_bar, b_bar, self.state_weight, self.input_weight
         )
@@ -156,7 +158,7 @@ class ConstrainedMpcQp(NominalMpcQp):
 
     def _input_weight(self) -> np.ndarray:
         blocks = [self.params.period_s * self.input_weight] * self.num_steps
-        return block_diag(*blocks)
+        return block_diagonal(blocks)
 
     def _state_linear(
         self, virtual_state: np.ndarray, reference: ReferencePreview

@@ -92,13 +92,15 @@ def write_program(
             is_convex=True,
         )
         eye = np.eye(rows.shape[0])
-        upper_rows = prog.AddLinearConstraint(
+        upper_rows = _add_linear_rows(
+            prog,
             np.hstack([rows, -eye]),
             np.full_like(zeros, -np.inf),
             zeros,
             np.concatenate([inputs, slacks]),
         )
-        lower_rows = prog.AddLinearConstraint(
+        lower_rows = _add_linear_rows(
+            prog,
             np.hstack([rows, eye]),
             zeros,
             np.full_like(zeros, np.inf),
@@ -106,7 +108,7 @@ def write_program(
         )
         state_rows = (upper_rows, lower_rows)
     else:
-        state_rows = (prog.AddLinearConstraint(rows, zeros, zeros, inputs),)
+        state_rows = (_add_linear_rows(prog, rows, zeros, zeros, inputs),)
     linear_cost = prog.AddLinearCost(np.zeros(num_inputs), 0.0, inputs)
     rate_rows = None
     if params.input_rate_limit > 0.0:
@@ -115,13 +117,29 @@ def write_program(
         n = num_joints
         difference = np.eye(num_inputs) - np.eye(num_inputs, k=-n)
         step = params.input_rate_limit * params.period_s
-        rate_rows = prog.AddLinearConstraint(
+        rate_rows = _add_linear_rows(
+            prog,
             difference,
             np.full(num_inputs, -step),
             np.full(num_inputs, step),
             inputs,
         )
     return MpcProgram(prog, inputs, state_rows, linear_cost, rate_rows)
+
+
+def _add_linear_rows(
+    prog: MathematicalProgram,
+    matrix: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    variables: np.ndarray,
+) -> Binding[LinearConstraint]:
+    """``prog.AddLinearConstraint(matrix, lower, upper, variables)``
+    through the overload without a sparse matrix: pybind11 tries
+    AddLinearConstraint's ``scipy.sparse`` overload too, and imports SciPy
+    for it (0.2 s of every command's start)."""
+    prog.AddConstraint(LinearConstraint(matrix, lower, upper), variables)
+    return prog.linear_constraints()[-1]
 
 
 def solved(success: bool, inputs: np.ndarray) -> bool:

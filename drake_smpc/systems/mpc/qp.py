@@ -9,7 +9,6 @@ import time as wall_clock
 
 import numpy as np
 from pydrake.solvers import ClarabelSolver, OsqpSolver, SolverOptions
-from scipy.linalg import block_diag
 
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
@@ -137,7 +136,7 @@ class NominalMpcQp:
 
     def _hessian(self) -> np.ndarray:
         """H of the condensed QP: Sᵀ Q̄ S + R̄."""
-        self._stacked_state_weight = block_diag(*self._state_weights())
+        self._stacked_state_weight = block_diagonal(self._state_weights())
         forced = self.prediction_forced
         return forced.T @ self._stacked_state_weight @ forced + (
             self._input_weight()
@@ -395,3 +394,17 @@ class NominalMpcQp:
         empty = lower > upper
         projected[empty] = 0.5 * (lower[empty] + upper[empty])
         return projected
+
+
+def block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
+    """The square blocks on the diagonal of one matrix, zeros elsewhere
+    (``scipy.linalg.block_diag`` without importing SciPy, 0.2 s of every
+    command's start)."""
+    size = sum(block.shape[0] for block in blocks)
+    matrix = np.zeros((size, size))
+    start = 0
+    for block in blocks:
+        end = start + block.shape[0]
+        matrix[start:end, start:end] = block
+        start = end
+    return matrix

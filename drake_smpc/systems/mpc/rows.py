@@ -8,12 +8,12 @@ program from them once.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from pydrake.solvers import OsqpSolver, SolverOptions
 
 from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
 from drake_smpc.systems.auxiliary.law import near_limit_share
+from drake_smpc.systems.kernels import kernel
 
 
 def prediction_matrices(
@@ -233,8 +233,8 @@ def _rate_arguments(
     the share of the way to the speed limit
     (``near_limit_share``; 1 when w = 0) and whether joints at their
     braking row are exempt. The share is computed here, not inside the
-    kernels: numba's cache of this module would not see a change of the
-    law's module."""
+    kernels: in the JIT form (``systems/kernels.py``), numba's cache of
+    this module would not see a change of the law's module."""
     state = np.asarray(nominal_state, dtype=float)
     n = len(braking_reach)
     lower, upper = tightened
@@ -259,7 +259,7 @@ def _rate_arguments(
     )
 
 
-@njit(cache=True)
+@kernel("f8[::1](f8[::1], f8[::1], f8[::1], f8[::1], f8[::1], f8, f8, f8, b1)")
 def _rate_steps(
     state: np.ndarray,
     position_lower: np.ndarray,
@@ -285,7 +285,7 @@ def _rate_steps(
     return steps
 
 
-@njit(cache=True)
+@kernel("UniTuple(f8[::1], 2)(f8[::1], f8[::1], i8)")
 def _rate_row_bounds(
     steps: np.ndarray, previous_input: np.ndarray, num_steps: int
 ) -> tuple[np.ndarray, np.ndarray]:

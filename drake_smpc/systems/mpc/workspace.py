@@ -15,7 +15,6 @@ from __future__ import annotations
 from typing import Protocol
 
 import numpy as np
-import scipy.sparse as sparse
 from pydrake.solvers import MathematicalProgram
 
 from drake_smpc.config.mpc import OsqpOptions, SlidingModeMpcParams
@@ -42,6 +41,8 @@ class OsqpWorkspace:
         cost by (its cost scaling reads ‖f‖∞ at setup), the same for every
         run."""
         osqp = _osqp_module()
+        import scipy.sparse as sparse  # osqp's own dependency
+
         _require_quadratic_program(program)
         self._program = program
         size = program.num_vars()
