@@ -21,7 +21,7 @@ docs/guide/architecture.md's "Code map" says which folder holds which block
 of the paper.
 """
 
-from drake_smpc.lazy_names import first_use_getattr
+from drake_smpc.lazy_names import first_use_names
 
 _PUBLIC = {
     "build_closed_loop": "drake_smpc.closed_loop.diagram",
@@ -42,4 +42,4 @@ _PUBLIC = {
     "DivergenceError": "drake_smpc.errors",
 }
 __all__ = sorted(_PUBLIC)
-__getattr__ = first_use_getattr(__name__, _PUBLIC)
+__getattr__, __dir__ = first_use_names(__name__, _PUBLIC)

@@ -4,17 +4,26 @@ it needs (``drake_smpc``, ``drake_smpc.config``)."""
 
 from collections.abc import Callable
 from importlib import import_module
+from importlib.util import find_spec
 
 
-def first_use_getattr(
+def first_use_names(
     package: str, homes: dict[str, str]
-) -> Callable[[str], object]:
-    """The ``__getattr__`` of ``package`` whose public names are the keys of
-    ``homes``, each imported from the module its value names."""
+) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
+    """``__getattr__`` and ``__dir__`` of ``package``, whose public names
+    are the keys of ``homes``, each imported from the module its value
+    names; any other name that is a module of ``package`` is imported as
+    such (``drake_smpc.config.loading``)."""
+    namespace = import_module(package).__dict__
 
     def __getattr__(name: str) -> object:
         if name in homes:
             return getattr(import_module(homes[name]), name)
+        if not name.startswith("_") and find_spec(f"{package}.{name}"):
+            return import_module(f"{package}.{name}")
         raise AttributeError(f"module '{package}' has no attribute '{name}'")
 
-    return __getattr__
+    def __dir__() -> list[str]:
+        return sorted({*namespace, *homes})
+
+    return __getattr__, __dir__

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from drake_smpc.errors import DrakeSmpcWarning
-from drake_smpc.systems import kernels
+from drake_smpc.systems import kernel_cache, kernels
 from drake_smpc.systems.auxiliary import law
 from drake_smpc.systems.baselines import annc_law
 from drake_smpc.systems.mpc import rows
@@ -94,9 +94,11 @@ def _run(command: list[str], form: str) -> subprocess.CompletedProcess:
 
 def test_this_suite_runs_the_compiled_module():
     # CI builds the module: a machine where it cannot be built fails here,
-    # not silently 0.7 s slower at every start.
+    # not silently 0.6 s slower at every start.
     assert kernels.kernel_form() == "aot"
-    assert type(law.evaluate_law).__name__ == "builtin_function_or_method"
+    assert isinstance(law.evaluate_law, kernels.CompiledKernel)
+    compiled = type(kernels.unchecked(law.evaluate_law)).__name__
+    assert compiled == "builtin_function_or_method"
 
 
 def test_the_compiled_kernels_compute_what_numba_jit_computes(tmp_path):
@@ -117,16 +119,20 @@ def test_the_compiled_kernels_compute_what_numba_jit_computes(tmp_path):
         assert np.array_equal(values, jit[name]), name
 
 
+@pytest.mark.parametrize(
+    "scenario, controller", [("disturbance", "sm-atmpc"), ("nominal", "annc")]
+)
 def test_a_run_is_the_same_bit_for_bit_and_imports_no_numba_nor_scipy(
-    tmp_path, imported_modules
+    tmp_path, imported_modules, scenario, controller
 ):
-    # The whole law, the MPC's rows and the solver's rows, on a disturbed
-    # run; the compiled form's process loads neither numba nor SciPy.
+    # The whole law (or ANNC's), the MPC's rows and the solver's rows, on a
+    # short run; the compiled form's process loads neither numba nor SciPy.
     def simulate(form: str, *options: str) -> subprocess.CompletedProcess:
         return _run(
             [sys.executable, *options, "-m", "drake_smpc", "simulate",
-             "--scenario", "disturbance", "--duration", "1.0", "--quiet",
-             "--no-figures", "--out", str(tmp_path / form)],
+             "--scenario", scenario, "--controller", controller,
+             "--duration", "1.0", "--quiet", "--no-figures",
+             "--out", str(tmp_path / form)],
             form,
         )  # fmt: skip
 
@@ -145,52 +151,135 @@ def test_a_run_is_the_same_bit_for_bit_and_imports_no_numba_nor_scipy(
         assert same, name
 
 
+def test_a_compiled_kernel_refuses_what_its_code_would_misread():
+    matrix = np.arange(9.0).reshape(3, 3)
+    ones = np.ones(3)
+    with pytest.raises(TypeError, match="argument 1 must be a C-contiguous"):
+        law._multiply(matrix.T, ones)  # a transposed view
+    with pytest.raises(TypeError, match="float64 array of 1 .*int64"):
+        law.near_limit_share(np.array([0, 0]), np.array([1.0, 1.0]), 0.25)
+    with pytest.raises(TypeError, match="got list"):
+        law.all_finite([1.0, 2.0])
+    with pytest.raises(TypeError, match="takes 2 arguments, got 1"):
+        law._multiply(matrix)
+    assert np.array_equal(law._multiply(matrix, ones), matrix @ ones)
+
+
+def test_the_rate_rows_take_any_array():
+    # A column of a (2n, T) log is strided: the public function copies it.
+    from drake_smpc.config.mpc import SlidingModeMpcParams
+
+    params = SlidingModeMpcParams(
+        input_rate_limit=100.0, input_rate_limit_band_rad_s=0.1
+    )
+    log = np.zeros((6, 4))
+    log[:, 2] = [0.1, 0.2, 1.3, 1.4, 0.0, 0.0]
+    tightened = (-np.full(6, 1.45), np.full(6, 1.45))
+    braking = ([0.05, 0.05, 0.05], [0.1, 0.1, 0.1])
+    strided = rows.input_rate_steps(params, log[:, 2], tightened, *braking)
+    copied = rows.input_rate_steps(
+        params, log[:, 2].copy(), tightened, *map(np.array, braking)
+    )
+    assert np.array_equal(strided, copied)
+
+
 def test_a_module_that_cannot_be_built_falls_back_once(tmp_path, monkeypatch):
     module = "drake_smpc_kernels_x"
     attempts = []
 
-    def failing_build(folder: Path, name: str) -> str:
+    def failing_build(folder: Path, name: str) -> tuple[str, bool]:
         attempts.append(name)
-        return "error: command 'gcc' failed: No such file or directory"
+        return "error: command 'gcc' failed: No such file or directory", True
 
-    monkeypatch.setattr(kernels, "_build", failing_build)
-    suffix = ".so"
-    with pytest.warns(DrakeSmpcWarning, match="could not be built .*'gcc'"):
-        assert kernels._build_once(tmp_path, module, suffix) is None
+    monkeypatch.setattr(kernel_cache, "_build", failing_build)
+    with pytest.warns(DrakeSmpcWarning, match="could not be built: .*'gcc'"):
+        assert kernel_cache._build_once(tmp_path, module, "x", ".so") is None
     assert "gcc" in (tmp_path / f"{module}.failed").read_text()
     # The next process neither retries nor warns again.
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert kernels._build_once(tmp_path, module, suffix) is None
+        assert kernel_cache._build_once(tmp_path, module, "x", ".so") is None
     assert attempts == [module]
+
+
+def test_a_build_that_timed_out_is_tried_again(tmp_path, monkeypatch):
+    monkeypatch.setattr(kernel_cache, "_build", lambda *_: ("no module", False))
+    for _ in range(2):
+        with pytest.warns(DrakeSmpcWarning, match="retried next time"):
+            kernel_cache._build_once(tmp_path, "drake_smpc_kernels_t", "t", "")
+    assert not list(tmp_path.glob("*.failed"))
+
+
+def test_the_builder_runs_this_package_without_the_callers_numba_settings(
+    monkeypatch, tmp_path
+):
+    seen = {}
+
+    def run(command, env, **_):
+        seen.update(command=command, env=env)
+        return subprocess.CompletedProcess(command, 1, "", "Traceback\nE: x\n"
+                                           "ValueError: bad\nDuring: typing")
+
+    monkeypatch.setattr(kernel_cache.subprocess, "run", run)
+    monkeypatch.setenv("NUMBA_DISABLE_JIT", "1")
+    monkeypatch.setenv("PYTHONPATH", "/elsewhere")
+    reason, lasting = kernel_cache._build(tmp_path, "drake_smpc_kernels_z")
+    assert (reason, lasting) == ("ValueError: bad", True)
+    assert seen["command"][1] == "-P"  # not the working folder's package
+    root = str(Path(kernel_cache.__file__).resolve().parents[2])
+    assert seen["env"]["PYTHONPATH"].split(os.pathsep) == [root, "/elsewhere"]
+    assert seen["env"][kernels.FORM_VARIABLE] == "jit"
+    assert not [key for key in seen["env"] if key.startswith("NUMBA_")]
 
 
 def test_a_module_another_process_built_is_taken_as_it_is(
     tmp_path, monkeypatch
 ):
-    monkeypatch.setattr(kernels, "_build", pytest.fail)
+    monkeypatch.setattr(kernel_cache, "_build", pytest.fail)
     built = tmp_path / "drake_smpc_kernels_y.so"
     built.write_bytes(b"")
     name = "drake_smpc_kernels_y"
-    assert kernels._build_once(tmp_path, name, ".so") == built
+    assert kernel_cache._build_once(tmp_path, name, "y", ".so") == built
 
 
-def test_the_key_follows_every_kernel_source(tmp_path):
-    for source in (*kernels.KERNEL_SOURCES, "kernels.py"):
+def test_the_key_follows_every_source_of_the_module(tmp_path):
+    for source in kernel_cache.KEY_SOURCES:
         (tmp_path / source).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(SYSTEMS / source, tmp_path / source)
-    key = kernels.kernel_key(tmp_path)
-    assert key == kernels.kernel_key(SYSTEMS) == kernels.kernel_key()
-    for source in (*kernels.KERNEL_SOURCES, "kernels.py"):
+    key = kernel_cache.source_key(tmp_path)
+    assert key == kernel_cache.source_key(SYSTEMS) == kernel_cache.source_key()
+    for source in kernel_cache.KEY_SOURCES:
         text = (tmp_path / source).read_text()
         (tmp_path / source).write_text(text + "\n")
-        assert kernels.kernel_key(tmp_path) != key, source
+        assert kernel_cache.source_key(tmp_path) != key, source
         (tmp_path / source).write_text(text)
 
 
-def test_an_unknown_form_is_told_and_the_default_used(monkeypatch):
+def test_the_form_asked_for(monkeypatch):
     monkeypatch.setenv(kernels.FORM_VARIABLE, "llvm")
     with pytest.warns(DrakeSmpcWarning, match="DRAKE_SMPC_KERNELS='llvm'"):
         assert kernels.requested_form() == "aot"
     monkeypatch.setenv(kernels.FORM_VARIABLE, " JIT ")
     assert kernels.requested_form() == "jit"
+    monkeypatch.delenv(kernels.FORM_VARIABLE)
+    monkeypatch.setenv("NUMBA_DISABLE_JIT", "1")  # Python, for a debugger
+    assert kernels.requested_form() == "jit"
+
+
+def test_two_kernels_of_one_compiled_name_are_refused():
+    def first():
+        pass
+
+    def second():
+        pass
+
+    first.__module__ = second.__module__ = "drake_smpc.systems.made_up"
+    second.__qualname__ = "other.first"
+    second.__name__ = "first"
+    try:
+        with pytest.raises(RuntimeError, match="not in the compiled module"):
+            kernels.kernel("void()")(first)
+        with pytest.raises(RuntimeError, match="the same compiled name"):
+            kernels.kernel("void()")(second)
+    finally:
+        kernels.DECLARED.pop("made_up_first", None)

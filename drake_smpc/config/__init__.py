@@ -15,7 +15,7 @@ first use, so that importing one module of the package
 the loaders and Drake's YAML and trajectories with it.
 """
 
-from drake_smpc.lazy_names import first_use_getattr
+from drake_smpc.lazy_names import first_use_names
 
 # Each public name and the module of this package that defines it.
 _PUBLIC = {
@@ -65,4 +65,4 @@ _PUBLIC = {
     "selected_controller": "drake_smpc.config.loading",
 }
 __all__ = list(_PUBLIC)
-__getattr__ = first_use_getattr(__name__, _PUBLIC)
+__getattr__, __dir__ = first_use_names(__name__, _PUBLIC)

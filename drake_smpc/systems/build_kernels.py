@@ -3,10 +3,13 @@
 ``python -m drake_smpc.systems.build_kernels FOLDER NAME`` imports the
 kernel sources (numba's JIT form, ``DRAKE_SMPC_KERNELS=jit``), exports
 every declared kernel with its signature through ``numba.pycc`` and
-compiles them for a generic x86-64 (or the platform's generic) CPU into
-``FOLDER/NAME<extension suffix>``, written whole or not at all.
-``kernels.compiled_module`` runs it when the module of the current sources
-is missing.
+compiles them for the platform's generic CPU (a module any machine of the
+platform can load) into ``FOLDER/NAME<extension suffix>``, written whole
+or not at all. ``NAME`` carries the key of the sources and the
+environment (``kernel_cache.module_name``); if the sources are not those of
+the key before and after the build (edited meanwhile), it writes nothing
+and exits with ``kernel_cache.SOURCES_CHANGED_EXIT``.
+``kernel_cache.module_path`` runs it when the module it needs is missing.
 """
 
 from __future__ import annotations
@@ -18,30 +21,42 @@ import tempfile
 import warnings
 from pathlib import Path
 
-from drake_smpc.systems import kernels
+from drake_smpc.systems import kernel_cache, kernels
 
 
-def build(folder: Path, name: str) -> Path:
-    """Compiles every kernel of ``kernels.KERNEL_MODULES`` into
-    ``folder/name<suffix>``; returns the path."""
+def current_name() -> str:
+    return kernel_cache.module_name(
+        kernel_cache.source_key(), kernel_cache.environment_key()
+    )
+
+
+def build(folder: Path, name: str) -> Path | None:
+    """Compiles every kernel of ``kernel_cache.KERNEL_MODULES`` into
+    ``folder/name<suffix>``; returns the path, or None when the sources
+    are no longer those ``name`` was asked for."""
     if kernels.requested_form() != "jit":
         raise RuntimeError(
             f"build_kernels needs {kernels.FORM_VARIABLE}=jit (it compiles "
             "numba's form of the kernels)"
         )
-    for module in kernels.KERNEL_MODULES:
+    if current_name() != name:
+        return None
+    for module in kernel_cache.KERNEL_MODULES:
         importlib.import_module(module)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # pycc's pending deprecation
         from numba.pycc import CC
 
-    with tempfile.TemporaryDirectory(dir=folder) as scratch:
+    prefix = kernel_cache.MODULE_PREFIX + "scratch"
+    with tempfile.TemporaryDirectory(dir=folder, prefix=prefix) as scratch:
         compiler = CC(name)
         compiler.output_dir = scratch
         compiler.verbose = False
         for export, (function, signature) in kernels.DECLARED.items():
             compiler.export(export, signature)(function)
         compiler.compile()
+        if current_name() != name:
+            return None
         (built,) = Path(scratch).glob(name + "*")
         target = folder / built.name
         os.replace(built, target)  # whole or not at all
@@ -53,7 +68,10 @@ def main(argv: list[str]) -> int:
         print("usage: python -m drake_smpc.systems.build_kernels FOLDER NAME",
               file=sys.stderr)  # fmt: skip
         return 2
-    build(Path(argv[0]), argv[1])
+    if build(Path(argv[0]), argv[1]) is None:
+        print("SourcesChanged: the kernels' sources changed during the build",
+              file=sys.stderr)  # fmt: skip
+        return kernel_cache.SOURCES_CHANGED_EXIT
     return 0
 
 

@@ -4,72 +4,125 @@ The auxiliary law (``auxiliary/law.py``), the ANNC law
 (``baselines/annc_law.py``) and the MPC's rate rows (``mpc/rows.py``) are
 loop kernels written for numba, each marked ``@kernel(signature)`` with its
 numba signature. numba compiles all of them ahead of time (``numba.pycc``)
-into one extension module, once for each version of their sources, kept in
-``__pycache__`` beside this file (or, where that cannot be written, in
-``$XDG_CACHE_HOME/drake_smpc``). Every later process imports that module:
-no numba, no LLVM and no SciPy at its start. numba's import and its first
-load of cached kernels cost ~0.7 s of every command's start
-(docs/performance.md).
+into one extension module, once for each version of their sources and of
+the environment (Python, NumPy, numba), kept in ``__pycache__`` beside this
+file (or, where that cannot be written, in ``$XDG_CACHE_HOME/drake_smpc``).
+Every later process imports that module: no numba, no LLVM and no SciPy in
+it. numba's import and its first load of cached kernels cost ~0.6 s of
+every command's start (docs/performance.md).
 
-The first process after a change of the sources builds the module
-(~15 s, in a child process ``python -m drake_smpc.systems.build_kernels``;
-one process builds, the others wait for it). Where it cannot be built (no C
-compiler, a numba without ``pycc``), or with ``DRAKE_SMPC_KERNELS=jit``,
-the kernels are numba's ``njit(cache=True)`` of the same functions,
-compiled at their first call and cached by numba; ``NUMBA_DISABLE_JIT=1``
-then runs them as Python, for a debugger. Both forms compute the same
-numbers bit for bit (tests/test_kernels.py). ``kernel_form()`` says which
-one this process uses.
+The first process after a change builds the module (~15–20 s, in a child
+process ``python -m drake_smpc.systems.build_kernels``; one process builds,
+the others wait for it). Where it cannot be built (no C compiler, a numba
+without ``pycc``), with ``DRAKE_SMPC_KERNELS=jit`` or with
+``NUMBA_DISABLE_JIT=1``, the kernels are numba's ``njit(cache=True)`` of
+the same functions, compiled at their first call and cached by numba
+(``NUMBA_DISABLE_JIT=1``: run as Python, for a debugger). Both forms
+compute the same numbers bit for bit (tests/test_kernels.py);
+``kernel_form()`` says which one this process uses.
+
+A compiled kernel checks its arguments' types, as numba's dispatcher does
+(the compiled code itself would read any buffer as its signature says);
+the controllers' own calls, whose buffers they make, take
+``unchecked(kernel)``.
 """
 
 from __future__ import annotations
 
-import fcntl
 import functools
-import hashlib
 import importlib.machinery
 import importlib.util
 import os
-import subprocess
-import sys
+import re
 import warnings
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
 from drake_smpc.errors import DrakeSmpcWarning
+from drake_smpc.systems import kernel_cache
+from drake_smpc.systems.kernel_cache import FORM_VARIABLE
 
 Function = TypeVar("Function", bound=Callable)
 
-# The files that hold kernels (relative to this folder): their text is the
-# compiled module's key, and the builder imports them.
-KERNEL_SOURCES = ("auxiliary/law.py", "mpc/rows.py", "baselines/annc_law.py")
-KERNEL_MODULES = tuple(
-    "drake_smpc.systems." + source.removesuffix(".py").replace("/", ".")
-    for source in KERNEL_SOURCES
-)
-FORM_VARIABLE = "DRAKE_SMPC_KERNELS"  # "aot" (the default) or "jit"
-FORMS = ("aot", "jit")
-MODULE_PREFIX = "drake_smpc_kernels_"
-BUILD_TIMEOUT_S = 600.0
+FORMS = ("aot", "jit")  # the values of FORM_VARIABLE
+# The argument types a signature may use: numba's name → NumPy's dtype.
+ARRAY_TYPES = {"f8": np.dtype(np.float64), "i8": np.dtype(np.int64)}
+SCALAR_TYPES = ("f8", "i8", "b1")
 
 # Every kernel of the imported sources: export name → (Python function,
 # numba signature). Filled as the sources import; the builder reads it.
 DECLARED: dict[str, tuple[Callable, str]] = {}
 
 
+class CompiledKernel:
+    """An ahead-of-time compiled kernel behind the type check numba's
+    dispatcher would make: each array argument a C-contiguous
+    ``numpy.ndarray`` of the signature's dtype and dimensions, else
+    ``TypeError``."""
+
+    def __init__(self, compiled: Callable, function: Callable, signature: str):
+        self.compiled = compiled
+        self.py_func = function
+        self.__name__ = function.__name__
+        self.__qualname__ = function.__qualname__
+        self.__module__ = function.__module__
+        self.__doc__ = function.__doc__
+        self._arguments = argument_types(signature)
+        self._arrays = [
+            (index, kind)
+            for index, kind in enumerate(self._arguments)
+            if kind is not None
+        ]
+
+    def __call__(self, *arguments: Any) -> Any:
+        if len(arguments) != len(self._arguments):
+            raise TypeError(
+                f"{self.__name__}() takes {len(self._arguments)} arguments, "
+                f"got {len(arguments)}"
+            )
+        for index, (dtype, dimensions) in self._arrays:
+            value = arguments[index]
+            if not (
+                type(value) is np.ndarray
+                and value.dtype == dtype
+                and value.ndim == dimensions
+                and value.flags.c_contiguous
+            ):
+                raise TypeError(
+                    f"{self.__name__}() argument {index + 1} must be a "
+                    f"C-contiguous {dtype} array of {dimensions} "
+                    f"dimension(s), got {_described(value)}"
+                )
+        return self.compiled(*arguments)
+
+    def __repr__(self) -> str:
+        return f"<compiled kernel {self.__module__}.{self.__qualname__}>"
+
+
 def kernel(signature: str) -> Callable[[Function], Function]:
-    """Marks a numba kernel: ``signature`` is its numba signature (the
-    ahead-of-time module exports it with exactly these argument types:
-    C-contiguous float64 arrays ``f8[::1]``, ``i8`` integers, ``b1``
-    booleans). Returns the ahead-of-time compiled function, or numba's
-    ``njit(cache=True)`` of the function where there is none."""
+    """Marks a numba kernel: ``signature`` is its numba signature, with
+    arrays ``f8[::1]``, ``f8[:,::1]``, ``i8[::1]`` (C-contiguous) and
+    scalars ``f8``, ``i8``, ``b1``. Returns the ahead-of-time compiled
+    function (a ``CompiledKernel``), or numba's ``njit(cache=True)`` of
+    the function where there is none."""
+    argument_types(signature)  # a signature it cannot check is refused
 
     def declare(function: Function) -> Function:
         name = export_name(function)
+        earlier = DECLARED.get(name)
+        if earlier is not None and (
+            earlier[0].__module__,
+            earlier[0].__qualname__,
+        ) != (function.__module__, function.__qualname__):
+            raise RuntimeError(
+                f"kernels {earlier[0].__module__}.{earlier[0].__qualname__} "
+                f"and {function.__module__}.{function.__qualname__} have "
+                f"the same compiled name {name}"
+            )
         DECLARED[name] = (function, signature)
         compiled = compiled_module()
         if compiled is None:
@@ -77,7 +130,7 @@ def kernel(signature: str) -> Callable[[Function], Function]:
 
             return njit(cache=True)(function)
         try:
-            return getattr(compiled, name)
+            return CompiledKernel(getattr(compiled, name), function, signature)
         except AttributeError:
             raise RuntimeError(
                 f"kernel {function.__module__}.{function.__name__} is not in "
@@ -85,6 +138,65 @@ def kernel(signature: str) -> Callable[[Function], Function]:
             ) from None
 
     return declare
+
+
+def unchecked(compiled: Callable) -> Callable:
+    """The kernel without its argument check (numba's dispatcher as it
+    is): for calls whose buffers the caller made of the signature's
+    types."""
+    if isinstance(compiled, CompiledKernel):
+        return compiled.compiled
+    return compiled
+
+
+def argument_types(signature: str) -> list[tuple[np.dtype, int] | None]:
+    """Per argument of ``signature``: (dtype, dimensions) of an array, or
+    None for a scalar."""
+    text = signature.strip()
+    start = _opening_of_last_group(text)
+    if start is None:
+        raise ValueError(f"kernel signature {signature!r} is not ret(args)")
+    kinds: list[tuple[np.dtype, int] | None] = []
+    for argument in _top_level_split(text[start + 1 : -1]):
+        argument = argument.strip()
+        array = re.fullmatch(r"(\w+)\[((?::,)*)::1\]", argument)
+        if array is not None and array.group(1) in ARRAY_TYPES:
+            kinds.append(
+                (ARRAY_TYPES[array.group(1)], array.group(2).count(":") + 1)
+            )
+        elif argument in SCALAR_TYPES:
+            kinds.append(None)
+        else:
+            raise ValueError(
+                f"kernel signature {signature!r}: argument {argument!r} is "
+                f"not one of {', '.join(SCALAR_TYPES)} or a C-contiguous "
+                f"array of {', '.join(ARRAY_TYPES)}"
+            )
+    return kinds
+
+
+def _opening_of_last_group(text: str) -> int | None:
+    """Where the parenthesis that closes ``text`` opens."""
+    if not text.endswith(")"):
+        return None
+    depth = 0
+    for index in range(len(text) - 1, -1, -1):
+        depth += {")": 1, "(": -1}.get(text[index], 0)
+        if depth == 0:
+            return index if index > 0 else None
+    return None
+
+
+def _top_level_split(text: str) -> list[str]:
+    """``text`` split at the commas outside brackets and parentheses."""
+    parts, depth, start = [], 0, 0
+    for index, character in enumerate(text):
+        depth += {"[": 1, "(": 1, "]": -1, ")": -1}.get(character, 0)
+        if character == "," and depth == 0:
+            parts.append(text[start:index])
+            start = index + 1
+    parts.append(text[start:])
+    return [part for part in parts if part.strip()]
 
 
 def export_name(function: Callable) -> str:
@@ -100,7 +212,8 @@ def kernel_form() -> str:
 
 
 def requested_form() -> str:
-    """``DRAKE_SMPC_KERNELS``: "aot" (default) or "jit"."""
+    """``DRAKE_SMPC_KERNELS``: "aot" (default) or "jit"; "jit" also
+    under ``NUMBA_DISABLE_JIT=1`` (Python, for a debugger)."""
     form = os.environ.get(FORM_VARIABLE, "aot").strip().lower() or "aot"
     if form not in FORMS:
         warnings.warn(
@@ -109,56 +222,26 @@ def requested_form() -> str:
             DrakeSmpcWarning,
             stacklevel=2,
         )
-        return "aot"
+        form = "aot"
+    if os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0"):
+        return "jit"
     return form
-
-
-def kernel_key(folder: Path | None = None) -> str:
-    """What the compiled module is built from: the kernels' source files
-    (in ``folder``, default this package's ``systems``), this file,
-    NumPy's version (its C API) and the platform."""
-    digest = hashlib.sha256()
-    here = folder or Path(__file__).resolve().parent
-    for source in (*KERNEL_SOURCES, Path(__file__).name):
-        digest.update((here / source).read_bytes())
-    digest.update(np.__version__.encode())
-    digest.update(sys.platform.encode())
-    return digest.hexdigest()[:16]
-
-
-def module_name(key: str) -> str:
-    return MODULE_PREFIX + key
-
-
-def kernel_cache_folders() -> list[Path]:
-    """Where the compiled module may be: ``__pycache__`` beside this file,
-    then ``$XDG_CACHE_HOME/drake_smpc`` (``~/.cache/drake_smpc``)."""
-    cache_home = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return [
-        Path(__file__).resolve().parent / "__pycache__",
-        Path(cache_home) / "drake_smpc",
-    ]
 
 
 @functools.cache
 def compiled_module() -> ModuleType | None:
-    """The ahead-of-time module of the current sources (built now if
-    there is none), or None: ``DRAKE_SMPC_KERNELS=jit``, or it cannot be
-    built (a ``DrakeSmpcWarning`` says why, once per version of the
-    sources)."""
+    """The ahead-of-time module of the current sources and environment
+    (built now if there is none), or None: the JIT form was asked for, or
+    the module could not be built or loaded (a ``DrakeSmpcWarning`` says
+    why)."""
     if requested_form() == "jit":
         return None
-    key = kernel_key()
-    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
-    name = module_name(key)
-    for folder in kernel_cache_folders():
-        if (folder / (name + suffix)).exists():
-            return _load(name, folder / (name + suffix))
-    for folder in kernel_cache_folders():
-        if _writable(folder):
-            path = _build_once(folder, name, suffix)
-            return None if path is None else _load(name, path)
-    return None
+    try:
+        found = kernel_cache.module_path()
+        return None if found is None else _load(*found)
+    except (OSError, ImportError) as error:
+        kernel_cache.warn_fallback(f"it could not be loaded: {error}")
+        return None
 
 
 def _load(name: str, path: Path) -> ModuleType:
@@ -168,69 +251,8 @@ def _load(name: str, path: Path) -> ModuleType:
     return module
 
 
-def _writable(folder: Path) -> bool:
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return False
-    return os.access(folder, os.W_OK)
-
-
-def _build_once(folder: Path, name: str, suffix: str) -> Path | None:
-    """Builds the module into ``folder`` unless another process did (or
-    failed to) while this one waited for the lock."""
-    target = folder / (name + suffix)
-    failure = folder / (name + ".failed")
-    with open(folder / (MODULE_PREFIX + "lock"), "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if target.exists():
-            return target
-        if failure.exists():
-            return None
-        reason = _build(folder, name)
-        if reason is None and target.exists():
-            _remove_other_versions(folder, name)
-            return target
-        reason = reason or "the builder wrote no module"
-        failure.write_text(reason + "\n")
-    warnings.warn(
-        f"the compiled kernels could not be built ({reason}); using numba's "
-        f"JIT, which adds ~0.7 s to every start (delete {failure} to retry)",
-        DrakeSmpcWarning,
-        stacklevel=3,
-    )
-    return None
-
-
-def _build(folder: Path, name: str) -> str | None:
-    """Runs the builder; None when it succeeded, else its last error
-    line."""
-    command = [
-        sys.executable, "-m", "drake_smpc.systems.build_kernels",
-        str(folder), name,
-    ]  # fmt: skip
-    environment = {**os.environ, FORM_VARIABLE: "jit"}
-    try:
-        done = subprocess.run(
-            command,
-            env=environment,
-            capture_output=True,
-            text=True,
-            timeout=BUILD_TIMEOUT_S,
-        )
-    except (OSError, subprocess.TimeoutExpired) as error:
-        return str(error)
-    if done.returncode != 0:
-        lines = done.stderr.strip().splitlines() or [f"exit {done.returncode}"]
-        return lines[-1]
-    return None
-
-
-def _remove_other_versions(folder: Path, name: str) -> None:
-    """Only in this package's own ``__pycache__``: the modules of earlier
-    sources of this checkout."""
-    if folder != kernel_cache_folders()[0]:
-        return
-    for old in folder.glob(MODULE_PREFIX + "*"):
-        if not old.name.startswith(name) and not old.name.endswith("lock"):
-            old.unlink(missing_ok=True)
+def _described(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        layout = "C-contiguous" if value.flags.c_contiguous else "strided"
+        return f"a {layout} {value.dtype} array of shape {value.shape}"
+    return type(value).__name__

@@ -47,6 +47,7 @@ from drake_smpc.systems.auxiliary.rbf import (
     paper_f_network_centers,
 )
 from drake_smpc.systems.checks import require_finite_ports
+from drake_smpc.systems.kernels import unchecked
 from drake_smpc.systems.leaf_systems import first_tick
 
 
@@ -470,10 +471,12 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
         # It runs at every integrator stage: the law is one compiled call
-        # (auxiliary_law.py) that writes into the cached buffer.
+        # (auxiliary_law.py) that writes into the cached buffer. Its
+        # arguments are Drake's vectors and this system's own C-contiguous
+        # tables: no type check (kernels.unchecked).
         centers = self._active_centers_cache.Eval(context)
         constants = self._constants
-        status = evaluate_law(
+        status = unchecked(evaluate_law)(
             self._law_time(context),
             self._estimated_state_port.EvalBasicVector(context).value(),
             self._nominal_state_port.EvalBasicVector(context).value(),

@@ -168,6 +168,43 @@ def barrier_bounds(
     return lower, upper
 
 
+@kernel("f8[::1](f8[:,::1], f8[::1])")
+def _solve(matrix: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """matrix⁻¹ right, by Gaussian elimination with partial pivoting: the
+    ≤ 7 × 7 blocks of ``allocate_torque``, without LAPACK (the compiled
+    module would import SciPy for it at its first call, mid-run)."""
+    n = right.shape[0]
+    reduced = matrix.copy()
+    values = right.copy()
+    for column in range(n):
+        pivot = column
+        for row in range(column + 1, n):
+            if abs(reduced[row, column]) > abs(reduced[pivot, column]):
+                pivot = row
+        if reduced[pivot, column] == 0.0:
+            raise ZeroDivisionError("allocate_torque: singular inertia block")
+        if pivot != column:
+            for k in range(n):
+                swapped = reduced[column, k]
+                reduced[column, k] = reduced[pivot, k]
+                reduced[pivot, k] = swapped
+            swapped = values[column]
+            values[column] = values[pivot]
+            values[pivot] = swapped
+        for row in range(column + 1, n):
+            factor = reduced[row, column] / reduced[column, column]
+            for k in range(column, n):
+                reduced[row, k] -= factor * reduced[column, k]
+            values[row] -= factor * values[column]
+    solution = np.empty(n)
+    for row in range(n - 1, -1, -1):
+        total = values[row]
+        for k in range(row + 1, n):
+            total -= reduced[row, k] * solution[k]
+        solution[row] = total / reduced[row, row]
+    return solution
+
+
 @kernel("void(f8[::1], f8[::1], f8[:,::1], f8[::1], f8[::1], f8[::1])")
 def allocate_torque(
     acceleration: np.ndarray,
@@ -220,7 +257,7 @@ def allocate_torque(
                     right[a] -= inertia[i, j] * target[j]
             for b in range(count):
                 block[a, b] = inertia[i, rows[b]]
-        solved = np.linalg.solve(block, right)
+        solved = _solve(block, right)
         for a in range(count):
             target[rows[a]] = solved[a]
         torque = learned + _multiply(inertia, target)
@@ -521,7 +558,7 @@ def load_compiled_law(constants: LawConstants, state_size: int) -> None:
     """Calls ``evaluate_law`` once with the argument types of the
     simulation: numba's JIT form compiles it (or loads it from numba's
     cache, ~0.3 s once per process) here, not at the first integrator
-    stage. The compiled-ahead form checks its argument types."""
+    stage."""
     n = constants.joint_gains.shape[1]
     evaluate_law(
         0.0,

@@ -18,6 +18,7 @@ from drake_smpc.config.params import AnncParams, ControllerParams
 from drake_smpc.systems.baselines import annc_law
 from drake_smpc.systems.checks import require_finite_ports
 from drake_smpc.systems.contract import ControllerEntry, ControllerSetting
+from drake_smpc.systems.kernels import unchecked
 from drake_smpc.systems.leaf_systems import first_tick
 
 
@@ -151,7 +152,7 @@ class AdaptiveNnController(LeafSystem):
             self._desired_state_port,
             self._desired_acceleration_port,
         )
-        status = annc_law.evaluate_annc(
+        status = unchecked(annc_law.evaluate_annc)(
             *(port.EvalBasicVector(context).value() for port in ports),
             self._weights(context),  # a view; read only
             self._centers,

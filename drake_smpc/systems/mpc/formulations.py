@@ -10,7 +10,8 @@ from drake_smpc.config.joint_ranges import PositionRanges
 from drake_smpc.config.mpc import SlidingModeMpcParams
 from drake_smpc.config.params import ConstrainedMpcParams
 from drake_smpc.systems.mpc.preview import ReferencePreview
-from drake_smpc.systems.mpc.qp import NominalMpcQp, block_diagonal
+from drake_smpc.systems.mpc.qp import NominalMpcQp
+from drake_smpc.systems.mpc.rows import block_diagonal
 
 
 class SlidingModeQp(NominalMpcQp):

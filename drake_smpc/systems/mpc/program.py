@@ -138,8 +138,12 @@ def _add_linear_rows(
     through the overload without a sparse matrix: pybind11 tries
     AddLinearConstraint's ``scipy.sparse`` overload too, and imports SciPy
     for it (0.2 s of every command's start)."""
-    prog.AddConstraint(LinearConstraint(matrix, lower, upper), variables)
-    return prog.linear_constraints()[-1]
+    constraint = LinearConstraint(matrix, lower, upper)
+    prog.AddConstraint(constraint, variables)
+    added = prog.linear_constraints()[-1]  # typed Binding[LinearConstraint]
+    if added.evaluator() is not constraint:
+        raise RuntimeError(f"linear rows of shape {matrix.shape} not added")
+    return added
 
 
 def solved(success: bool, inputs: np.ndarray) -> bool:

@@ -22,6 +22,7 @@ from drake_smpc.systems.mpc.program import (
     write_program,
 )
 from drake_smpc.systems.mpc.rows import (
+    block_diagonal,
     constant_input_bounds,
     constraint_rows,
     horizon_braking_reach,
@@ -395,16 +396,3 @@ class NominalMpcQp:
         projected[empty] = 0.5 * (lower[empty] + upper[empty])
         return projected
 
-
-def block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
-    """The square blocks on the diagonal of one matrix, zeros elsewhere
-    (``scipy.linalg.block_diag`` without importing SciPy, 0.2 s of every
-    command's start)."""
-    size = sum(block.shape[0] for block in blocks)
-    matrix = np.zeros((size, size))
-    start = 0
-    for block in blocks:
-        end = start + block.shape[0]
-        matrix[start:end, start:end] = block
-        start = end
-    return matrix

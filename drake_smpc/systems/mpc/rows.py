@@ -1,5 +1,6 @@
 """The pieces of the MPC's QP that do not change from step to step: the
-prediction matrices of eq (10), the constraint rows (eq 11 and docs/
+prediction matrices of eq (10) and its block-diagonal weights, the
+constraint rows (eq 11 and docs/
 method.md §14.5), the braking rows' reach, the constant-input box of eqs
 (12)–(14), and OSQP's options. ``NominalMpcQp`` (``qp.py``) builds its
 program from them once.
@@ -33,6 +34,21 @@ def prediction_matrices(
             rows = slice(j * states, (j + 1) * states)
             forced[rows, move * n : (move + 1) * n] = block
     return free, forced
+
+
+def block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
+    """The blocks on the diagonal of one matrix, zeros elsewhere
+    (``scipy.linalg.block_diag`` without importing SciPy, 0.2 s of every
+    command's start)."""
+    rows = sum(block.shape[0] for block in blocks)
+    columns = sum(block.shape[1] for block in blocks)
+    matrix = np.zeros((rows, columns))
+    row = column = 0
+    for block in blocks:
+        height, width = block.shape
+        matrix[row : row + height, column : column + width] = block
+        row, column = row + height, column + width
+    return matrix
 
 
 def constraint_rows(
@@ -212,11 +228,11 @@ def input_rate_row_bounds(
     arguments = _rate_arguments(
         params, nominal_state, tightened, braking_coefficient, braking_reach
     )
-    previous = np.asarray(previous_input, dtype=float)
-    if previous.shape != braking_reach.shape:
+    previous = np.ascontiguousarray(previous_input, dtype=float)
+    if previous.shape != arguments[4].shape:
         raise ValueError(
             f"previous input of shape {previous.shape}, expected "
-            f"{braking_reach.shape}"
+            f"{arguments[4].shape}"
         )
     return _rate_row_bounds(_rate_steps(*arguments), previous, int(num_steps))
 
@@ -235,9 +251,12 @@ def _rate_arguments(
     braking row are exempt. The share is computed here, not inside the
     kernels: in the JIT form (``systems/kernels.py``), numba's cache of
     this module would not see a change of the law's module."""
-    state = np.asarray(nominal_state, dtype=float)
+    # The kernels take C-contiguous float arrays (a log's column is not).
+    state = np.ascontiguousarray(nominal_state, dtype=float)
+    braking_coefficient = np.ascontiguousarray(braking_coefficient, float)
+    braking_reach = np.ascontiguousarray(braking_reach, dtype=float)
     n = len(braking_reach)
-    lower, upper = tightened
+    lower, upper = (np.ascontiguousarray(side, float) for side in tightened)
     if state.shape != (2 * n,) or len(upper) != 2 * n:
         raise ValueError(
             f"nominal state of shape {state.shape}, expected ({2 * n},)"
