@@ -5,6 +5,7 @@ it needs (``drake_smpc``, ``drake_smpc.config``)."""
 from collections.abc import Callable
 from importlib import import_module
 from importlib.util import find_spec
+from types import ModuleType
 
 
 def first_use_names(
@@ -19,11 +20,19 @@ def first_use_names(
     def __getattr__(name: str) -> object:
         if name in homes:
             return getattr(import_module(homes[name]), name)
-        if not name.startswith("_") and find_spec(f"{package}.{name}"):
-            return import_module(f"{package}.{name}")
+        if name.isidentifier() and not name.startswith("_"):
+            spec = find_spec(f"{package}.{name}")
+            if spec is not None and spec.origin is not None:  # no data folder
+                return import_module(f"{package}.{name}")
         raise AttributeError(f"module '{package}' has no attribute '{name}'")
 
     def __dir__() -> list[str]:
-        return sorted({*namespace, *homes})
+        loaded = (
+            name
+            for name, value in namespace.items()
+            if isinstance(value, ModuleType)
+            and value.__name__ == f"{package}.{name}"
+        )
+        return sorted({*homes, *loaded})
 
     return __getattr__, __dir__

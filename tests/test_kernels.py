@@ -8,7 +8,6 @@ import os
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -162,6 +161,17 @@ def test_a_compiled_kernel_refuses_what_its_code_would_misread():
         law.all_finite([1.0, 2.0])
     with pytest.raises(TypeError, match="takes 2 arguments, got 1"):
         law._multiply(matrix)
+    with pytest.raises(TypeError, match="argument 3 must be a number, got str"):
+        law.near_limit_share(ones, ones, "0.25")
+    with pytest.raises(TypeError, match="argument 3 must be an integer"):
+        rows._rate_row_bounds(ones, ones, 2.7)
+    with pytest.raises(TypeError, match="argument 9 must be a bool, got None"):
+        rows._rate_steps(ones, ones, ones, ones, ones, 1.0, 2.0, 0.5, None)
+    read_only = np.zeros(3)
+    read_only.flags.writeable = False
+    with pytest.raises(TypeError, match="argument 6 must be a writable"):
+        law.allocate_torque(ones, ones, np.eye(3), -ones, ones, read_only)
+    law.allocate_torque(read_only, ones, np.eye(3), -ones, ones, np.zeros(3))
     assert np.array_equal(law._multiply(matrix, ones), matrix @ ones)
 
 
@@ -195,9 +205,8 @@ def test_a_module_that_cannot_be_built_falls_back_once(tmp_path, monkeypatch):
     with pytest.warns(DrakeSmpcWarning, match="could not be built: .*'gcc'"):
         assert kernel_cache._build_once(tmp_path, module, "x", ".so") is None
     assert "gcc" in (tmp_path / f"{module}.failed").read_text()
-    # The next process neither retries nor warns again.
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    # The next process does not retry, and says why again.
+    with pytest.warns(DrakeSmpcWarning, match="'gcc'.*DRAKE_SMPC_KERNELS=jit"):
         assert kernel_cache._build_once(tmp_path, module, "x", ".so") is None
     assert attempts == [module]
 
@@ -283,3 +292,22 @@ def test_two_kernels_of_one_compiled_name_are_refused():
             kernels.kernel("void()")(second)
     finally:
         kernels.DECLARED.pop("made_up_first", None)
+
+
+def test_one_environment_has_one_key_whatever_its_interpreter_is_called():
+    folder = Path(sys.executable).parent
+    keys = set()
+    for name in ("python", "python3", f"python3.{sys.version_info.minor}"):
+        if (folder / name).exists():
+            keys.add(subprocess.run(
+                [str(folder / name), "-c", "from drake_smpc.systems import "
+                 "kernel_cache; print(kernel_cache.environment_key())"],
+                capture_output=True, text=True, check=True,
+            ).stdout.strip())  # fmt: skip
+    assert len(keys) == 1
+
+
+def test_sources_edited_after_the_module_was_loaded_are_refused(monkeypatch):
+    monkeypatch.setattr(kernel_cache, "source_key", lambda: "edited")
+    with pytest.raises(RuntimeError, match="changed after this process"):
+        kernels._require_loaded_sources("drake_smpc.systems.edited_later")

@@ -21,6 +21,8 @@ import tempfile
 import warnings
 from pathlib import Path
 
+import numpy as np
+
 from drake_smpc.systems import kernel_cache, kernels
 
 
@@ -28,6 +30,19 @@ def current_name() -> str:
     return kernel_cache.module_name(
         kernel_cache.source_key(), kernel_cache.environment_key()
     )
+
+
+def _require_this_environment(name: str) -> None:
+    """The caller's environment key is this process's: else the build is
+    for another interpreter or packages (a parent run with ``-I`` or an
+    edited ``sys.path``) and would fail again."""
+    environment = kernel_cache.environment_key()
+    if not name.endswith("_" + environment):
+        raise RuntimeError(
+            f"the builder's environment ({sys.prefix}, numpy "
+            f"{np.__version__}) is not the caller's: module {name}, this "
+            f"environment's key {environment}"
+        )
 
 
 def build(folder: Path, name: str) -> Path | None:
@@ -39,6 +54,7 @@ def build(folder: Path, name: str) -> Path | None:
             f"build_kernels needs {kernels.FORM_VARIABLE}=jit (it compiles "
             "numba's form of the kernels)"
         )
+    _require_this_environment(name)
     if current_name() != name:
         return None
     for module in kernel_cache.KERNEL_MODULES:

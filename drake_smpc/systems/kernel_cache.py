@@ -20,6 +20,7 @@ import os
 import platform
 import re
 import shutil
+import site
 import subprocess
 import sys
 import time as wall_clock
@@ -59,13 +60,16 @@ def source_key(folder: Path | None = None) -> str:
 
 
 def environment_key() -> str:
-    """What else the module depends on: this interpreter and its
-    extension suffix, NumPy's version (its C API), numba's and llvmlite's
-    (the compiler; read from their files, not imported), the machine."""
+    """What else the module depends on: the environment (``sys.prefix``:
+    a venv, whatever name its interpreter is called by), the interpreter's
+    version and extension suffix, NumPy's version (its C API), numba's and
+    llvmlite's (the compiler; read from their files, not imported), the
+    machine."""
     digest = hashlib.sha256()
     for part in (
-        sys.executable, importlib.machinery.EXTENSION_SUFFIXES[0],
-        np.__version__, platform.machine(), sys.platform,
+        os.path.realpath(sys.prefix), sys.version,
+        importlib.machinery.EXTENSION_SUFFIXES[0], np.__version__,
+        platform.machine(), sys.platform,
     ):  # fmt: skip
         digest.update(part.encode() + b"\0")
     for package in ("numba", "llvmlite"):
@@ -83,33 +87,39 @@ def module_name(sources: str, environment: str) -> str:
 
 def kernel_cache_folders() -> list[Path]:
     """Where the compiled module may be: ``__pycache__`` beside this file,
-    then ``$XDG_CACHE_HOME/drake_smpc`` (``~/.cache/drake_smpc``)."""
-    cache_home = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return [
-        Path(__file__).resolve().parent / "__pycache__",
-        Path(cache_home) / "drake_smpc",
-    ]
+    then ``$XDG_CACHE_HOME/drake_smpc`` (``~/.cache/drake_smpc``; none
+    for a user without a home)."""
+    folders = [Path(__file__).resolve().parent / "__pycache__"]
+    try:
+        cache_home = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    except RuntimeError:  # no HOME and no passwd entry
+        return folders
+    return [*folders, Path(cache_home) / "drake_smpc"]
 
 
-def module_path() -> tuple[str, Path] | None:
-    """(name, path) of the module of the current sources and environment,
-    built now if no cache folder holds it; None if it could not be built
-    (a ``DrakeSmpcWarning`` says why). Raises ``OSError`` where a folder or
-    the lock cannot be used."""
-    sources = source_key()
+def module_path(sources: str) -> tuple[str, Path] | None:
+    """(name, path) of the module of ``sources`` (``source_key()``) and
+    this environment, built now if no cache folder holds it; None if it
+    could not be built, a ``DrakeSmpcWarning`` saying why (in every
+    process, until the ``.failed`` file it names is deleted)."""
     name = module_name(sources, environment_key())
     suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
-    for folder in kernel_cache_folders():
+    folders = kernel_cache_folders()
+    for folder in folders:
         if (folder / (name + suffix)).exists():
             return name, folder / (name + suffix)
-    for folder in kernel_cache_folders():
-        if _writable(folder):
+    problems = []
+    for folder in folders:
+        if not _writable(folder):
+            problems.append(f"{folder} cannot be written")
+            continue
+        try:
             path = _build_once(folder, name, sources, suffix)
-            return None if path is None else (name, path)
-    warn_fallback(
-        "no folder to build it in: "
-        + ", ".join(str(folder) for folder in kernel_cache_folders())
-    )
+        except OSError as error:  # its lock, its files
+            problems.append(f"{folder}: {error}")
+            continue
+        return None if path is None else (name, path)
+    warn_fallback("no folder to build it in: " + "; ".join(problems))
     return None
 
 
@@ -137,20 +147,30 @@ def _build_once(
     failed to, for good) while this one waited for the lock."""
     target = folder / (name + suffix)
     failure = folder / (name + ".failed")
-    with open(folder / (MODULE_PREFIX + "lock"), "w") as lock:
+    # Read-only and created if missing: a lock another user made still
+    # takes flock.
+    lock = os.open(folder / (MODULE_PREFIX + "lock"), os.O_RDONLY | os.O_CREAT)
+    try:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if target.exists():
             return target
         if failure.exists():
-            return None
-        reason, lasting = _build(folder, name)
-        if reason is None and target.exists():
-            _remove_stale(folder, sources)
-            return target
-        reason = reason or "the builder wrote no module"
-        if lasting:
-            failure.write_text(reason + "\n")
-    retry = f"delete {failure} to retry" if lasting else "retried next time"
+            reason, lasting = failure.read_text().strip(), True
+        else:
+            reason, lasting = _build(folder, name)
+            if reason is None and target.exists():
+                _remove_stale(folder, sources)
+                return target
+            reason = reason or "the builder wrote no module"
+            if lasting:
+                failure.write_text(reason + "\n")
+    finally:
+        os.close(lock)
+    retry = (
+        f"delete {failure} to retry, or set {FORM_VARIABLE}=jit"
+        if lasting
+        else "retried next time"
+    )
     warn_fallback(f"it could not be built: {reason}; {retry}")
     return None
 
@@ -165,14 +185,18 @@ def _build(folder: Path, name: str) -> tuple[str | None, bool]:
         str(folder), name,
     ]  # fmt: skip
     root = str(Path(__file__).resolve().parents[2])
+    sites = {os.path.realpath(path) for path in site.getsitepackages()}
     environment = {
         key: value
         for key, value in os.environ.items()
         if not key.startswith("NUMBA_")
     }
     environment[FORM_VARIABLE] = "jit"
+    # An installed package is found as it was; a checkout (an editable
+    # install) goes first, before any drake_smpc of the working folder.
+    first = [] if os.path.realpath(root) in sites else [root]
     environment["PYTHONPATH"] = os.pathsep.join(
-        [root, *filter(None, [os.environ.get("PYTHONPATH")])]
+        [*first, *filter(None, [os.environ.get("PYTHONPATH")])]
     )
     try:
         done = subprocess.run(
@@ -213,4 +237,7 @@ def _remove_stale(folder: Path, sources: str) -> None:
             if wall_clock.time() - old.stat().st_mtime > STALE_SCRATCH_S:
                 shutil.rmtree(old, ignore_errors=True)
         elif not (old.name.startswith(current) or old.name.endswith("lock")):
-            old.unlink(missing_ok=True)
+            try:
+                old.unlink(missing_ok=True)
+            except OSError:  # another user's: left
+                pass

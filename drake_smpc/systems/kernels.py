@@ -5,8 +5,9 @@ The auxiliary law (``auxiliary/law.py``), the ANNC law
 loop kernels written for numba, each marked ``@kernel(signature)`` with its
 numba signature. numba compiles all of them ahead of time (``numba.pycc``)
 into one extension module, once for each version of their sources and of
-the environment (Python, NumPy, numba), kept in ``__pycache__`` beside this
-file (or, where that cannot be written, in ``$XDG_CACHE_HOME/drake_smpc``).
+the environment (the venv, Python, NumPy, numba), kept in ``__pycache__``
+beside this file (or, where that cannot be written, in
+``$XDG_CACHE_HOME/drake_smpc``; ``kernel_cache.py``).
 Every later process imports that module: no numba, no LLVM and no SciPy in
 it. numba's import and its first load of cached kernels cost ~0.6 s of
 every command's start (docs/performance.md).
@@ -21,10 +22,10 @@ the same functions, compiled at their first call and cached by numba
 compute the same numbers bit for bit (tests/test_kernels.py);
 ``kernel_form()`` says which one this process uses.
 
-A compiled kernel checks its arguments' types, as numba's dispatcher does
-(the compiled code itself would read any buffer as its signature says);
-the controllers' own calls, whose buffers they make, take
-``unchecked(kernel)``.
+A compiled kernel checks its arguments (``CompiledKernel``): pycc's own
+wrapper checks only their number, and its code would read any buffer as
+its signature says. The controllers' own calls, whose buffers they make,
+take ``unchecked(kernel)``.
 """
 
 from __future__ import annotations
@@ -51,17 +52,29 @@ Function = TypeVar("Function", bound=Callable)
 FORMS = ("aot", "jit")  # the values of FORM_VARIABLE
 # The argument types a signature may use: numba's name → NumPy's dtype.
 ARRAY_TYPES = {"f8": np.dtype(np.float64), "i8": np.dtype(np.int64)}
-SCALAR_TYPES = ("f8", "i8", "b1")
+BOOLEAN = (bool, np.bool_)
+# numba's scalar types → the Python values a kernel takes for them.
+SCALAR_TYPES = {
+    "f8": (float, int, np.floating, np.integer),
+    "i8": (int, np.integer),
+    "b1": BOOLEAN,
+}
 
 # Every kernel of the imported sources: export name → (Python function,
 # numba signature). Filled as the sources import; the builder reads it.
 DECLARED: dict[str, tuple[Callable, str]] = {}
+# The source key of the compiled module this process loaded, and the
+# kernel modules checked against it (compiled code, like numba's, loaded
+# once per process).
+_LOADED_SOURCES: list[str] = []
+_CHECKED_MODULES: set[str] = set()
 
 
 class CompiledKernel:
-    """An ahead-of-time compiled kernel behind the type check numba's
-    dispatcher would make: each array argument a C-contiguous
-    ``numpy.ndarray`` of the signature's dtype and dimensions, else
+    """An ahead-of-time compiled kernel behind a check of its arguments:
+    each array a C-contiguous, aligned ``numpy.ndarray`` of the signature's
+    dtype and dimensions (writable for the argument named ``out``), each
+    scalar a number, an integer or a bool as the signature says; else
     ``TypeError``."""
 
     def __init__(self, compiled: Callable, function: Callable, signature: str):
@@ -72,10 +85,16 @@ class CompiledKernel:
         self.__module__ = function.__module__
         self.__doc__ = function.__doc__
         self._arguments = argument_types(signature)
+        names = function.__code__.co_varnames[: len(self._arguments)]
         self._arrays = [
-            (index, kind)
+            (index, kind, names[index] == "out")  # ``out`` is written
             for index, kind in enumerate(self._arguments)
-            if kind is not None
+            if not isinstance(kind, str)
+        ]
+        self._scalars = [
+            (index, SCALAR_TYPES[kind])
+            for index, kind in enumerate(self._arguments)
+            if isinstance(kind, str)
         ]
 
     def __call__(self, *arguments: Any) -> Any:
@@ -84,18 +103,30 @@ class CompiledKernel:
                 f"{self.__name__}() takes {len(self._arguments)} arguments, "
                 f"got {len(arguments)}"
             )
-        for index, (dtype, dimensions) in self._arrays:
+        for index, (dtype, dimensions), written in self._arrays:
             value = arguments[index]
             if not (
                 type(value) is np.ndarray
                 and value.dtype == dtype
                 and value.ndim == dimensions
                 and value.flags.c_contiguous
+                and value.flags.aligned
+                and (value.flags.writeable or not written)
             ):
+                what = "writable " if written else ""
                 raise TypeError(
                     f"{self.__name__}() argument {index + 1} must be a "
-                    f"C-contiguous {dtype} array of {dimensions} "
+                    f"{what}C-contiguous {dtype} array of {dimensions} "
                     f"dimension(s), got {_described(value)}"
+                )
+        for index, accepted in self._scalars:
+            value = arguments[index]
+            if not isinstance(value, accepted) or (
+                isinstance(value, bool | np.bool_) and accepted is not BOOLEAN
+            ):
+                raise TypeError(
+                    f"{self.__name__}() argument {index + 1} must be "
+                    f"{accepted_name(accepted)}, got {type(value).__name__}"
                 )
         return self.compiled(*arguments)
 
@@ -125,6 +156,8 @@ def kernel(signature: str) -> Callable[[Function], Function]:
             )
         DECLARED[name] = (function, signature)
         compiled = compiled_module()
+        if compiled is not None:
+            _require_loaded_sources(function.__module__)
         if compiled is None:
             from numba import njit
 
@@ -140,6 +173,21 @@ def kernel(signature: str) -> Callable[[Function], Function]:
     return declare
 
 
+def _require_loaded_sources(module: str) -> None:
+    """The kernels' sources are those this process loaded the compiled
+    module of (checked once per kernel module: a file edited, or a module
+    reloaded, after the first kernel was loaded would wrap new Python
+    around old compiled code)."""
+    if module in _CHECKED_MODULES:
+        return
+    if kernel_cache.source_key() != _LOADED_SOURCES[0]:
+        raise RuntimeError(
+            f"the kernels' sources changed after this process loaded their "
+            f"compiled module (importing {module}); start a new process"
+        )
+    _CHECKED_MODULES.add(module)
+
+
 def unchecked(compiled: Callable) -> Callable:
     """The kernel without its argument check (numba's dispatcher as it
     is): for calls whose buffers the caller made of the signature's
@@ -149,14 +197,20 @@ def unchecked(compiled: Callable) -> Callable:
     return compiled
 
 
-def argument_types(signature: str) -> list[tuple[np.dtype, int] | None]:
+def accepted_name(accepted: tuple[type, ...]) -> str:
+    return {BOOLEAN: "a bool", SCALAR_TYPES["i8"]: "an integer"}.get(
+        accepted, "a number"
+    )
+
+
+def argument_types(signature: str) -> list[tuple[np.dtype, int] | str]:
     """Per argument of ``signature``: (dtype, dimensions) of an array, or
-    None for a scalar."""
+    the scalar's numba type ("f8", "i8", "b1")."""
     text = signature.strip()
     start = _opening_of_last_group(text)
     if start is None:
         raise ValueError(f"kernel signature {signature!r} is not ret(args)")
-    kinds: list[tuple[np.dtype, int] | None] = []
+    kinds: list[tuple[np.dtype, int] | str] = []
     for argument in _top_level_split(text[start + 1 : -1]):
         argument = argument.strip()
         array = re.fullmatch(r"(\w+)\[((?::,)*)::1\]", argument)
@@ -165,7 +219,7 @@ def argument_types(signature: str) -> list[tuple[np.dtype, int] | None]:
                 (ARRAY_TYPES[array.group(1)], array.group(2).count(":") + 1)
             )
         elif argument in SCALAR_TYPES:
-            kinds.append(None)
+            kinds.append(argument)
         else:
             raise ValueError(
                 f"kernel signature {signature!r}: argument {argument!r} is "
@@ -236,12 +290,20 @@ def compiled_module() -> ModuleType | None:
     why)."""
     if requested_form() == "jit":
         return None
-    try:
-        found = kernel_cache.module_path()
-        return None if found is None else _load(*found)
-    except (OSError, ImportError) as error:
-        kernel_cache.warn_fallback(f"it could not be loaded: {error}")
+    sources = kernel_cache.source_key()
+    found = kernel_cache.module_path(sources)
+    if found is None:
         return None
+    try:
+        module = _load(*found)
+    except (OSError, ImportError) as error:
+        kernel_cache.warn_fallback(
+            f"{found[1]} could not be loaded ({error}); delete it to build "
+            "it again"
+        )
+        return None
+    _LOADED_SOURCES[:] = [sources]
+    return module
 
 
 def _load(name: str, path: Path) -> ModuleType:

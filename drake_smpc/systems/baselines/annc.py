@@ -76,10 +76,11 @@ class AdaptiveNnController(LeafSystem):
         n = len(effort_limit_nm)
         self._num_joints = n
         self._params = params
-        self._k1 = np.asarray(params.k1, dtype=float)
-        self._kp = np.asarray(params.kp, dtype=float)
-        self._effort_limit = np.asarray(effort_limit_nm, dtype=float)
-        self._centers = annc_centers(n)
+        # C-contiguous copies: the compiled law reads them unchecked.
+        self._k1 = np.ascontiguousarray(params.k1, dtype=float)
+        self._kp = np.ascontiguousarray(params.kp, dtype=float)
+        self._effort_limit = np.ascontiguousarray(effort_limit_nm, float)
+        self._centers = np.ascontiguousarray(annc_centers(n), dtype=float)
         self._estimated_state_port = self.DeclareVectorInputPort(
             "estimated_state", 2 * n
         )
