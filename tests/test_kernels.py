@@ -310,4 +310,6 @@ def test_one_environment_has_one_key_whatever_its_interpreter_is_called():
 def test_sources_edited_after_the_module_was_loaded_are_refused(monkeypatch):
     monkeypatch.setattr(kernel_cache, "source_key", lambda: "edited")
     with pytest.raises(RuntimeError, match="changed after this process"):
-        kernels._require_loaded_sources("drake_smpc.systems.edited_later")
+        kernels._require_loaded_sources(
+            "drake_smpc.systems.edited_later", kernels.compiled_module()
+        )

@@ -26,16 +26,10 @@ import numpy as np
 from drake_smpc.systems import kernel_cache, kernels
 
 
-def current_name() -> str:
-    return kernel_cache.module_name(
-        kernel_cache.source_key(), kernel_cache.environment_key()
-    )
-
-
-def _require_this_environment(name: str) -> None:
-    """The caller's environment key is this process's: else the build is
-    for another interpreter or packages (a parent run with ``-I`` or an
-    edited ``sys.path``) and would fail again."""
+def _require_this_environment(name: str) -> str:
+    """The caller's environment key is this process's (returned): else the
+    build is for another interpreter or packages (a parent run with ``-I``
+    or an edited ``sys.path``) and would fail again."""
     environment = kernel_cache.environment_key()
     if not name.endswith("_" + environment):
         raise RuntimeError(
@@ -43,6 +37,7 @@ def _require_this_environment(name: str) -> None:
             f"{np.__version__}) is not the caller's: module {name}, this "
             f"environment's key {environment}"
         )
+    return environment
 
 
 def build(folder: Path, name: str) -> Path | None:
@@ -54,8 +49,14 @@ def build(folder: Path, name: str) -> Path | None:
             f"build_kernels needs {kernels.FORM_VARIABLE}=jit (it compiles "
             "numba's form of the kernels)"
         )
-    _require_this_environment(name)
-    if current_name() != name:
+    environment = _require_this_environment(name)
+
+    def sources_unchanged() -> bool:
+        return name == kernel_cache.module_name(
+            kernel_cache.source_key(), environment
+        )
+
+    if not sources_unchanged():
         return None
     for module in kernel_cache.KERNEL_MODULES:
         importlib.import_module(module)
@@ -71,7 +72,7 @@ def build(folder: Path, name: str) -> Path | None:
         for export, (function, signature) in kernels.DECLARED.items():
             compiler.export(export, signature)(function)
         compiler.compile()
-        if current_name() != name:
+        if not sources_unchanged():
             return None
         (built,) = Path(scratch).glob(name + "*")
         target = folder / built.name

@@ -63,10 +63,9 @@ SCALAR_TYPES = {
 # Every kernel of the imported sources: export name → (Python function,
 # numba signature). Filled as the sources import; the builder reads it.
 DECLARED: dict[str, tuple[Callable, str]] = {}
-# The source key of the compiled module this process loaded, and the
-# kernel modules checked against it (compiled code, like numba's, loaded
-# once per process).
-_LOADED_SOURCES: list[str] = []
+# The kernel modules checked against the source key of the compiled
+# module this process loaded (compiled code, like numba's, is loaded once
+# per process).
 _CHECKED_MODULES: set[str] = set()
 
 
@@ -77,30 +76,36 @@ class CompiledKernel:
     scalar a number, an integer or a bool as the signature says; else
     ``TypeError``."""
 
-    def __init__(self, compiled: Callable, function: Callable, signature: str):
+    def __init__(
+        self,
+        compiled: Callable,
+        function: Callable,
+        arguments: list[tuple[np.dtype, int] | str],
+    ):
+        """``arguments``: ``argument_types`` of the kernel's signature."""
         self.compiled = compiled
         self.py_func = function
         self.__name__ = function.__name__
         self.__qualname__ = function.__qualname__
         self.__module__ = function.__module__
         self.__doc__ = function.__doc__
-        self._arguments = argument_types(signature)
-        names = function.__code__.co_varnames[: len(self._arguments)]
+        self._count = len(arguments)
+        names = function.__code__.co_varnames[: self._count]
         self._arrays = [
             (index, kind, names[index] == "out")  # ``out`` is written
-            for index, kind in enumerate(self._arguments)
+            for index, kind in enumerate(arguments)
             if not isinstance(kind, str)
         ]
         self._scalars = [
             (index, SCALAR_TYPES[kind])
-            for index, kind in enumerate(self._arguments)
+            for index, kind in enumerate(arguments)
             if isinstance(kind, str)
         ]
 
     def __call__(self, *arguments: Any) -> Any:
-        if len(arguments) != len(self._arguments):
+        if len(arguments) != self._count:
             raise TypeError(
-                f"{self.__name__}() takes {len(self._arguments)} arguments, "
+                f"{self.__name__}() takes {self._count} arguments, "
                 f"got {len(arguments)}"
             )
         for index, (dtype, dimensions), written in self._arrays:
@@ -140,7 +145,7 @@ def kernel(signature: str) -> Callable[[Function], Function]:
     scalars ``f8``, ``i8``, ``b1``. Returns the ahead-of-time compiled
     function (a ``CompiledKernel``), or numba's ``njit(cache=True)`` of
     the function where there is none."""
-    argument_types(signature)  # a signature it cannot check is refused
+    arguments = argument_types(signature)  # one it cannot check: refused
 
     def declare(function: Function) -> Function:
         name = export_name(function)
@@ -156,14 +161,13 @@ def kernel(signature: str) -> Callable[[Function], Function]:
             )
         DECLARED[name] = (function, signature)
         compiled = compiled_module()
-        if compiled is not None:
-            _require_loaded_sources(function.__module__)
         if compiled is None:
             from numba import njit
 
             return njit(cache=True)(function)
+        _require_loaded_sources(function.__module__, compiled)
         try:
-            return CompiledKernel(getattr(compiled, name), function, signature)
+            return CompiledKernel(getattr(compiled, name), function, arguments)
         except AttributeError:
             raise RuntimeError(
                 f"kernel {function.__module__}.{function.__name__} is not in "
@@ -173,14 +177,15 @@ def kernel(signature: str) -> Callable[[Function], Function]:
     return declare
 
 
-def _require_loaded_sources(module: str) -> None:
-    """The kernels' sources are those this process loaded the compiled
-    module of (checked once per kernel module: a file edited, or a module
-    reloaded, after the first kernel was loaded would wrap new Python
-    around old compiled code)."""
+def _require_loaded_sources(module: str, compiled: ModuleType) -> None:
+    """The kernels' sources are those of the ``compiled`` module this
+    process loaded (its name carries their key; checked once per kernel
+    module: a file edited, or a module reloaded, after the first kernel
+    was loaded would wrap new Python around old compiled code)."""
     if module in _CHECKED_MODULES:
         return
-    if kernel_cache.source_key() != _LOADED_SOURCES[0]:
+    sources = kernel_cache.module_name(kernel_cache.source_key(), "")
+    if not compiled.__name__.startswith(sources):
         raise RuntimeError(
             f"the kernels' sources changed after this process loaded their "
             f"compiled module (importing {module}); start a new process"
@@ -290,20 +295,17 @@ def compiled_module() -> ModuleType | None:
     why)."""
     if requested_form() == "jit":
         return None
-    sources = kernel_cache.source_key()
-    found = kernel_cache.module_path(sources)
+    found = kernel_cache.module_path(kernel_cache.source_key())
     if found is None:
         return None
     try:
-        module = _load(*found)
+        return _load(*found)
     except (OSError, ImportError) as error:
         kernel_cache.warn_fallback(
             f"{found[1]} could not be loaded ({error}); delete it to build "
             "it again"
         )
         return None
-    _LOADED_SOURCES[:] = [sources]
-    return module
 
 
 def _load(name: str, path: Path) -> ModuleType:

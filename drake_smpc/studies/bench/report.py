@@ -287,7 +287,7 @@ def _waiting_rows(report: dict[str, Any]) -> list[tuple[str, str]]:
             "loop kernels",
             "compiled ahead of time (systems/kernels.py)"
             if form == "aot"
-            else "numba's JIT: ~0.7 s more at each start (the compiled "
+            else "numba's JIT: ~0.6 s more at each start (the compiled "
             "module could not be built, or DRAKE_SMPC_KERNELS=jit)",
         )
     ]

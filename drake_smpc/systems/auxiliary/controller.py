@@ -50,6 +50,11 @@ from drake_smpc.systems.checks import require_finite_ports
 from drake_smpc.systems.kernels import unchecked
 from drake_smpc.systems.leaf_systems import first_tick
 
+# The law as called at every integrator stage: its arguments are Drake's
+# vectors and this system's own C-contiguous tables, so without the
+# compiled form's type check (kernels.unchecked).
+_EVALUATE_LAW = unchecked(evaluate_law)
+
 
 class NodeAdaptiveAuxiliaryController(LeafSystem):
     """Tube controller with node-adaptive RBF networks (docs/method.md eq 48).
@@ -471,12 +476,10 @@ class NodeAdaptiveAuxiliaryController(LeafSystem):
 
     def _calc_terms(self, context: Context, value: AbstractValue) -> None:
         # It runs at every integrator stage: the law is one compiled call
-        # (auxiliary_law.py) that writes into the cached buffer. Its
-        # arguments are Drake's vectors and this system's own C-contiguous
-        # tables: no type check (kernels.unchecked).
+        # (auxiliary_law.py) that writes into the cached buffer.
         centers = self._active_centers_cache.Eval(context)
         constants = self._constants
-        status = unchecked(evaluate_law)(
+        status = _EVALUATE_LAW(
             self._law_time(context),
             self._estimated_state_port.EvalBasicVector(context).value(),
             self._nominal_state_port.EvalBasicVector(context).value(),

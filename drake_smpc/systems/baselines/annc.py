@@ -37,6 +37,11 @@ def annc_centers(num_joints: int) -> np.ndarray:
     return np.array(centers)
 
 
+# The law as called at every integrator stage, on this system's own
+# C-contiguous buffers: without the compiled form's type check.
+_EVALUATE_ANNC = unchecked(annc_law.evaluate_annc)
+
+
 @dataclass
 class LawValues:
     """One evaluation of the ANNC law: [τ | Ŵ̇], updated in place."""
@@ -153,7 +158,7 @@ class AdaptiveNnController(LeafSystem):
             self._desired_state_port,
             self._desired_acceleration_port,
         )
-        status = unchecked(annc_law.evaluate_annc)(
+        status = _EVALUATE_ANNC(
             *(port.EvalBasicVector(context).value() for port in ports),
             self._weights(context),  # a view; read only
             self._centers,
